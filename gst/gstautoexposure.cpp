@@ -1,0 +1,1023 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+/**
+ * SECTION:element-autoexposure
+ * @title: autoexposure
+ *
+ * Meters every buffer and drives the exposure, gain and focus of the camera
+ * source upstream with the chosen algorithm. The element never changes the
+ * pixels; it adds a #GstAeFrameSettingsMeta (what the frame was taken with)
+ * to every buffer that has none and posts an `autoexposure` element message
+ * every `message-interval` frames.
+ *
+ * The camera is found by walking upstream to the nearest element with a
+ * numeric `exposure-property` (or is given with `source` / `source-name`).
+ * The element's own `exposure`, `gain` and `focus` properties hold the
+ * commanded values and are bound to the source's properties; writes happen
+ * on a worker thread so the streaming thread never waits for the camera.
+ *
+ * ## Example launch lines
+ * |[
+ * gst-launch-1.0 hdrsimsrc ! autoexposure ! videoconvert ! autovideosink
+ * gst-launch-1.0 aravissrc camera-name=Fake_1 ! video/x-raw,format=GRAY8 ! autoexposure target=0.4 ! fakesink
+ * gst-launch-1.0 v4l2src ! autoexposure roi=0.25,0.25,0.5,0.5 ! videoconvert ! autovideosink
+ * ]|
+ */
+#ifdef HAVE_CONFIG_H
+#include "config.h"
+#endif
+
+#include "gstautoexposure.h"
+
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include <gst/video/video.h>
+
+#include "autoexposure/controller.h"
+#include "autoexposure/delayed_settings.h"
+#include "autoexposure/metering.h"
+#include "gst/autoexposure/frame-settings-meta.h"
+#include "image_view_from_buffer.h"
+#include "source_actuator.h"
+
+GST_DEBUG_CATEGORY (gst_autoexposure_debug);
+#define GST_CAT_DEFAULT gst_autoexposure_debug
+
+namespace ae = autoexposure;
+
+enum {
+  PROP_0,
+  PROP_ALGORITHM,
+  PROP_SOURCE,
+  PROP_SOURCE_NAME,
+  PROP_EXPOSURE_PROPERTY,
+  PROP_GAIN_PROPERTY,
+  PROP_FOCUS_PROPERTY,
+  PROP_EXPOSURE,
+  PROP_GAIN,
+  PROP_FOCUS,
+  PROP_EXPOSURE_MIN,
+  PROP_EXPOSURE_MAX,
+  PROP_GAIN_MIN,
+  PROP_GAIN_MAX,
+  PROP_FOCUS_MIN,
+  PROP_FOCUS_MAX,
+  PROP_FLICKER_PERIOD,
+  PROP_LIMIT_TO_FRAME_PERIOD,
+  PROP_TARGET,
+  PROP_METERING,
+  PROP_ROI,
+  PROP_CONTROL_DELAY,
+  PROP_MESSAGE_INTERVAL,
+  PROP_PARAMETERS,
+  PROP_BIT_DEPTH,
+  N_PROPERTIES
+};
+
+static GParamSpec *properties[N_PROPERTIES];
+
+#define DEFAULT_ALGORITHM GST_AUTOEXPOSURE_ALGORITHM_MEAN
+#define DEFAULT_EXPOSURE_US 10000.0
+#define DEFAULT_EXPOSURE_MIN_US 1.0
+#define DEFAULT_EXPOSURE_MAX_US 1.0e6
+#define DEFAULT_GAIN_MIN_DB 0.0
+#define DEFAULT_GAIN_MAX_DB 24.0
+#define FOCUS_RANGE 1.0e9
+#define DEFAULT_TARGET 0.4
+#define DEFAULT_CONTROL_DELAY 2
+#define DEFAULT_MESSAGE_INTERVAL 1
+
+/* User-visible configuration, guarded by the object lock. */
+struct AeConfig {
+  GstAutoexposureAlgorithm algorithm = DEFAULT_ALGORITHM;
+  GstElement *source = nullptr;
+  std::string source_name;
+  AeDriveNames drive{"exposure", "gain", ""};
+  ae::ExposureSettings commanded;
+  gboolean exposure_set = FALSE;  /* the user chose a start value */
+  gboolean gain_set = FALSE;
+  ae::ExposureLimits limits;
+  gboolean limit_to_frame_period = TRUE;
+  double target = DEFAULT_TARGET;
+  GstAutoexposureMetering metering = GST_AUTOEXPOSURE_METERING_FRAME;
+  gboolean has_roi = FALSE;
+  ae::NormalizedRect roi;
+  guint control_delay = DEFAULT_CONTROL_DELAY;
+  guint message_interval = DEFAULT_MESSAGE_INTERVAL;
+  GstStructure *parameters = nullptr;
+  guint bit_depth = 0;
+  guint generation = 0;           /* bumped on every change the stream must see */
+};
+
+/* State of the streaming thread only. */
+struct AeStream {
+  AeFrameLayout layout;
+  gboolean have_layout = FALSE;
+  guint seen_generation = G_MAXUINT;
+  std::unique_ptr<ae::Controller> controller;
+  GstAutoexposureAlgorithm controller_algorithm = GST_AUTOEXPOSURE_ALGORITHM_OFF;
+  ae::MeteringSpec metering;
+  double target = DEFAULT_TARGET;
+  guint message_interval = DEFAULT_MESSAGE_INTERVAL;
+  guint bit_depth = 0;
+  ae::ExposureLimits user_limits;
+  gboolean limit_to_frame_period = TRUE;
+  ae::ExposureLimits limits;        /* in force: user ∩ camera ∩ frame period */
+  gboolean have_camera_bounds = FALSE;
+  ae::ExposureLimits camera_bounds;
+  ae::DelayedSettings history;
+  guint64 frame = 0;
+  gboolean attach_tried = FALSE;
+  gboolean prepared = FALSE;
+  ae::ExposureSettings last_submitted;
+  gboolean submitted_any = FALSE;
+};
+
+struct _GstAutoexposure {
+  GstBaseTransform parent;
+  AeConfig *config;
+  AeStream *stream;
+  SourceActuator *actuator;
+};
+
+G_DEFINE_TYPE (GstAutoexposure, gst_autoexposure, GST_TYPE_BASE_TRANSFORM);
+GST_ELEMENT_REGISTER_DEFINE_WITH_CODE (autoexposure, "autoexposure", GST_RANK_NONE,
+    GST_TYPE_AUTOEXPOSURE,
+    GST_DEBUG_CATEGORY_INIT (gst_autoexposure_debug, "autoexposure", 0,
+        "exposure, gain and focus control"));
+
+static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE ("sink",
+    GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS (AE_SUPPORTED_CAPS));
+static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE ("src",
+    GST_PAD_SRC, GST_PAD_ALWAYS, GST_STATIC_CAPS (AE_SUPPORTED_CAPS));
+
+GType
+gst_autoexposure_algorithm_get_type (void)
+{
+  static GType type = 0;
+  static const GEnumValue values[] = {
+    {GST_AUTOEXPOSURE_ALGORITHM_MEAN, "Mean brightness towards target", "mean"},
+    {GST_AUTOEXPOSURE_ALGORITHM_DETECTION_FOCUS,
+        "Mean brightness over detected targets (thesis §3.3; not implemented yet)",
+        "detection-focus"},
+    {GST_AUTOEXPOSURE_ALGORITHM_GAMMA_LINEAR,
+        "Shim 2014 gradient information, linear update (not implemented yet)", "gamma-linear"},
+    {GST_AUTOEXPOSURE_ALGORITHM_GAMMA_NONLINEAR,
+        "Shim 2019 gradient information, non-linear update (not implemented yet)",
+        "gamma-nonlinear"},
+    {GST_AUTOEXPOSURE_ALGORITHM_GRADIENT_ASCENT,
+        "Zhang 2017 soft-percentile gradient ascent (not implemented yet)", "gradient-ascent"},
+    {GST_AUTOEXPOSURE_ALGORITHM_NOISE_AWARE,
+        "Shin 2019 gradient, entropy and noise with Nelder-Mead (not implemented yet)",
+        "noise-aware"},
+    {GST_AUTOEXPOSURE_ALGORITHM_PARTICLE_FILTER,
+        "Nguyen & Jeon particle filter over exposure and focus (not implemented yet)",
+        "particle-filter"},
+    {GST_AUTOEXPOSURE_ALGORITHM_SWEEP, "Sweep all settings (not implemented yet)", "sweep"},
+    {GST_AUTOEXPOSURE_ALGORITHM_OFF, "Meter only, drive nothing", "off"},
+    {0, NULL, NULL}
+  };
+  if (g_once_init_enter (&type)) {
+    GType t = g_enum_register_static ("GstAutoexposureAlgorithm", values);
+    g_once_init_leave (&type, t);
+  }
+  return type;
+}
+
+GType
+gst_autoexposure_metering_get_type (void)
+{
+  static GType type = 0;
+  static const GEnumValue values[] = {
+    {GST_AUTOEXPOSURE_METERING_FRAME, "Every pixel weighs the same", "frame"},
+    {GST_AUTOEXPOSURE_METERING_CENTRE_WEIGHTED, "Gaussian weight around the centre",
+        "centre-weighted"},
+    {0, NULL, NULL}
+  };
+  if (g_once_init_enter (&type)) {
+    GType t = g_enum_register_static ("GstAutoexposureMetering", values);
+    g_once_init_leave (&type, t);
+  }
+  return type;
+}
+
+static ae::Algorithm
+to_core_algorithm (GstAutoexposureAlgorithm a)
+{
+  return static_cast<ae::Algorithm> (a);
+}
+
+/* Numeric fields of @s as a parameter list; FALSE (reason in *error) for any other type. */
+static gboolean
+structure_to_parameters (const GstStructure * s, ae::ParameterList * out, std::string * error)
+{
+  out->clear ();
+  const int n = gst_structure_n_fields (s);
+  for (int i = 0; i < n; i++) {
+    const gchar *name = gst_structure_nth_field_name (s, i);
+    const GValue *v = gst_structure_get_value (s, name);
+    GValue d = G_VALUE_INIT;
+    g_value_init (&d, G_TYPE_DOUBLE);
+    gboolean ok = FALSE;
+    if (G_VALUE_HOLDS_STRING (v)) {
+      const gchar *str = g_value_get_string (v);
+      gchar *end = NULL;
+      double x = str ? g_ascii_strtod (str, &end) : 0.0;
+      ok = str && end != str && *end == '\0';
+      if (ok)
+        g_value_set_double (&d, x);
+    } else if (G_VALUE_HOLDS_BOOLEAN (v)) {
+      g_value_set_double (&d, g_value_get_boolean (v) ? 1.0 : 0.0);
+      ok = TRUE;
+    } else if (g_value_type_transformable (G_VALUE_TYPE (v), G_TYPE_DOUBLE)
+        && (G_VALUE_HOLDS_INT (v) || G_VALUE_HOLDS_UINT (v) || G_VALUE_HOLDS_DOUBLE (v)
+            || G_VALUE_HOLDS_FLOAT (v) || G_VALUE_HOLDS_INT64 (v)
+            || G_VALUE_HOLDS_UINT64 (v))) {
+      ok = g_value_transform (v, &d);
+    }
+    if (!ok) {
+      *error = std::string ("parameter \"") + name + "\" is not a number";
+      g_value_unset (&d);
+      return FALSE;
+    }
+    out->emplace_back (name, g_value_get_double (&d));
+    g_value_unset (&d);
+  }
+  return TRUE;
+}
+
+/*
+ * Checks @s against a fresh controller of @algorithm. TRUE when it fits or
+ * when there is no controller to check against yet (it is checked again
+ * when one is made).
+ */
+static gboolean
+parameters_fit (GstAutoexposureAlgorithm algorithm, const GstStructure * s, std::string * error)
+{
+  ae::ParameterList list;
+  if (!structure_to_parameters (s, &list, error))
+    return FALSE;
+  std::string ignored;
+  auto c = ae::create_controller (to_core_algorithm (algorithm), &ignored);
+  if (!c)
+    return TRUE;
+  return c->parameters ().set (list, error);
+}
+
+static void
+warn_rejected (GstAutoexposure * self, const char *property, const std::string & why)
+{
+  GST_WARNING_OBJECT (self, "%s rejected, old value kept: %s", property, why.c_str ());
+  GST_ELEMENT_WARNING (self, LIBRARY, SETTINGS,
+      ("Invalid value for property '%s': %s. The previous value is kept.", property,
+          why.c_str ()), (NULL));
+}
+
+/* Sets a limit pair member, refusing min > max; called with the object lock held. */
+static gboolean
+set_limit (double *member, double value, const ae::ExposureLimits & candidate_base,
+    const ae::ExposureLimits & old, std::string * why)
+{
+  (void) old;
+  *member = value;
+  return candidate_base.valid (why);
+}
+
+static void
+gst_autoexposure_set_property (GObject * object, guint prop_id, const GValue * value,
+    GParamSpec * pspec)
+{
+  GstAutoexposure *self = GST_AUTOEXPOSURE (object);
+  AeConfig *c = self->config;
+  std::string why;
+  gboolean notify = FALSE;
+  const char *rejected = NULL;
+
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_ALGORITHM:{
+      auto a = (GstAutoexposureAlgorithm) g_value_get_enum (value);
+      if (a != c->algorithm) {
+        c->algorithm = a;
+        notify = TRUE;
+      }
+      break;
+    }
+    case PROP_SOURCE:{
+      GstElement *e = GST_ELEMENT (g_value_dup_object (value));
+      if (c->source)
+        gst_object_unref (c->source);
+      c->source = e;
+      notify = TRUE;
+      break;
+    }
+    case PROP_SOURCE_NAME:{
+      const gchar *s = g_value_get_string (value);
+      c->source_name = s ? s : "";
+      notify = TRUE;
+      break;
+    }
+    case PROP_EXPOSURE_PROPERTY:
+    case PROP_GAIN_PROPERTY:
+    case PROP_FOCUS_PROPERTY:{
+      const gchar *s = g_value_get_string (value);
+      std::string &dst = prop_id == PROP_EXPOSURE_PROPERTY ? c->drive.exposure :
+          prop_id == PROP_GAIN_PROPERTY ? c->drive.gain : c->drive.focus;
+      dst = s ? s : "";
+      notify = TRUE;
+      break;
+    }
+    case PROP_EXPOSURE:
+    case PROP_GAIN:
+    case PROP_FOCUS:{
+      double v = g_value_get_double (value);
+      double &dst = prop_id == PROP_EXPOSURE ? c->commanded.exposure_us :
+          prop_id == PROP_GAIN ? c->commanded.gain_db : c->commanded.focus;
+      if (prop_id == PROP_EXPOSURE)
+        c->exposure_set = TRUE;
+      if (prop_id == PROP_GAIN)
+        c->gain_set = TRUE;
+      if (v != dst) {
+        dst = v;
+        notify = TRUE;
+      }
+      break;
+    }
+    case PROP_EXPOSURE_MIN:
+    case PROP_EXPOSURE_MAX:
+    case PROP_GAIN_MIN:
+    case PROP_GAIN_MAX:
+    case PROP_FOCUS_MIN:
+    case PROP_FOCUS_MAX:
+    case PROP_FLICKER_PERIOD:{
+      ae::ExposureLimits l = c->limits;
+      double *m = prop_id == PROP_EXPOSURE_MIN ? &l.exposure_min_us :
+          prop_id == PROP_EXPOSURE_MAX ? &l.exposure_max_us :
+          prop_id == PROP_GAIN_MIN ? &l.gain_min_db :
+          prop_id == PROP_GAIN_MAX ? &l.gain_max_db :
+          prop_id == PROP_FOCUS_MIN ? &l.focus_min :
+          prop_id == PROP_FOCUS_MAX ? &l.focus_max : &l.flicker_period_us;
+      if (set_limit (m, g_value_get_double (value), l, c->limits, &why)) {
+        c->limits = l;
+        notify = TRUE;
+      } else {
+        rejected = pspec->name;
+      }
+      break;
+    }
+    case PROP_LIMIT_TO_FRAME_PERIOD:
+      c->limit_to_frame_period = g_value_get_boolean (value);
+      notify = TRUE;
+      break;
+    case PROP_TARGET:
+      c->target = g_value_get_double (value);
+      notify = TRUE;
+      break;
+    case PROP_METERING:
+      c->metering = (GstAutoexposureMetering) g_value_get_enum (value);
+      notify = TRUE;
+      break;
+    case PROP_ROI:{
+      const gchar *s = g_value_get_string (value);
+      if (s == NULL || *s == '\0') {
+        c->has_roi = FALSE;
+        notify = TRUE;
+      } else if (ae::NormalizedRect::parse (s, &c->roi, &why)) {
+        c->has_roi = TRUE;
+        notify = TRUE;
+      } else {
+        rejected = "roi";
+      }
+      break;
+    }
+    case PROP_CONTROL_DELAY:
+      c->control_delay = g_value_get_uint (value);
+      notify = TRUE;
+      break;
+    case PROP_MESSAGE_INTERVAL:
+      c->message_interval = g_value_get_uint (value);
+      notify = TRUE;
+      break;
+    case PROP_PARAMETERS:{
+      const GstStructure *s = gst_value_get_structure (value);
+      if (s == NULL) {
+        if (c->parameters)
+          gst_structure_free (c->parameters);
+        c->parameters = NULL;
+        notify = TRUE;
+      } else if (parameters_fit (c->algorithm, s, &why)) {
+        if (c->parameters)
+          gst_structure_free (c->parameters);
+        c->parameters = gst_structure_copy (s);
+        notify = TRUE;
+      } else {
+        rejected = "parameters";
+      }
+      break;
+    }
+    case PROP_BIT_DEPTH:
+      c->bit_depth = g_value_get_uint (value);
+      notify = TRUE;
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  /* The commanded values change every frame; only the rest reconfigures. */
+  if (notify && prop_id != PROP_EXPOSURE && prop_id != PROP_GAIN && prop_id != PROP_FOCUS)
+    c->generation++;
+  GST_OBJECT_UNLOCK (self);
+
+  if (rejected)
+    warn_rejected (self, rejected, why);
+  if (notify)
+    g_object_notify_by_pspec (object, pspec);
+}
+
+static void
+gst_autoexposure_get_property (GObject * object, guint prop_id, GValue * value,
+    GParamSpec * pspec)
+{
+  GstAutoexposure *self = GST_AUTOEXPOSURE (object);
+  const AeConfig *c = self->config;
+
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_ALGORITHM:
+      g_value_set_enum (value, c->algorithm);
+      break;
+    case PROP_SOURCE:
+      g_value_set_object (value, c->source);
+      break;
+    case PROP_SOURCE_NAME:
+      g_value_set_string (value, c->source_name.c_str ());
+      break;
+    case PROP_EXPOSURE_PROPERTY:
+      g_value_set_string (value, c->drive.exposure.c_str ());
+      break;
+    case PROP_GAIN_PROPERTY:
+      g_value_set_string (value, c->drive.gain.c_str ());
+      break;
+    case PROP_FOCUS_PROPERTY:
+      g_value_set_string (value, c->drive.focus.c_str ());
+      break;
+    case PROP_EXPOSURE:
+      g_value_set_double (value, c->commanded.exposure_us);
+      break;
+    case PROP_GAIN:
+      g_value_set_double (value, c->commanded.gain_db);
+      break;
+    case PROP_FOCUS:
+      g_value_set_double (value, c->commanded.focus);
+      break;
+    case PROP_EXPOSURE_MIN:
+      g_value_set_double (value, c->limits.exposure_min_us);
+      break;
+    case PROP_EXPOSURE_MAX:
+      g_value_set_double (value, c->limits.exposure_max_us);
+      break;
+    case PROP_GAIN_MIN:
+      g_value_set_double (value, c->limits.gain_min_db);
+      break;
+    case PROP_GAIN_MAX:
+      g_value_set_double (value, c->limits.gain_max_db);
+      break;
+    case PROP_FOCUS_MIN:
+      g_value_set_double (value, c->limits.focus_min);
+      break;
+    case PROP_FOCUS_MAX:
+      g_value_set_double (value, c->limits.focus_max);
+      break;
+    case PROP_FLICKER_PERIOD:
+      g_value_set_double (value, c->limits.flicker_period_us);
+      break;
+    case PROP_LIMIT_TO_FRAME_PERIOD:
+      g_value_set_boolean (value, c->limit_to_frame_period);
+      break;
+    case PROP_TARGET:
+      g_value_set_double (value, c->target);
+      break;
+    case PROP_METERING:
+      g_value_set_enum (value, c->metering);
+      break;
+    case PROP_ROI:
+      g_value_set_string (value, c->has_roi ? c->roi.to_string ().c_str () : "");
+      break;
+    case PROP_CONTROL_DELAY:
+      g_value_set_uint (value, c->control_delay);
+      break;
+    case PROP_MESSAGE_INTERVAL:
+      g_value_set_uint (value, c->message_interval);
+      break;
+    case PROP_PARAMETERS:
+      gst_value_set_structure (value, c->parameters);
+      break;
+    case PROP_BIT_DEPTH:
+      g_value_set_uint (value, c->bit_depth);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK (self);
+}
+
+/* The limits in force: the user's, the camera's and the frame period's. */
+static void
+update_limits (GstAutoexposure * self)
+{
+  AeStream *st = self->stream;
+  ae::ExposureLimits l = st->user_limits;
+  if (st->have_camera_bounds) {
+    ae::ExposureLimits both = l.intersect (st->camera_bounds);
+    std::string why;
+    if (both.valid (&why)) {
+      l = both;
+    } else {
+      GST_ELEMENT_WARNING (self, LIBRARY, SETTINGS,
+          ("The exposure limits do not overlap the camera's range (%s); using the camera's.",
+              why.c_str ()), (NULL));
+      l = st->camera_bounds;
+    }
+  }
+  if (st->limit_to_frame_period && st->have_layout && st->layout.fps_n > 0) {
+    const double period_us = 1e6 * st->layout.fps_d / st->layout.fps_n;
+    if (period_us >= l.exposure_min_us)
+      l.exposure_max_us = std::fmin (l.exposure_max_us, period_us);
+  }
+  st->limits = l;
+}
+
+static void
+configure_controller (GstAutoexposure * self, const ae::ExposureSettings & start)
+{
+  AeStream *st = self->stream;
+  if (!st->controller)
+    return;
+  st->controller->set_target (st->target);
+  st->controller->configure (st->limits, st->limits.clamp (start));
+}
+
+/* Takes a new configuration snapshot when the properties changed. */
+static void
+sync_config (GstAutoexposure * self)
+{
+  AeStream *st = self->stream;
+  AeConfig *c = self->config;
+
+  GST_OBJECT_LOCK (self);
+  if (c->generation == st->seen_generation) {
+    GST_OBJECT_UNLOCK (self);
+    return;
+  }
+  st->seen_generation = c->generation;
+  GstAutoexposureAlgorithm algorithm = c->algorithm;
+  GstStructure *params = c->parameters ? gst_structure_copy (c->parameters) : NULL;
+  st->target = c->target;
+  st->message_interval = c->message_interval;
+  st->bit_depth = c->bit_depth;
+  st->user_limits = c->limits;
+  st->limit_to_frame_period = c->limit_to_frame_period;
+  st->history.set_control_delay (c->control_delay);
+  if (c->has_roi) {
+    st->metering.mode = ae::MeteringMode::Rectangle;
+    st->metering.rect = c->roi;
+  } else if (c->metering == GST_AUTOEXPOSURE_METERING_CENTRE_WEIGHTED) {
+    st->metering.mode = ae::MeteringMode::CentreWeighted;
+  } else {
+    st->metering.mode = ae::MeteringMode::FullFrame;
+  }
+  ae::ExposureSettings commanded = c->commanded;
+  GST_OBJECT_UNLOCK (self);
+
+  update_limits (self);
+  if (algorithm != st->controller_algorithm || !st->controller) {
+    std::string why;
+    st->controller = algorithm == GST_AUTOEXPOSURE_ALGORITHM_OFF ? nullptr :
+        ae::create_controller (to_core_algorithm (algorithm), &why);
+    if (!st->controller && algorithm != GST_AUTOEXPOSURE_ALGORITHM_OFF)
+      GST_ELEMENT_WARNING (self, LIBRARY, SETTINGS,
+          ("Algorithm unavailable: %s. Frames pass through unchanged.", why.c_str ()),
+          (NULL));
+    st->controller_algorithm = algorithm;
+  }
+  if (st->controller && params) {
+    ae::ParameterList list;
+    std::string why;
+    if (!structure_to_parameters (params, &list, &why)
+        || !st->controller->parameters ().set (list, &why))
+      GST_ELEMENT_WARNING (self, LIBRARY, SETTINGS,
+          ("parameters do not fit algorithm '%s': %s. Its defaults are used.",
+              st->controller->name (), why.c_str ()), (NULL));
+  }
+  if (params)
+    gst_structure_free (params);
+  configure_controller (self, commanded);
+}
+
+static gboolean
+gst_autoexposure_start (GstBaseTransform * trans)
+{
+  GstAutoexposure *self = GST_AUTOEXPOSURE (trans);
+  AeStream *st = self->stream;
+
+  GST_OBJECT_LOCK (self);
+  GstAutoexposureAlgorithm algorithm = self->config->algorithm;
+  ae::ExposureSettings commanded = self->config->commanded;
+  GST_OBJECT_UNLOCK (self);
+
+  if (algorithm != GST_AUTOEXPOSURE_ALGORITHM_OFF) {
+    std::string why;
+    if (!ae::create_controller (to_core_algorithm (algorithm), &why)) {
+      GST_ELEMENT_ERROR (self, LIBRARY, SETTINGS, ("Cannot start: %s", why.c_str ()),
+          ("algorithm=%s", ae::algorithm_name (to_core_algorithm (algorithm))));
+      return FALSE;
+    }
+  }
+
+  *st = AeStream ();
+  st->history.reset (commanded);
+  return TRUE;
+}
+
+static gboolean
+gst_autoexposure_stop (GstBaseTransform * trans)
+{
+  GstAutoexposure *self = GST_AUTOEXPOSURE (trans);
+  self->actuator->detach ();
+  *self->stream = AeStream ();
+  return TRUE;
+}
+
+static gboolean
+gst_autoexposure_set_caps (GstBaseTransform * trans, GstCaps * incaps, GstCaps * outcaps)
+{
+  GstAutoexposure *self = GST_AUTOEXPOSURE (trans);
+  AeStream *st = self->stream;
+  std::string why;
+  (void) outcaps;
+
+  if (!ae_frame_layout_from_caps (incaps, &st->layout, &why)) {
+    GST_ELEMENT_ERROR (self, STREAM, FORMAT, ("Unsupported input: %s", why.c_str ()),
+        ("supported formats: %s", AE_SUPPORTED_FORMATS_TEXT));
+    return FALSE;
+  }
+  st->have_layout = TRUE;
+  update_limits (self);
+  return TRUE;
+}
+
+static gboolean
+gst_autoexposure_accept_caps (GstBaseTransform * trans, GstPadDirection direction,
+    GstCaps * caps)
+{
+  gboolean ok = GST_BASE_TRANSFORM_CLASS (gst_autoexposure_parent_class)->accept_caps (trans,
+      direction, caps);
+  if (!ok && direction == GST_PAD_SINK) {
+    gchar *s = gst_caps_to_string (caps);
+    GST_ELEMENT_WARNING (trans, STREAM, FORMAT,
+        ("autoexposure cannot meter %s; supported formats: %s", s,
+            AE_SUPPORTED_FORMATS_TEXT), (NULL));
+    g_free (s);
+  }
+  return ok;
+}
+
+/* First buffer: find the camera, bind to it and start the worker. */
+static void
+attach_source (GstAutoexposure * self)
+{
+  AeStream *st = self->stream;
+  st->attach_tried = TRUE;
+
+  GST_OBJECT_LOCK (self);
+  GstElement *source = self->config->source ?
+      GST_ELEMENT (gst_object_ref (self->config->source)) : NULL;
+  std::string source_name = self->config->source_name;
+  AeDriveNames names = self->config->drive;
+  GST_OBJECT_UNLOCK (self);
+
+  if (source == NULL && !source_name.empty ()) {
+    GstObject *parent = gst_object_get_parent (GST_OBJECT (self));
+    if (parent && GST_IS_BIN (parent))
+      source = gst_bin_get_by_name_recurse_up (GST_BIN (parent), source_name.c_str ());
+    if (parent)
+      gst_object_unref (parent);
+    if (source == NULL) {
+      GST_ELEMENT_WARNING (self, RESOURCE, NOT_FOUND,
+          ("No element named '%s' to drive; frames pass through unchanged.",
+              source_name.c_str ()), (NULL));
+      return;
+    }
+  }
+
+  std::string why;
+  gboolean ok = self->actuator->attach (GST_ELEMENT (self), source, names, &why);
+  if (source)
+    gst_object_unref (source);
+  if (!ok) {
+    GST_ELEMENT_WARNING (self, RESOURCE, NOT_FOUND,
+        ("Nothing to drive: %s. Frames pass through unchanged.", why.c_str ()), (NULL));
+    return;
+  }
+  GST_INFO_OBJECT (self, "driving %s", self->actuator->description ().c_str ());
+}
+
+/* The worker has read the camera: adopt its bounds and its current settings. */
+static void
+adopt_source_state (GstAutoexposure * self, const AeSourceState & s)
+{
+  AeStream *st = self->stream;
+  st->prepared = TRUE;
+  st->have_camera_bounds = TRUE;
+  st->camera_bounds = s.bounds;
+  update_limits (self);
+
+  GST_OBJECT_LOCK (self);
+  ae::ExposureSettings start = self->config->commanded;
+  if (!self->config->exposure_set && s.has_current_exposure)
+    start.exposure_us = s.current.exposure_us;
+  if (!self->config->gain_set && s.has_current_gain)
+    start.gain_db = s.current.gain_db;
+  if (s.has_current_focus)
+    start.focus = s.current.focus;
+  GST_OBJECT_UNLOCK (self);
+
+  start = st->limits.clamp (start);
+  st->history.reset (start);
+  configure_controller (self, start);
+  GST_INFO_OBJECT (self, "camera prepared: exposure %g..%g µs, gain %g..%g dB, start %g µs "
+      "%g dB", st->limits.exposure_min_us, st->limits.exposure_max_us,
+      st->limits.gain_min_db, st->limits.gain_max_db, start.exposure_us, start.gain_db);
+  self->actuator->submit (start);
+  st->last_submitted = start;
+  st->submitted_any = TRUE;
+}
+
+static void
+post_message (GstAutoexposure * self, GstBuffer * buf, const ae::ExposureSettings & taken,
+    const ae::ControllerOutput & out, const ae::MeteringResult & m, guint64 process_ns)
+{
+  GstBaseTransform *trans = GST_BASE_TRANSFORM (self);
+  AeStream *st = self->stream;
+  guint64 rt = gst_segment_to_running_time (&trans->segment, GST_FORMAT_TIME,
+      GST_BUFFER_PTS (buf));
+  const char *algorithm = st->controller ? st->controller->name () : "off";
+  const ae::ExposureSettings &req = out.has_request ? out.request : taken;
+
+  GstStructure *s = gst_structure_new ("autoexposure",
+      "running-time", G_TYPE_UINT64, rt,
+      "frame", G_TYPE_UINT64, st->frame,
+      "algorithm", G_TYPE_STRING, algorithm,
+      "exposure", G_TYPE_DOUBLE, taken.exposure_us,
+      "gain", G_TYPE_DOUBLE, taken.gain_db,
+      "focus", G_TYPE_DOUBLE, taken.focus,
+      "requested-exposure", G_TYPE_DOUBLE, req.exposure_us,
+      "requested-gain", G_TYPE_DOUBLE, req.gain_db,
+      "requested-focus", G_TYPE_DOUBLE, req.focus,
+      "metric", G_TYPE_DOUBLE, out.metric,
+      "mean", G_TYPE_DOUBLE, m.mean,
+      "saturated", G_TYPE_DOUBLE, m.saturated_fraction,
+      "state", G_TYPE_STRING, ae::controller_state_name (out.state),
+      "process-time", G_TYPE_UINT64, process_ns, NULL);
+  gst_element_post_message (GST_ELEMENT (self),
+      gst_message_new_element (GST_OBJECT (self), s));
+}
+
+static GstFlowReturn
+gst_autoexposure_transform_ip (GstBaseTransform * trans, GstBuffer * buf)
+{
+  GstAutoexposure *self = GST_AUTOEXPOSURE (trans);
+  AeStream *st = self->stream;
+  const gint64 t0 = g_get_monotonic_time ();
+  struct timespec ts0;
+  clock_gettime (CLOCK_MONOTONIC, &ts0);
+  (void) t0;
+
+  sync_config (self);
+  if (!st->attach_tried && st->controller)
+    attach_source (self);
+  AeSourceState source_state;
+  if (self->actuator->take_prepared (&source_state))
+    adopt_source_state (self, source_state);
+
+  /* What this frame was taken with: the source's own word wins. */
+  GstAeFrameSettingsMeta *meta = gst_buffer_get_ae_frame_settings_meta (buf);
+  ae::ExposureSettings from_meta;
+  gboolean trust_meta = meta && (meta->flags & GST_AE_FRAME_SETTINGS_FLAG_FROM_SOURCE);
+  if (trust_meta) {
+    from_meta.exposure_us = meta->exposure_us;
+    from_meta.gain_db = meta->gain_db;
+    from_meta.focus = meta->focus;
+  }
+  const ae::ExposureSettings taken = st->history.paired (st->frame,
+      trust_meta ? &from_meta : nullptr);
+  int bit_depth = st->bit_depth ? (int) st->bit_depth :
+      (meta && meta->bit_depth ? (int) meta->bit_depth : 16);
+
+  ae::ControllerOutput out;
+  ae::MeteringResult m;
+  GstMapInfo map;
+  if (!gst_buffer_map (buf, &map, GST_MAP_READ)) {
+    GST_ELEMENT_WARNING (self, STREAM, FAILED, ("Cannot read a buffer; it passes unmetered."),
+        (NULL));
+    st->frame++;
+    return GST_FLOW_OK;
+  }
+  ae::ImageView view = ae_image_view (&st->layout, buf, &map, bit_depth);
+  if (!view.valid ()) {
+    GST_WARNING_OBJECT (self, "buffer of %" G_GSIZE_FORMAT " bytes is too small for the caps",
+        map.size);
+  } else {
+    m = ae::meter (view, st->metering);
+    if (st->controller && st->prepared) {
+      ae::FrameContext ctx;
+      ctx.frame = st->frame;
+      ctx.image = &view;
+      ctx.taken_with = taken;
+      ctx.metering = &st->metering;
+      ctx.meter = m;
+      try {
+        out = st->controller->process (ctx);
+      } catch (const std::exception & e) {
+        GST_ELEMENT_WARNING (self, LIBRARY, FAILED, ("Controller failed: %s", e.what ()),
+            (NULL));
+        out = ae::ControllerOutput ();
+      }
+    } else {
+      out.metric = m.mean;
+      out.state = ae::ControllerState::Locked;
+    }
+  }
+  gst_buffer_unmap (buf, &map);
+
+  if (out.has_request) {
+    const ae::ExposureSettings req = st->limits.clamp (out.request);
+    st->history.push (st->frame, req);
+    if (!st->submitted_any || req != st->last_submitted) {
+      self->actuator->submit (req);
+      st->last_submitted = req;
+      st->submitted_any = TRUE;
+    }
+  }
+
+  if (meta == NULL) {
+    GstAeFrameSettingsMeta *added = gst_buffer_add_ae_frame_settings_meta (buf,
+        taken.exposure_us, taken.gain_db, taken.focus, GST_AE_FRAME_SETTINGS_FLAG_NONE);
+    if (added && st->layout.format == ae::PixelFormat::Gray16)
+      added->bit_depth = bit_depth;
+  }
+
+  if (st->message_interval && st->frame % st->message_interval == 0) {
+    struct timespec ts1;
+    clock_gettime (CLOCK_MONOTONIC, &ts1);
+    guint64 ns = (guint64) ((ts1.tv_sec - ts0.tv_sec) * 1000000000LL +
+        (ts1.tv_nsec - ts0.tv_nsec));
+    post_message (self, buf, taken, out, m, ns);
+  }
+  st->frame++;
+  return GST_FLOW_OK;
+}
+
+static void
+gst_autoexposure_finalize (GObject * object)
+{
+  GstAutoexposure *self = GST_AUTOEXPOSURE (object);
+  delete self->actuator;
+  if (self->config->source)
+    gst_object_unref (self->config->source);
+  if (self->config->parameters)
+    gst_structure_free (self->config->parameters);
+  delete self->config;
+  delete self->stream;
+  G_OBJECT_CLASS (gst_autoexposure_parent_class)->finalize (object);
+}
+
+static void
+gst_autoexposure_init (GstAutoexposure * self)
+{
+  self->config = new AeConfig ();
+  self->config->commanded.exposure_us = DEFAULT_EXPOSURE_US;
+  self->config->limits.exposure_min_us = DEFAULT_EXPOSURE_MIN_US;
+  self->config->limits.exposure_max_us = DEFAULT_EXPOSURE_MAX_US;
+  self->config->limits.gain_min_db = DEFAULT_GAIN_MIN_DB;
+  self->config->limits.gain_max_db = DEFAULT_GAIN_MAX_DB;
+  self->config->limits.focus_min = -FOCUS_RANGE;
+  self->config->limits.focus_max = FOCUS_RANGE;
+  self->stream = new AeStream ();
+  self->actuator = new SourceActuator ();
+  gst_base_transform_set_in_place (GST_BASE_TRANSFORM (self), TRUE);
+  gst_base_transform_set_passthrough (GST_BASE_TRANSFORM (self), FALSE);
+}
+
+static void
+gst_autoexposure_class_init (GstAutoexposureClass * klass)
+{
+  GObjectClass *gobject_class = G_OBJECT_CLASS (klass);
+  GstElementClass *element_class = GST_ELEMENT_CLASS (klass);
+  GstBaseTransformClass *trans_class = GST_BASE_TRANSFORM_CLASS (klass);
+  const GParamFlags rw = (GParamFlags) (G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
+      G_PARAM_EXPLICIT_NOTIFY);
+  const GParamFlags rw_playing = (GParamFlags) (rw | GST_PARAM_MUTABLE_PLAYING);
+
+  gobject_class->set_property = gst_autoexposure_set_property;
+  gobject_class->get_property = gst_autoexposure_get_property;
+  gobject_class->finalize = gst_autoexposure_finalize;
+
+  properties[PROP_ALGORITHM] = g_param_spec_enum ("algorithm", "Algorithm",
+      "Exposure control method. Methods not implemented yet fail at start with an error",
+      GST_TYPE_AUTOEXPOSURE_ALGORITHM, DEFAULT_ALGORITHM, rw_playing);
+  properties[PROP_SOURCE] = g_param_spec_object ("source", "Source",
+      "Element to drive; NULL: the nearest upstream element with the exposure property",
+      GST_TYPE_ELEMENT, (GParamFlags) (rw | GST_PARAM_MUTABLE_READY));
+  properties[PROP_SOURCE_NAME] = g_param_spec_string ("source-name", "Source name",
+      "Name of the element to drive, looked up in the pipeline (used when 'source' is NULL)",
+      "", (GParamFlags) (rw | GST_PARAM_MUTABLE_READY));
+  properties[PROP_EXPOSURE_PROPERTY] = g_param_spec_string ("exposure-property",
+      "Exposure property",
+      "Source property written with the exposure in µs ('a::b' reaches a child of a child "
+      "proxy; v4l2src is driven through extra-controls); empty: exposure not driven",
+      "exposure", (GParamFlags) (rw | GST_PARAM_MUTABLE_READY));
+  properties[PROP_GAIN_PROPERTY] = g_param_spec_string ("gain-property", "Gain property",
+      "Source property written with the gain in dB (camera units for aravissrc); "
+      "empty: gain not driven", "gain", (GParamFlags) (rw | GST_PARAM_MUTABLE_READY));
+  properties[PROP_FOCUS_PROPERTY] = g_param_spec_string ("focus-property", "Focus property",
+      "Source property written with the focus position; empty: focus not driven", "",
+      (GParamFlags) (rw | GST_PARAM_MUTABLE_READY));
+  properties[PROP_EXPOSURE] = g_param_spec_double ("exposure", "Exposure",
+      "Commanded exposure time in µs, bound to the source; with algorithm=off the manual "
+      "setting, otherwise the start value (default: the source's own)",
+      0.001, 1e8, DEFAULT_EXPOSURE_US, rw_playing);
+  properties[PROP_GAIN] = g_param_spec_double ("gain", "Gain",
+      "Commanded gain in dB, bound to the source; with algorithm=off the manual setting",
+      -100.0, 100.0, 0.0, rw_playing);
+  properties[PROP_FOCUS] = g_param_spec_double ("focus", "Focus",
+      "Commanded focus position (source units), bound to the source when focus-property is set",
+      -FOCUS_RANGE, FOCUS_RANGE, 0.0, rw_playing);
+  properties[PROP_EXPOSURE_MIN] = g_param_spec_double ("exposure-min", "Exposure min",
+      "Shortest exposure the controller may ask for, µs (also bounded by the camera)",
+      0.001, 1e8, DEFAULT_EXPOSURE_MIN_US, rw_playing);
+  properties[PROP_EXPOSURE_MAX] = g_param_spec_double ("exposure-max", "Exposure max",
+      "Longest exposure the controller may ask for, µs (also bounded by the camera and, with "
+      "limit-to-frame-period, by the frame period); gain is added only beyond it",
+      0.001, 1e8, DEFAULT_EXPOSURE_MAX_US, rw_playing);
+  properties[PROP_GAIN_MIN] = g_param_spec_double ("gain-min", "Gain min",
+      "Lowest gain the controller may ask for, dB", -100.0, 100.0, DEFAULT_GAIN_MIN_DB,
+      rw_playing);
+  properties[PROP_GAIN_MAX] = g_param_spec_double ("gain-max", "Gain max",
+      "Highest gain the controller may ask for, dB", -100.0, 100.0, DEFAULT_GAIN_MAX_DB,
+      rw_playing);
+  properties[PROP_FOCUS_MIN] = g_param_spec_double ("focus-min", "Focus min",
+      "Lowest focus position the controller may ask for", -FOCUS_RANGE, FOCUS_RANGE,
+      -FOCUS_RANGE, rw_playing);
+  properties[PROP_FOCUS_MAX] = g_param_spec_double ("focus-max", "Focus max",
+      "Highest focus position the controller may ask for", -FOCUS_RANGE, FOCUS_RANGE,
+      FOCUS_RANGE, rw_playing);
+  properties[PROP_FLICKER_PERIOD] = g_param_spec_double ("flicker-period", "Flicker period",
+      "Mains flicker period in µs (10000 at 50 Hz, 8333 at 60 Hz): shutters longer than it "
+      "are whole multiples of it; 0: off", 0.0, 1e6, 0.0, rw_playing);
+  properties[PROP_LIMIT_TO_FRAME_PERIOD] = g_param_spec_boolean ("limit-to-frame-period",
+      "Limit to frame period",
+      "Never ask for an exposure longer than one frame period of the negotiated framerate",
+      TRUE, rw_playing);
+  properties[PROP_TARGET] = g_param_spec_double ("target", "Target",
+      "Mean brightness wanted by the mean methods, fraction 0..1 of the output range",
+      0.0, 1.0, DEFAULT_TARGET, rw_playing);
+  properties[PROP_METERING] = g_param_spec_enum ("metering", "Metering",
+      "Weighting of the frame for the mean (ignored while roi is set)",
+      GST_TYPE_AUTOEXPOSURE_METERING, GST_AUTOEXPOSURE_METERING_FRAME, rw_playing);
+  properties[PROP_ROI] = g_param_spec_string ("roi", "Region of interest",
+      "Meter only this rectangle, \"x,y,width,height\" in fractions of the frame "
+      "(e.g. 0.25,0.25,0.5,0.5); empty: use 'metering'", "", rw_playing);
+  properties[PROP_CONTROL_DELAY] = g_param_spec_uint ("control-delay", "Control delay",
+      "Frames between a request and the first frame taken with it, for sources that do not "
+      "attach a frame-settings meta", 0, 16, DEFAULT_CONTROL_DELAY, rw_playing);
+  properties[PROP_MESSAGE_INTERVAL] = g_param_spec_uint ("message-interval",
+      "Message interval", "Post an 'autoexposure' element message every N frames; 0: never",
+      0, G_MAXUINT, DEFAULT_MESSAGE_INTERVAL, rw_playing);
+  properties[PROP_PARAMETERS] = g_param_spec_boxed ("parameters", "Parameters",
+      "Algorithm tuning as a structure, e.g. \"mean,damping=0.5,dead-band=0.03\" "
+      "(see docs/elements.md); unknown fields or values out of range are rejected",
+      GST_TYPE_STRUCTURE, rw_playing);
+  properties[PROP_BIT_DEPTH] = g_param_spec_uint ("bit-depth", "Bit depth",
+      "Significant bits of GRAY16_LE samples; 0: from the frame-settings meta, else 16",
+      0, 16, 0, rw_playing);
+  g_object_class_install_properties (gobject_class, N_PROPERTIES, properties);
+
+  gst_element_class_set_static_metadata (element_class, "Auto exposure",
+      "Filter/Analyzer/Video",
+      "Drives a camera source's exposure, gain and focus from what each frame shows",
+      "autoexposure developers");
+  gst_element_class_add_static_pad_template (element_class, &sink_template);
+  gst_element_class_add_static_pad_template (element_class, &src_template);
+
+  trans_class->start = GST_DEBUG_FUNCPTR (gst_autoexposure_start);
+  trans_class->stop = GST_DEBUG_FUNCPTR (gst_autoexposure_stop);
+  trans_class->set_caps = GST_DEBUG_FUNCPTR (gst_autoexposure_set_caps);
+  trans_class->accept_caps = GST_DEBUG_FUNCPTR (gst_autoexposure_accept_caps);
+  trans_class->transform_ip = GST_DEBUG_FUNCPTR (gst_autoexposure_transform_ip);
+
+  gst_type_mark_as_plugin_api (GST_TYPE_AUTOEXPOSURE_ALGORITHM, (GstPluginAPIFlags) 0);
+  gst_type_mark_as_plugin_api (GST_TYPE_AUTOEXPOSURE_METERING, (GstPluginAPIFlags) 0);
+}

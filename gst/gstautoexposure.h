@@ -1,0 +1,37 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#pragma once
+
+#include <gst/gst.h>
+#include <gst/base/gstbasetransform.h>
+
+G_BEGIN_DECLS
+
+#define GST_TYPE_AUTOEXPOSURE (gst_autoexposure_get_type ())
+G_DECLARE_FINAL_TYPE (GstAutoexposure, gst_autoexposure, GST, AUTOEXPOSURE, GstBaseTransform)
+
+/* Values of the `algorithm` property; the same order as autoexposure::Algorithm. */
+typedef enum {
+  GST_AUTOEXPOSURE_ALGORITHM_MEAN,
+  GST_AUTOEXPOSURE_ALGORITHM_DETECTION_FOCUS,
+  GST_AUTOEXPOSURE_ALGORITHM_GAMMA_LINEAR,
+  GST_AUTOEXPOSURE_ALGORITHM_GAMMA_NONLINEAR,
+  GST_AUTOEXPOSURE_ALGORITHM_GRADIENT_ASCENT,
+  GST_AUTOEXPOSURE_ALGORITHM_NOISE_AWARE,
+  GST_AUTOEXPOSURE_ALGORITHM_PARTICLE_FILTER,
+  GST_AUTOEXPOSURE_ALGORITHM_SWEEP,
+  GST_AUTOEXPOSURE_ALGORITHM_OFF,
+} GstAutoexposureAlgorithm;
+
+typedef enum {
+  GST_AUTOEXPOSURE_METERING_FRAME,
+  GST_AUTOEXPOSURE_METERING_CENTRE_WEIGHTED,
+} GstAutoexposureMetering;
+
+#define GST_TYPE_AUTOEXPOSURE_ALGORITHM (gst_autoexposure_algorithm_get_type ())
+GType gst_autoexposure_algorithm_get_type (void);
+#define GST_TYPE_AUTOEXPOSURE_METERING (gst_autoexposure_metering_get_type ())
+GType gst_autoexposure_metering_get_type (void);
+
+GST_ELEMENT_REGISTER_DECLARE (autoexposure);
+
+G_END_DECLS

@@ -1,0 +1,128 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#include "image_view_from_buffer.h"
+
+#include <cstring>
+
+using autoexposure::ImageView;
+using autoexposure::PixelFormat;
+
+namespace {
+
+gboolean
+packed_format (GstVideoFormat f, PixelFormat * out)
+{
+  switch (f) {
+    case GST_VIDEO_FORMAT_GRAY8:
+    case GST_VIDEO_FORMAT_I420:
+    case GST_VIDEO_FORMAT_NV12:
+      *out = PixelFormat::Gray8;
+      return TRUE;
+    case GST_VIDEO_FORMAT_GRAY16_LE:
+      *out = PixelFormat::Gray16;
+      return TRUE;
+    case GST_VIDEO_FORMAT_RGB:
+      *out = PixelFormat::Rgb24;
+      return TRUE;
+    case GST_VIDEO_FORMAT_BGR:
+      *out = PixelFormat::Bgr24;
+      return TRUE;
+    case GST_VIDEO_FORMAT_RGBx:
+      *out = PixelFormat::Rgbx32;
+      return TRUE;
+    case GST_VIDEO_FORMAT_BGRx:
+      *out = PixelFormat::Bgrx32;
+      return TRUE;
+    case GST_VIDEO_FORMAT_xRGB:
+      *out = PixelFormat::Xrgb32;
+      return TRUE;
+    case GST_VIDEO_FORMAT_xBGR:
+      *out = PixelFormat::Xbgr32;
+      return TRUE;
+    default:
+      return FALSE;
+  }
+}
+
+}  // namespace
+
+gboolean
+ae_frame_layout_from_caps (const GstCaps * caps, AeFrameLayout * layout,
+    std::string * error)
+{
+  if (caps == NULL || gst_caps_get_size (caps) != 1 || !gst_caps_is_fixed (caps)) {
+    *error = "caps are not fixed";
+    return FALSE;
+  }
+  const GstStructure *s = gst_caps_get_structure (caps, 0);
+  AeFrameLayout l;
+
+  if (gst_structure_has_name (s, "video/x-bayer")) {
+    const gchar *fmt = gst_structure_get_string (s, "format");
+    if (!gst_structure_get_int (s, "width", &l.width) ||
+        !gst_structure_get_int (s, "height", &l.height) || fmt == NULL ||
+        (strcmp (fmt, "bggr") && strcmp (fmt, "rggb") && strcmp (fmt, "grbg")
+            && strcmp (fmt, "gbrg"))) {
+      *error = "Bayer caps need width, height and an 8-bit format";
+      return FALSE;
+    }
+    l.format = PixelFormat::Bayer8;
+    /* As bayer2rgb and the camera sources lay it out: rows 4-byte aligned. */
+    l.stride = GST_ROUND_UP_4 (l.width);
+    if (!gst_structure_get_fraction (s, "framerate", &l.fps_n, &l.fps_d)) {
+      l.fps_n = 0;
+      l.fps_d = 1;
+    }
+    *layout = l;
+    return TRUE;
+  }
+
+  GstVideoInfo info;
+  if (!gst_video_info_from_caps (&info, caps)) {
+    *error = "caps are not a raw video format";
+    return FALSE;
+  }
+  if (!packed_format (GST_VIDEO_INFO_FORMAT (&info), &l.format)) {
+    *error = std::string ("format ") +
+        gst_video_format_to_string (GST_VIDEO_INFO_FORMAT (&info)) + " is not metered";
+    return FALSE;
+  }
+  l.width = GST_VIDEO_INFO_WIDTH (&info);
+  l.height = GST_VIDEO_INFO_HEIGHT (&info);
+  l.offset = GST_VIDEO_INFO_PLANE_OFFSET (&info, 0);
+  l.stride = GST_VIDEO_INFO_PLANE_STRIDE (&info, 0);
+  l.fps_n = GST_VIDEO_INFO_FPS_N (&info);
+  l.fps_d = GST_VIDEO_INFO_FPS_D (&info);
+  *layout = l;
+  return TRUE;
+}
+
+ImageView
+ae_image_view (const AeFrameLayout * layout, GstBuffer * buffer,
+    const GstMapInfo * map, int bit_depth)
+{
+  gsize offset = layout->offset;
+  gint stride = layout->stride;
+
+  GstVideoMeta *vmeta = gst_buffer_get_video_meta (buffer);
+  if (vmeta != NULL && layout->format != PixelFormat::Bayer8) {
+    offset = vmeta->offset[0];
+    stride = vmeta->stride[0];
+  }
+
+  ImageView v;
+  v.format = layout->format;
+  v.width = layout->width;
+  v.height = layout->height;
+  v.stride_bytes = stride;
+  v.bit_depth = layout->format == PixelFormat::Gray16 ? bit_depth : 8;
+
+  /* The last row only needs its pixels, not a whole stride. */
+  const gsize bpp = layout->format == PixelFormat::Gray16 ? 2 :
+      layout->format == PixelFormat::Rgb24 || layout->format == PixelFormat::Bgr24 ? 3 :
+      layout->format == PixelFormat::Gray8 || layout->format == PixelFormat::Bayer8 ? 1 : 4;
+  const gsize needed = offset + (gsize) stride * (layout->height - 1) + bpp * layout->width;
+  if (stride <= 0 || map->size < needed)
+    return ImageView ();
+  v.data = map->data + offset;
+  return v;
+}

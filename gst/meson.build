@@ -1,0 +1,34 @@
+# Public helpers other elements and applications link against: the
+# frame-settings meta (and, later, the detection event).
+gstae_lib = shared_library('gstautoexposure-1.0',
+  'frame-settings-meta.c',
+  c_args : ['-DBUILDING_GST_AUTOEXPOSURE'],
+  include_directories : core_inc,
+  dependencies : [gst_dep],
+  version : meson.project_version(),
+  install : true)
+gstae_dep = declare_dependency(link_with : gstae_lib,
+  include_directories : core_inc,
+  dependencies : [gst_dep])
+
+pkg.generate(gstae_lib,
+  name : 'gstreamer-autoexposure-1.0',
+  description : 'Frame-settings meta and detection event of the autoexposure plugin',
+  subdirs : ['gstreamer-1.0'],
+  requires : ['gstreamer-1.0'])
+
+plugin_cpp_args = ['-DPACKAGE="autoexposure"', '-DVERSION="@0@"'.format(meson.project_version())]
+if aravis_dep.found()
+  plugin_cpp_args += ['-DHAVE_ARAVIS=1']
+endif
+
+gst_plugin = library('gstautoexposure',
+  'plugin.cpp',
+  'gstautoexposure.cpp',
+  'source_actuator.cpp',
+  'image_view_from_buffer.cpp',
+  'gsthdrsimsrc.cpp',
+  cpp_args : plugin_cpp_args,
+  dependencies : [core_dep, gstae_dep, gst_dep, gstbase_dep, gstvideo_dep, aravis_dep],
+  install : true,
+  install_dir : gst_dep.get_variable('pluginsdir'))

@@ -1,0 +1,82 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "autoexposure/exposure_settings.h"
+#include "autoexposure/image_view.h"
+#include "autoexposure/metering.h"
+#include "autoexposure/parameters.h"
+
+namespace autoexposure {
+
+enum class ControllerState { Searching, Converged, Locked, Probing };
+const char *controller_state_name(ControllerState state);
+
+/** Everything a controller may look at for one frame. */
+struct FrameContext {
+	std::uint64_t frame = 0;          /**< counts up from 0 since start */
+	const ImageView *image = nullptr; /**< the frame's luma source */
+	ExposureSettings taken_with;      /**< what this frame was really taken with */
+	const MeteringSpec *metering = nullptr;
+	MeteringResult meter;             /**< metering of @ref image under @ref metering */
+};
+
+struct ControllerOutput {
+	bool has_request = false;   /**< false: leave the camera as it is */
+	ExposureSettings request;   /**< within the limits given to configure() */
+	double metric = 0.0;        /**< the value the algorithm optimises */
+	ControllerState state = ControllerState::Searching;
+};
+
+/**
+ * An exposure algorithm. It sees each frame paired with the settings the
+ * frame was taken with and answers with the settings to ask for next. It
+ * never sees GStreamer types; the element does the pairing and actuation.
+ */
+class Controller
+{
+public:
+	virtual ~Controller() = default;
+
+	virtual const char *name() const = 0;
+
+	/** Called before the first frame and whenever limits change; resets the search. */
+	virtual void configure(const ExposureLimits &limits, const ExposureSettings &start) = 0;
+
+	virtual ControllerOutput process(const FrameContext &frame) = 0;
+
+	/** Mean brightness wanted, fraction 0..1 of the output range (mean-based methods). */
+	virtual void set_target(double target) { (void)target; }
+
+	ParameterTable &parameters() { return parameters_; }
+	const ParameterTable &parameters() const { return parameters_; }
+
+protected:
+	ParameterTable parameters_;
+};
+
+/** The algorithm names, as the element's `algorithm` enum spells them. */
+enum class Algorithm {
+	Mean,
+	DetectionFocus,
+	GammaLinear,
+	GammaNonlinear,
+	GradientAscent,
+	NoiseAware,
+	ParticleFilter,
+	Sweep,
+	Off,
+};
+
+const char *algorithm_name(Algorithm algorithm);
+
+/**
+ * A new controller for @p algorithm, or nullptr with a reason in *error when
+ * it is not implemented (or is `off`, which needs none).
+ */
+std::unique_ptr<Controller> create_controller(Algorithm algorithm, std::string *error);
+
+} /* namespace autoexposure */

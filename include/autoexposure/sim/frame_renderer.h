@@ -1,0 +1,97 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+
+#include <opencv2/core/mat.hpp>
+
+#include "autoexposure/exposure_settings.h"
+#include "autoexposure/sim/illumination_script.h"
+#include "autoexposure/sim/motion_path.h"
+#include "autoexposure/sim/scene_source.h"
+#include "autoexposure/sim/sensor_model.h"
+
+namespace autoexposure::sim {
+
+enum class OutputFormat {
+	Gray8,  /**< luminance, one byte */
+	Gray16, /**< luminance, little-endian 16-bit word holding bit_depth bits */
+	Bgr24,  /**< three bytes B, G, R, each channel a sensor of its own */
+};
+
+struct FrameFormat {
+	OutputFormat format = OutputFormat::Gray8;
+	int width = 640;
+	int height = 480;
+
+	bool operator==(const FrameFormat &o) const
+	{
+		return format == o.format && width == o.width && height == o.height;
+	}
+	bool operator!=(const FrameFormat &o) const { return !(*this == o); }
+};
+
+/** What one frame is taken with. */
+struct FrameRequest {
+	std::uint64_t index = 0; /**< frames since start: drives scripts, motion, noise */
+	double time_s = 0.0;     /**< shutter opening, stream time (flicker) */
+	ExposureSettings settings;
+};
+
+/**
+ * Renders frames of a scene through the camera model. The scene is resampled
+ * to the frame height (and the motion's overscan width) once per format, and
+ * defocused once per focus value, so a frame costs only the illumination
+ * sum, the crop, the noise and the quantisation.
+ */
+class FrameRenderer
+{
+public:
+	explicit FrameRenderer(std::shared_ptr<const SceneSource> scene);
+
+	void set_format(const FrameFormat &format);
+	/** For Gray8 and Bgr24 the bit depth is forced to 8. */
+	void set_sensor(const SensorParameters &params);
+	void set_illumination(const IlluminationScript &script) { illumination_ = script; }
+	void set_motion(const MotionPath &motion);
+	void set_seed(std::uint32_t seed) { seed_ = seed; }
+
+	const FrameFormat &format() const { return format_; }
+	const SensorModel &sensor() const { return sensor_; }
+
+	/** Bytes of one row without padding. */
+	std::size_t row_bytes() const;
+
+	/** Renders @p request into @p data (rows @p stride_bytes apart, ≥ row_bytes()). */
+	void render(const FrameRequest &request, std::uint8_t *data,
+		    std::ptrdiff_t stride_bytes);
+
+private:
+	struct CachedLayer {
+		std::string name;
+		cv::Mat base;    /**< resampled radiance, CV_32F (gray) or CV_32FC3 */
+		cv::Mat blurred; /**< base defocused by blurred_sigma_ */
+	};
+
+	void prepare_layers();
+	const cv::Mat &layer_at_focus(CachedLayer &layer, double sigma_px);
+	void render_rows(int y_begin, int y_end, const FrameRequest &request,
+			 const std::vector<const cv::Mat *> &layers,
+			 const std::vector<float> &factors, int crop_x,
+			 std::uint8_t *data, std::ptrdiff_t stride_bytes) const;
+
+	std::shared_ptr<const SceneSource> scene_;
+	FrameFormat format_;
+	SensorParameters sensor_params_;
+	SensorModel sensor_;
+	IlluminationScript illumination_;
+	MotionPath motion_;
+	std::uint32_t seed_ = 0;
+
+	std::vector<CachedLayer> layers_; /**< empty until prepared for format_ */
+	double blurred_sigma_ = -1.0;
+};
+
+} /* namespace autoexposure::sim */

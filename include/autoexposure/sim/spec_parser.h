@@ -1,0 +1,56 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace autoexposure::sim {
+
+/**
+ * One term of a script such as "ramp,from=1,to=0.5,frames=60": a name and
+ * its key=value fields, in the spirit of a GstStructure string (which the
+ * core cannot use). Type casts like "(double)2" are accepted and ignored.
+ */
+struct SpecTerm {
+	std::string name;
+	std::vector<std::pair<std::string, std::string>> fields;
+};
+
+/**
+ * Splits "name,key=value,…;name,…" into terms. Blank terms (a trailing ';')
+ * are skipped. False and a reason in *error on an empty name, a field without
+ * '=', or a key given twice.
+ */
+bool parse_spec_list(const std::string &text, std::vector<SpecTerm> *terms,
+		     std::string *error);
+
+/**
+ * Reads typed fields out of one term and remembers which it has seen, so a
+ * misspelt key is reported instead of silently ignored.
+ */
+class SpecFieldReader
+{
+public:
+	explicit SpecFieldReader(const SpecTerm &term);
+
+	/**
+	 * Reads @p key as a finite number in [min_value, max_value]. A missing
+	 * optional key leaves *value untouched and succeeds.
+	 */
+	bool number(const char *key, double *value, double min_value,
+		    double max_value, bool required, std::string *error);
+	/** Reads @p key as a word that must be one of @p allowed. */
+	bool word(const char *key, std::string *value,
+		  const std::vector<std::string> &allowed, std::string *error);
+	/** False when the term holds a key none of the reads above asked for. */
+	bool all_used(std::string *error) const;
+
+private:
+	const std::string *find(const char *key);
+
+	const SpecTerm &term_;
+	std::vector<bool> used_;
+};
+
+} /* namespace autoexposure::sim */

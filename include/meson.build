@@ -1,0 +1,15 @@
+core_inc = include_directories('.')
+
+install_headers(
+  'autoexposure/image_view.h',
+  'autoexposure/metering.h',
+  'autoexposure/exposure_settings.h',
+  'autoexposure/exposure_allocator.h',
+  'autoexposure/delayed_settings.h',
+  'autoexposure/parameters.h',
+  'autoexposure/controller.h',
+  'autoexposure/mean_controller.h',
+  subdir : 'autoexposure')
+install_subdir('autoexposure/sim', install_dir : get_option('includedir') / 'autoexposure')
+install_headers('gst/autoexposure/frame-settings-meta.h',
+  subdir : 'gstreamer-1.0/gst/autoexposure')

@@ -1,0 +1,60 @@
+project('autoexposure', 'cpp', 'c',
+  version : '0.1.0',
+  license : 'LGPL-2.1-or-later',
+  meson_version : '>= 0.63',
+  default_options : ['cpp_std=c++17', 'c_std=gnu11', 'warning_level=1',
+                     'buildtype=release', 'b_ndebug=if-release'])
+
+cxx = meson.get_compiler('cpp')
+cc = meson.get_compiler('c')
+
+# GStreamer's warning flags (as gst-plugins-good uses them), kept where the
+# compiler knows them.
+warning_flags = [
+  '-Wmissing-declarations', '-Wredundant-decls', '-Wwrite-strings',
+  '-Wformat', '-Wformat-security', '-Winit-self', '-Wmissing-include-dirs',
+  '-Waddress', '-Wno-multichar', '-Wvla', '-Wpointer-arith',
+  '-Wundef', '-Wshadow=local',
+]
+add_project_arguments(cxx.get_supported_arguments(warning_flags), language : 'cpp')
+add_project_arguments(cc.get_supported_arguments(warning_flags + [
+  '-Wmissing-prototypes', '-Wold-style-definition', '-Wnested-externs',
+  '-Wdeclaration-after-statement']), language : 'c')
+add_project_arguments('-fvisibility=hidden', language : ['c', 'cpp'])
+
+gst_req = '>= 1.22'
+gst_dep = dependency('gstreamer-1.0', version : gst_req)
+gstbase_dep = dependency('gstreamer-base-1.0', version : gst_req)
+gstvideo_dep = dependency('gstreamer-video-1.0', version : gst_req)
+gstcheck_dep = dependency('gstreamer-check-1.0', version : gst_req, required : get_option('tests'))
+thread_dep = dependency('threads')
+
+# OpenCV: the .pc file ships only with the all-in-one libopencv-dev; the
+# narrower -dev packages the core needs are found by library name.
+opencv_dep = dependency('opencv4', required : false)
+if not opencv_dep.found()
+  opencv_libs = []
+  foreach m : ['core', 'imgproc', 'imgcodecs']
+    opencv_libs += cxx.find_library('opencv_' + m)
+  endforeach
+  opencv_inc = get_option('opencv-include-dir')
+  opencv_dep = declare_dependency(dependencies : opencv_libs,
+    compile_args : ['-isystem', opencv_inc])
+endif
+
+aravis_dep = dependency('aravis-0.8', required : get_option('aravis'))
+
+plugins_install_dir = join_paths(get_option('libdir'), 'gstreamer-1.0')
+
+subdir('include')
+subdir('src')
+subdir('gst')
+if get_option('tools')
+  subdir('tools')
+endif
+if get_option('examples')
+  subdir('examples')
+endif
+if get_option('tests')
+  subdir('tests')
+endif

@@ -1,0 +1,256 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#include "autoexposure/metering.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+
+namespace autoexposure {
+
+bool NormalizedRect::valid(std::string *error) const
+{
+	const bool finite = std::isfinite(x) && std::isfinite(y) && std::isfinite(width) &&
+			    std::isfinite(height);
+	const double eps = 1e-9;
+	if (!finite || width <= 0.0 || height <= 0.0 || x < 0.0 || y < 0.0 ||
+	    x + width > 1.0 + eps || y + height > 1.0 + eps) {
+		if (error)
+			*error = "a region must lie inside the frame: x, y ≥ 0, width and "
+				 "height > 0, x + width ≤ 1, y + height ≤ 1 (got " +
+				 to_string() + ")";
+		return false;
+	}
+	return true;
+}
+
+bool NormalizedRect::parse(const std::string &text, NormalizedRect *out, std::string *error)
+{
+	double v[4];
+	const char *p = text.c_str();
+	for (int i = 0; i < 4; i++) {
+		char *end = nullptr;
+		v[i] = std::strtod(p, &end);
+		if (end == p) {
+			if (error)
+				*error = "expected four numbers \"x,y,width,height\", got \"" + text + "\"";
+			return false;
+		}
+		p = end;
+		while (*p == ' ')
+			p++;
+		if (i < 3) {
+			if (*p != ',') {
+				if (error)
+					*error = "expected four comma-separated numbers "
+						 "\"x,y,width,height\", got \"" + text + "\"";
+				return false;
+			}
+			p++;
+		}
+	}
+	if (*p != '\0') {
+		if (error)
+			*error = "trailing characters after \"x,y,width,height\" in \"" + text + "\"";
+		return false;
+	}
+	NormalizedRect r{v[0], v[1], v[2], v[3]};
+	if (!r.valid(error))
+		return false;
+	*out = r;
+	return true;
+}
+
+std::string NormalizedRect::to_string() const
+{
+	char buf[128];
+	std::snprintf(buf, sizeof(buf), "%g,%g,%g,%g", x, y, width, height);
+	return buf;
+}
+
+bool WeightMask::valid(std::string *error) const
+{
+	if (cols <= 0 || rows <= 0 || weights.size() != static_cast<std::size_t>(cols) * rows) {
+		if (error)
+			*error = "a weight mask needs cols × rows weights";
+		return false;
+	}
+	double total = 0.0;
+	for (float w : weights) {
+		if (!std::isfinite(w) || w < 0.0f) {
+			if (error)
+				*error = "mask weights must be finite and ≥ 0";
+			return false;
+		}
+		total += w;
+	}
+	if (total <= 0.0) {
+		if (error)
+			*error = "a weight mask must have some weight";
+		return false;
+	}
+	return true;
+}
+
+WeightMask WeightMask::centre_weighted()
+{
+	WeightMask m;
+	m.cols = m.rows = 16;
+	m.weights.resize(256);
+	for (int r = 0; r < 16; r++) {
+		for (int c = 0; c < 16; c++) {
+			const double dx = (c + 0.5) / 16.0 - 0.5;
+			const double dy = (r + 0.5) / 16.0 - 0.5;
+			const double s = 0.25;
+			m.weights[r * 16 + c] =
+				static_cast<float>(std::exp(-(dx * dx + dy * dy) / (2 * s * s)));
+		}
+	}
+	return m;
+}
+
+namespace {
+
+struct CellSums {
+	std::uint64_t sum = 0;
+	std::uint64_t saturated = 0;
+	std::uint64_t dark = 0;
+	std::uint64_t count = 0;
+};
+
+/* One run of samples into a cell; written so the compiler vectorises it. */
+template<typename T>
+void accumulate(const T *p, int n, unsigned lo, unsigned hi, CellSums *cell)
+{
+	std::uint64_t sum = 0;
+	std::uint32_t sat = 0, dark = 0;
+	for (int x = 0; x < n; x++) {
+		const unsigned v = p[x];
+		sum += v;
+		sat += v >= hi;
+		dark += v <= lo;
+	}
+	cell->sum += sum;
+	cell->saturated += sat;
+	cell->dark += dark;
+	cell->count += static_cast<std::uint64_t>(n);
+}
+
+/* Pixel index range [first, last) whose centres fall in [a, b) of a side of n pixels. */
+void pixel_range(double a, double b, int n, int *first, int *last)
+{
+	*first = std::clamp(static_cast<int>(std::ceil(a * n - 0.5)), 0, n);
+	*last = std::clamp(static_cast<int>(std::ceil(b * n - 0.5)), 0, n);
+	if (*last <= *first) {
+		/* A region thinner than a pixel still meters the pixel it covers. */
+		*first = std::clamp(static_cast<int>(std::floor((a + b) * 0.5 * n)), 0, n - 1);
+		*last = *first + 1;
+	}
+}
+
+/*
+ * Sums over the luma pixels [x0,x1) × [y0,y1), split into cols × rows cells
+ * of (nearly) equal size.
+ */
+std::vector<CellSums> sum_cells(const ImageView &img, int x0, int x1, int y0, int y1,
+				int cols, int rows)
+{
+	std::vector<CellSums> cells(static_cast<std::size_t>(cols) * rows);
+	std::vector<int> col_start(cols + 1);
+	for (int c = 0; c <= cols; c++)
+		col_start[c] = x0 + static_cast<int>((static_cast<long>(x1 - x0) * c) / cols);
+
+	const unsigned max = static_cast<unsigned>(img.luma_max());
+	const unsigned hi = static_cast<unsigned>(std::ceil(0.98 * max));
+	const unsigned lo = static_cast<unsigned>(std::floor(0.02 * max));
+
+	thread_local std::vector<std::uint16_t> scratch;
+	const bool direct8 = img.format == PixelFormat::Gray8;
+	const bool direct16 = img.format == PixelFormat::Gray16 && img.bit_depth == 16;
+	if (!direct8 && !direct16)
+		scratch.resize(static_cast<std::size_t>(img.luma_width()));
+
+	for (int y = y0; y < y1; y++) {
+		const int r = static_cast<int>((static_cast<long>(y - y0) * rows) / (y1 - y0));
+		CellSums *row_cells = &cells[static_cast<std::size_t>(r) * cols];
+		if (direct8) {
+			const std::uint8_t *p = img.row(y);
+			for (int c = 0; c < cols; c++)
+				accumulate(p + col_start[c], col_start[c + 1] - col_start[c], lo, hi,
+					   &row_cells[c]);
+		} else if (direct16) {
+			const auto *p = reinterpret_cast<const std::uint16_t *>(img.row(y));
+			for (int c = 0; c < cols; c++)
+				accumulate(p + col_start[c], col_start[c + 1] - col_start[c], lo, hi,
+					   &row_cells[c]);
+		} else {
+			img.luma_row(y, scratch.data());
+			for (int c = 0; c < cols; c++)
+				accumulate(scratch.data() + col_start[c],
+					   col_start[c + 1] - col_start[c], lo, hi, &row_cells[c]);
+		}
+	}
+	return cells;
+}
+
+MeteringResult weigh(const std::vector<CellSums> &cells, const float *weights, unsigned max)
+{
+	double sum = 0.0, sat = 0.0, dark = 0.0, count = 0.0;
+	for (std::size_t i = 0; i < cells.size(); i++) {
+		const double w = weights ? weights[i] : 1.0;
+		sum += w * static_cast<double>(cells[i].sum);
+		sat += w * static_cast<double>(cells[i].saturated);
+		dark += w * static_cast<double>(cells[i].dark);
+		count += w * static_cast<double>(cells[i].count);
+	}
+	MeteringResult r;
+	if (count <= 0.0)
+		return r;
+	r.mean = sum / (count * max);
+	r.saturated_fraction = sat / count;
+	r.dark_fraction = dark / count;
+	r.weight = count;
+	return r;
+}
+
+} /* namespace */
+
+MeteringResult meter(const ImageView &image, const MeteringSpec &spec)
+{
+	if (!image.valid())
+		return {};
+
+	const int w = image.luma_width();
+	const int h = image.luma_height();
+	const unsigned max = static_cast<unsigned>(image.luma_max());
+
+	switch (spec.mode) {
+	case MeteringMode::FullFrame:
+		return weigh(sum_cells(image, 0, w, 0, h, 1, 1), nullptr, max);
+	case MeteringMode::Rectangle: {
+		if (!spec.rect.valid())
+			return {};
+		int x0, x1, y0, y1;
+		pixel_range(spec.rect.x, spec.rect.x + spec.rect.width, w, &x0, &x1);
+		pixel_range(spec.rect.y, spec.rect.y + spec.rect.height, h, &y0, &y1);
+		return weigh(sum_cells(image, x0, x1, y0, y1, 1, 1), nullptr, max);
+	}
+	case MeteringMode::CentreWeighted:
+	case MeteringMode::Mask: {
+		static const WeightMask centre = WeightMask::centre_weighted();
+		const WeightMask &m = spec.mode == MeteringMode::Mask ? spec.mask : centre;
+		if (!m.valid())
+			return {};
+		/* A mask finer than the image cannot be honoured cell by cell. */
+		const int cols = std::min(m.cols, w);
+		const int rows = std::min(m.rows, h);
+		if (cols != m.cols || rows != m.rows)
+			return {};
+		return weigh(sum_cells(image, 0, w, 0, h, cols, rows), m.weights.data(), max);
+	}
+	}
+	return {};
+}
+
+} /* namespace autoexposure */

@@ -1,0 +1,28 @@
+gtest_dep = dependency('gtest', main : true)
+
+# An isolated registry: only this build's plugin, unless a test adds the
+# system plugin directory itself (aravissrc tests).
+test_env = environment()
+test_env.set('GST_PLUGIN_SYSTEM_PATH_1_0', '')
+test_env.set('GST_PLUGIN_PATH_1_0', meson.project_build_root() / 'gst')
+test_env.set('GST_REGISTRY_1_0', meson.current_build_dir() / 'registry.bin')
+test_env.set('GST_PLUGIN_SYSTEM_DIR', gst_dep.get_variable('pluginsdir'))
+test_env.set('AE_SHARED_DATA', meson.project_source_root() / '..' / 'shared' / 'data')
+test_env.set('OPENCV_IO_ENABLE_OPENEXR', '1')
+test_env.set('GST_DEBUG', '*:1')
+
+core_tests = {
+  'test_image_view' : files('core/test_image_view.cpp'),
+  'test_metering' : files('core/test_metering.cpp'),
+  'test_exposure_allocator' : files('core/test_exposure_allocator.cpp'),
+  'test_delayed_settings' : files('core/test_delayed_settings.cpp'),
+  'test_parameters' : files('core/test_parameters.cpp'),
+  'test_mean_controller' : files('core/test_mean_controller.cpp'),
+}
+
+foreach name, src : core_tests
+  exe = executable(name, src, dependencies : [core_dep, gtest_dep])
+  test(name, exe, env : test_env, suite : 'core', timeout : 120)
+endforeach
+
+subdir('sim')

@@ -1,0 +1,1 @@
+# Tests of the simulated camera (camera model, scenes, hdrsimsrc).
