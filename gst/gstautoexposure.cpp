@@ -108,6 +108,7 @@ struct AeConfig {
   GstStructure *parameters = nullptr;
   guint bit_depth = 0;
   guint generation = 0;           /* bumped on every change the stream must see */
+  guint command_generation = 0;   /* bumped when the application sets exposure/gain/focus */
 };
 
 /* State of the streaming thread only. */
@@ -132,6 +133,7 @@ struct AeStream {
   gboolean prepared = FALSE;
   ae::ExposureSettings last_submitted;
   gboolean submitted_any = FALSE;
+  guint seen_command_generation = 0;
 };
 
 struct _GstAutoexposure {
@@ -342,6 +344,9 @@ gst_autoexposure_set_property (GObject * object, guint prop_id, const GValue * v
         dst = v;
         notify = TRUE;
       }
+      /* The application's own setting is a request the history must know. */
+      if (!SourceActuator::in_worker ())
+        c->command_generation++;
       break;
     }
     case PROP_EXPOSURE_MIN:
@@ -579,7 +584,8 @@ sync_config (GstAutoexposure * self)
   st->bit_depth = c->bit_depth;
   st->user_limits = c->limits;
   st->limit_to_frame_period = c->limit_to_frame_period;
-  st->history.set_control_delay (c->control_delay);
+  if (st->history.control_delay () != c->control_delay)
+    st->history.set_control_delay (c->control_delay);
   if (c->has_roi) {
     st->metering.mode = ae::MeteringMode::Rectangle;
     st->metering.rect = c->roi;
@@ -682,6 +688,25 @@ gst_autoexposure_accept_caps (GstBaseTransform * trans, GstPadDirection directio
     g_free (s);
   }
   return ok;
+}
+
+/* A setting the application made (algorithm=off: the manual setting) is
+ * paired with frames like any request. */
+static void
+record_application_command (GstAutoexposure * self)
+{
+  AeStream *st = self->stream;
+  GST_OBJECT_LOCK (self);
+  const guint gen = self->config->command_generation;
+  const ae::ExposureSettings commanded = self->config->commanded;
+  GST_OBJECT_UNLOCK (self);
+  if (gen == st->seen_command_generation)
+    return;
+  st->seen_command_generation = gen;
+  if (st->frame == 0)
+    st->history.reset (commanded);
+  else
+    st->history.push (st->frame - 1, commanded);
 }
 
 /* First buffer: find the camera, bind to it and start the worker. */
@@ -796,6 +821,7 @@ gst_autoexposure_transform_ip (GstBaseTransform * trans, GstBuffer * buf)
   (void) t0;
 
   sync_config (self);
+  record_application_command (self);
   if (!st->attach_tried && st->controller)
     attach_source (self);
   AeSourceState source_state;

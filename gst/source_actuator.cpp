@@ -27,6 +27,8 @@ namespace {
 
 enum { AXIS_EXPOSURE, AXIS_GAIN, AXIS_FOCUS, N_AXES };
 
+thread_local gboolean worker_writing = FALSE;
+
 /* v4l2's exposure_time_absolute counts 100 µs units. */
 constexpr double kV4l2ExposureUnitUs = 100.0;
 
@@ -504,11 +506,19 @@ SourceActuator::prepare ()
   g_mutex_unlock (&lock_);
 }
 
+gboolean
+SourceActuator::in_worker ()
+{
+  return worker_writing;
+}
+
 void
 SourceActuator::write (const ExposureSettings & s)
 {
+  worker_writing = TRUE;
   /* Through the element's own properties: the bindings convert and write. */
   g_object_set (self_, "exposure", s.exposure_us, "gain", s.gain_db, "focus", s.focus, NULL);
+  worker_writing = FALSE;
 }
 
 gpointer

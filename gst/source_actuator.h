@@ -57,6 +57,9 @@ public:
   /* Latest value wins; never blocks on the camera. */
   void submit (const autoexposure::ExposureSettings & settings);
 
+  /* TRUE on the worker thread while it writes settings. */
+  static gboolean in_worker ();
+
   /* TRUE once, when the worker has prepared the source; fills *state then. */
   gboolean take_prepared (AeSourceState * state);
 

@@ -17,12 +17,19 @@ void DelayedSettings::reset(const ExposureSettings &initial)
 
 void DelayedSettings::set_control_delay(unsigned frames)
 {
+	/* Keep the history: re-push what is kept, oldest first. */
+	std::vector<Entry> kept;
+	for (std::size_t i = count_; i > 0; i--)
+		kept.push_back(ring_[(next_ + ring_.size() - i) % ring_.size()]);
+
 	delay_ = frames;
 	/* The newest request that can be in effect is delay_ frames old; keep
 	 * that one and the one before it. */
 	ring_.assign(delay_ + 2, Entry{0, {}});
 	next_ = 0;
 	count_ = 0;
+	for (const Entry &e : kept)
+		push(e.frame, e.settings);
 }
 
 void DelayedSettings::push(std::uint64_t frame, const ExposureSettings &request)

@@ -26,3 +26,9 @@ foreach name, src : core_tests
 endforeach
 
 subdir('sim')
+
+element_test = executable('test_autoexposure_element',
+  'gst/test_autoexposure_element.cpp', 'gst/test_camera_object.c',
+  dependencies : [gstcheck_dep, gst_dep, gstae_dep, dependency('gtest')])
+test('test_autoexposure_element', element_test, env : test_env, suite : 'gst',
+  timeout : 120, depends : gst_plugin)

@@ -1,0 +1,437 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+/* GstHarness tests of the autoexposure element: properties, caps, messages,
+ * binding to a camera object, and bad input. */
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <gst/check/gstharness.h>
+#include <gst/gst.h>
+#include <gtest/gtest.h>
+
+#include "gst/autoexposure/frame-settings-meta.h"
+#include "test_camera_object.h"
+
+namespace {
+
+constexpr int kWidth = 64;
+constexpr int kHeight = 48;
+const char *kGray8Caps = "video/x-raw,format=GRAY8,width=64,height=48,framerate=30/1";
+
+class ElementTest : public ::testing::Test
+{
+protected:
+  void SetUp () override
+  {
+    h_ = gst_harness_new ("autoexposure");
+    ASSERT_NE (h_, nullptr);
+    bus_ = gst_bus_new ();
+    gst_element_set_bus (h_->element, bus_);
+  }
+  void TearDown () override
+  {
+    unref_all (queued_);
+    gst_harness_teardown (h_);
+    gst_object_unref (bus_);
+  }
+
+  /* Pending messages of @type; the others stay queued for later calls
+   * (gst_bus_pop_filtered would drop them). */
+  std::vector<GstMessage *> pop (GstMessageType type)
+  {
+    while (GstMessage * m = gst_bus_pop (bus_))
+      queued_.push_back (m);
+    std::vector<GstMessage *> out, keep;
+    for (GstMessage *m : queued_)
+      (GST_MESSAGE_TYPE (m) == type ? out : keep).push_back (m);
+    queued_ = keep;
+    return out;
+  }
+  static void unref_all (std::vector<GstMessage *> &v)
+  {
+    for (GstMessage *m : v)
+      gst_message_unref (m);
+    v.clear ();
+  }
+  std::vector<GstStructure *> ae_messages ()
+  {
+    std::vector<GstStructure *> out;
+    for (GstMessage *m : pop (GST_MESSAGE_ELEMENT)) {
+      const GstStructure *s = gst_message_get_structure (m);
+      if (gst_structure_has_name (s, "autoexposure"))
+        out.push_back (gst_structure_copy (s));
+      gst_message_unref (m);
+    }
+    return out;
+  }
+  static void free_all (std::vector<GstStructure *> &v)
+  {
+    for (GstStructure *s : v)
+      gst_structure_free (s);
+    v.clear ();
+  }
+  std::string warnings_text ()
+  {
+    std::string all;
+    auto w = pop (GST_MESSAGE_WARNING);
+    for (GstMessage *m : w) {
+      GError *err = nullptr;
+      gchar *dbg = nullptr;
+      gst_message_parse_warning (m, &err, &dbg);
+      all += err->message;
+      all += "\n";
+      g_error_free (err);
+      g_free (dbg);
+    }
+    unref_all (w);
+    return all;
+  }
+
+  GstBuffer *uniform_frame (guint8 value)
+  {
+    GstBuffer *b = gst_buffer_new_allocate (nullptr, kWidth * kHeight, nullptr);
+    gst_buffer_memset (b, 0, value, kWidth * kHeight);
+    GST_BUFFER_PTS (b) = frames_pushed_ * GST_SECOND / 30;
+    GST_BUFFER_DURATION (b) = GST_SECOND / 30;
+    frames_pushed_++;
+    return b;
+  }
+
+  /* Pixels of a linear camera: reflectance ramp 0.2..0.8 (mean 0.5) times
+   * exposure value / 20000 µs, so the mean is 0.4 at 16000 µs and 0 dB. */
+  GstBuffer *camera_frame (double exposure_us, double gain_db)
+  {
+    GstBuffer *b = uniform_frame (0);
+    GstMapInfo map;
+    gst_buffer_map (b, &map, GST_MAP_WRITE);
+    const double k = exposure_us * std::pow (10.0, gain_db / 20.0) / 20000.0;
+    for (int y = 0; y < kHeight; y++)
+      for (int x = 0; x < kWidth; x++) {
+        const double r = 0.2 + 0.6 * x / (kWidth - 1);
+        map.data[y * kWidth + x] = (guint8) std::lround (std::fmin (r * k, 1.0) * 255.0);
+      }
+    gst_buffer_unmap (b, &map);
+    return b;
+  }
+
+  GstHarness *h_ = nullptr;
+  GstBus *bus_ = nullptr;
+  guint64 frames_pushed_ = 0;
+  std::vector<GstMessage *> queued_;
+};
+
+TEST_F (ElementTest, DefaultsAreDocumented)
+{
+  gchar *algorithm = nullptr, *exposure_property = nullptr, *roi = nullptr;
+  gdouble target = 0, exposure_max = 0;
+  guint delay = 0;
+  g_object_get (h_->element, "target", &target, "control-delay", &delay,
+      "exposure-property", &exposure_property, "roi", &roi, "exposure-max", &exposure_max,
+      NULL);
+  EXPECT_DOUBLE_EQ (target, 0.4);
+  EXPECT_EQ (delay, 2u);
+  EXPECT_STREQ (exposure_property, "exposure");
+  EXPECT_STREQ (roi, "");
+  EXPECT_DOUBLE_EQ (exposure_max, 1e6);
+  g_free (algorithm);
+  g_free (exposure_property);
+  g_free (roi);
+
+  /* Every property has a blurb a user can read in gst-inspect. */
+  guint n = 0;
+  GParamSpec **specs = g_object_class_list_properties (G_OBJECT_GET_CLASS (h_->element), &n);
+  for (guint i = 0; i < n; i++) {
+    if (specs[i]->owner_type != G_OBJECT_TYPE (h_->element))
+      continue;
+    const gchar *blurb = g_param_spec_get_blurb (specs[i]);
+    ASSERT_NE (blurb, nullptr) << specs[i]->name;
+    EXPECT_GT (strlen (blurb), 15u) << specs[i]->name;
+  }
+  g_free (specs);
+}
+
+TEST_F (ElementTest, RoiIsParsedAndBadRoiKeepsOldValue)
+{
+  g_object_set (h_->element, "roi", "0.25,0.25,0.5,0.5", NULL);
+  gchar *roi = nullptr;
+  g_object_get (h_->element, "roi", &roi, NULL);
+  EXPECT_STREQ (roi, "0.25,0.25,0.5,0.5");
+  g_free (roi);
+
+  for (const char *bad : { "0.5,0.5,0.9,0.1", "1,2,3", "a,b,c,d", "0,0,-1,1", "nan,0,1,1" }) {
+    g_object_set (h_->element, "roi", bad, NULL);
+    g_object_get (h_->element, "roi", &roi, NULL);
+    EXPECT_STREQ (roi, "0.25,0.25,0.5,0.5") << bad;
+    g_free (roi);
+    EXPECT_NE (warnings_text ().find ("roi"), std::string::npos) << bad;
+  }
+}
+
+TEST_F (ElementTest, InvertedLimitPairIsRejected)
+{
+  g_object_set (h_->element, "exposure-min", 100.0, "exposure-max", 5000.0, NULL);
+  g_object_set (h_->element, "exposure-max", 50.0, NULL);
+  gdouble max = 0;
+  g_object_get (h_->element, "exposure-max", &max, NULL);
+  EXPECT_DOUBLE_EQ (max, 5000.0);
+  EXPECT_NE (warnings_text ().find ("exposure-max"), std::string::npos);
+
+  g_object_set (h_->element, "gain-min", 30.0, NULL);   /* above gain-max 24 */
+  gdouble gmin = 0;
+  g_object_get (h_->element, "gain-min", &gmin, NULL);
+  EXPECT_DOUBLE_EQ (gmin, 0.0);
+  EXPECT_NE (warnings_text ().find ("gain"), std::string::npos);
+}
+
+TEST_F (ElementTest, ParametersAreValidated)
+{
+  GstStructure *good = gst_structure_from_string ("mean,damping=0.25,dead-band=0.02", NULL);
+  g_object_set (h_->element, "parameters", good, NULL);
+  GstStructure *got = nullptr;
+  g_object_get (h_->element, "parameters", &got, NULL);
+  ASSERT_NE (got, nullptr);
+  EXPECT_TRUE (gst_structure_is_equal (got, good));
+  gst_structure_free (got);
+  EXPECT_EQ (warnings_text (), "");
+
+  const char *bad[] = { "mean,damping=7.0", "mean,no-such-field=1", "mean,damping=(string)fast" };
+  for (const char *b : bad) {
+    GstStructure *s = gst_structure_from_string (b, NULL);
+    ASSERT_NE (s, nullptr) << b;
+    g_object_set (h_->element, "parameters", s, NULL);
+    gst_structure_free (s);
+    g_object_get (h_->element, "parameters", &got, NULL);
+    EXPECT_TRUE (gst_structure_is_equal (got, good)) << b;
+    gst_structure_free (got);
+    std::string w = warnings_text ();
+    EXPECT_NE (w.find ("parameters"), std::string::npos) << b;
+  }
+  /* The unknown field is named, with the known ones. */
+  GstStructure *s = gst_structure_from_string ("mean,no-such-field=1", NULL);
+  g_object_set (h_->element, "parameters", s, NULL);
+  gst_structure_free (s);
+  std::string w = warnings_text ();
+  EXPECT_NE (w.find ("no-such-field"), std::string::npos);
+  EXPECT_NE (w.find ("damping"), std::string::npos);
+  gst_structure_free (good);
+}
+
+TEST_F (ElementTest, UnsupportedCapsAreRefusedNamingTheFormats)
+{
+  gst_harness_set_src_caps_str (h_, "video/x-raw,format=YUY2,width=64,height=48,framerate=30/1");
+  GstBuffer *b = gst_buffer_new_allocate (nullptr, 64 * 48 * 2, nullptr);
+  EXPECT_EQ (gst_harness_push (h_, b), GST_FLOW_NOT_NEGOTIATED);
+  std::string w = warnings_text ();
+  EXPECT_NE (w.find ("GRAY8"), std::string::npos) << w;
+  EXPECT_NE (w.find ("GRAY16_LE"), std::string::npos) << w;
+  EXPECT_NE (w.find ("YUY2"), std::string::npos) << w;
+}
+
+TEST_F (ElementTest, MessagesCarryEveryField)
+{
+  g_object_set (h_->element, "algorithm", 8 /* off */ , NULL);
+  gst_harness_set_src_caps_str (h_, kGray8Caps);
+  for (int i = 0; i < 3; i++) {
+    ASSERT_EQ (gst_harness_push (h_, uniform_frame (51)), GST_FLOW_OK);
+    gst_buffer_unref (gst_harness_pull (h_));
+  }
+  auto msgs = ae_messages ();
+  ASSERT_EQ (msgs.size (), 3u);
+  for (guint i = 0; i < msgs.size (); i++) {
+    GstStructure *s = msgs[i];
+    guint64 frame = 99, rt = 0, ns = 0;
+    gdouble mean = -1, exposure = 0, gain = -1, focus = -1, metric = -1;
+    EXPECT_TRUE (gst_structure_get_uint64 (s, "frame", &frame));
+    EXPECT_EQ (frame, i);
+    EXPECT_TRUE (gst_structure_get_uint64 (s, "running-time", &rt));
+    EXPECT_EQ (rt, i * GST_SECOND / 30);
+    EXPECT_TRUE (gst_structure_get_double (s, "mean", &mean));
+    EXPECT_NEAR (mean, 51.0 / 255.0, 1e-9);
+    EXPECT_TRUE (gst_structure_get_double (s, "exposure", &exposure));
+    EXPECT_DOUBLE_EQ (exposure, 10000.0);
+    EXPECT_TRUE (gst_structure_get_double (s, "gain", &gain));
+    EXPECT_TRUE (gst_structure_get_double (s, "focus", &focus));
+    EXPECT_TRUE (gst_structure_get_double (s, "metric", &metric));
+    EXPECT_TRUE (gst_structure_get_uint64 (s, "process-time", &ns));
+    EXPECT_GT (ns, 0u);
+    EXPECT_STREQ (gst_structure_get_string (s, "algorithm"), "off");
+    EXPECT_NE (gst_structure_get_string (s, "state"), nullptr);
+  }
+  free_all (msgs);
+
+  g_object_set (h_->element, "message-interval", 2u, NULL);
+  for (int i = 0; i < 4; i++) {
+    gst_harness_push (h_, uniform_frame (51));
+    gst_buffer_unref (gst_harness_pull (h_));
+  }
+  msgs = ae_messages ();
+  EXPECT_EQ (msgs.size (), 2u);  /* frames 4 and 6 */
+  free_all (msgs);
+}
+
+TEST_F (ElementTest, EveryOutputBufferHasTheSettingsMeta)
+{
+  g_object_set (h_->element, "algorithm", 8 /* off */ , "exposure", 2500.0, "gain", 3.0, NULL);
+  gst_harness_set_src_caps_str (h_, kGray8Caps);
+  gst_harness_push (h_, uniform_frame (10));
+  GstBuffer *out = gst_harness_pull (h_);
+  GstAeFrameSettingsMeta *m = gst_buffer_get_ae_frame_settings_meta (out);
+  ASSERT_NE (m, nullptr);
+  EXPECT_DOUBLE_EQ (m->exposure_us, 2500.0);
+  EXPECT_DOUBLE_EQ (m->gain_db, 3.0);
+  EXPECT_FALSE (m->flags & GST_AE_FRAME_SETTINGS_FLAG_FROM_SOURCE);
+  /* Pixels untouched. */
+  GstMapInfo map;
+  gst_buffer_map (out, &map, GST_MAP_READ);
+  EXPECT_EQ (map.data[0], 10);
+  EXPECT_EQ (map.data[kWidth * kHeight - 1], 10);
+  gst_buffer_unmap (out, &map);
+  gst_buffer_unref (out);
+}
+
+TEST_F (ElementTest, NotImplementedAlgorithmFailsAtStartWithAClearError)
+{
+  GstElement *e = gst_element_factory_make ("autoexposure", NULL);
+  ASSERT_NE (e, nullptr);
+  g_object_set (e, "algorithm", 2 /* gamma-linear */ , NULL);
+  GstBus *bus = gst_bus_new ();
+  gst_element_set_bus (e, bus);
+  EXPECT_EQ (gst_element_set_state (e, GST_STATE_PAUSED), GST_STATE_CHANGE_FAILURE);
+  GstMessage *m = gst_bus_pop_filtered (bus, GST_MESSAGE_ERROR);
+  ASSERT_NE (m, nullptr);
+  GError *err = nullptr;
+  gst_message_parse_error (m, &err, NULL);
+  EXPECT_NE (std::string (err->message).find ("gamma-linear"), std::string::npos) << err->message;
+  EXPECT_NE (std::string (err->message).find ("not implemented"), std::string::npos);
+  g_error_free (err);
+  gst_message_unref (m);
+  gst_element_set_state (e, GST_STATE_NULL);
+  gst_element_set_bus (e, NULL);
+  gst_object_unref (bus);
+  gst_object_unref (e);
+}
+
+TEST_F (ElementTest, SourceWithoutExposureWarnsOnceAndPassesThrough)
+{
+  /* The harness' upstream has no exposure property, and nothing is set. */
+  gst_harness_set_src_caps_str (h_, kGray8Caps);
+  for (int i = 0; i < 5; i++) {
+    ASSERT_EQ (gst_harness_push (h_, uniform_frame (5)), GST_FLOW_OK);
+    gst_buffer_unref (gst_harness_pull (h_));
+  }
+  auto w = pop (GST_MESSAGE_WARNING);
+  EXPECT_EQ (w.size (), 1u);
+  unref_all (w);
+  auto msgs = ae_messages ();
+  EXPECT_EQ (msgs.size (), 5u);
+  free_all (msgs);
+}
+
+TEST_F (ElementTest, TruncatedBufferDoesNotCrash)
+{
+  g_object_set (h_->element, "algorithm", 8 /* off */ , NULL);
+  gst_harness_set_src_caps_str (h_, kGray8Caps);
+  GstBuffer *small = gst_buffer_new_allocate (nullptr, 100, nullptr);
+  EXPECT_EQ (gst_harness_push (h_, small), GST_FLOW_OK);
+  gst_buffer_unref (gst_harness_pull (h_));
+  ASSERT_EQ (gst_harness_push (h_, uniform_frame (5)), GST_FLOW_OK);
+  gst_buffer_unref (gst_harness_pull (h_));
+}
+
+/* Waits (bounded) until the worker has written @want to the camera. */
+static gboolean
+wait_for_exposure (TestCamera * cam, gint want)
+{
+  for (int i = 0; i < 500; i++) {
+    GST_OBJECT_LOCK (cam);
+    gint now = cam->exposure_us;
+    GST_OBJECT_UNLOCK (cam);
+    if (now == want)
+      return TRUE;
+    g_usleep (1000);
+  }
+  return FALSE;
+}
+
+TEST_F (ElementTest, DrivesABoundCameraObjectToTheTarget)
+{
+  TestCamera *cam = TEST_CAMERA (g_object_new (TEST_TYPE_CAMERA, NULL));
+  gst_object_ref_sink (cam);
+  g_object_set (h_->element, "source", cam, "control-delay", 1u, NULL);
+  gst_harness_set_src_caps_str (h_, kGray8Caps);
+
+  double mean = 0;
+  int converged_at = -1;
+  for (int i = 0; i < 40; i++) {
+    GST_OBJECT_LOCK (cam);
+    const double e = cam->exposure_us, g = cam->gain_db;
+    GST_OBJECT_UNLOCK (cam);
+    ASSERT_EQ (gst_harness_push (h_, camera_frame (e, g)), GST_FLOW_OK);
+    gst_buffer_unref (gst_harness_pull (h_));
+    auto msgs = ae_messages ();
+    ASSERT_EQ (msgs.size (), 1u);
+    gdouble req = 0, taken = 0;
+    gst_structure_get_double (msgs[0], "mean", &mean);
+    gst_structure_get_double (msgs[0], "exposure", &taken);
+    gst_structure_get_double (msgs[0], "requested-exposure", &req);
+    free_all (msgs);
+    if (converged_at < 0 && std::fabs (mean / 0.4 - 1) < 0.05)
+      converged_at = i;
+    /* Until the worker has read the camera nothing is requested. */
+    if (req != taken)
+      ASSERT_TRUE (wait_for_exposure (cam, (gint) std::lround (req))) << "frame " << i;
+    if (i == 0) {
+      /* The worker prepares the camera after the first frame. */
+      for (int k = 0; k < 500 && cam->exposure_auto; k++)
+        g_usleep (1000);
+      g_usleep (20000);
+    }
+  }
+  EXPECT_GE (converged_at, 0);
+  EXPECT_LE (converged_at, 15);
+  EXPECT_NEAR (mean, 0.4, 0.02);
+  EXPECT_FALSE (cam->exposure_auto);  /* the camera's own AE was turned off */
+  EXPECT_GT (cam->writes, 1u);
+  EXPECT_NEAR (cam->exposure_us, 16000, 800);
+  gst_object_unref (cam);
+}
+
+TEST_F (ElementTest, SourceMetaWinsOverTheRequestHistory)
+{
+  TestCamera *cam = TEST_CAMERA (g_object_new (TEST_TYPE_CAMERA, NULL));
+  gst_object_ref_sink (cam);
+  g_object_set (h_->element, "source", cam, "control-delay", 5u, NULL);
+  gst_harness_set_src_caps_str (h_, kGray8Caps);
+  /* The frame says it was taken at 4000 µs: the element must report that. */
+  GstBuffer *b = camera_frame (4000, 0);
+  gst_buffer_add_ae_frame_settings_meta (b, 4000.0, 0.0, 0.0,
+      GST_AE_FRAME_SETTINGS_FLAG_FROM_SOURCE);
+  gst_harness_push (h_, b);
+  gst_buffer_unref (gst_harness_pull (h_));
+  g_usleep (20000);
+  b = camera_frame (4000, 0);
+  gst_buffer_add_ae_frame_settings_meta (b, 4000.0, 0.0, 0.0,
+      GST_AE_FRAME_SETTINGS_FLAG_FROM_SOURCE);
+  gst_harness_push (h_, b);
+  gst_buffer_unref (gst_harness_pull (h_));
+  auto msgs = ae_messages ();
+  ASSERT_EQ (msgs.size (), 2u);
+  gdouble exposure = 0, req = 0;
+  gst_structure_get_double (msgs[1], "exposure", &exposure);
+  gst_structure_get_double (msgs[1], "requested-exposure", &req);
+  EXPECT_DOUBLE_EQ (exposure, 4000.0);
+  /* mean 0.1 at 4000 µs on a linear camera: 4× more light reaches 0.4. */
+  EXPECT_NEAR (req, 16000.0, 16000.0 * 0.03);
+  free_all (msgs);
+  gst_object_unref (cam);
+}
+
+}  // namespace
+
+int
+main (int argc, char **argv)
+{
+  gst_init (&argc, &argv);
+  ::testing::InitGoogleTest (&argc, argv);
+  return RUN_ALL_TESTS ();
+}
