@@ -32,3 +32,8 @@ element_test = executable('test_autoexposure_element',
   dependencies : [gstcheck_dep, gst_dep, gstae_dep, dependency('gtest')])
 test('test_autoexposure_element', element_test, env : test_env, suite : 'gst',
   timeout : 120, depends : gst_plugin)
+
+closed_loop_test = executable('test_closed_loop', 'closedloop/test_closed_loop.cpp',
+  dependencies : [gstcheck_dep, gst_dep, dependency('gtest')])
+test('test_closed_loop', closed_loop_test, env : test_env, suite : 'closedloop',
+  timeout : 600, depends : gst_plugin)
