@@ -2,10 +2,8 @@
 #include "autoexposure/metering.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <sstream>
 
 namespace autoexposure {
 
@@ -27,21 +25,24 @@ bool NormalizedRect::valid(std::string *error) const
 
 bool NormalizedRect::parse(const std::string &text, NormalizedRect *out, std::string *error)
 {
+	/* from_chars: a decimal point whatever the process locale says. */
 	double v[4];
-	const char *p = text.c_str();
+	const char *p = text.data();
+	const char *end = text.data() + text.size();
 	for (int i = 0; i < 4; i++) {
-		char *end = nullptr;
-		v[i] = std::strtod(p, &end);
-		if (end == p) {
+		while (p < end && *p == ' ')
+			p++;
+		auto [next, ec] = std::from_chars(p, end, v[i]);
+		if (ec != std::errc()) {
 			if (error)
 				*error = "expected four numbers \"x,y,width,height\", got \"" + text + "\"";
 			return false;
 		}
-		p = end;
-		while (*p == ' ')
+		p = next;
+		while (p < end && *p == ' ')
 			p++;
 		if (i < 3) {
-			if (*p != ',') {
+			if (p == end || *p != ',') {
 				if (error)
 					*error = "expected four comma-separated numbers "
 						 "\"x,y,width,height\", got \"" + text + "\"";
@@ -50,7 +51,7 @@ bool NormalizedRect::parse(const std::string &text, NormalizedRect *out, std::st
 			p++;
 		}
 	}
-	if (*p != '\0') {
+	if (p != end) {
 		if (error)
 			*error = "trailing characters after \"x,y,width,height\" in \"" + text + "\"";
 		return false;
@@ -64,9 +65,16 @@ bool NormalizedRect::parse(const std::string &text, NormalizedRect *out, std::st
 
 std::string NormalizedRect::to_string() const
 {
-	char buf[128];
-	std::snprintf(buf, sizeof(buf), "%g,%g,%g,%g", x, y, width, height);
-	return buf;
+	std::string s;
+	for (double v : {x, y, width, height}) {
+		char buf[32];
+		auto [end, ec] = std::to_chars(buf, buf + sizeof(buf), v);
+		(void)ec;
+		if (!s.empty())
+			s += ',';
+		s.append(buf, end);
+	}
+	return s;
 }
 
 bool WeightMask::valid(std::string *error) const
@@ -167,7 +175,10 @@ std::vector<CellSums> sum_cells(const ImageView &img, int x0, int x1, int y0, in
 
 	thread_local std::vector<std::uint16_t> scratch;
 	const bool direct8 = img.format == PixelFormat::Gray8;
-	const bool direct16 = img.format == PixelFormat::Gray16 && img.bit_depth == 16;
+	/* Aligned 16-bit rows can be read in place; anything else goes through luma_row(). */
+	const bool direct16 = img.format == PixelFormat::Gray16 && img.bit_depth == 16 &&
+			      img.stride_bytes % 2 == 0 &&
+			      reinterpret_cast<std::uintptr_t>(img.data) % 2 == 0;
 	if (!direct8 && !direct16)
 		scratch.resize(static_cast<std::size_t>(img.luma_width()));
 
@@ -242,12 +253,21 @@ MeteringResult meter(const ImageView &image, const MeteringSpec &spec)
 		const WeightMask &m = spec.mode == MeteringMode::Mask ? spec.mask : centre;
 		if (!m.valid())
 			return {};
-		/* A mask finer than the image cannot be honoured cell by cell. */
+		if (m.cols <= w && m.rows <= h)
+			return weigh(sum_cells(image, 0, w, 0, h, m.cols, m.rows), m.weights.data(), max);
+		/* A mask finer than the image: one cell per pixel, weighted by the
+		 * mask cell under the pixel's centre. */
 		const int cols = std::min(m.cols, w);
 		const int rows = std::min(m.rows, h);
-		if (cols != m.cols || rows != m.rows)
-			return {};
-		return weigh(sum_cells(image, 0, w, 0, h, cols, rows), m.weights.data(), max);
+		std::vector<float> resampled(static_cast<std::size_t>(cols) * rows);
+		for (int r = 0; r < rows; r++)
+			for (int c = 0; c < cols; c++) {
+				const int mr = static_cast<int>((r + 0.5) * m.rows / rows);
+				const int mc = static_cast<int>((c + 0.5) * m.cols / cols);
+				resampled[static_cast<std::size_t>(r) * cols + c] =
+					m.weights[static_cast<std::size_t>(mr) * m.cols + mc];
+			}
+		return weigh(sum_cells(image, 0, w, 0, h, cols, rows), resampled.data(), max);
 	}
 	}
 	return {};

@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 #include "autoexposure/parameters.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -53,10 +54,10 @@ std::string ParameterTable::to_string() const
 {
 	std::string s;
 	for (std::size_t i = 0; i < info_.size(); i++) {
-		char buf[128];
-		std::snprintf(buf, sizeof(buf), "%s%s=%g", i ? "," : "", info_[i].name.c_str(),
-			      *storage_[i]);
-		s += buf;
+		char buf[32];
+		auto [end, ec] = std::to_chars(buf, buf + sizeof(buf), *storage_[i]);
+		(void)ec;
+		s += (i ? "," : "") + info_[i].name + "=" + std::string(buf, end);
 	}
 	return s;
 }

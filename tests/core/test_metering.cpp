@@ -311,6 +311,25 @@ TEST(Metering, MaskWeightsSaturatedAndDarkShares)
 	EXPECT_NEAR(r.mean, 894.0 / 2040.0, kEps);
 }
 
+TEST(Metering, MaskFinerThanTheImageIsResampled)
+{
+	/* 4×1 image {0, 0, 0, 255} under an 8×1 mask {0,0,0,0,0,0,1,1}: each
+	 * pixel takes the cell under its centre (pixel c → cell 2c+1), so only
+	 * the last pixel weighs: mean 255/255 = 1. */
+	Gray8Image img(4, 1);
+	img.at(3, 0) = 255;
+	const MeteringResult r =
+		meter(img.view(), mask(8, 1, {0, 0, 0, 0, 0, 0, 1.0f, 1.0f}));
+	EXPECT_DOUBLE_EQ(r.weight, 1.0);
+	EXPECT_NEAR(r.mean, 1.0, kEps);
+
+	/* Centre-weighted (16×16 cells) on a 4×4 image still meters. */
+	Gray8Image small(4, 4);
+	for (auto &b : small.data)
+		b = 51;
+	EXPECT_NEAR(meter(small.view(), centre_weighted()).mean, 0.2, kEps);
+}
+
 TEST(Metering, InvalidInputsMeterNothing)
 {
 	Gray8Image img(4, 4);
@@ -336,8 +355,6 @@ TEST(Metering, InvalidInputsMeterNothing)
 	expect_nothing(meter(img.view(), mask(2, 1, {1.0f, -1.0f})), "negative weight");
 	expect_nothing(meter(img.view(), mask(2, 1, {0.0f, 0.0f})), "no weight at all");
 	expect_nothing(meter(img.view(), mask(2, 1, {1.0f, std::nanf("")})), "NaN weight");
-	expect_nothing(meter(img.view(), mask(8, 1, std::vector<float>(8, 1.0f))),
-		       "mask finer than the image");
 
 	expect_nothing(meter(ImageView{}, full_frame()), "no memory");
 	expect_nothing(meter(ImageView::gray8(img.data.data(), 4, 4, 3), full_frame()),
