@@ -1,3 +1,1030 @@
-/* Placeholder until the simulated camera lands. */
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+/**
+ * SECTION:element-hdrsimsrc
+ * @title: hdrsimsrc
+ *
+ * A simulated camera looking at a high-dynamic-range scene. Each frame is
+ * rendered from scene radiance through a camera model: exposure time,
+ * analogue gain, shot and read noise, full-well saturation, ADC bit depth,
+ * a response curve and defocus blur. The settings take effect after
+ * #GstHdrSimSrc:control-delay frames, like a real sensor's, and every buffer
+ * carries a #GstAeFrameSettingsMeta saying what it was really taken with.
+ *
+ * The scene is #GstHdrSimSrc:scene — a radiance file (.exr, .hdr, .pfm) or
+ * `builtin:default`, a procedural room with a bright window and a lamp
+ * (more than 14 stops) that needs no files. #GstHdrSimSrc:illumination
+ * scripts the light (a sunset, a lamp switched off, mains flicker) and
+ * #GstHdrSimSrc:motion pans the view.
+ *
+ * ## Example launch lines
+ * |[
+ * gst-launch-1.0 hdrsimsrc ! videoconvert ! autovideosink
+ * ]| The built-in room at 640x480, 30 fps, with the default exposure.
+ * |[
+ * gst-launch-1.0 hdrsimsrc illumination="sunset,frames=300,stops=8;step,layer=lamp,frame=150,factor=0" \
+ *     ! autoexposure ! videoconvert ! autovideosink
+ * ]| Daylight falls by 8 stops over 10 s while the lamp goes off half way;
+ * autoexposure drives the simulated camera's exposure and gain.
+ * |[
+ * gst-launch-1.0 hdrsimsrc scene=Desk.exr motion="pan,speed=3" exposure=2000 \
+ *     ! video/x-raw,format=GRAY16_LE,width=1280,height=720 ! fakesink
+ * ]| A real HDR photograph, panned, as 12-bit samples in 16-bit words.
+ */
+#ifdef HAVE_CONFIG_H
+#include "config.h"
+#endif
+
 #include "gsthdrsimsrc.h"
-gboolean gst_element_register_hdrsimsrc (GstPlugin * plugin) { (void) plugin; return TRUE; }
+
+#include <exception>
+#include <memory>
+#include <string>
+
+#include <gst/video/video.h>
+
+#include "autoexposure/delayed_settings.h"
+#include "autoexposure/sim/frame_renderer.h"
+#include "autoexposure/sim/illumination_script.h"
+#include "autoexposure/sim/motion_path.h"
+#include "autoexposure/sim/scene_source.h"
+#include "autoexposure/sim/sensor_model.h"
+#include "gst/autoexposure/frame-settings-meta.h"
+
+namespace sim = autoexposure::sim;
+
+GST_DEBUG_CATEGORY_STATIC (gst_hdr_sim_src_debug);
+#define GST_CAT_DEFAULT gst_hdr_sim_src_debug
+
+#define DEFAULT_SCENE ""
+#define DEFAULT_EXPOSURE 10000.0
+#define DEFAULT_GAIN 0.0
+#define DEFAULT_FOCUS 0.5
+#define DEFAULT_CONTROL_DELAY 1
+#define DEFAULT_ILLUMINATION "constant"
+#define DEFAULT_MOTION "none"
+#define DEFAULT_SEED 0
+#define DEFAULT_BIT_DEPTH 12
+#define DEFAULT_RESPONSE GST_HDR_SIM_SRC_RESPONSE_LINEAR
+#define DEFAULT_FULL_WELL 10000.0
+#define DEFAULT_READ_NOISE 5.0
+#define DEFAULT_RADIANCE_SCALE sim::kDefaultRadianceScale
+#define DEFAULT_IS_LIVE TRUE
+
+#define DEFAULT_WIDTH 640
+#define DEFAULT_HEIGHT 480
+#define DEFAULT_FPS_N 30
+#define DEFAULT_FPS_D 1
+
+enum
+{
+  PROP_0,
+  PROP_SCENE,
+  PROP_EXPOSURE,
+  PROP_GAIN,
+  PROP_FOCUS,
+  PROP_CONTROL_DELAY,
+  PROP_ILLUMINATION,
+  PROP_MOTION,
+  PROP_SEED,
+  PROP_BIT_DEPTH,
+  PROP_RESPONSE,
+  PROP_FULL_WELL,
+  PROP_READ_NOISE,
+  PROP_RADIANCE_SCALE,
+  PROP_IS_LIVE,
+  N_PROPERTIES
+};
+
+static GParamSpec *properties[N_PROPERTIES];
+
+/* C++ members, kept out of the zero-initialised GObject instance. */
+struct HdrSimState
+{
+  /* Parsed scripts; replaced whole under the object lock. */
+  std::shared_ptr<const sim::IlluminationScript> illumination =
+      std::make_shared<sim::IlluminationScript> ();
+  std::shared_ptr<const sim::MotionPath> motion =
+      std::make_shared<sim::MotionPath> ();
+
+  /* Streaming thread only. */
+  std::unique_ptr<sim::FrameRenderer> renderer;
+  std::shared_ptr<const sim::IlluminationScript> applied_illumination;
+  autoexposure::DelayedSettings delayed { DEFAULT_CONTROL_DELAY };
+};
+
+struct _GstHdrSimSrc
+{
+  GstPushSrc parent;
+
+  /* Properties, guarded by the object lock. */
+  gchar *scene;
+  gdouble exposure_us;
+  gdouble gain_db;
+  gdouble focus;
+  guint control_delay;
+  gchar *illumination;
+  gchar *motion;
+  guint seed;
+  gint bit_depth;
+  GstHdrSimSrcResponse response;
+  gdouble full_well_e;
+  gdouble read_noise_e;
+  gdouble radiance_scale;
+
+  /* Streaming state. */
+  GstVideoInfo info;
+  guint64 n_frames;
+  GstClockTime first_pts;       /* running time of frame 0, live mode */
+  guint applied_control_delay;
+
+  /* Under the object lock: the pending clock wait, and unlock(). */
+  GstClockID clock_id;
+  gboolean flushing;
+
+  HdrSimState *state;
+};
+
+#define VIDEO_CAPS \
+  "video/x-raw, format = (string) { GRAY8, GRAY16_LE, BGR }, " \
+  "width = (int) [ 16, 4096 ], height = (int) [ 16, 4096 ], " \
+  "framerate = (fraction) [ 1/1000, 1000/1 ]"
+
+static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE ("src",
+    GST_PAD_SRC, GST_PAD_ALWAYS, GST_STATIC_CAPS (VIDEO_CAPS));
+
+#define gst_hdr_sim_src_parent_class parent_class
+G_DEFINE_TYPE_WITH_CODE (GstHdrSimSrc, gst_hdr_sim_src, GST_TYPE_PUSH_SRC,
+    GST_DEBUG_CATEGORY_INIT (gst_hdr_sim_src_debug, "hdrsimsrc", 0,
+        "Simulated HDR camera"));
+GST_ELEMENT_REGISTER_DEFINE (hdrsimsrc, "hdrsimsrc", GST_RANK_NONE,
+    GST_TYPE_HDR_SIM_SRC);
+
+GType
+gst_hdr_sim_src_response_get_type (void)
+{
+  static GType type = 0;
+  static const GEnumValue values[] = {
+    {GST_HDR_SIM_SRC_RESPONSE_LINEAR, "Linear: code proportional to light",
+        "linear"},
+    {GST_HDR_SIM_SRC_RESPONSE_GAMMA, "Gamma 1/2.2", "gamma"},
+    {GST_HDR_SIM_SRC_RESPONSE_SRGB, "sRGB transfer curve", "srgb"},
+    {0, NULL, NULL},
+  };
+
+  if (g_once_init_enter (&type)) {
+    GType t = g_enum_register_static ("GstHdrSimSrcResponse", values);
+    g_once_init_leave (&type, t);
+  }
+  return type;
+}
+
+static sim::ResponseCurve
+to_response_curve (GstHdrSimSrcResponse r)
+{
+  switch (r) {
+    case GST_HDR_SIM_SRC_RESPONSE_GAMMA:
+      return sim::ResponseCurve::Gamma;
+    case GST_HDR_SIM_SRC_RESPONSE_SRGB:
+      return sim::ResponseCurve::Srgb;
+    default:
+      return sim::ResponseCurve::Linear;
+  }
+}
+
+/* Frame n's time from the frame rate, exact for any n. */
+static GstClockTime
+frames_to_time (const GstVideoInfo * info, guint64 n)
+{
+  return gst_util_uint64_scale (n, GST_VIDEO_INFO_FPS_D (info) * GST_SECOND,
+      GST_VIDEO_INFO_FPS_N (info));
+}
+
+/* Stores a double property; TRUE when it changed (the caller notifies). */
+static gboolean
+set_double_locked (GstHdrSimSrc * self, gdouble * field, const GValue * value)
+{
+  gdouble v = g_value_get_double (value);
+  gboolean changed;
+
+  GST_OBJECT_LOCK (self);
+  changed = *field != v;
+  *field = v;
+  GST_OBJECT_UNLOCK (self);
+  return changed;
+}
+
+/*
+ * Parses a script property; a bad one is reported and the old script kept,
+ * so a typo never silently changes what the camera does.
+ */
+template < typename Script > static gboolean
+set_script (GstHdrSimSrc * self, const GValue * value, const char *what,
+    const char *default_text, gchar ** text_field,
+    std::shared_ptr < const Script > *script_field)
+{
+  const gchar *text = g_value_get_string (value);
+  std::string error;
+  auto parsed = std::make_shared < Script > ();
+
+  if (!text)
+    text = default_text;
+  try {
+    if (!Script::parse (text, parsed.get (), &error)) {
+      GST_ELEMENT_WARNING (self, RESOURCE, SETTINGS,
+          ("Invalid %s \"%s\": %s; keeping the previous one", what, text,
+              error.c_str ()), (NULL));
+      return FALSE;
+    }
+  } catch (const std::exception & e) {
+    GST_ELEMENT_WARNING (self, RESOURCE, SETTINGS,
+        ("Invalid %s \"%s\": %s", what, text, e.what ()), (NULL));
+    return FALSE;
+  }
+
+  GST_OBJECT_LOCK (self);
+  gboolean changed = g_strcmp0 (*text_field, text) != 0;
+  g_free (*text_field);
+  *text_field = g_strdup (text);
+  *script_field = std::move (parsed);
+  GST_OBJECT_UNLOCK (self);
+  GST_DEBUG_OBJECT (self, "%s set to \"%s\"", what, text);
+  return changed;
+}
+
+static void
+gst_hdr_sim_src_set_property (GObject * object, guint prop_id,
+    const GValue * value, GParamSpec * pspec)
+{
+  GstHdrSimSrc *self = GST_HDR_SIM_SRC (object);
+  gboolean changed = FALSE;
+
+  switch (prop_id) {
+    case PROP_SCENE:
+      GST_OBJECT_LOCK (self);
+      changed = g_strcmp0 (self->scene, g_value_get_string (value)) != 0;
+      g_free (self->scene);
+      self->scene = g_value_dup_string (value);
+      GST_OBJECT_UNLOCK (self);
+      break;
+    case PROP_EXPOSURE:
+      changed = set_double_locked (self, &self->exposure_us, value);
+      break;
+    case PROP_GAIN:
+      changed = set_double_locked (self, &self->gain_db, value);
+      break;
+    case PROP_FOCUS:
+      changed = set_double_locked (self, &self->focus, value);
+      break;
+    case PROP_CONTROL_DELAY:
+      GST_OBJECT_LOCK (self);
+      changed = self->control_delay != g_value_get_uint (value);
+      self->control_delay = g_value_get_uint (value);
+      GST_OBJECT_UNLOCK (self);
+      break;
+    case PROP_ILLUMINATION:
+      changed = set_script (self, value, "illumination script",
+          DEFAULT_ILLUMINATION, &self->illumination, &self->state->illumination);
+      break;
+    case PROP_MOTION:
+      changed = set_script (self, value, "motion", DEFAULT_MOTION,
+          &self->motion, &self->state->motion);
+      break;
+    case PROP_SEED:
+      GST_OBJECT_LOCK (self);
+      changed = self->seed != g_value_get_uint (value);
+      self->seed = g_value_get_uint (value);
+      GST_OBJECT_UNLOCK (self);
+      break;
+    case PROP_BIT_DEPTH:
+      GST_OBJECT_LOCK (self);
+      changed = self->bit_depth != g_value_get_int (value);
+      self->bit_depth = g_value_get_int (value);
+      GST_OBJECT_UNLOCK (self);
+      break;
+    case PROP_RESPONSE:
+      GST_OBJECT_LOCK (self);
+      changed = self->response != g_value_get_enum (value);
+      self->response = (GstHdrSimSrcResponse) g_value_get_enum (value);
+      GST_OBJECT_UNLOCK (self);
+      break;
+    case PROP_FULL_WELL:
+      changed = set_double_locked (self, &self->full_well_e, value);
+      break;
+    case PROP_READ_NOISE:
+      changed = set_double_locked (self, &self->read_noise_e, value);
+      break;
+    case PROP_RADIANCE_SCALE:
+      changed = set_double_locked (self, &self->radiance_scale, value);
+      break;
+    case PROP_IS_LIVE:
+      changed = gst_base_src_is_live (GST_BASE_SRC (self)) !=
+          g_value_get_boolean (value);
+      gst_base_src_set_live (GST_BASE_SRC (self), g_value_get_boolean (value));
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      return;
+  }
+
+  if (changed)
+    g_object_notify_by_pspec (object, pspec);
+}
+
+static void
+gst_hdr_sim_src_get_property (GObject * object, guint prop_id,
+    GValue * value, GParamSpec * pspec)
+{
+  GstHdrSimSrc *self = GST_HDR_SIM_SRC (object);
+
+  if (prop_id == PROP_IS_LIVE) {
+    g_value_set_boolean (value, gst_base_src_is_live (GST_BASE_SRC (self)));
+    return;
+  }
+
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_SCENE:
+      g_value_set_string (value, self->scene);
+      break;
+    case PROP_EXPOSURE:
+      g_value_set_double (value, self->exposure_us);
+      break;
+    case PROP_GAIN:
+      g_value_set_double (value, self->gain_db);
+      break;
+    case PROP_FOCUS:
+      g_value_set_double (value, self->focus);
+      break;
+    case PROP_CONTROL_DELAY:
+      g_value_set_uint (value, self->control_delay);
+      break;
+    case PROP_ILLUMINATION:
+      g_value_set_string (value, self->illumination);
+      break;
+    case PROP_MOTION:
+      g_value_set_string (value, self->motion);
+      break;
+    case PROP_SEED:
+      g_value_set_uint (value, self->seed);
+      break;
+    case PROP_BIT_DEPTH:
+      g_value_set_int (value, self->bit_depth);
+      break;
+    case PROP_RESPONSE:
+      g_value_set_enum (value, self->response);
+      break;
+    case PROP_FULL_WELL:
+      g_value_set_double (value, self->full_well_e);
+      break;
+    case PROP_READ_NOISE:
+      g_value_set_double (value, self->read_noise_e);
+      break;
+    case PROP_RADIANCE_SCALE:
+      g_value_set_double (value, self->radiance_scale);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK (self);
+}
+
+static void
+gst_hdr_sim_src_finalize (GObject * object)
+{
+  GstHdrSimSrc *self = GST_HDR_SIM_SRC (object);
+
+  g_free (self->scene);
+  g_free (self->illumination);
+  g_free (self->motion);
+  delete self->state;
+
+  G_OBJECT_CLASS (parent_class)->finalize (object);
+}
+
+static GstCaps *
+gst_hdr_sim_src_fixate (GstBaseSrc * src, GstCaps * caps)
+{
+  GstStructure *s;
+
+  caps = gst_caps_truncate (gst_caps_make_writable (caps));
+  s = gst_caps_get_structure (caps, 0);
+  gst_structure_fixate_field_nearest_int (s, "width", DEFAULT_WIDTH);
+  gst_structure_fixate_field_nearest_int (s, "height", DEFAULT_HEIGHT);
+  gst_structure_fixate_field_nearest_fraction (s, "framerate", DEFAULT_FPS_N,
+      DEFAULT_FPS_D);
+  if (gst_structure_has_field (s, "pixel-aspect-ratio"))
+    gst_structure_fixate_field_nearest_fraction (s, "pixel-aspect-ratio", 1, 1);
+
+  return GST_BASE_SRC_CLASS (parent_class)->fixate (src, caps);
+}
+
+static gboolean
+gst_hdr_sim_src_set_caps (GstBaseSrc * src, GstCaps * caps)
+{
+  GstHdrSimSrc *self = GST_HDR_SIM_SRC (src);
+  GstVideoInfo info;
+  sim::FrameFormat format;
+
+  if (!gst_video_info_from_caps (&info, caps) || GST_VIDEO_INFO_FPS_N (&info) <= 0) {
+    GST_ERROR_OBJECT (self, "unusable caps %" GST_PTR_FORMAT, caps);
+    return FALSE;
+  }
+
+  switch (GST_VIDEO_INFO_FORMAT (&info)) {
+    case GST_VIDEO_FORMAT_GRAY8:
+      format.format = sim::OutputFormat::Gray8;
+      break;
+    case GST_VIDEO_FORMAT_GRAY16_LE:
+      format.format = sim::OutputFormat::Gray16;
+      break;
+    case GST_VIDEO_FORMAT_BGR:
+      format.format = sim::OutputFormat::Bgr24;
+      break;
+    default:
+      return FALSE;
+  }
+  format.width = GST_VIDEO_INFO_WIDTH (&info);
+  format.height = GST_VIDEO_INFO_HEIGHT (&info);
+
+  try {
+    /* Resample the scene now: in live mode the first frame must be on time. */
+    if (self->state->renderer) {
+      self->state->renderer->set_format (format);
+      self->state->renderer->prepare ();
+    }
+  } catch (const std::exception & e) {
+    GST_ELEMENT_ERROR (self, CORE, NEGOTIATION, (NULL),
+        ("Could not configure the renderer: %s", e.what ()));
+    return FALSE;
+  }
+
+  self->info = info;
+  /* A new frame rate restarts the live cadence from the next frame. */
+  self->first_pts = GST_CLOCK_TIME_NONE;
+  GST_INFO_OBJECT (self, "negotiated %" GST_PTR_FORMAT, caps);
+  return TRUE;
+}
+
+/* A video buffer pool, so frames are recycled rather than allocated each time. */
+static gboolean
+gst_hdr_sim_src_decide_allocation (GstBaseSrc * src, GstQuery * query)
+{
+  GstBufferPool *pool = NULL;
+  GstStructure *config;
+  GstCaps *caps;
+  GstVideoInfo info;
+  guint size, min = 0, max = 0;
+  gboolean update = gst_query_get_n_allocation_pools (query) > 0;
+
+  gst_query_parse_allocation (query, &caps, NULL);
+  if (!caps || !gst_video_info_from_caps (&info, caps))
+    return FALSE;
+
+  if (update) {
+    gst_query_parse_nth_allocation_pool (query, 0, &pool, &size, &min, &max);
+    size = MAX (size, (guint) GST_VIDEO_INFO_SIZE (&info));
+  } else {
+    size = GST_VIDEO_INFO_SIZE (&info);
+  }
+  if (!pool)
+    pool = gst_video_buffer_pool_new ();
+
+  config = gst_buffer_pool_get_config (pool);
+  gst_buffer_pool_config_set_params (config, caps, size, min, max);
+  if (gst_query_find_allocation_meta (query, GST_VIDEO_META_API_TYPE, NULL))
+    gst_buffer_pool_config_add_option (config,
+        GST_BUFFER_POOL_OPTION_VIDEO_META);
+  if (!gst_buffer_pool_set_config (pool, config)) {
+    /* Pools may adjust the config; take what they propose if it still fits. */
+    config = gst_buffer_pool_get_config (pool);
+    if (!gst_buffer_pool_config_validate_params (config, caps, size, min, max)
+        || !gst_buffer_pool_set_config (pool, config)) {
+      GST_WARNING_OBJECT (src, "buffer pool refused its configuration");
+      gst_object_unref (pool);
+      return FALSE;
+    }
+  }
+
+  if (update)
+    gst_query_set_nth_allocation_pool (query, 0, pool, size, min, max);
+  else
+    gst_query_add_allocation_pool (query, pool, size, min, max);
+  gst_object_unref (pool);
+
+  return GST_BASE_SRC_CLASS (parent_class)->decide_allocation (src, query);
+}
+
+static GstFlowReturn
+gst_hdr_sim_src_new_buffer (GstHdrSimSrc * self, GstBuffer ** buf)
+{
+  GstBufferPool *pool = gst_base_src_get_buffer_pool (GST_BASE_SRC (self));
+  GstFlowReturn ret = GST_FLOW_OK;
+
+  if (pool) {
+    ret = gst_buffer_pool_acquire_buffer (pool, buf, NULL);
+    gst_object_unref (pool);
+    return ret;
+  }
+  *buf = gst_buffer_new_allocate (NULL, GST_VIDEO_INFO_SIZE (&self->info), NULL);
+  if (!*buf) {
+    GST_ELEMENT_ERROR (self, RESOURCE, FAILED, (NULL),
+        ("could not allocate a %" G_GSIZE_FORMAT "-byte frame",
+            GST_VIDEO_INFO_SIZE (&self->info)));
+    return GST_FLOW_ERROR;
+  }
+  return GST_FLOW_OK;
+}
+
+static gboolean
+gst_hdr_sim_src_start (GstBaseSrc * src)
+{
+  GstHdrSimSrc *self = GST_HDR_SIM_SRC (src);
+  std::string spec, error;
+
+  GST_OBJECT_LOCK (self);
+  spec = self->scene ? self->scene : "";
+  self->flushing = FALSE;
+  GST_OBJECT_UNLOCK (self);
+
+  try {
+    std::shared_ptr<const sim::SceneSource> scene =
+        sim::SceneSource::open (spec, &error);
+    if (!scene) {
+      GST_ELEMENT_ERROR (self, RESOURCE, OPEN_READ,
+          ("Could not load scene \"%s\"", spec.c_str ()), ("%s",
+              error.c_str ()));
+      return FALSE;
+    }
+    GST_INFO_OBJECT (self, "scene %s", scene->description ().c_str ());
+    self->state->renderer = std::make_unique<sim::FrameRenderer> (scene);
+  } catch (const std::exception & e) {
+    GST_ELEMENT_ERROR (self, RESOURCE, OPEN_READ,
+        ("Could not load scene \"%s\"", spec.c_str ()), ("%s", e.what ()));
+    return FALSE;
+  }
+
+  self->state->applied_illumination.reset ();
+  self->n_frames = 0;
+  self->first_pts = GST_CLOCK_TIME_NONE;
+  gst_video_info_init (&self->info);
+  return TRUE;
+}
+
+static gboolean
+gst_hdr_sim_src_stop (GstBaseSrc * src)
+{
+  GstHdrSimSrc *self = GST_HDR_SIM_SRC (src);
+
+  self->state->renderer.reset ();
+  self->state->applied_illumination.reset ();
+  return TRUE;
+}
+
+static gboolean
+gst_hdr_sim_src_unlock (GstBaseSrc * src)
+{
+  GstHdrSimSrc *self = GST_HDR_SIM_SRC (src);
+
+  GST_OBJECT_LOCK (self);
+  self->flushing = TRUE;
+  if (self->clock_id)
+    gst_clock_id_unschedule (self->clock_id);
+  GST_OBJECT_UNLOCK (self);
+  return TRUE;
+}
+
+static gboolean
+gst_hdr_sim_src_unlock_stop (GstBaseSrc * src)
+{
+  GstHdrSimSrc *self = GST_HDR_SIM_SRC (src);
+
+  GST_OBJECT_LOCK (self);
+  self->flushing = FALSE;
+  GST_OBJECT_UNLOCK (self);
+  return TRUE;
+}
+
+static gboolean
+gst_hdr_sim_src_query (GstBaseSrc * src, GstQuery * query)
+{
+  GstHdrSimSrc *self = GST_HDR_SIM_SRC (src);
+
+  if (GST_QUERY_TYPE (query) == GST_QUERY_LATENCY &&
+      gst_base_src_is_live (src) && GST_VIDEO_INFO_FPS_N (&self->info) > 0) {
+    /* A frame is delivered when its frame period is over. */
+    GstClockTime latency = frames_to_time (&self->info, 1);
+    GST_DEBUG_OBJECT (self, "latency %" GST_TIME_FORMAT, GST_TIME_ARGS (latency));
+    gst_query_set_latency (query, TRUE, latency, latency);
+    return TRUE;
+  }
+  return GST_BASE_SRC_CLASS (parent_class)->query (src, query);
+}
+
+/*
+ * Live mode: frames are captured on a fixed cadence of the pipeline clock,
+ * frame n at first_pts + n / fps, and delivered one frame period later.
+ * Waiting happens before rendering, so settings written while a frame is
+ * waiting apply to it (a request after frame k reaches frame k + delay).
+ */
+static GstFlowReturn
+gst_hdr_sim_src_wait_for_frame (GstHdrSimSrc * self, GstClockTime * pts)
+{
+  const GstClockTime period = frames_to_time (&self->info, 1);
+  GstClock *clock;
+  GstClockTime base_time, now, target;
+  GstClockID id;
+  GstClockReturn ret;
+  GstClockTimeDiff jitter = 0;
+
+  if (!gst_base_src_is_live (GST_BASE_SRC (self))) {
+    *pts = frames_to_time (&self->info, self->n_frames);
+    return GST_FLOW_OK;
+  }
+
+  GST_OBJECT_LOCK (self);
+  if (self->flushing) {
+    GST_OBJECT_UNLOCK (self);
+    return GST_FLOW_FLUSHING;
+  }
+  clock = GST_ELEMENT_CLOCK (self);
+  if (!clock) {
+    GST_OBJECT_UNLOCK (self);
+    *pts = frames_to_time (&self->info, self->n_frames);
+    return GST_FLOW_OK;
+  }
+  gst_object_ref (clock);
+  base_time = GST_ELEMENT_CAST (self)->base_time;
+  now = gst_clock_get_time (clock);
+  now = now > base_time ? now - base_time : 0;
+
+  /* Start the cadence now, and restart it when more than two frames late
+   * (after a pause or a slow frame) instead of bursting to catch up. */
+  if (!GST_CLOCK_TIME_IS_VALID (self->first_pts) ||
+      now > self->first_pts + frames_to_time (&self->info,
+          self->n_frames) + 2 * period) {
+    if (GST_CLOCK_TIME_IS_VALID (self->first_pts))
+      GST_DEBUG_OBJECT (self, "late at frame %" G_GUINT64_FORMAT
+          ", restarting the cadence", self->n_frames);
+    GstClockTime elapsed = frames_to_time (&self->info, self->n_frames);
+    self->first_pts = now > elapsed ? now - elapsed : 0;
+  }
+  *pts = self->first_pts + frames_to_time (&self->info, self->n_frames);
+  target = base_time + *pts + period;
+  id = self->clock_id = gst_clock_new_single_shot_id (clock, target);
+  GST_OBJECT_UNLOCK (self);
+
+  ret = gst_clock_id_wait (id, &jitter);
+
+  GST_OBJECT_LOCK (self);
+  self->clock_id = NULL;
+  gst_clock_id_unref (id);
+  GST_OBJECT_UNLOCK (self);
+  gst_object_unref (clock);
+
+  if (ret == GST_CLOCK_UNSCHEDULED)
+    return GST_FLOW_FLUSHING;
+  return GST_FLOW_OK;
+}
+
+/* What the renderer needs from the properties, copied under the lock. */
+struct FrameSnapshot
+{
+  autoexposure::ExposureSettings request;
+  sim::SensorParameters sensor;
+  std::shared_ptr<const sim::IlluminationScript> illumination;
+  std::shared_ptr<const sim::MotionPath> motion;
+  guint seed;
+  guint control_delay;
+};
+
+static FrameSnapshot
+gst_hdr_sim_src_snapshot (GstHdrSimSrc * self)
+{
+  FrameSnapshot s;
+
+  GST_OBJECT_LOCK (self);
+  s.request.exposure_us = self->exposure_us;
+  s.request.gain_db = self->gain_db;
+  s.request.focus = self->focus;
+  s.sensor.full_well_e = self->full_well_e;
+  s.sensor.read_noise_e = self->read_noise_e;
+  s.sensor.radiance_scale = self->radiance_scale;
+  s.sensor.bit_depth = self->bit_depth;
+  s.sensor.response = to_response_curve (self->response);
+  s.illumination = self->state->illumination;
+  s.motion = self->state->motion;
+  s.seed = self->seed;
+  s.control_delay = self->control_delay;
+  GST_OBJECT_UNLOCK (self);
+  return s;
+}
+
+static GstFlowReturn
+gst_hdr_sim_src_create (GstPushSrc * psrc, GstBuffer ** outbuf)
+{
+  GstHdrSimSrc *self = GST_HDR_SIM_SRC (psrc);
+  HdrSimState *st = self->state;
+  GstClockTime pts;
+  GstFlowReturn ret;
+  GstBuffer *buf;
+  GstVideoFrame frame;
+
+  if (GST_VIDEO_INFO_FORMAT (&self->info) == GST_VIDEO_FORMAT_UNKNOWN ||
+      !st->renderer) {
+    GST_ELEMENT_ERROR (self, CORE, NEGOTIATION, (NULL),
+        ("format was not negotiated before the first frame"));
+    return GST_FLOW_NOT_NEGOTIATED;
+  }
+
+  ret = gst_hdr_sim_src_wait_for_frame (self, &pts);
+  if (ret != GST_FLOW_OK)
+    return ret;
+
+  FrameSnapshot snap = gst_hdr_sim_src_snapshot (self);
+
+  /* The current request was issued after frame n − 1: it reaches frame
+   * n − 1 + control_delay. */
+  const guint64 n = self->n_frames;
+  if (n == 0) {
+    st->delayed.set_control_delay (snap.control_delay);
+    st->delayed.reset (snap.request);
+    self->applied_control_delay = snap.control_delay;
+  } else {
+    if (snap.control_delay != self->applied_control_delay) {
+      autoexposure::ExposureSettings current = st->delayed.in_effect (n - 1);
+      st->delayed.set_control_delay (snap.control_delay);
+      st->delayed.reset (current);
+      self->applied_control_delay = snap.control_delay;
+    }
+    st->delayed.push (n - 1, snap.request);
+  }
+
+  sim::FrameRequest request;
+  request.index = n;
+  request.time_s = (gdouble) pts / GST_SECOND;
+  request.settings = st->delayed.in_effect (n);
+
+  ret = gst_hdr_sim_src_new_buffer (self, &buf);
+  if (ret != GST_FLOW_OK)
+    return ret;
+  if (!gst_video_frame_map (&frame, &self->info, buf, GST_MAP_WRITE)) {
+    gst_buffer_unref (buf);
+    GST_ELEMENT_ERROR (self, RESOURCE, WRITE, (NULL),
+        ("could not map the output buffer"));
+    return GST_FLOW_ERROR;
+  }
+
+  try {
+    sim::FrameRenderer & r = *st->renderer;
+    gint64 t_start = g_get_monotonic_time ();
+
+    r.set_sensor (snap.sensor);
+    if (snap.illumination != st->applied_illumination) {
+      r.set_illumination (*snap.illumination);
+      st->applied_illumination = snap.illumination;
+    }
+    r.set_motion (*snap.motion);
+    r.set_seed (snap.seed);
+    r.render (request, (guint8 *) GST_VIDEO_FRAME_PLANE_DATA (&frame, 0),
+        GST_VIDEO_FRAME_PLANE_STRIDE (&frame, 0));
+
+    GST_LOG_OBJECT (self, "frame %" G_GUINT64_FORMAT " (%.0f us, %.2f dB, "
+        "focus %.3f) rendered in %" G_GINT64_FORMAT " us", n,
+        request.settings.exposure_us, request.settings.gain_db,
+        request.settings.focus, g_get_monotonic_time () - t_start);
+  } catch (const std::exception & e) {
+    gst_video_frame_unmap (&frame);
+    gst_buffer_unref (buf);
+    GST_ELEMENT_ERROR (self, LIBRARY, FAILED, (NULL),
+        ("rendering frame %" G_GUINT64_FORMAT " failed: %s", n, e.what ()));
+    return GST_FLOW_ERROR;
+  }
+  gst_video_frame_unmap (&frame);
+
+  GST_BUFFER_PTS (buf) = pts;
+  GST_BUFFER_DTS (buf) = pts;
+  GST_BUFFER_DURATION (buf) = frames_to_time (&self->info, 1);
+  GST_BUFFER_OFFSET (buf) = n;
+  GST_BUFFER_OFFSET_END (buf) = n + 1;
+  if (n == 0)
+    GST_BUFFER_FLAG_SET (buf, GST_BUFFER_FLAG_DISCONT);
+  GstAeFrameSettingsMeta *meta = gst_buffer_add_ae_frame_settings_meta (buf,
+      request.settings.exposure_us, request.settings.gain_db,
+      request.settings.focus, GST_AE_FRAME_SETTINGS_FLAG_FROM_SOURCE);
+  /* GRAY16_LE caps do not say how many of the 16 bits are used; the meta does. */
+  if (meta)
+    meta->bit_depth = (guint) st->renderer->sensor ().parameters ().bit_depth;
+
+  self->n_frames = n + 1;
+  *outbuf = buf;
+  return GST_FLOW_OK;
+}
+
+static void
+gst_hdr_sim_src_class_init (GstHdrSimSrcClass * klass)
+{
+  GObjectClass *gobject_class = G_OBJECT_CLASS (klass);
+  GstElementClass *element_class = GST_ELEMENT_CLASS (klass);
+  GstBaseSrcClass *basesrc_class = GST_BASE_SRC_CLASS (klass);
+  GstPushSrcClass *pushsrc_class = GST_PUSH_SRC_CLASS (klass);
+  const GParamFlags rw = (GParamFlags) (G_PARAM_READWRITE |
+      G_PARAM_STATIC_STRINGS | G_PARAM_EXPLICIT_NOTIFY);
+  const GParamFlags playing = (GParamFlags) (rw | GST_PARAM_MUTABLE_PLAYING);
+  const GParamFlags ready = (GParamFlags) (rw | GST_PARAM_MUTABLE_READY);
+
+  gobject_class->set_property = gst_hdr_sim_src_set_property;
+  gobject_class->get_property = gst_hdr_sim_src_get_property;
+  gobject_class->finalize = gst_hdr_sim_src_finalize;
+
+  /**
+   * GstHdrSimSrc:scene:
+   *
+   * Where the radiance comes from; read when the element starts.
+   */
+  properties[PROP_SCENE] = g_param_spec_string ("scene", "Scene",
+      "Radiance file (.exr, .hdr, .pfm; scaled on load so its median "
+      "luminance is 0.18) or builtin:NAME (builtin:default, a room with a "
+      "window and a lamp, > 14 stops); empty means builtin:default. Read "
+      "when the element starts",
+      DEFAULT_SCENE, ready);
+
+  /**
+   * GstHdrSimSrc:exposure:
+   *
+   * Requested shutter time; frames use it after #GstHdrSimSrc:control-delay.
+   */
+  properties[PROP_EXPOSURE] = g_param_spec_double ("exposure", "Exposure",
+      "Exposure time in microseconds (takes effect after control-delay frames)",
+      1.0, 1e7, DEFAULT_EXPOSURE, playing);
+
+  /**
+   * GstHdrSimSrc:gain:
+   *
+   * Requested analogue gain, applied after the full-well clip.
+   */
+  properties[PROP_GAIN] = g_param_spec_double ("gain", "Gain",
+      "Analogue gain in dB (takes effect after control-delay frames)",
+      0.0, 48.0, DEFAULT_GAIN, playing);
+
+  /**
+   * GstHdrSimSrc:focus:
+   *
+   * Requested lens position; the image blurs with the distance from 0.5.
+   */
+  properties[PROP_FOCUS] = g_param_spec_double ("focus", "Focus",
+      "Focus position 0..1; 0.5 is sharp, the blur sigma grows linearly to "
+      "2 % of the frame width at 0 and 1 (takes effect after control-delay "
+      "frames)", 0.0, 1.0, DEFAULT_FOCUS, playing);
+
+  /**
+   * GstHdrSimSrc:control-delay:
+   *
+   * The sensor's setting latency.
+   */
+  properties[PROP_CONTROL_DELAY] = g_param_spec_uint ("control-delay",
+      "Control delay",
+      "Frames until exposure, gain and focus take effect: a value written "
+      "after frame k has been produced is used from frame k + control-delay "
+      "(1 = the next frame)", 1, 32, DEFAULT_CONTROL_DELAY, playing);
+
+  /**
+   * GstHdrSimSrc:illumination:
+   *
+   * How the scene's light changes with time. A malformed script is
+   * reported with a warning message and the previous one is kept.
+   */
+  properties[PROP_ILLUMINATION] = g_param_spec_string ("illumination",
+      "Illumination",
+      "Light script: terms 'name,key=value,...' joined by ';', each taking "
+      "layer=daylight|lamp|all (default all; sunset: daylight), frames "
+      "counted from start. constant[,factor=F]; "
+      "ramp,to=B,frames=N[,from=A][,start=S]; step,frame=K,factor=F[,before=A]; "
+      "sunset,frames=N[,stops=8][,start=S] (smooth fall by S stops); "
+      "flicker,hz=F[,depth=1][,phase=DEG] (1 + D*sin, averaged over the "
+      "shutter). Example: 'sunset,frames=300,stops=8;step,layer=lamp,frame=150,"
+      "factor=0'. File scenes have only the daylight layer",
+      DEFAULT_ILLUMINATION, playing);
+
+  /**
+   * GstHdrSimSrc:motion:
+   *
+   * Camera motion. A malformed value is reported and the previous kept.
+   */
+  properties[PROP_MOTION] = g_param_spec_string ("motion", "Motion",
+      "'none' or 'pan[,speed=PX_PER_FRAME][,width=W]': the frame is a window "
+      "moving back and forth over a scene W (default 1.5) times as wide, "
+      "speed (default 2) output pixels per frame", DEFAULT_MOTION, playing);
+
+  /**
+   * GstHdrSimSrc:seed:
+   *
+   * Noise seed; the same seed and frame number give the same pixels.
+   */
+  properties[PROP_SEED] = g_param_spec_uint ("seed", "Seed",
+      "Noise seed: the same seed, frame number and settings give identical "
+      "frames", 0, G_MAXUINT, DEFAULT_SEED, playing);
+
+  /**
+   * GstHdrSimSrc:bit-depth:
+   *
+   * ADC resolution for GRAY16_LE.
+   */
+  properties[PROP_BIT_DEPTH] = g_param_spec_int ("bit-depth", "Bit depth",
+      "Significant bits of GRAY16_LE samples (values 0..2^bits-1, LSB "
+      "aligned); GRAY8 and BGR are always 8 bits", 8, 16, DEFAULT_BIT_DEPTH,
+      playing);
+
+  /**
+   * GstHdrSimSrc:response:
+   *
+   * Tone curve between the normalised signal and the code.
+   */
+  properties[PROP_RESPONSE] = g_param_spec_enum ("response", "Response",
+      "Response curve applied to the normalised signal before quantisation",
+      GST_TYPE_HDR_SIM_SRC_RESPONSE, DEFAULT_RESPONSE, playing);
+
+  /**
+   * GstHdrSimSrc:full-well:
+   *
+   * Saturation charge; at 0 dB it maps to the largest code.
+   */
+  properties[PROP_FULL_WELL] = g_param_spec_double ("full-well", "Full well",
+      "Pixel saturation in electrons; at 0 dB gain it is the top of the ADC "
+      "range", 1.0, 1e7, DEFAULT_FULL_WELL, playing);
+
+  /**
+   * GstHdrSimSrc:read-noise:
+   *
+   * Noise added to the photon shot noise before the gain.
+   */
+  properties[PROP_READ_NOISE] = g_param_spec_double ("read-noise",
+      "Read noise", "RMS read noise in electrons (shot noise is always on)",
+      0.0, 1e4, DEFAULT_READ_NOISE, playing);
+
+  /**
+   * GstHdrSimSrc:radiance-scale:
+   *
+   * Sensitivity: electrons = radiance × radiance-scale × exposure.
+   */
+  properties[PROP_RADIANCE_SCALE] = g_param_spec_double ("radiance-scale",
+      "Radiance scale",
+      "Electrons per microsecond per unit of scene radiance; the default 1 "
+      "puts a mid-grey point (radiance 0.18) at 18 % of a 10000 e- full well "
+      "at 10000 us and 0 dB", 1e-9, 1e9, DEFAULT_RADIANCE_SCALE, playing);
+
+  /**
+   * GstHdrSimSrc:is-live:
+   *
+   * Live mode follows the clock at the frame rate; otherwise frames are made
+   * as fast as downstream takes them (deterministic closed-loop tests).
+   */
+  properties[PROP_IS_LIVE] = g_param_spec_boolean ("is-live", "Is live",
+      "Produce frames in real time on the pipeline clock (FALSE: as fast as "
+      "possible, timestamps still at the frame rate)", DEFAULT_IS_LIVE, ready);
+
+  g_object_class_install_properties (gobject_class, N_PROPERTIES, properties);
+
+  gst_element_class_set_static_metadata (element_class,
+      "Simulated HDR camera", "Source/Video",
+      "Renders a high-dynamic-range scene through a camera model with "
+      "exposure, gain, focus, noise and setting latency",
+      "autoexposure project");
+  gst_element_class_add_static_pad_template (element_class, &src_template);
+
+  basesrc_class->fixate = gst_hdr_sim_src_fixate;
+  basesrc_class->set_caps = gst_hdr_sim_src_set_caps;
+  basesrc_class->decide_allocation = gst_hdr_sim_src_decide_allocation;
+  basesrc_class->start = gst_hdr_sim_src_start;
+  basesrc_class->stop = gst_hdr_sim_src_stop;
+  basesrc_class->unlock = gst_hdr_sim_src_unlock;
+  basesrc_class->unlock_stop = gst_hdr_sim_src_unlock_stop;
+  basesrc_class->query = gst_hdr_sim_src_query;
+  pushsrc_class->create = gst_hdr_sim_src_create;
+
+  gst_type_mark_as_plugin_api (GST_TYPE_HDR_SIM_SRC_RESPONSE, (GstPluginAPIFlags) 0);
+}
+
+static void
+gst_hdr_sim_src_init (GstHdrSimSrc * self)
+{
+  self->state = new HdrSimState ();
+  self->scene = g_strdup (DEFAULT_SCENE);
+  self->exposure_us = DEFAULT_EXPOSURE;
+  self->gain_db = DEFAULT_GAIN;
+  self->focus = DEFAULT_FOCUS;
+  self->control_delay = DEFAULT_CONTROL_DELAY;
+  self->illumination = g_strdup (DEFAULT_ILLUMINATION);
+  self->motion = g_strdup (DEFAULT_MOTION);
+  self->seed = DEFAULT_SEED;
+  self->bit_depth = DEFAULT_BIT_DEPTH;
+  self->response = DEFAULT_RESPONSE;
+  self->full_well_e = DEFAULT_FULL_WELL;
+  self->read_noise_e = DEFAULT_READ_NOISE;
+  self->radiance_scale = DEFAULT_RADIANCE_SCALE;
+  self->first_pts = GST_CLOCK_TIME_NONE;
+  gst_video_info_init (&self->info);
+
+  gst_base_src_set_format (GST_BASE_SRC (self), GST_FORMAT_TIME);
+  gst_base_src_set_live (GST_BASE_SRC (self), DEFAULT_IS_LIVE);
+}

@@ -2,7 +2,30 @@
 #pragma once
 
 #include <gst/gst.h>
+#include <gst/base/gstpushsrc.h>
 
 G_BEGIN_DECLS
+
+#define GST_TYPE_HDR_SIM_SRC (gst_hdr_sim_src_get_type ())
+G_DECLARE_FINAL_TYPE (GstHdrSimSrc, gst_hdr_sim_src, GST, HDR_SIM_SRC, GstPushSrc)
+
+/**
+ * GstHdrSimSrcResponse:
+ * @GST_HDR_SIM_SRC_RESPONSE_LINEAR: code proportional to the signal
+ * @GST_HDR_SIM_SRC_RESPONSE_GAMMA: signal^(1/2.2)
+ * @GST_HDR_SIM_SRC_RESPONSE_SRGB: the sRGB transfer curve
+ *
+ * Tone curve of the simulated camera, applied before quantisation.
+ */
+typedef enum {
+  GST_HDR_SIM_SRC_RESPONSE_LINEAR,
+  GST_HDR_SIM_SRC_RESPONSE_GAMMA,
+  GST_HDR_SIM_SRC_RESPONSE_SRGB,
+} GstHdrSimSrcResponse;
+
+#define GST_TYPE_HDR_SIM_SRC_RESPONSE (gst_hdr_sim_src_response_get_type ())
+GType gst_hdr_sim_src_response_get_type (void);
+
 GST_ELEMENT_REGISTER_DECLARE (hdrsimsrc);
+
 G_END_DECLS

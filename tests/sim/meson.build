@@ -1,1 +1,18 @@
 # Tests of the simulated camera (camera model, scenes, hdrsimsrc).
+sim_core_tests = [
+  'test_sim_sensor_model',
+  'test_sim_noise',
+  'test_sim_scripts',
+  'test_sim_scenes',
+  'test_sim_frame_renderer',
+]
+
+foreach name : sim_core_tests
+  exe = executable(name, name + '.cpp', dependencies : [core_dep, gtest_dep])
+  test(name, exe, env : test_env, suite : 'sim', timeout : 120)
+endforeach
+
+test_hdrsimsrc = executable('test_hdrsimsrc', 'test_hdrsimsrc.cpp',
+  dependencies : [gstae_dep, gst_dep, gstcheck_dep, gtest_dep])
+test('test_hdrsimsrc', test_hdrsimsrc, env : test_env, suite : 'sim', timeout : 120,
+  depends : gst_plugin)

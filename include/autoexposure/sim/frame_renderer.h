@@ -4,6 +4,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include <opencv2/core/mat.hpp>
 
@@ -64,6 +66,12 @@ public:
 	/** Bytes of one row without padding. */
 	std::size_t row_bytes() const;
 
+	/**
+	 * Builds the scene caches for the current format and motion now rather
+	 * than in the next render(), so a live stream's first frame is not late.
+	 */
+	void prepare();
+
 	/** Renders @p request into @p data (rows @p stride_bytes apart, ≥ row_bytes()). */
 	void render(const FrameRequest &request, std::uint8_t *data,
 		    std::ptrdiff_t stride_bytes);
@@ -72,7 +80,8 @@ private:
 	struct CachedLayer {
 		std::string name;
 		cv::Mat base;    /**< resampled radiance, CV_32F (gray) or CV_32FC3 */
-		cv::Mat blurred; /**< base defocused by blurred_sigma_ */
+		cv::Mat blurred; /**< base defocused by blurred_sigma_px */
+		double blurred_sigma_px = -1.0;
 	};
 
 	void prepare_layers();
@@ -91,7 +100,6 @@ private:
 	std::uint32_t seed_ = 0;
 
 	std::vector<CachedLayer> layers_; /**< empty until prepared for format_ */
-	double blurred_sigma_ = -1.0;
 };
 
 } /* namespace autoexposure::sim */

@@ -10,7 +10,10 @@
 
 namespace autoexposure::sim {
 
-/** Default electrons per µs per unit radiance: radiance 0.18 at 10 ms, 0 dB fills 18 % of a 10 000 e⁻ well. */
+/**
+ * Default electrons per µs per unit radiance: mid grey (0.18) at 10 000 µs
+ * and 0 dB collects 1800 e⁻, 18 % of the default 10 000 e⁻ well.
+ */
 constexpr double kDefaultRadianceScale = 1.0;
 
 struct SensorParameters {

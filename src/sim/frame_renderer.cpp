@@ -1,0 +1,159 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#include "autoexposure/sim/frame_renderer.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include <opencv2/core.hpp>
+
+#include "autoexposure/sim/defocus_blur.h"
+#include "autoexposure/sim/radiance_statistics.h"
+
+namespace autoexposure::sim {
+
+namespace {
+
+/* Frames with more samples than this are rendered in parallel stripes. */
+constexpr std::size_t kParallelSamples = std::size_t(1) << 20;
+
+int channels_of(OutputFormat f)
+{
+	return f == OutputFormat::Bgr24 ? 3 : 1;
+}
+
+} /* namespace */
+
+FrameRenderer::FrameRenderer(std::shared_ptr<const SceneSource> scene)
+	: scene_(std::move(scene))
+{
+	set_sensor(sensor_params_);
+}
+
+void FrameRenderer::set_format(const FrameFormat &format)
+{
+	if (format == format_)
+		return;
+	format_ = format;
+	layers_.clear();
+	set_sensor(sensor_params_);
+}
+
+void FrameRenderer::set_sensor(const SensorParameters &params)
+{
+	sensor_params_ = params;
+	SensorParameters effective = params;
+	if (format_.format != OutputFormat::Gray16)
+		effective.bit_depth = 8;
+	sensor_.configure(effective);
+}
+
+void FrameRenderer::set_motion(const MotionPath &motion)
+{
+	if (motion.overscan() != motion_.overscan())
+		layers_.clear();
+	motion_ = motion;
+}
+
+std::size_t FrameRenderer::row_bytes() const
+{
+	const std::size_t bytes = format_.format == OutputFormat::Gray16 ? 2 : 1;
+	return static_cast<std::size_t>(format_.width) * channels_of(format_.format) * bytes;
+}
+
+void FrameRenderer::prepare()
+{
+	if (layers_.empty())
+		prepare_layers();
+}
+
+void FrameRenderer::prepare_layers()
+{
+	const int scene_width = std::max(format_.width,
+		static_cast<int>(std::lround(format_.width * motion_.overscan())));
+	for (SceneLayer &layer : scene_->render(scene_width, format_.height)) {
+		CachedLayer cached;
+		cached.name = layer.name;
+		cached.base = format_.format == OutputFormat::Bgr24 ? layer.bgr
+								    : luminance_rec709(layer.bgr);
+		layers_.push_back(std::move(cached));
+	}
+}
+
+const cv::Mat &FrameRenderer::layer_at_focus(CachedLayer &layer, double sigma_px)
+{
+	if (sigma_px <= 0.0)
+		return layer.base;
+	if (layer.blurred_sigma_px != sigma_px) {
+		defocus_blur(layer.base, &layer.blurred, sigma_px);
+		layer.blurred_sigma_px = sigma_px;
+	}
+	return layer.blurred;
+}
+
+void FrameRenderer::render(const FrameRequest &request, std::uint8_t *data,
+			   std::ptrdiff_t stride_bytes)
+{
+	prepare();
+
+	const double sigma_px = defocus_sigma_px(request.settings.focus, format_.width);
+	const double exposure_s = request.settings.exposure_us * 1e-6;
+	std::vector<const cv::Mat *> mats;
+	std::vector<float> factors;
+	for (CachedLayer &layer : layers_) {
+		const double f = illumination_.factor(layer.name, request.index,
+						      request.time_s, exposure_s);
+		if (f <= 0.0)
+			continue;
+		mats.push_back(&layer_at_focus(layer, sigma_px));
+		factors.push_back(static_cast<float>(f));
+	}
+
+	const int range = layers_.empty() ? 0 : layers_[0].base.cols - format_.width;
+	const int crop_x = motion_.crop_x(request.index, range);
+
+	const std::size_t samples = row_bytes() * format_.height;
+	if (samples < kParallelSamples) {
+		render_rows(0, format_.height, request, mats, factors, crop_x, data, stride_bytes);
+		return;
+	}
+	cv::parallel_for_(cv::Range(0, format_.height), [&](const cv::Range &rows) {
+		render_rows(rows.start, rows.end, request, mats, factors, crop_x, data, stride_bytes);
+	});
+}
+
+void FrameRenderer::render_rows(int y_begin, int y_end, const FrameRequest &request,
+				const std::vector<const cv::Mat *> &layers,
+				const std::vector<float> &factors, int crop_x,
+				std::uint8_t *data, std::ptrdiff_t stride_bytes) const
+{
+	const int channels = channels_of(format_.format);
+	const int n = format_.width * channels;
+	const GaussianNoise noise(seed_, request.index);
+	std::vector<float> row(n);
+
+	for (int y = y_begin; y < y_end; y++) {
+		/* The frame's radiance: the sum of the lit layers inside the crop window. */
+		std::fill(row.begin(), row.end(), 0.0f);
+		for (std::size_t l = 0; l < layers.size(); l++) {
+			const float *src = layers[l]->ptr<float>(y) + crop_x * channels;
+			const float f = factors[l];
+			for (int i = 0; i < n; i++)
+				row[i] += f * src[i];
+		}
+
+		std::uint8_t *out = data + y * stride_bytes;
+		const std::uint64_t first = static_cast<std::uint64_t>(y) * n;
+		if (format_.format != OutputFormat::Gray16) {
+			sensor_.expose(row.data(), n, request.settings, noise, first, out);
+			continue;
+		}
+		std::uint16_t *out16 = reinterpret_cast<std::uint16_t *>(out);
+		sensor_.expose(row.data(), n, request.settings, noise, first, out16);
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+		for (int i = 0; i < n; i++)
+			out16[i] = static_cast<std::uint16_t>(out16[i] << 8 | out16[i] >> 8);
+#endif
+	}
+}
+
+} /* namespace autoexposure::sim */

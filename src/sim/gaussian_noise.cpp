@@ -1,0 +1,70 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#include "autoexposure/sim/gaussian_noise.h"
+
+#include <cmath>
+#include <vector>
+
+namespace autoexposure::sim {
+
+namespace {
+
+/* Acklam's rational approximation of the normal quantile (|error| < 1.2e-9). */
+double normal_quantile(double p)
+{
+	static const double a[] = { -3.969683028665376e+01, 2.209460984245205e+02,
+				    -2.759285104469687e+02, 1.383577518672690e+02,
+				    -3.066479806614716e+01, 2.506628277459239e+00 };
+	static const double b[] = { -5.447609879822406e+01, 1.615858368580409e+02,
+				    -1.556989798598866e+02, 6.680131188771972e+01,
+				    -1.328068155288572e+01 };
+	static const double c[] = { -7.784894002430293e-03, -3.223964580411365e-01,
+				    -2.400758277161838e+00, -2.549732539343734e+00,
+				    4.374664141464968e+00, 2.938163982698783e+00 };
+	static const double d[] = { 7.784695709041462e-03, 3.224671290700398e-01,
+				    2.445134137142996e+00, 3.754408661907416e+00 };
+	const double p_low = 0.02425;
+
+	if (p < p_low) {
+		double q = std::sqrt(-2.0 * std::log(p));
+		return (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+		       ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0);
+	}
+	if (p > 1.0 - p_low)
+		return -normal_quantile(1.0 - p);
+	double q = p - 0.5;
+	double r = q * q;
+	return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
+	       (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0);
+}
+
+/*
+ * Quantiles at the centres of 2^kTableBits equal-probability strata: a
+ * uniformly random entry is a normal sample, truncated at ±3.9σ. Scaled to
+ * unit variance exactly so the noise statistics tests can be tight.
+ */
+std::vector<float> make_table()
+{
+	const std::size_t n = std::size_t(1) << GaussianNoise::kTableBits;
+	std::vector<double> q(n);
+	double sum_sq = 0.0;
+	for (std::size_t i = 0; i < n; i++) {
+		q[i] = normal_quantile((static_cast<double>(i) + 0.5) / static_cast<double>(n));
+		sum_sq += q[i] * q[i];
+	}
+	const double scale = 1.0 / std::sqrt(sum_sq / static_cast<double>(n));
+	std::vector<float> table(n);
+	for (std::size_t i = 0; i < n; i++)
+		table[i] = static_cast<float>(q[i] * scale);
+	return table;
+}
+
+} /* namespace */
+
+GaussianNoise::GaussianNoise(std::uint32_t seed, std::uint64_t frame)
+	: key_(mix(mix(seed + 0x9e3779b97f4a7c15ull) ^ frame))
+{
+	static const std::vector<float> table = make_table();
+	table_ = table.data();
+}
+
+} /* namespace autoexposure::sim */

@@ -1,0 +1,52 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#include "autoexposure/sim/motion_path.h"
+
+#include <cmath>
+
+#include "autoexposure/sim/spec_parser.h"
+
+namespace autoexposure::sim {
+
+bool MotionPath::parse(const std::string &text, MotionPath *path, std::string *error)
+{
+	std::vector<SpecTerm> specs;
+	if (!parse_spec_list(text, &specs, error))
+		return false;
+	if (specs.size() != 1) {
+		*error = "motion takes exactly one term: none or pan,speed=…";
+		return false;
+	}
+
+	const SpecTerm &spec = specs[0];
+	SpecFieldReader r(spec);
+	MotionPath parsed;
+	if (spec.name == "pan") {
+		parsed.speed_px_ = 2.0;
+		parsed.overscan_ = 1.5;
+		if (!r.number("speed", &parsed.speed_px_, 0.0, 1e4, false, error) ||
+		    !r.number("width", &parsed.overscan_, 1.0, 8.0, false, error))
+			return false;
+	} else if (spec.name != "none") {
+		*error = "unknown motion \"" + spec.name + "\" (none, pan)";
+		return false;
+	}
+	if (!r.all_used(error))
+		return false;
+
+	*path = parsed;
+	return true;
+}
+
+int MotionPath::crop_x(std::uint64_t frame, int range_px) const
+{
+	if (range_px <= 0 || speed_px_ <= 0.0)
+		return 0;
+	/* A triangle wave: out to range_px, back to 0, and again. */
+	const double period = 2.0 * range_px;
+	double pos = std::fmod(speed_px_ * static_cast<double>(frame), period);
+	if (pos > range_px)
+		pos = period - pos;
+	return static_cast<int>(std::lround(pos));
+}
+
+} /* namespace autoexposure::sim */

@@ -1,0 +1,172 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#include "autoexposure/sim/spec_parser.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+namespace autoexposure::sim {
+
+namespace {
+
+std::string trim(const std::string &s)
+{
+	std::size_t b = 0, e = s.size();
+	while (b < e && std::isspace(static_cast<unsigned char>(s[b])))
+		b++;
+	while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1])))
+		e--;
+	return s.substr(b, e - b);
+}
+
+std::vector<std::string> split(const std::string &s, char sep)
+{
+	std::vector<std::string> parts;
+	std::size_t begin = 0;
+	for (;;) {
+		std::size_t end = s.find(sep, begin);
+		parts.push_back(s.substr(begin, end == std::string::npos ? std::string::npos : end - begin));
+		if (end == std::string::npos)
+			return parts;
+		begin = end + 1;
+	}
+}
+
+bool is_identifier(const std::string &s)
+{
+	return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
+		return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
+	});
+}
+
+/* GstStructure strings may carry a type: "(double)2.5" reads as "2.5". */
+std::string strip_type_cast(const std::string &value)
+{
+	if (value.size() > 2 && value[0] == '(') {
+		std::size_t close = value.find(')');
+		if (close != std::string::npos && is_identifier(value.substr(1, close - 1)))
+			return trim(value.substr(close + 1));
+	}
+	return value;
+}
+
+} /* namespace */
+
+bool parse_spec_list(const std::string &text, std::vector<SpecTerm> *terms,
+		     std::string *error)
+{
+	std::vector<SpecTerm> out;
+
+	for (const std::string &raw : split(text, ';')) {
+		std::string term_text = trim(raw);
+		if (term_text.empty())
+			continue;
+
+		std::vector<std::string> parts = split(term_text, ',');
+		SpecTerm term;
+		term.name = trim(parts[0]);
+		if (!is_identifier(term.name)) {
+			*error = "\"" + term_text + "\": expected a name first, as in \"name,key=value\"";
+			return false;
+		}
+		for (std::size_t i = 1; i < parts.size(); i++) {
+			std::string field = trim(parts[i]);
+			std::size_t eq = field.find('=');
+			std::string key = eq == std::string::npos ? field : trim(field.substr(0, eq));
+			if (eq == std::string::npos || !is_identifier(key)) {
+				*error = "\"" + field + "\" in \"" + term_text +
+					 "\": expected key=value";
+				return false;
+			}
+			for (const auto &f : term.fields) {
+				if (f.first == key) {
+					*error = "\"" + key + "\" given twice in \"" + term_text + "\"";
+					return false;
+				}
+			}
+			term.fields.emplace_back(key, strip_type_cast(trim(field.substr(eq + 1))));
+		}
+		out.push_back(std::move(term));
+	}
+
+	*terms = std::move(out);
+	return true;
+}
+
+SpecFieldReader::SpecFieldReader(const SpecTerm &term)
+	: term_(term), used_(term.fields.size(), false)
+{
+}
+
+const std::string *SpecFieldReader::find(const char *key)
+{
+	for (std::size_t i = 0; i < term_.fields.size(); i++) {
+		if (term_.fields[i].first == key) {
+			used_[i] = true;
+			return &term_.fields[i].second;
+		}
+	}
+	return nullptr;
+}
+
+bool SpecFieldReader::number(const char *key, double *value, double min_value,
+			     double max_value, bool required, std::string *error)
+{
+	const std::string *text = find(key);
+	if (!text) {
+		if (required)
+			*error = term_.name + ": missing " + key + "=";
+		return !required;
+	}
+
+	const char *begin = text->c_str();
+	char *end = nullptr;
+	errno = 0;
+	double v = std::strtod(begin, &end);
+	if (end == begin || *end != '\0' || errno == ERANGE || !std::isfinite(v)) {
+		*error = term_.name + ": " + key + "=" + *text + " is not a number";
+		return false;
+	}
+	if (v < min_value || v > max_value) {
+		std::ostringstream s;
+		s << term_.name << ": " << key << "=" << *text << " is outside ["
+		  << min_value << ", " << max_value << "]";
+		*error = s.str();
+		return false;
+	}
+	*value = v;
+	return true;
+}
+
+bool SpecFieldReader::word(const char *key, std::string *value,
+			   const std::vector<std::string> &allowed, std::string *error)
+{
+	const std::string *text = find(key);
+	if (!text)
+		return true;
+	if (std::find(allowed.begin(), allowed.end(), *text) == allowed.end()) {
+		std::string list;
+		for (const std::string &a : allowed)
+			list += (list.empty() ? "" : "|") + a;
+		*error = term_.name + ": " + key + "=" + *text + " is not one of " + list;
+		return false;
+	}
+	*value = *text;
+	return true;
+}
+
+bool SpecFieldReader::all_used(std::string *error) const
+{
+	for (std::size_t i = 0; i < used_.size(); i++) {
+		if (!used_[i]) {
+			*error = term_.name + ": unknown field \"" + term_.fields[i].first + "\"";
+			return false;
+		}
+	}
+	return true;
+}
+
+} /* namespace autoexposure::sim */

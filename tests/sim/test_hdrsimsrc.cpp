@@ -1,0 +1,356 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+/* The hdrsimsrc element in a GstHarness: caps, meta, latency, properties. */
+#include <atomic>
+#include <cstdlib>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <unistd.h>
+
+#include <gst/check/gstharness.h>
+#include <gst/gst.h>
+#include <gtest/gtest.h>
+
+#include "gst/autoexposure/frame-settings-meta.h"
+
+namespace {
+
+class GstEnvironment : public ::testing::Environment
+{
+public:
+	void SetUp() override { gst_init(nullptr, nullptr); }
+};
+
+[[maybe_unused]] ::testing::Environment *const gst_env =
+	::testing::AddGlobalTestEnvironment(new GstEnvironment);
+
+/* A non-live source as fast as the harness pulls: deterministic content. */
+GstHarness *new_harness(const char *caps = nullptr, bool live = false)
+{
+	GstHarness *h = gst_harness_new("hdrsimsrc");
+	g_object_set(h->element, "is-live", live ? TRUE : FALSE, NULL);
+	if (caps)
+		gst_harness_set_sink_caps_str(h, caps);
+	return h;
+}
+
+double buffer_mean16(GstBuffer *buf)
+{
+	GstMapInfo map;
+	if (!gst_buffer_map(buf, &map, GST_MAP_READ))
+		return -1.0;
+	double sum = 0.0;
+	for (gsize i = 0; i + 1 < map.size; i += 2)
+		sum += GST_READ_UINT16_LE(map.data + i);
+	gst_buffer_unmap(buf, &map);
+	return sum / (map.size / 2);
+}
+
+double buffer_mean(GstBuffer *buf)
+{
+	GstMapInfo map;
+	if (!gst_buffer_map(buf, &map, GST_MAP_READ))
+		return -1.0;
+	double sum = 0.0;
+	for (gsize i = 0; i < map.size; i++)
+		sum += map.data[i];
+	gst_buffer_unmap(buf, &map);
+	return sum / map.size;
+}
+
+std::vector<guint8> buffer_bytes(GstBuffer *buf)
+{
+	GstMapInfo map;
+	gst_buffer_map(buf, &map, GST_MAP_READ);
+	std::vector<guint8> v(map.data, map.data + map.size);
+	gst_buffer_unmap(buf, &map);
+	return v;
+}
+
+GstStructure *negotiated_structure(GstHarness *h, GstCaps **caps)
+{
+	*caps = gst_pad_get_current_caps(h->sinkpad);
+	return *caps ? gst_caps_get_structure(*caps, 0) : nullptr;
+}
+
+} /* namespace */
+
+TEST(HdrSimSrc, FixatesToDefaults)
+{
+	GstHarness *h = new_harness();
+	gst_harness_play(h);
+	GstBuffer *buf = gst_harness_pull(h);
+	ASSERT_TRUE(buf);
+
+	GstCaps *caps;
+	GstStructure *s = negotiated_structure(h, &caps);
+	ASSERT_TRUE(s);
+	int w = 0, hgt = 0, n = 0, d = 0;
+	EXPECT_STREQ(gst_structure_get_string(s, "format"), "GRAY8");
+	EXPECT_TRUE(gst_structure_get_int(s, "width", &w));
+	EXPECT_TRUE(gst_structure_get_int(s, "height", &hgt));
+	EXPECT_TRUE(gst_structure_get_fraction(s, "framerate", &n, &d));
+	EXPECT_EQ(w, 640);
+	EXPECT_EQ(hgt, 480);
+	EXPECT_EQ(n, 30);
+	EXPECT_EQ(d, 1);
+	EXPECT_EQ(gst_buffer_get_size(buf), 640u * 480u);
+	EXPECT_EQ(GST_BUFFER_PTS(buf), 0u);
+	EXPECT_EQ(GST_BUFFER_DURATION(buf), GST_SECOND / 30);
+
+	gst_caps_unref(caps);
+	gst_buffer_unref(buf);
+	gst_harness_teardown(h);
+}
+
+TEST(HdrSimSrc, MetaOnEveryBuffer)
+{
+	GstHarness *h = new_harness("video/x-raw,format=GRAY8,width=64,height=48,framerate=30/1");
+	g_object_set(h->element, "exposure", 5000.0, "gain", 3.0, "focus", 0.25, NULL);
+	gst_harness_play(h);
+	for (int i = 0; i < 20; i++) {
+		GstBuffer *buf = gst_harness_pull(h);
+		ASSERT_TRUE(buf);
+		GstAeFrameSettingsMeta *meta = gst_buffer_get_ae_frame_settings_meta(buf);
+		ASSERT_TRUE(meta) << "buffer " << i;
+		EXPECT_DOUBLE_EQ(meta->exposure_us, 5000.0);
+		EXPECT_DOUBLE_EQ(meta->gain_db, 3.0);
+		EXPECT_DOUBLE_EQ(meta->focus, 0.25);
+		EXPECT_TRUE(meta->flags & GST_AE_FRAME_SETTINGS_FLAG_FROM_SOURCE);
+		EXPECT_EQ(meta->bit_depth, 8u) << "GRAY8";
+		EXPECT_EQ(GST_BUFFER_OFFSET(buf), guint64(i));
+		EXPECT_EQ(GST_BUFFER_PTS(buf), gst_util_uint64_scale(i, GST_SECOND, 30));
+		gst_buffer_unref(buf);
+	}
+	gst_harness_teardown(h);
+}
+
+/*
+ * Live, on the harness's test clock: each frame waits for the clock, so the
+ * test decides exactly what is written between frames. An exposure written
+ * after frame k has been received appears in frame k + control-delay.
+ */
+TEST(HdrSimSrc, ExposureTakesEffectAfterControlDelay)
+{
+	for (guint delay : { 1u, 2u, 4u }) {
+		GstHarness *h = new_harness("video/x-raw,format=GRAY16_LE,width=64,height=48,framerate=30/1", true);
+		gst_harness_use_testclock(h);
+		/* Short exposures and 16 bits: nothing clips, the mean is linear in exposure. */
+		g_object_set(h->element, "control-delay", delay, "exposure", 200.0, "bit-depth", 16, NULL);
+		gst_harness_play(h);
+
+		const int k = 3;
+		std::vector<double> exposure, mean;
+		for (int i = 0; i < 12; i++) {
+			ASSERT_TRUE(gst_harness_crank_single_clock_wait(h)) << "frame " << i;
+			GstBuffer *buf = gst_harness_pull(h);
+			ASSERT_TRUE(buf);
+			GstAeFrameSettingsMeta *meta = gst_buffer_get_ae_frame_settings_meta(buf);
+			ASSERT_TRUE(meta);
+			exposure.push_back(meta->exposure_us);
+			mean.push_back(buffer_mean16(buf));
+			gst_buffer_unref(buf);
+			if (i == k)
+				g_object_set(h->element, "exposure", 50.0, NULL);
+		}
+		for (int i = 0; i < 12; i++) {
+			const double expected = i < k + int(delay) ? 200.0 : 50.0;
+			EXPECT_DOUBLE_EQ(exposure[i], expected) << "delay " << delay << ", frame " << i;
+		}
+		/* The pixels agree with the meta: a quarter of the light. */
+		EXPECT_NEAR(mean[k + delay] / mean[k + delay - 1], 0.25, 0.02) << "delay " << delay;
+		gst_harness_teardown(h);
+	}
+}
+
+TEST(HdrSimSrc, LiveLatencyIsOneFrame)
+{
+	GstHarness *h = new_harness("video/x-raw,format=GRAY8,width=64,height=48,framerate=25/1", true);
+	gst_harness_use_testclock(h);
+	gst_harness_play(h);
+	ASSERT_TRUE(gst_harness_crank_single_clock_wait(h));
+	gst_buffer_unref(gst_harness_pull(h));
+
+	GstQuery *q = gst_query_new_latency();
+	ASSERT_TRUE(gst_pad_peer_query(h->sinkpad, q));
+	gboolean live = FALSE;
+	GstClockTime min = 0, max = 0;
+	gst_query_parse_latency(q, &live, &min, &max);
+	EXPECT_TRUE(live);
+	EXPECT_EQ(min, GST_SECOND / 25);
+	EXPECT_EQ(max, GST_SECOND / 25);
+	gst_query_unref(q);
+	gst_harness_teardown(h);
+}
+
+TEST(HdrSimSrc, SameSeedSameFrames)
+{
+	const char *caps = "video/x-raw,format=GRAY16_LE,width=80,height=60,framerate=30/1";
+	GstHarness *a = new_harness(caps), *b = new_harness(caps), *c = new_harness(caps);
+	g_object_set(a->element, "seed", 11u, NULL);
+	g_object_set(b->element, "seed", 11u, NULL);
+	g_object_set(c->element, "seed", 12u, NULL);
+	gst_harness_play(a);
+	gst_harness_play(b);
+	gst_harness_play(c);
+	for (int i = 0; i < 3; i++) {
+		GstBuffer *ba = gst_harness_pull(a), *bb = gst_harness_pull(b), *bc = gst_harness_pull(c);
+		EXPECT_EQ(buffer_bytes(ba), buffer_bytes(bb)) << "frame " << i;
+		EXPECT_NE(buffer_bytes(ba), buffer_bytes(bc)) << "frame " << i;
+		gst_buffer_unref(ba);
+		gst_buffer_unref(bb);
+		gst_buffer_unref(bc);
+	}
+	gst_harness_teardown(a);
+	gst_harness_teardown(b);
+	gst_harness_teardown(c);
+}
+
+TEST(HdrSimSrc, Gray16UsesBitDepth)
+{
+	GstHarness *h = new_harness("video/x-raw,format=GRAY16_LE,width=64,height=48,framerate=30/1");
+	g_object_set(h->element, "bit-depth", 10, "exposure", 1e7, NULL);
+	gst_harness_play(h);
+	GstBuffer *buf = gst_harness_pull(h);
+	GstMapInfo map;
+	ASSERT_TRUE(gst_buffer_map(buf, &map, GST_MAP_READ));
+	ASSERT_EQ(map.size, 64u * 48u * 2u);
+	guint max_v = 0;
+	for (gsize i = 0; i < map.size; i += 2)
+		max_v = std::max<guint>(max_v, GST_READ_UINT16_LE(map.data + i));
+	EXPECT_EQ(max_v, 1023u);
+	/* The meta tells consumers how many bits are significant. */
+	GstAeFrameSettingsMeta *meta = gst_buffer_get_ae_frame_settings_meta(buf);
+	ASSERT_TRUE(meta);
+	EXPECT_EQ(meta->bit_depth, 10u);
+	gst_buffer_unmap(buf, &map);
+	gst_buffer_unref(buf);
+	gst_harness_teardown(h);
+}
+
+TEST(HdrSimSrc, BgrOutput)
+{
+	GstHarness *h = new_harness("video/x-raw,format=BGR,width=64,height=48,framerate=30/1");
+	gst_harness_play(h);
+	GstBuffer *buf = gst_harness_pull(h);
+	ASSERT_TRUE(buf);
+	/* Rows of 192 bytes, already a multiple of 4. */
+	EXPECT_EQ(gst_buffer_get_size(buf), 64u * 48u * 3u);
+	gst_buffer_unref(buf);
+	gst_harness_teardown(h);
+}
+
+static void count_notify(GObject *, GParamSpec *, gpointer data)
+{
+	++*static_cast<int *>(data);
+}
+
+TEST(HdrSimSrc, BadScriptsKeepTheOldValue)
+{
+	GstElement *e = gst_element_factory_make("hdrsimsrc", nullptr);
+	ASSERT_TRUE(e);
+	int notified = 0;
+	g_signal_connect(e, "notify::illumination", G_CALLBACK(count_notify), &notified);
+
+	g_object_set(e, "illumination", "step,layer=lamp,frame=10,factor=0", NULL);
+	EXPECT_EQ(notified, 1);
+	g_object_set(e, "illumination", "step,layer=lamp,frame=ten", NULL);
+	g_object_set(e, "illumination", "nonsense", NULL);
+	EXPECT_EQ(notified, 1);
+	gchar *value = nullptr;
+	g_object_get(e, "illumination", &value, NULL);
+	EXPECT_STREQ(value, "step,layer=lamp,frame=10,factor=0");
+	g_free(value);
+
+	g_object_set(e, "motion", "pan,speed=3", NULL);
+	g_object_set(e, "motion", "pan,speed=fast", NULL);
+	g_object_get(e, "motion", &value, NULL);
+	EXPECT_STREQ(value, "pan,speed=3");
+	g_free(value);
+
+	/* Only changes notify. */
+	int exposure_notified = 0;
+	g_signal_connect(e, "notify::exposure", G_CALLBACK(count_notify), &exposure_notified);
+	g_object_set(e, "exposure", 500.0, NULL);
+	g_object_set(e, "exposure", 500.0, NULL);
+	EXPECT_EQ(exposure_notified, 1);
+	gst_object_unref(e);
+}
+
+TEST(HdrSimSrc, MissingSceneFileIsAnErrorNamingIt)
+{
+	GstElement *e = gst_element_factory_make("hdrsimsrc", nullptr);
+	GstBus *bus = gst_bus_new();
+	gst_element_set_bus(e, bus);
+	const std::string path = "/nonexistent-dir/no-such-scene.exr";
+	g_object_set(e, "scene", path.c_str(), NULL);
+	EXPECT_EQ(gst_element_set_state(e, GST_STATE_PAUSED), GST_STATE_CHANGE_FAILURE);
+
+	GstMessage *msg = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
+	ASSERT_TRUE(msg);
+	GError *err = nullptr;
+	gchar *debug = nullptr;
+	gst_message_parse_error(msg, &err, &debug);
+	EXPECT_NE(std::string(err->message).find(path), std::string::npos) << err->message;
+	EXPECT_NE(std::string(debug).find(path), std::string::npos) << debug;
+	g_error_free(err);
+	g_free(debug);
+	gst_message_unref(msg);
+
+	gst_element_set_state(e, GST_STATE_NULL);
+	gst_element_set_bus(e, nullptr);
+	gst_object_unref(bus);
+	gst_object_unref(e);
+}
+
+/* autoexposure writes and reads the settings from its own thread while frames flow. */
+TEST(HdrSimSrc, SettingsWrittenFromAnotherThread)
+{
+	GstHarness *h = new_harness("video/x-raw,format=GRAY8,width=64,height=48,framerate=30/1");
+	gst_harness_play(h);
+	std::atomic<bool> stop{ false };
+	std::thread writer([&] {
+		double e = 100.0;
+		while (!stop) {
+			g_object_set(h->element, "exposure", e, "gain", e / 1000.0, "focus", 0.3, NULL);
+			double back = 0.0;
+			g_object_get(h->element, "exposure", &back, NULL);
+			e = e > 20000.0 ? 100.0 : e * 1.1;
+		}
+	});
+	for (int i = 0; i < 200; i++) {
+		GstBuffer *buf = gst_harness_pull(h);
+		ASSERT_TRUE(buf);
+		GstAeFrameSettingsMeta *meta = gst_buffer_get_ae_frame_settings_meta(buf);
+		ASSERT_TRUE(meta);
+		EXPECT_GE(meta->exposure_us, 1.0);
+		EXPECT_LE(meta->exposure_us, 1e5);
+		gst_buffer_unref(buf);
+	}
+	stop = true;
+	writer.join();
+	gst_harness_teardown(h);
+}
+
+TEST(HdrSimSrc, RendersARealExrScene)
+{
+	const char *data = std::getenv("AE_SHARED_DATA");
+	if (!data)
+		GTEST_SKIP() << "AE_SHARED_DATA is not set: no real HDR scenes to test with";
+	const std::string path = std::string(data) + "/hdr/openexr/ScanLines/Desk.exr";
+	if (access(path.c_str(), R_OK) != 0)
+		GTEST_SKIP() << path << " is not there (the shared data set is optional)";
+
+	GstHarness *h = new_harness("video/x-raw,format=GRAY8,width=320,height=240,framerate=30/1");
+	g_object_set(h->element, "scene", path.c_str(), NULL);
+	gst_harness_play(h);
+	GstBuffer *buf = gst_harness_pull(h);
+	ASSERT_TRUE(buf);
+	/* Normalised to mid grey: the median lands near 18 % of the range. */
+	const double mean = buffer_mean(buf);
+	EXPECT_GT(mean, 20.0);
+	EXPECT_LT(mean, 200.0);
+	gst_buffer_unref(buf);
+	gst_harness_teardown(h);
+}
