@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -61,15 +62,16 @@ scene_uri (const Scene & s, std::string * why)
 /* Runs the loop for @frames frames and returns what autoexposure saw. */
 std::vector<Frame>
 run_loop (const std::string & scene, bool sixteen_bit, unsigned delay, double start_ev_us,
-    int frames)
+    int frames, const char *response = "linear")
 {
   /* Shutter first up to 10 ms, the rest as gain: a start the limits allow. */
   const double shutter = std::min (start_ev_us, 10000.0);
   const double gain_db = 20.0 * std::log10 (start_ev_us / shutter);
   gchar *desc = g_strdup_printf ("hdrsimsrc name=src scene=\"%s\" exposure=%f gain=%f "
-      "control-delay=%u bit-depth=12 seed=7 num-buffers=%d ! "
+      "control-delay=%u bit-depth=12 seed=7 num-buffers=%d response=%s ! "
       "autoexposure name=ae target=%f control-delay=%u gain-max=48 exposure-min=1 "
-      "exposure-max=10000", scene.c_str (), shutter, gain_db, delay, frames, kTarget, delay);
+      "exposure-max=10000", scene.c_str (), shutter, gain_db, delay, frames, response, kTarget,
+      delay);
   GstHarness *h = gst_harness_new_parse (desc);
   g_free (desc);
   gst_harness_use_systemclock (h);
@@ -121,6 +123,7 @@ struct Case {
   bool sixteen_bit;
   unsigned delay;
   double start_factor;
+  const char *response = "linear";
 };
 
 std::string
@@ -128,32 +131,34 @@ case_name (const ::testing::TestParamInfo<Case> &info)
 {
   const Case &c = info.param;
   return std::string (kScenes[c.scene].name) + (c.sixteen_bit ? "_16bit" : "_8bit") +
-      "_delay" + std::to_string (c.delay) + (c.start_factor < 1 ? "_from_dark" : "_from_bright");
+      "_delay" + std::to_string (c.delay) + (c.start_factor < 1 ? "_from_dark" : "_from_bright") +
+      (std::string (c.response) == "linear" ? "" : std::string ("_") + c.response);
 }
 
 void
 PrintTo (const Case & c, std::ostream * os)
 {
   *os << kScenes[c.scene].name << (c.sixteen_bit ? " 16-bit" : " 8-bit") << " delay " << c.delay
-      << " start ×" << c.start_factor;
+      << " start ×" << c.start_factor << " response " << c.response;
 }
 
 class ClosedLoop : public ::testing::TestWithParam<Case>
 {
 };
 
-/* The exposure value the loop settles at from the default start, per scene. */
+/* The exposure value the loop settles at from the default start, per scene and response. */
 double
-right_exposure_value (int scene_index, const std::string & scene)
+right_exposure_value (int scene_index, const std::string & scene, const char *response)
 {
-  static double cache[G_N_ELEMENTS (kScenes)] = { 0 };
-  if (cache[scene_index] == 0) {
-    std::vector<Frame> f = run_loop (scene, false, 1, 10000.0, 80);
+  static std::map<std::pair<int, std::string>, double> cache;
+  double &ev = cache[{scene_index, response}];
+  if (ev == 0) {
+    std::vector<Frame> f = run_loop (scene, false, 1, 10000.0, 80, response);
     if (f.empty ())
       return 0;
-    cache[scene_index] = exposure_value_us (f.back ());
+    ev = exposure_value_us (f.back ());
   }
-  return cache[scene_index];
+  return ev;
 }
 
 TEST_P (ClosedLoop, ConvergesWithoutOscillation)
@@ -164,10 +169,10 @@ TEST_P (ClosedLoop, ConvergesWithoutOscillation)
   if (scene.empty ())
     GTEST_SKIP () << why;
 
-  const double right = right_exposure_value (c.scene, scene);
+  const double right = right_exposure_value (c.scene, scene, c.response);
   ASSERT_GT (right, 0.0);
   std::vector<Frame> f = run_loop (scene, c.sixteen_bit, c.delay, right * c.start_factor,
-      kFrames);
+      kFrames, c.response);
   ASSERT_EQ ((int) f.size (), kFrames);
 
   int converged = -1;
@@ -217,6 +222,11 @@ all_cases ()
       for (unsigned d : { 1u, 3u })
         for (double k : { 0.01, 100.0 })
           v.push_back ({s, sixteen, d, k});
+  /* Gamma-encoded sensors: the controller measures the response slope. */
+  for (int s : { 0, 1 })
+    for (const char *r : { "gamma", "srgb" })
+      for (double k : { 0.01, 100.0 })
+        v.push_back ({s, false, 3, k, r});
   return v;
 }
 
