@@ -30,7 +30,7 @@ MeanController::MeanController()
 	parameters_.add({"fast-start", 0.0, 1.0, 1.0,
 			 "1: no damping until the first convergence"},
 			&fast_start_);
-	parameters_.add({"saturated-share", 0.0, 1.0, 0.2,
+	parameters_.add({"saturated-share", 0.0, 1.0, 0.5,
 			 "share of clipped samples above which a bright frame steps down by max-step"},
 			&saturated_share_);
 }

@@ -1,1 +1,25 @@
 # Command-line tools and benchmarks.
+
+# ae-perf: per-frame cost of meter() and of the whole element (docs/performance.md).
+benchmark_dep = dependency('benchmark', required : false)
+gstcheck_perf_dep = dependency('gstreamer-check-1.0', version : gst_req, required : false)
+if benchmark_dep.found() and gstcheck_perf_dep.found()
+  ae_perf = executable('ae-perf', 'ae-perf.cpp',
+    cpp_args : [
+      # Defaults only: GST_PLUGIN_PATH_1_0 / GST_REGISTRY_1_0 override them at run time.
+      '-DAE_PERF_PLUGIN_DIR="@0@"'.format(meson.project_build_root() / 'gst'),
+      '-DAE_PERF_REGISTRY="@0@"'.format(meson.current_build_dir() / 'ae-perf-registry.bin'),
+    ],
+    dependencies : [core_dep, gstae_dep, gst_dep, gstcheck_perf_dep, benchmark_dep],
+    install : false)
+  # `meson test --benchmark` runs a short pass; docs/performance.md has the full command.
+  benchmark('ae-perf', ae_perf,
+    args : ['--benchmark_min_time=0.05'],
+    depends : gst_plugin,
+    timeout : 300)
+endif
+
+# ae-record: runs a pipeline and writes its autoexposure messages as CSV (scripts/demo.sh).
+executable('ae-record', 'ae-record.cpp',
+  dependencies : [gst_dep],
+  install : true)

@@ -36,7 +36,7 @@ private:
 	double dead_band_ = 0.03;
 	double max_step_ = 4.0;
 	double fast_start_ = 1.0;
-	double saturated_share_ = 0.2;
+	double saturated_share_ = 0.5;
 
 	bool converged_once_ = false;
 	double slope_ = 1.0;

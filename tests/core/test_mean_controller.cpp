@@ -366,13 +366,23 @@ TEST(MeanController, PerFrameCapOnBlackAndClippedFrames)
 	out = process_image(ctrl, 0, uniform(255), ExposureSettings{9000.0, 0.0, 0.0});
 	EXPECT_NEAR(exposure_value_us(out.request), 3000.0, 1e-9);
 
-	/* Half clipped, half black: mean 0.5 would ask for ×0.8, but 50 % of
-	 * the samples are clipped (> saturated-share 0.2): ÷3, 9000 → 3000. */
-	std::vector<std::uint8_t> half = uniform(0);
-	std::fill(half.begin(), half.begin() + kSize * kSize / 2, 255);
+	/* Three quarters clipped, the rest black: mean 0.75 would ask for
+	 * ×0.533, but 75 % of the samples are clipped (> saturated-share 0.5):
+	 * ÷3, 9000 → 3000. */
+	std::vector<std::uint8_t> mostly = uniform(0);
+	std::fill(mostly.begin(), mostly.begin() + kSize * kSize * 3 / 4, 255);
 	ctrl.configure(camera_limits(), ExposureSettings{});
-	out = process_image(ctrl, 0, half, ExposureSettings{9000.0, 0.0, 0.0});
+	out = process_image(ctrl, 0, mostly, ExposureSettings{9000.0, 0.0, 0.0});
 	EXPECT_NEAR(exposure_value_us(out.request), 3000.0, 1e-9);
+
+	/* A quarter clipped (a lamp in view), the rest at 102: mean
+	 * (0.25·255 + 0.75·102) / 255 = 0.55, below the clipped share that
+	 * forces the cap, so the plain ratio 0.4 / 0.55 applies: 9000 → 6545.45. */
+	std::vector<std::uint8_t> lamp = uniform(102);
+	std::fill(lamp.begin(), lamp.begin() + kSize * kSize / 4, 255);
+	ctrl.configure(camera_limits(), ExposureSettings{});
+	out = process_image(ctrl, 0, lamp, ExposureSettings{9000.0, 0.0, 0.0});
+	EXPECT_NEAR(exposure_value_us(out.request), 9000.0 * 0.4 / 0.55, 1e-6);
 
 	/* Bright but unclipped (204/255 = 0.8): the plain ratio 0.5, inside the cap. */
 	ctrl.configure(camera_limits(), ExposureSettings{});
@@ -459,7 +469,7 @@ TEST(MeanController, ParametersRejectUnknownNames)
 	MeanController ctrl;
 	EXPECT_STREQ(ctrl.name(), "mean");
 	EXPECT_EQ(ctrl.parameters().to_string(),
-		  "damping=0.5,dead-band=0.03,max-step=4,fast-start=1,saturated-share=0.2");
+		  "damping=0.5,dead-band=0.03,max-step=4,fast-start=1,saturated-share=0.5");
 
 	std::string error;
 	EXPECT_FALSE(ctrl.parameters().set({{"damping", 0.2}, {"dampng", 0.3}}, &error));
@@ -472,7 +482,7 @@ TEST(MeanController, ParametersRejectUnknownNames)
 
 	/* Nothing changed. */
 	EXPECT_EQ(ctrl.parameters().to_string(),
-		  "damping=0.5,dead-band=0.03,max-step=4,fast-start=1,saturated-share=0.2");
+		  "damping=0.5,dead-band=0.03,max-step=4,fast-start=1,saturated-share=0.5");
 }
 
 TEST(CreateController, MeanAndTheOthers)
