@@ -412,10 +412,19 @@ SourceActuator::prepare ()
   AeSourceState st;
   GObject *src = G_OBJECT (source_);
 
-  /* The source's own loop would fight ours. */
-  turn_off_auto (src, "exposure-auto");
-  turn_off_auto (src, "gain-auto");
-  turn_off_auto (src, "auto-exposure");
+  /* The source's own loop would fight ours: off on the source and on
+   * every child object a driven property lives on. */
+  GObject *owners[1 + N_AXES] = { src, NULL, NULL, NULL };
+  for (int i = 0; i < N_AXES; i++)
+    if (axes_[i].target && axes_[i].target != src)
+      owners[1 + i] = axes_[i].target;
+  for (int i = 0; i < 1 + N_AXES; i++) {
+    if (owners[i] == NULL || (i > 1 && owners[i] == owners[i - 1]))
+      continue;
+    turn_off_auto (owners[i], "exposure-auto");
+    turn_off_auto (owners[i], "gain-auto");
+    turn_off_auto (owners[i], "auto-exposure");
+  }
   if (is_v4l2_ && axes_[AXIS_EXPOSURE].v4l2_control) {
     GstStructure *controls = NULL;
     g_object_get (src, "extra-controls", &controls, NULL);

@@ -426,6 +426,90 @@ TEST_F (ElementTest, SourceMetaWinsOverTheRequestHistory)
   gst_object_unref (cam);
 }
 
+TEST_F (ElementTest, ABlockingCameraNeverStallsTheStreamingThread)
+{
+  /* Every write to this camera blocks for 200 ms, as aravissrc's does while
+   * it waits for a frame: pushing frames must not wait for it. */
+  TestCamera *cam = TEST_CAMERA (g_object_new (TEST_TYPE_CAMERA, NULL));
+  gst_object_ref_sink (cam);
+  cam->write_delay_ms = 200;
+  g_object_set (h_->element, "source", cam, NULL);
+  gst_harness_set_src_caps_str (h_, kGray8Caps);
+  const gint64 t0 = g_get_monotonic_time ();
+  for (int i = 0; i < 20; i++) {
+    ASSERT_EQ (gst_harness_push (h_, uniform_frame ((guint8) (i * 10))), GST_FLOW_OK);
+    gst_buffer_unref (gst_harness_pull (h_));
+    g_usleep (2000);
+  }
+  const gint64 elapsed_us = g_get_monotonic_time () - t0;
+  EXPECT_LT (elapsed_us, 150000) << "the streaming thread waited for the camera";
+  /* The worker did get through, with the latest value. */
+  for (int k = 0; k < 2000 && cam->writes == 0; k++)
+    g_usleep (1000);
+  EXPECT_GT (cam->writes, 0u);
+  gst_harness_teardown (h_);  /* joins the worker: must not hang */
+  h_ = gst_harness_new ("autoexposure");
+  gst_element_set_bus (h_->element, bus_);
+  gst_object_unref (cam);
+}
+
+TEST_F (ElementTest, DrivesAChildOfAChildProxy)
+{
+  /* pylonsrc-style: the exposure lives on a child ("cam::exposure"). */
+  GstElement *bin = gst_bin_new ("camera-bin");
+  TestCamera *cam = TEST_CAMERA (g_object_new (TEST_TYPE_CAMERA, "name", "cam", NULL));
+  gst_bin_add (GST_BIN (bin), GST_ELEMENT (cam));
+  gst_object_ref_sink (bin);
+  g_object_set (h_->element, "source", bin, "exposure-property", "cam::exposure",
+      "gain-property", "", NULL);
+  gst_harness_set_src_caps_str (h_, kGray8Caps);
+  gst_harness_push (h_, uniform_frame (0));
+  gst_buffer_unref (gst_harness_pull (h_));
+  for (int k = 0; k < 500 && cam->exposure_auto; k++)
+    g_usleep (1000);
+  g_usleep (20000);
+  /* A black frame steps up by max-step (4): 1000 → 4000 µs. */
+  gst_harness_push (h_, uniform_frame (0));
+  gst_buffer_unref (gst_harness_pull (h_));
+  EXPECT_TRUE (wait_for_exposure (cam, 4000));
+  EXPECT_FALSE (cam->exposure_auto);  /* turned off on the child */
+  gst_object_unref (bin);
+}
+
+TEST_F (ElementTest, DrivesV4l2srcThroughExtraControls)
+{
+  GstElement *v4l2 = GST_ELEMENT (g_object_new (fake_v4l2src_get_type (), NULL));
+  gst_object_ref_sink (v4l2);
+  GstStructure *user = gst_structure_from_string ("controls,brightness=7", NULL);
+  g_object_set (v4l2, "extra-controls", user, NULL);
+  gst_structure_free (user);
+  g_object_set (h_->element, "source", v4l2, "exposure", 3000.0, NULL);
+  gst_harness_set_src_caps_str (h_, kGray8Caps);
+  gst_harness_push (h_, uniform_frame (0));
+  gst_buffer_unref (gst_harness_pull (h_));
+  g_usleep (30000);
+  gst_harness_push (h_, uniform_frame (0));
+  gst_buffer_unref (gst_harness_pull (h_));
+
+  /* Black frame at the 3000 µs start: ×4 → 12000 µs = 120 units of 100 µs;
+   * manual exposure mode set, the user's own control kept. */
+  gint exposure = 0, mode = 0, brightness = 0;
+  for (int k = 0; k < 500 && exposure != 120; k++) {
+    GstStructure *c = fake_v4l2src_controls (v4l2);
+    if (c) {
+      gst_structure_get_int (c, "exposure_time_absolute", &exposure);
+      gst_structure_get_int (c, "auto_exposure", &mode);
+      gst_structure_get_int (c, "brightness", &brightness);
+      gst_structure_free (c);
+    }
+    g_usleep (1000);
+  }
+  EXPECT_EQ (exposure, 120);
+  EXPECT_EQ (mode, 1);
+  EXPECT_EQ (brightness, 7);
+  gst_object_unref (v4l2);
+}
+
 }  // namespace
 
 int

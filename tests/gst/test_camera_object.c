@@ -11,10 +11,16 @@ test_camera_set_property (GObject * object, guint id, const GValue * value, GPar
   TestCamera *self = TEST_CAMERA (object);
   GST_OBJECT_LOCK (self);
   switch (id) {
-    case PROP_EXPOSURE:
+    case PROP_EXPOSURE:{
+      guint delay_ms = self->write_delay_ms;
+      GST_OBJECT_UNLOCK (self);
+      if (delay_ms)
+        g_usleep (delay_ms * 1000);
+      GST_OBJECT_LOCK (self);
       self->exposure_us = g_value_get_int (value);
       self->writes++;
       break;
+    }
     case PROP_GAIN:
       self->gain_db = g_value_get_float (value);
       break;
@@ -68,4 +74,84 @@ test_camera_class_init (TestCameraClass * klass)
           0.0f, 30.0f, 0.0f, G_PARAM_READWRITE));
   g_object_class_install_property (o, PROP_EXPOSURE_AUTO, g_param_spec_boolean ("exposure-auto",
           "", "", TRUE, G_PARAM_READWRITE));
+}
+
+/* ---- fake v4l2src ---- */
+
+typedef struct {
+  GstElement parent;
+  GstStructure *controls;
+} FakeV4l2Src;
+
+typedef struct {
+  GstElementClass parent_class;
+} FakeV4l2SrcClass;
+
+static gpointer fake_v4l2src_parent_class;
+
+static void
+fake_v4l2src_set_property (GObject * object, guint id, const GValue * value, GParamSpec * pspec)
+{
+  FakeV4l2Src *self = (FakeV4l2Src *) object;
+  (void) id;
+  (void) pspec;
+  GST_OBJECT_LOCK (self);
+  if (self->controls)
+    gst_structure_free (self->controls);
+  self->controls = g_value_dup_boxed (value);
+  GST_OBJECT_UNLOCK (self);
+}
+
+static void
+fake_v4l2src_get_property (GObject * object, guint id, GValue * value, GParamSpec * pspec)
+{
+  FakeV4l2Src *self = (FakeV4l2Src *) object;
+  (void) id;
+  (void) pspec;
+  GST_OBJECT_LOCK (self);
+  g_value_set_boxed (value, self->controls);
+  GST_OBJECT_UNLOCK (self);
+}
+
+static void
+fake_v4l2src_finalize (GObject * object)
+{
+  FakeV4l2Src *self = (FakeV4l2Src *) object;
+  if (self->controls)
+    gst_structure_free (self->controls);
+  G_OBJECT_CLASS (fake_v4l2src_parent_class)->finalize (object);
+}
+
+static void
+fake_v4l2src_class_init (gpointer klass, gpointer data)
+{
+  GObjectClass *o = G_OBJECT_CLASS (klass);
+  (void) data;
+  fake_v4l2src_parent_class = g_type_class_peek_parent (klass);
+  o->set_property = fake_v4l2src_set_property;
+  o->get_property = fake_v4l2src_get_property;
+  o->finalize = fake_v4l2src_finalize;
+  g_object_class_install_property (o, 1, g_param_spec_boxed ("extra-controls", "", "",
+          GST_TYPE_STRUCTURE, G_PARAM_READWRITE));
+}
+
+GType
+fake_v4l2src_get_type (void)
+{
+  static GType type = 0;
+  if (g_once_init_enter (&type)) {
+    GType t = g_type_register_static_simple (GST_TYPE_ELEMENT, "GstV4l2Src",
+        sizeof (FakeV4l2SrcClass), fake_v4l2src_class_init, sizeof (FakeV4l2Src), NULL,
+        (GTypeFlags) 0);
+    g_once_init_leave (&type, t);
+  }
+  return type;
+}
+
+GstStructure *
+fake_v4l2src_controls (GstElement * e)
+{
+  GstStructure *s = NULL;
+  g_object_get (e, "extra-controls", &s, NULL);
+  return s;
 }

@@ -16,6 +16,12 @@ struct _TestCamera {
   gfloat gain_db;        /* "gain", 0 .. 30 */
   gboolean exposure_auto;/* "exposure-auto" */
   guint writes;          /* exposure writes seen */
+  guint write_delay_ms;  /* each exposure write blocks this long, like aravissrc's lock */
 };
+
+/* A type named like v4l2src's, with its extra-controls property: the
+ * element must drive it through controls, not properties. */
+GType fake_v4l2src_get_type (void);
+GstStructure *fake_v4l2src_controls (GstElement * e);
 
 G_END_DECLS
