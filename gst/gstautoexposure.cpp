@@ -31,6 +31,7 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <gst/video/video.h>
 
@@ -77,6 +78,9 @@ enum {
 
 static GParamSpec *properties[N_PROPERTIES];
 
+struct AeStream;
+static void reset_stream (AeStream * st);
+
 #define DEFAULT_ALGORITHM GST_AUTOEXPOSURE_ALGORITHM_MEAN
 #define DEFAULT_EXPOSURE_US 10000.0
 #define DEFAULT_EXPOSURE_MIN_US 1.0
@@ -97,6 +101,8 @@ struct AeConfig {
   ae::ExposureSettings commanded;
   gboolean exposure_set = FALSE;  /* the user chose a start value */
   gboolean gain_set = FALSE;
+  gboolean focus_set = FALSE;
+  std::vector<std::string> deferred_warnings;  /* rejected before there was a bus */
   ae::ExposureLimits limits;
   gboolean limit_to_frame_period = TRUE;
   double target = DEFAULT_TARGET;
@@ -134,7 +140,18 @@ struct AeStream {
   ae::ExposureSettings last_submitted;
   gboolean submitted_any = FALSE;
   guint seen_command_generation = 0;
+  gboolean configured = FALSE;
+  GstStructure *applied_parameters = nullptr;  /* what the controller was made with */
+  gboolean warned_short_buffer = FALSE;
 };
+
+static void
+reset_stream (AeStream * st)
+{
+  if (st->applied_parameters)
+    gst_structure_free (st->applied_parameters);
+  *st = AeStream ();
+}
 
 struct _GstAutoexposure {
   GstBaseTransform parent;
@@ -268,12 +285,41 @@ parameters_fit (GstAutoexposureAlgorithm algorithm, const GstStructure * s, std:
 }
 
 static void
+post_settings_warning (GstAutoexposure * self, const std::string & text)
+{
+  GST_ELEMENT_WARNING (self, LIBRARY, SETTINGS, ("%s", text.c_str ()), (NULL));
+}
+
+/*
+ * A rejected property value. gst-launch sets properties before the element
+ * has a bus; such warnings are kept and posted when the element starts.
+ */
+static void
 warn_rejected (GstAutoexposure * self, const char *property, const std::string & why)
 {
   GST_WARNING_OBJECT (self, "%s rejected, old value kept: %s", property, why.c_str ());
-  GST_ELEMENT_WARNING (self, LIBRARY, SETTINGS,
-      ("Invalid value for property '%s': %s. The previous value is kept.", property,
-          why.c_str ()), (NULL));
+  const std::string text = std::string ("Invalid value for property '") + property + "': " +
+      why + ". The previous value is kept.";
+  GstBus *bus = gst_element_get_bus (GST_ELEMENT (self));
+  if (bus != NULL) {
+    gst_object_unref (bus);
+    post_settings_warning (self, text);
+    return;
+  }
+  GST_OBJECT_LOCK (self);
+  self->config->deferred_warnings.push_back (text);
+  GST_OBJECT_UNLOCK (self);
+}
+
+static void
+post_deferred_warnings (GstAutoexposure * self)
+{
+  GST_OBJECT_LOCK (self);
+  std::vector<std::string> texts;
+  texts.swap (self->config->deferred_warnings);
+  GST_OBJECT_UNLOCK (self);
+  for (const std::string &t : texts)
+    post_settings_warning (self, t);
 }
 
 /* Sets a limit pair member, refusing min > max; called with the object lock held. */
@@ -336,17 +382,21 @@ gst_autoexposure_set_property (GObject * object, guint prop_id, const GValue * v
       double v = g_value_get_double (value);
       double &dst = prop_id == PROP_EXPOSURE ? c->commanded.exposure_us :
           prop_id == PROP_GAIN ? c->commanded.gain_db : c->commanded.focus;
-      if (prop_id == PROP_EXPOSURE)
-        c->exposure_set = TRUE;
-      if (prop_id == PROP_GAIN)
-        c->gain_set = TRUE;
       if (v != dst) {
         dst = v;
         notify = TRUE;
       }
-      /* The application's own setting is a request the history must know. */
-      if (!SourceActuator::in_worker ())
+      /* The application's own setting: a start value, and a request the
+       * history must know. The worker's writes are neither. */
+      if (!SourceActuator::in_worker ()) {
+        if (prop_id == PROP_EXPOSURE)
+          c->exposure_set = TRUE;
+        else if (prop_id == PROP_GAIN)
+          c->gain_set = TRUE;
+        else
+          c->focus_set = TRUE;
         c->command_generation++;
+      }
       break;
     }
     case PROP_EXPOSURE_MIN:
@@ -564,7 +614,45 @@ configure_controller (GstAutoexposure * self, const ae::ExposureSettings & start
   st->controller->configure (st->limits, st->limits.clamp (start));
 }
 
-/* Takes a new configuration snapshot when the properties changed. */
+static gboolean
+same_parameters (const GstStructure * a, const GstStructure * b)
+{
+  if (a == NULL || b == NULL)
+    return a == b;
+  return gst_structure_is_equal (a, b);
+}
+
+/* (Re)creates the controller of @algorithm with @params on top of its defaults. */
+static void
+make_controller (GstAutoexposure * self, GstAutoexposureAlgorithm algorithm,
+    const GstStructure * params)
+{
+  AeStream *st = self->stream;
+  std::string why;
+  st->controller = algorithm == GST_AUTOEXPOSURE_ALGORITHM_OFF ? nullptr :
+      ae::create_controller (to_core_algorithm (algorithm), &why);
+  if (!st->controller && algorithm != GST_AUTOEXPOSURE_ALGORITHM_OFF)
+    GST_ELEMENT_WARNING (self, LIBRARY, SETTINGS,
+        ("Algorithm unavailable: %s. Frames pass through unchanged.", why.c_str ()), (NULL));
+  st->controller_algorithm = algorithm;
+  if (st->applied_parameters)
+    gst_structure_free (st->applied_parameters);
+  st->applied_parameters = params ? gst_structure_copy (params) : NULL;
+  if (st->controller && params) {
+    ae::ParameterList list;
+    if (!structure_to_parameters (params, &list, &why)
+        || !st->controller->parameters ().set (list, &why))
+      GST_ELEMENT_WARNING (self, LIBRARY, SETTINGS,
+          ("parameters do not fit algorithm '%s': %s. Its defaults are used.",
+              st->controller->name (), why.c_str ()), (NULL));
+  }
+}
+
+/*
+ * Takes a new configuration snapshot when the properties changed. Only what
+ * changed is redone: a new algorithm or parameters make a new controller,
+ * new limits restart its search, everything else keeps its state.
+ */
 static void
 sync_config (GstAutoexposure * self)
 {
@@ -577,8 +665,10 @@ sync_config (GstAutoexposure * self)
     return;
   }
   st->seen_generation = c->generation;
-  GstAutoexposureAlgorithm algorithm = c->algorithm;
+  const GstAutoexposureAlgorithm algorithm = c->algorithm;
   GstStructure *params = c->parameters ? gst_structure_copy (c->parameters) : NULL;
+  const gboolean limits_changed = st->user_limits != c->limits
+      || st->limit_to_frame_period != c->limit_to_frame_period;
   st->target = c->target;
   st->message_interval = c->message_interval;
   st->bit_depth = c->bit_depth;
@@ -594,32 +684,22 @@ sync_config (GstAutoexposure * self)
   } else {
     st->metering.mode = ae::MeteringMode::FullFrame;
   }
-  ae::ExposureSettings commanded = c->commanded;
+  const ae::ExposureSettings commanded = c->commanded;
   GST_OBJECT_UNLOCK (self);
 
-  update_limits (self);
-  if (algorithm != st->controller_algorithm || !st->controller) {
-    std::string why;
-    st->controller = algorithm == GST_AUTOEXPOSURE_ALGORITHM_OFF ? nullptr :
-        ae::create_controller (to_core_algorithm (algorithm), &why);
-    if (!st->controller && algorithm != GST_AUTOEXPOSURE_ALGORITHM_OFF)
-      GST_ELEMENT_WARNING (self, LIBRARY, SETTINGS,
-          ("Algorithm unavailable: %s. Frames pass through unchanged.", why.c_str ()),
-          (NULL));
-    st->controller_algorithm = algorithm;
-  }
-  if (st->controller && params) {
-    ae::ParameterList list;
-    std::string why;
-    if (!structure_to_parameters (params, &list, &why)
-        || !st->controller->parameters ().set (list, &why))
-      GST_ELEMENT_WARNING (self, LIBRARY, SETTINGS,
-          ("parameters do not fit algorithm '%s': %s. Its defaults are used.",
-              st->controller->name (), why.c_str ()), (NULL));
-  }
+  const gboolean rebuild = !st->configured || algorithm != st->controller_algorithm
+      || !same_parameters (params, st->applied_parameters);
+  if (rebuild)
+    make_controller (self, algorithm, params);
   if (params)
     gst_structure_free (params);
-  configure_controller (self, commanded);
+  if (rebuild || limits_changed) {
+    update_limits (self);
+    configure_controller (self, commanded);
+  } else if (st->controller) {
+    st->controller->set_target (st->target);
+  }
+  st->configured = TRUE;
 }
 
 static gboolean
@@ -642,8 +722,9 @@ gst_autoexposure_start (GstBaseTransform * trans)
     }
   }
 
-  *st = AeStream ();
+  reset_stream (st);
   st->history.reset (commanded);
+  post_deferred_warnings (self);
   return TRUE;
 }
 
@@ -652,7 +733,7 @@ gst_autoexposure_stop (GstBaseTransform * trans)
 {
   GstAutoexposure *self = GST_AUTOEXPOSURE (trans);
   self->actuator->detach ();
-  *self->stream = AeStream ();
+  reset_stream (self->stream);
   return TRUE;
 }
 
@@ -754,10 +835,6 @@ static void
 adopt_source_state (GstAutoexposure * self, const AeSourceState & s)
 {
   AeStream *st = self->stream;
-  st->prepared = TRUE;
-  st->have_camera_bounds = TRUE;
-  st->camera_bounds = s.bounds;
-  update_limits (self);
 
   GST_OBJECT_LOCK (self);
   ae::ExposureSettings start = self->config->commanded;
@@ -765,9 +842,24 @@ adopt_source_state (GstAutoexposure * self, const AeSourceState & s)
     start.exposure_us = s.current.exposure_us;
   if (!self->config->gain_set && s.has_current_gain)
     start.gain_db = s.current.gain_db;
-  if (s.has_current_focus)
+  if (!self->config->focus_set && s.has_current_focus)
     start.focus = s.current.focus;
   GST_OBJECT_UNLOCK (self);
+
+  /* An axis nothing is bound to stays where it is: asking for gain that no
+   * property carries would leave the loop short of its target. */
+  ae::ExposureLimits bounds = s.bounds;
+  if (!s.drives_exposure)
+    bounds.exposure_min_us = bounds.exposure_max_us = start.exposure_us;
+  if (!s.drives_gain)
+    bounds.gain_min_db = bounds.gain_max_db = start.gain_db;
+  if (!s.drives_focus)
+    bounds.focus_min = bounds.focus_max = start.focus;
+
+  st->prepared = TRUE;
+  st->have_camera_bounds = TRUE;
+  st->camera_bounds = bounds;
+  update_limits (self);
 
   start = st->limits.clamp (start);
   st->history.reset (start);
@@ -822,7 +914,7 @@ gst_autoexposure_transform_ip (GstBaseTransform * trans, GstBuffer * buf)
 
   sync_config (self);
   record_application_command (self);
-  if (!st->attach_tried && st->controller)
+  if (!st->attach_tried)
     attach_source (self);
   AeSourceState source_state;
   if (self->actuator->take_prepared (&source_state))
@@ -853,8 +945,12 @@ gst_autoexposure_transform_ip (GstBaseTransform * trans, GstBuffer * buf)
   }
   ae::ImageView view = ae_image_view (&st->layout, buf, &map, bit_depth);
   if (!view.valid ()) {
-    GST_WARNING_OBJECT (self, "buffer of %" G_GSIZE_FORMAT " bytes is too small for the caps",
-        map.size);
+    if (!st->warned_short_buffer)
+      GST_ELEMENT_WARNING (self, STREAM, FORMAT,
+          ("A buffer of %" G_GSIZE_FORMAT " bytes is too small for the negotiated caps; such "
+              "buffers pass through unmetered.", map.size), (NULL));
+    st->warned_short_buffer = TRUE;
+    out.state = ae::ControllerState::Locked;
   } else {
     m = ae::meter (view, st->metering);
     if (st->controller && st->prepared) {
@@ -916,6 +1012,7 @@ gst_autoexposure_finalize (GObject * object)
   if (self->config->parameters)
     gst_structure_free (self->config->parameters);
   delete self->config;
+  reset_stream (self->stream);
   delete self->stream;
   G_OBJECT_CLASS (gst_autoexposure_parent_class)->finalize (object);
 }
@@ -1018,7 +1115,8 @@ gst_autoexposure_class_init (GstAutoexposureClass * klass)
       "(e.g. 0.25,0.25,0.5,0.5); empty: use 'metering'", "", rw_playing);
   properties[PROP_CONTROL_DELAY] = g_param_spec_uint ("control-delay", "Control delay",
       "Frames between a request and the first frame taken with it, for sources that do not "
-      "attach a frame-settings meta", 0, 16, DEFAULT_CONTROL_DELAY, rw_playing);
+      "attach a frame-settings meta (1: the next frame)", 1, 16, DEFAULT_CONTROL_DELAY,
+      rw_playing);
   properties[PROP_MESSAGE_INTERVAL] = g_param_spec_uint ("message-interval",
       "Message interval", "Post an 'autoexposure' element message every N frames; 0: never",
       0, G_MAXUINT, DEFAULT_MESSAGE_INTERVAL, rw_playing);

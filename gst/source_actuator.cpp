@@ -411,6 +411,9 @@ SourceActuator::prepare ()
 {
   AeSourceState st;
   GObject *src = G_OBJECT (source_);
+  st.drives_exposure = axes_[AXIS_EXPOSURE].target != NULL;
+  st.drives_gain = axes_[AXIS_GAIN].target != NULL;
+  st.drives_focus = axes_[AXIS_FOCUS].target != NULL;
 
   /* The source's own loop would fight ours: off on the source and on
    * every child object a driven property lives on. */
@@ -525,8 +528,19 @@ void
 SourceActuator::write (const ExposureSettings & s)
 {
   worker_writing = TRUE;
-  /* Through the element's own properties: the bindings convert and write. */
+  /* Through the element's own properties: the bindings convert and write.
+   * A property that already holds the value does not notify, yet the
+   * source may differ from it (it had its own value when it was bound), so
+   * that one is notified by hand. */
+  ExposureSettings before;
+  g_object_get (self_, "exposure", &before.exposure_us, "gain", &before.gain_db, "focus",
+      &before.focus, NULL);
   g_object_set (self_, "exposure", s.exposure_us, "gain", s.gain_db, "focus", s.focus, NULL);
+  const double wanted[N_AXES] = { s.exposure_us, s.gain_db, s.focus };
+  const double had[N_AXES] = { before.exposure_us, before.gain_db, before.focus };
+  for (int i = 0; i < N_AXES; i++)
+    if (axes_[i].binding && wanted[i] == had[i])
+      g_object_notify (G_OBJECT (self_), axes_[i].self_property);
   worker_writing = FALSE;
 }
 

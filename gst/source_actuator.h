@@ -21,6 +21,10 @@ struct AeSourceState {
   gboolean has_current_exposure = FALSE;
   gboolean has_current_gain = FALSE;
   gboolean has_current_focus = FALSE;
+  /* Which axes are bound to a source property at all. */
+  gboolean drives_exposure = FALSE;
+  gboolean drives_gain = FALSE;
+  gboolean drives_focus = FALSE;
 };
 
 /*

@@ -127,17 +127,67 @@ struct CellSums {
 	std::uint64_t count = 0;
 };
 
-/* One run of samples into a cell; written so the compiler vectorises it. */
-template<typename T>
-void accumulate(const T *p, int n, unsigned lo, unsigned hi, CellSums *cell)
+/*
+ * One run of samples into a cell. The inner loops work in blocks whose
+ * partial sums fit the narrowest type (a byte count over 255 samples, a
+ * 16-bit sum over 255 bytes), so the compiler vectorises them with byte and
+ * word lanes instead of widening every sample to 64 bits; on x86-64 an AVX2
+ * clone is picked at run time where the CPU has it.
+ */
+#if defined(__x86_64__) && defined(__GNUC__)
+#define AE_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define AE_VECTOR_CLONES
+#endif
+
+AE_VECTOR_CLONES
+void accumulate(const std::uint8_t *p, int n, unsigned lo, unsigned hi, CellSums *cell)
 {
-	std::uint64_t sum = 0;
-	std::uint32_t sat = 0, dark = 0;
-	for (int x = 0; x < n; x++) {
-		const unsigned v = p[x];
-		sum += v;
-		sat += v >= hi;
-		dark += v <= lo;
+	const std::uint8_t lo8 = static_cast<std::uint8_t>(lo);
+	const std::uint8_t hi8 = static_cast<std::uint8_t>(hi);
+	std::uint64_t sum = 0, sat = 0, dark = 0;
+	for (int x0 = 0; x0 < n; x0 += 255) {
+		const int len = std::min(255, n - x0);
+		const std::uint8_t *q = p + x0;
+		std::uint16_t block_sum = 0;
+		std::uint8_t block_sat = 0, block_dark = 0;
+		for (int x = 0; x < len; x++) {
+			const std::uint8_t v = q[x];
+			block_sum = static_cast<std::uint16_t>(block_sum + v);
+			block_sat = static_cast<std::uint8_t>(block_sat + (v >= hi8));
+			block_dark = static_cast<std::uint8_t>(block_dark + (v <= lo8));
+		}
+		sum += block_sum;
+		sat += block_sat;
+		dark += block_dark;
+	}
+	cell->sum += sum;
+	cell->saturated += sat;
+	cell->dark += dark;
+	cell->count += static_cast<std::uint64_t>(n);
+}
+
+AE_VECTOR_CLONES
+void accumulate(const std::uint16_t *p, int n, unsigned lo, unsigned hi, CellSums *cell)
+{
+	const std::uint16_t lo16 = static_cast<std::uint16_t>(lo);
+	const std::uint16_t hi16 = static_cast<std::uint16_t>(hi);
+	std::uint64_t sum = 0, sat = 0, dark = 0;
+	/* 65535 samples of at most 65535 fit a 32-bit sum. */
+	for (int x0 = 0; x0 < n; x0 += 65535) {
+		const int len = std::min(65535, n - x0);
+		const std::uint16_t *q = p + x0;
+		std::uint32_t block_sum = 0;
+		std::uint16_t block_sat = 0, block_dark = 0;
+		for (int x = 0; x < len; x++) {
+			const std::uint16_t v = q[x];
+			block_sum += v;
+			block_sat = static_cast<std::uint16_t>(block_sat + (v >= hi16));
+			block_dark = static_cast<std::uint16_t>(block_dark + (v <= lo16));
+		}
+		sum += block_sum;
+		sat += block_sat;
+		dark += block_dark;
 	}
 	cell->sum += sum;
 	cell->saturated += sat;

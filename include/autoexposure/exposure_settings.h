@@ -41,6 +41,15 @@ struct ExposureLimits {
 	/** The tighter of both bounds on every axis. */
 	ExposureLimits intersect(const ExposureLimits &o) const;
 	ExposureSettings clamp(const ExposureSettings &s) const;
+
+	bool operator==(const ExposureLimits &o) const
+	{
+		return exposure_min_us == o.exposure_min_us && exposure_max_us == o.exposure_max_us &&
+		       gain_min_db == o.gain_min_db && gain_max_db == o.gain_max_db &&
+		       focus_min == o.focus_min && focus_max == o.focus_max &&
+		       flicker_period_us == o.flicker_period_us;
+	}
+	bool operator!=(const ExposureLimits &o) const { return !(*this == o); }
 };
 
 } /* namespace autoexposure */

@@ -378,8 +378,9 @@ TEST_F (ElementTest, DrivesABoundCameraObjectToTheTarget)
     if (converged_at < 0 && std::fabs (mean / 0.4 - 1) < 0.05)
       converged_at = i;
     /* Until the worker has read the camera nothing is requested. */
-    if (req != taken)
+    if (req != taken) {
       ASSERT_TRUE (wait_for_exposure (cam, (gint) std::lround (req))) << "frame " << i;
+    }
     if (i == 0) {
       /* The worker prepares the camera after the first frame. */
       for (int k = 0; k < 500 && cam->exposure_auto; k++)
@@ -508,6 +509,60 @@ TEST_F (ElementTest, DrivesV4l2srcThroughExtraControls)
   EXPECT_EQ (mode, 1);
   EXPECT_EQ (brightness, 7);
   gst_object_unref (v4l2);
+}
+
+TEST_F (ElementTest, ManualSettingsReachTheCameraWithAlgorithmOff)
+{
+  TestCamera *cam = TEST_CAMERA (g_object_new (TEST_TYPE_CAMERA, NULL));
+  gst_object_ref_sink (cam);
+  g_object_set (h_->element, "algorithm", 8 /* off */ , "source", cam, "exposure", 2500.0,
+      NULL);
+  gst_harness_set_src_caps_str (h_, kGray8Caps);
+  /* The first frame finds the camera, the next one after it is prepared
+   * writes the start value. */
+  gst_harness_push (h_, uniform_frame (0));
+  gst_buffer_unref (gst_harness_pull (h_));
+  for (int k = 0; k < 500 && cam->exposure_auto; k++)
+    g_usleep (1000);
+  g_usleep (20000);
+  gst_harness_push (h_, uniform_frame (0));
+  gst_buffer_unref (gst_harness_pull (h_));
+  EXPECT_TRUE (wait_for_exposure (cam, 2500));
+  /* Later manual changes go straight through the binding. */
+  g_object_set (h_->element, "exposure", 700.0, NULL);
+  EXPECT_TRUE (wait_for_exposure (cam, 700));
+  /* Nothing else moves it: black frames do not raise it. */
+  for (int i = 0; i < 5; i++) {
+    gst_harness_push (h_, uniform_frame (0));
+    gst_buffer_unref (gst_harness_pull (h_));
+  }
+  g_usleep (20000);
+  EXPECT_EQ (cam->exposure_us, 700);
+  gst_object_unref (cam);
+}
+
+TEST (ElementWarnings, RejectedBeforeThereIsABusArePostedAtStart)
+{
+  /* As gst-launch does: properties first, bus later. */
+  GstElement *e = gst_element_factory_make ("autoexposure", NULL);
+  ASSERT_NE (e, nullptr);
+  gst_object_ref_sink (e);
+  g_object_set (e, "roi", "0.5,0.5,0.9,0.9", NULL);
+  GstBus *bus = gst_bus_new ();
+  gst_element_set_bus (e, bus);
+  EXPECT_EQ (gst_bus_pop_filtered (bus, GST_MESSAGE_WARNING), nullptr);
+  gst_element_set_state (e, GST_STATE_PAUSED);
+  GstMessage *m = gst_bus_pop_filtered (bus, GST_MESSAGE_WARNING);
+  ASSERT_NE (m, nullptr);
+  GError *err = nullptr;
+  gst_message_parse_warning (m, &err, NULL);
+  EXPECT_NE (std::string (err->message).find ("roi"), std::string::npos) << err->message;
+  g_error_free (err);
+  gst_message_unref (m);
+  gst_element_set_state (e, GST_STATE_NULL);
+  gst_element_set_bus (e, NULL);
+  gst_object_unref (bus);
+  gst_object_unref (e);
 }
 
 }  // namespace
