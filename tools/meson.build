@@ -2,15 +2,15 @@
 
 # ae-perf: per-frame cost of meter() and of the whole element (docs/performance.md).
 benchmark_dep = dependency('benchmark', required : false)
-gstcheck_perf_dep = dependency('gstreamer-check-1.0', version : gst_req, required : false)
-if benchmark_dep.found() and gstcheck_perf_dep.found()
+# gstcheck_dep (top level) is looked up even with -Dtests=false.
+if benchmark_dep.found() and gstcheck_dep.found()
   ae_perf = executable('ae-perf', 'ae-perf.cpp',
     cpp_args : [
       # Defaults only: GST_PLUGIN_PATH_1_0 / GST_REGISTRY_1_0 override them at run time.
       '-DAE_PERF_PLUGIN_DIR="@0@"'.format(meson.project_build_root() / 'gst'),
       '-DAE_PERF_REGISTRY="@0@"'.format(meson.current_build_dir() / 'ae-perf-registry.bin'),
     ],
-    dependencies : [core_dep, gstae_dep, gst_dep, gstcheck_perf_dep, benchmark_dep],
+    dependencies : [core_dep, gstae_dep, gst_dep, gstcheck_dep, benchmark_dep],
     install : false)
   # `meson test --benchmark` runs a short pass; docs/performance.md has the full command.
   benchmark('ae-perf', ae_perf,

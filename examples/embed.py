@@ -1,0 +1,145 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""Run a pipeline with the autoexposure element and print its bus messages.
+
+    embed.py                     runs "hdrsimsrc num-buffers=120 ! autoexposure ! fakesink"
+    embed.py 'PIPELINE'          runs a gst-launch-1.0 style description instead
+    embed.py --aravis-fake       drives Aravis' in-process fake camera (Fake_1),
+                                 which needs arv_enable_interface("Fake") in this
+                                 process (gir1.2-aravis-0.8); a PIPELINE may follow
+
+Run from a build tree with the plugin on the path:
+    GST_PLUGIN_PATH=build/gst examples/embed.py
+
+The system python3 (with python3-gi) is used: a virtualenv or pyenv python
+needs PyGObject installed in it. Each `autoexposure` element message carries
+frame, running-time, algorithm, exposure (µs) / gain (dB) / focus the frame was
+taken with, requested-exposure / -gain / -focus, metric, mean, saturated,
+state (searching, converged, locked, probing) and process-time (ns). Ctrl-C
+sends EOS so the pipeline ends cleanly (twice: stops at once). Exit status: 0
+after EOS, 1 on error.
+"""
+
+import signal
+import sys
+
+import gi
+
+gi.require_version("Gst", "1.0")
+gi.require_version("GLib", "2.0")
+from gi.repository import GLib, Gst  # noqa: E402
+
+DEFAULT_PIPELINE = "hdrsimsrc num-buffers=120 ! autoexposure ! fakesink"
+ARAVIS_FAKE_PIPELINE = (
+    "aravissrc camera-name=Fake_1 num-buffers=100 "
+    "! video/x-raw,format=GRAY8,width=512,height=512 ! autoexposure ! fakesink"
+)
+
+
+def describe(s):
+    """One readable line from an `autoexposure` message structure."""
+    def get(getter, name, default):
+        ok, value = getter(name)
+        return value if ok else default
+
+    frame = get(s.get_uint64, "frame", 0)
+    exposure_us = get(s.get_double, "exposure", 0.0)
+    gain_db = get(s.get_double, "gain", 0.0)
+    mean = get(s.get_double, "mean", 0.0)
+    process_ns = get(s.get_uint64, "process-time", 0)
+    state = s.get_string("state") or "?"
+    return (f"frame {frame:5d}  exposure {exposure_us:9.1f} us  gain {gain_db:5.2f} dB  "
+            f"mean {mean:.3f}  {state:<9s}  {process_ns / 1000:7.1f} us")
+
+
+class App:
+    def __init__(self, description):
+        self.description = description
+        self.loop = GLib.MainLoop()
+        self.exit_status = 0
+        self.interrupted = False
+        self.pipeline = Gst.parse_launch(description)
+
+    def on_message(self, bus, msg):
+        t = msg.type
+        if t == Gst.MessageType.ELEMENT and msg.has_name("autoexposure"):
+            print(describe(msg.get_structure()), flush=True)
+        elif t == Gst.MessageType.WARNING:
+            err, _debug = msg.parse_warning()
+            print(f"warning from {msg.src.get_name()}: {err.message}", file=sys.stderr)
+        elif t == Gst.MessageType.ERROR:
+            err, debug = msg.parse_error()
+            print(f"error from {msg.src.get_name()}: {err.message}", file=sys.stderr)
+            if debug:
+                print(f"  ({debug})", file=sys.stderr)
+            self.exit_status = 1
+            self.loop.quit()
+        elif t == Gst.MessageType.EOS:
+            print("end of stream")
+            self.loop.quit()
+        return True
+
+    def on_sigint(self):
+        """Ctrl-C: let the stream end through EOS, so sinks finish cleanly; twice: stop now."""
+        if self.interrupted:
+            print("interrupted again: stopping", file=sys.stderr)
+            self.loop.quit()
+        else:
+            print("interrupted: sending EOS (Ctrl-C again to stop at once)", file=sys.stderr)
+            self.pipeline.send_event(Gst.Event.new_eos())
+            self.interrupted = True
+        return GLib.SOURCE_CONTINUE
+
+    def run(self):
+        bus = self.pipeline.get_bus()
+        bus.add_signal_watch()
+        bus.connect("message", self.on_message)
+        sigint = GLib.unix_signal_add(GLib.PRIORITY_DEFAULT, signal.SIGINT, self.on_sigint)
+
+        print(f"running: {self.description}")
+        if self.pipeline.set_state(Gst.State.PLAYING) == Gst.StateChangeReturn.FAILURE:
+            # The reason, when there is one, is an error message on the bus.
+            msg = bus.pop_filtered(Gst.MessageType.ERROR)
+            if msg:
+                self.on_message(bus, msg)
+            else:
+                print("cannot start the pipeline", file=sys.stderr)
+            self.exit_status = 1
+        else:
+            self.loop.run()
+
+        GLib.source_remove(sigint)
+        self.pipeline.set_state(Gst.State.NULL)
+        bus.remove_signal_watch()
+        return self.exit_status
+
+
+def main(argv):
+    Gst.init(None)
+    args = argv[1:]
+    description = DEFAULT_PIPELINE
+    if args and args[0] == "--aravis-fake":
+        gi.require_version("Aravis", "0.8")
+        from gi.repository import Aravis
+        Aravis.enable_interface("Fake")
+        args = args[1:]
+        description = ARAVIS_FAKE_PIPELINE
+    if len(args) > 1 or (args and args[0].startswith("-")):
+        print(f"usage: {argv[0]} [--aravis-fake] ['PIPELINE DESCRIPTION']", file=sys.stderr)
+        return 2
+    if args:
+        description = args[0]
+
+    try:
+        app = App(description)
+    except GLib.Error as e:
+        print(f'cannot build "{description}": {e.message}', file=sys.stderr)
+        if e.matches(Gst.parse_error_quark(), Gst.ParseError.NO_SUCH_ELEMENT):
+            print("(is GST_PLUGIN_PATH set to the directory of libgstautoexposure.so?)",
+                  file=sys.stderr)
+        return 1
+    return app.run()
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
