@@ -31,7 +31,7 @@ from gi.repository import GLib, Gst  # noqa: E402
 
 DEFAULT_PIPELINE = "hdrsimsrc num-buffers=120 ! autoexposure ! fakesink"
 ARAVIS_FAKE_PIPELINE = (
-    "aravissrc camera-name=Fake_1 num-buffers=100 "
+    "aravissrc camera-name=Fake_1 do-timestamp=true num-buffers=100 "
     "! video/x-raw,format=GRAY8,width=512,height=512 ! autoexposure ! fakesink"
 )
 

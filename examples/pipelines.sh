@@ -114,7 +114,7 @@ sim_view() {
 aravis() {
   # A real camera: CAMERA="Vendor-Model-Serial" examples/pipelines.sh aravis
   # (arv-tool-0.8 lists the names).
-  run aravissrc camera-name="${CAMERA:?set CAMERA to the Aravis camera name}" \
+  run aravissrc camera-name="${CAMERA:?set CAMERA to the Aravis camera name}" do-timestamp=true \
     ! video/x-raw,format=GRAY8 \
     ! autoexposure exposure-max=20000 gain-max=12 message-interval=30 \
     ! queue ! videoconvert ! autovideosink
@@ -135,7 +135,7 @@ aravis_fake() {
     trap "kill $cam" EXIT
     sleep 1
     source "$0" --functions
-    run aravissrc camera-name=127.0.0.1 num-buffers=60 \
+    run aravissrc camera-name=127.0.0.1 do-timestamp=true num-buffers=60 \
       ! video/x-raw,format=GRAY8,width=512,height=512 \
       ! autoexposure gain-max=10 message-interval=5 \
       ! fakesink' "$0"

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 
+#include <gst/base/gstbasesrc.h>
+
 #ifdef HAVE_ARAVIS
 #include <arv.h>
 #endif
@@ -21,6 +23,9 @@ struct SourceActuator::Axis {
   double scale = 1.0;                   /* element units → source units */
   const char *v4l2_control = nullptr;   /* set: written into extra-controls */
   GBinding *binding = nullptr;
+  /* aravissrc exposure/gain: written to its ArvCamera, not its property. */
+  gulong camera_handler = 0;
+  GObject *source = nullptr;            /* the aravissrc, for its camera */
 };
 
 namespace {
@@ -132,6 +137,39 @@ transform_to_source (GBinding * binding, const GValue * from, GValue * to, gpoin
   set_numeric (to, axis->pspec, v);
   return TRUE;
 }
+
+#ifdef HAVE_ARAVIS
+/*
+ * Stands in for the binding on aravissrc's exposure and gain: aravissrc holds
+ * its object lock in create() for the whole wait for the next frame, and its
+ * set_property takes that lock, so a property write lands one or two frames
+ * late, at random. The ArvCamera itself is not behind that lock: writing to
+ * it takes effect on the next frame the camera starts.
+ */
+void
+write_to_arv_camera (GObject * self, GParamSpec * pspec, gpointer data)
+{
+  auto *axis = static_cast<SourceActuator::Axis *> (data);
+  double v = 0.0;
+  g_object_get (self, pspec->name, &v, NULL);
+  v *= axis->scale;
+  ArvCamera *camera = NULL;
+  g_object_get (axis->source, "camera", &camera, NULL);
+  if (camera == NULL)
+    return;
+  GError *err = NULL;
+  if (g_str_equal (axis->self_property, "exposure"))
+    arv_camera_set_exposure_time (camera, v, &err);
+  else
+    arv_camera_set_gain (camera, v, &err);
+  if (err != NULL) {
+    GST_WARNING_OBJECT (self, "writing %s %g to the camera: %s", axis->self_property, v,
+        err->message);
+    g_error_free (err);
+  }
+  g_object_unref (camera);
+}
+#endif
 
 /* Resolves @name on @source: "a::b" through the child proxy, else a plain property. */
 gboolean
@@ -332,6 +370,15 @@ SourceActuator::attach (GstElement * self, GstElement * source, const AeDriveNam
         continue;
       }
     }
+#ifdef HAVE_ARAVIS
+    if (is_aravis_ && (i == AXIS_EXPOSURE || i == AXIS_GAIN)
+        && g_str_equal (a.pspec->name, self_names[i])) {
+      a.source = G_OBJECT (gst_object_ref (source));
+      std::string signal = std::string ("notify::") + a.self_property;
+      a.camera_handler = g_signal_connect (self, signal.c_str (),
+          G_CALLBACK (write_to_arv_camera), &a);
+    } else
+#endif
     a.binding = g_object_bind_property_full (self, a.self_property, a.target,
         a.pspec->name, G_BINDING_DEFAULT, transform_to_source, NULL, &a, NULL);
     description_ += std::string (bound ? ", " : "") + a.self_property + " → " +
@@ -371,6 +418,10 @@ SourceActuator::detach ()
     Axis &a = axes_[i];
     if (a.binding)
       g_binding_unbind (a.binding);
+    if (a.camera_handler)
+      g_signal_handler_disconnect (self_, a.camera_handler);
+    if (a.source)
+      g_object_unref (a.source);
     if (a.target)
       g_object_unref (a.target);
     a = Axis ();
@@ -473,6 +524,15 @@ SourceActuator::prepare ()
   /* aravissrc's property ranges (−1..1e8) mean nothing, and reading its
    * properties returns the last request: ask the camera itself. */
   if (is_aravis_) {
+    /* Without do-timestamp, aravissrc stamps frames with camera time since
+     * acquisition started and its base class holds each one until then: they
+     * arrive late by however long the pipeline took to reach PLAYING, a
+     * number of frames no control-delay can describe. */
+    if (!gst_base_src_get_do_timestamp (GST_BASE_SRC (source_)))
+      GST_ELEMENT_WARNING (self_, RESOURCE, SETTINGS,
+          ("aravissrc runs without do-timestamp=true: its frames arrive a varying number of "
+              "frames late, so they cannot be paired with the settings they were taken "
+              "with. Set do-timestamp=true on aravissrc."), (NULL));
 #ifdef HAVE_ARAVIS
     ArvCamera *camera = NULL;
     g_object_get (src, "camera", &camera, NULL);
@@ -539,7 +599,7 @@ SourceActuator::write (const ExposureSettings & s)
   const double wanted[N_AXES] = { s.exposure_us, s.gain_db, s.focus };
   const double had[N_AXES] = { before.exposure_us, before.gain_db, before.focus };
   for (int i = 0; i < N_AXES; i++)
-    if (axes_[i].binding && wanted[i] == had[i])
+    if ((axes_[i].binding || axes_[i].camera_handler) && wanted[i] == had[i])
       g_object_notify (G_OBJECT (self_), axes_[i].self_property);
   worker_writing = FALSE;
 }

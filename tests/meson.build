@@ -26,6 +26,7 @@ foreach name, src : core_tests
 endforeach
 
 subdir('sim')
+subdir('aravis')
 
 element_test = executable('test_autoexposure_element',
   'gst/test_autoexposure_element.cpp', 'gst/test_camera_object.c',

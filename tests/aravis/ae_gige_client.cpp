@@ -1,0 +1,154 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+/*
+ * The closed loop against the GigE Vision fake camera (arv-fake-gv-camera-0.8
+ * -i 127.0.0.1), for test_gige_fake_camera.sh, which runs both inside a
+ * private network namespace. Refuses to run anywhere else: opening a camera
+ * that does not answer makes Aravis fall back to discovery, which broadcasts
+ * on every network interface.
+ *
+ *   ae_gige_client CAMERA_IP START_EXPOSURE_US
+ *
+ * Prints every frame and a summary; exit 0 when the loop converged (settled
+ * within 5 % of the target before frame 30, then under 2 % of the target
+ * peak-to-peak for 30 frames, aravissrc's auto modes off, the camera's
+ * exposure equal to the commanded one), 1 when not, 77 (skip) when aravissrc
+ * is not installed.
+ */
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include <arpa/inet.h>
+#include <arv.h>
+#include <gst/gst.h>
+
+#include "aravis_loop.h"
+
+namespace {
+
+constexpr double kTarget = 0.4;
+
+/* Names of this network namespace's interfaces (not /sys/class/net, which
+ * shows the namespace sysfs was mounted from). */
+bool only_loopback(std::string *others)
+{
+	FILE *f = std::fopen("/proc/self/net/dev", "r");
+	if (f == nullptr) {
+		*others = "(cannot read /proc/self/net/dev)";
+		return false;
+	}
+	char line[512];
+	bool ok = true;
+	int n = 0;
+	while (std::fgets(line, sizeof line, f)) {
+		if (n++ < 2)
+			continue; /* two header lines */
+		char *colon = std::strchr(line, ':');
+		if (colon == nullptr)
+			continue;
+		*colon = '\0';
+		char *name = line;
+		while (*name == ' ')
+			name++;
+		if (std::strcmp(name, "lo") != 0) {
+			ok = false;
+			*others += std::string(others->empty() ? "" : " ") + name;
+		}
+	}
+	std::fclose(f);
+	return ok;
+}
+
+bool wait_for_camera(const char *name, double seconds)
+{
+	const gint64 until = g_get_monotonic_time() + (gint64)(seconds * 1e6);
+	GError *last = nullptr;
+	while (g_get_monotonic_time() < until) {
+		g_clear_error(&last);
+		ArvCamera *cam = arv_camera_new(name, &last);
+		if (cam != nullptr) {
+			g_object_unref(cam);
+			return true;
+		}
+		g_usleep(100000);
+	}
+	std::fprintf(stderr, "camera %s does not answer: %s\n", name, last ? last->message : "?");
+	g_clear_error(&last);
+	return false;
+}
+
+} /* namespace */
+
+int main(int argc, char **argv)
+{
+	if (argc != 3) {
+		std::fprintf(stderr, "usage: %s CAMERA_IPV4 START_EXPOSURE_US\n", argv[0]);
+		return 2;
+	}
+	const char *camera = argv[1];
+	const double start_us = std::atof(argv[2]);
+	struct in_addr addr;
+	if (inet_pton(AF_INET, camera, &addr) != 1) {
+		std::fprintf(stderr, "camera name must be an IPv4 address (a name would make "
+				     "Aravis discover devices): %s\n", camera);
+		return 2;
+	}
+	std::string others;
+	if (!only_loopback(&others)) {
+		std::fprintf(stderr, "refusing to run outside a private network namespace "
+				     "(interfaces besides lo: %s)\n", others.c_str());
+		return 2;
+	}
+
+	aravis_loop::add_system_plugins_to_environment();
+	gst_init(&argc, &argv);
+	aravis_loop::enable_only_aravis_interface("GigEVision");
+	GstElementFactory *f = gst_element_factory_find("aravissrc");
+	if (f == nullptr) {
+		std::printf("SKIP: aravissrc not available\n");
+		return 77;
+	}
+	gst_object_unref(f);
+
+	if (!wait_for_camera(camera, 15.0))
+		return 1;
+
+	aravis_loop::Options o;
+	o.camera_name = camera;
+	o.start_exposure_us = start_us;
+	o.num_buffers = 70;
+	const aravis_loop::Result r = aravis_loop::run(o);
+	std::fputs(aravis_loop::format_records(r.records).c_str(), stdout);
+	for (const std::string &w : r.warnings)
+		std::printf("warning: %s\n", w.c_str());
+	if (!r.ok) {
+		std::printf("FAIL: %s\n", r.error.c_str());
+		return 1;
+	}
+	const aravis_loop::Convergence c = aravis_loop::analyse(r.records, kTarget, 0.05, 30);
+	std::printf("start %.0f us: %zu frames; first within 5%% at frame %ld, settled at frame %ld; next %zu frames: "
+		    "max |error| %.2f %%, peak-to-peak %.2f %% of target; final mean %.4f at %.1f us; "
+		    "commanded %.1f us, camera %.1f us; exposure-auto %d gain-auto %d\n",
+		    start_us, r.records.size(), c.first_within, c.settled_at, c.window, 100 * c.max_abs_error,
+		    100 * c.peak_to_peak, c.final_mean, c.final_exposure_us, r.commanded_exposure_us,
+		    r.camera_exposure_us, r.exposure_auto, r.gain_auto);
+
+	bool pass = true;
+	auto check = [&](bool ok, const char *what) {
+		if (!ok) {
+			std::printf("FAIL: %s\n", what);
+			pass = false;
+		}
+	};
+	check(c.settled_at >= 0 && c.settled_at < 30, "does not settle within 5 % of the target in 30 frames");
+	check(c.window == 30, "fewer than 30 frames after settling");
+	check(c.peak_to_peak <= 0.02, "peak-to-peak over 2 % of the target after convergence");
+	check(c.max_abs_error <= 0.05, "left the 5 % band after convergence");
+	check(r.exposure_auto == 0 && r.gain_auto == 0, "aravissrc exposure-auto/gain-auto not off");
+	check(std::fabs(r.camera_exposure_us - r.commanded_exposure_us) <= 1.0,
+	      "camera exposure differs from the commanded one");
+	std::printf("%s\n", pass ? "PASS" : "FAIL");
+	return pass ? 0 : 1;
+}

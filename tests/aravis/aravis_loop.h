@@ -1,0 +1,93 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+/*
+ * Closed loop on an Aravis camera: aravissrc ! caps ! autoexposure ! fakesink,
+ * the element's "autoexposure" bus messages collected frame by frame, and
+ * the convergence criteria the integration tests apply to them. Shared by the
+ * in-process fake-camera gtest and the GigE Vision fake-camera client.
+ */
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <gst/gst.h>
+
+namespace aravis_loop {
+
+/* Adds the system plugin directory (GST_PLUGIN_SYSTEM_DIR, exported by the
+ * test environment) to GST_PLUGIN_PATH_1_0 so aravissrc and fakesink are
+ * found next to this build's plugin, and gives these tests their own registry
+ * file. Call before gst_init. */
+void add_system_plugins_to_environment();
+
+/* Only the named Aravis interface stays enabled, so opening a camera by name
+ * can never fall back to another interface's discovery (GigE Vision discovery
+ * broadcasts on every network interface). */
+void enable_only_aravis_interface(const char *interface_id);
+
+struct Options {
+	std::string camera_name = "Fake_1";
+	double start_exposure_us = 1000.0;
+	/* aravissrc's own exposure-auto / gain-auto left "on" before the start
+	 * (the camera starts at start_exposure_us through `features`): the
+	 * element must turn them off. */
+	bool source_auto_on = true;
+	/* aravissrc do-timestamp (see run()): TRUE for closed-loop control. */
+	bool do_timestamp = true;
+	double target = 0.4;
+	unsigned control_delay = 1;
+	int num_buffers = 70;
+	std::string algorithm = "mean";
+	/* Whole-run limit; the loop stops with an error past it. */
+	double timeout_s = 60.0;
+};
+
+struct Record {
+	std::uint64_t frame = 0;
+	double exposure_us = 0.0; /* what the element paired the frame with */
+	double requested_exposure_us = 0.0;
+	double gain = 0.0;
+	double mean = 0.0; /* 0..1 */
+	std::string state;
+};
+
+struct Result {
+	bool ok = false;     /* the pipeline ran to EOS without error */
+	std::string error;   /* why not */
+	std::vector<Record> records;
+	std::vector<std::string> warnings;
+	/* Read back at EOS, before the pipeline stops. */
+	int exposure_auto = -1;              /* aravissrc "exposure-auto" enum value */
+	int gain_auto = -1;                  /* aravissrc "gain-auto" enum value */
+	int camera_gain_auto = -1;           /* ArvAuto from the camera, -1: not available */
+	double commanded_exposure_us = -1.0; /* autoexposure "exposure" */
+	double camera_exposure_us = -1.0;    /* arv_camera_get_exposure_time */
+	double camera_exposure_min_us = -1.0;
+	double camera_exposure_max_us = -1.0;
+};
+
+Result run(const Options &options);
+
+struct Convergence {
+	long first_within = -1;   /* first frame within the tolerance, -1: never */
+	long settled_at = -1;     /* first frame from which the mean stays within the
+				   * tolerance for the whole window after it, -1: never */
+	size_t window = 0;        /* frames checked after settled_at */
+	double max_abs_error = 0; /* largest |mean/target - 1| in that window */
+	double peak_to_peak = 0;  /* (max - min) / target in that window */
+	double final_mean = 0;
+	double final_exposure_us = 0;
+};
+
+/* Settling: settled_at is the first frame k with frames k .. k + window all
+ * within @tolerance of @target (the usual settling-time definition; a pass
+ * through the band during the transient does not count); the window is the
+ * @window frames after k. */
+Convergence analyse(const std::vector<Record> &records, double target, double tolerance,
+		    size_t window);
+
+/* One line per record, for failure logs. */
+std::string format_records(const std::vector<Record> &records);
+
+} /* namespace aravis_loop */

@@ -1,0 +1,33 @@
+# Aravis fake-camera integration tests: the closed loop through aravissrc on
+# the in-process fake camera (no network), and on the GigE Vision fake camera
+# inside a private network namespace. aravissrc comes from the system plugin
+# directory, which the test programs add to GST_PLUGIN_PATH_1_0 themselves
+# (from GST_PLUGIN_SYSTEM_DIR in test_env), with a registry of their own.
+if not aravis_dep.found()
+  subdir_done()
+endif
+
+aravis_loop_lib = static_library('aravis_loop', 'aravis_loop.cpp',
+  dependencies : [gst_dep, aravis_dep])
+aravis_loop_dep = declare_dependency(link_with : aravis_loop_lib,
+  dependencies : [gst_dep, aravis_dep])
+
+# The plugin must be built before the tests load it.
+aravis_test_deps = [gst_plugin]
+
+test_aravis_fake_camera = executable('test_aravis_fake_camera',
+  'test_aravis_fake_camera.cpp',
+  dependencies : [aravis_loop_dep, gtest_dep])
+test('test_aravis_fake_camera', test_aravis_fake_camera,
+  env : test_env, suite : 'aravis', timeout : 180, is_parallel : false,
+  depends : aravis_test_deps)
+
+ae_gige_client = executable('ae_gige_client', 'ae_gige_client.cpp',
+  dependencies : [aravis_loop_dep])
+gige_script = find_program('test_gige_fake_camera.sh')
+foreach start : ['1000', '1000000']
+  test('test_gige_fake_camera_' + start, gige_script,
+    args : [ae_gige_client, start],
+    env : test_env, suite : 'aravis', timeout : 150, is_parallel : false,
+    depends : aravis_test_deps)
+endforeach

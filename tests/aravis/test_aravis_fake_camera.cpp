@@ -1,0 +1,159 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+/*
+ * Closed loop on Aravis's in-process fake camera (interface "Fake", camera
+ * Fake_1; no network at all):
+ *   aravissrc camera-name=Fake_1 ! video/x-raw,format=GRAY8,width=512,height=512
+ *     ! autoexposure target=0.4 control-delay=1 ! fakesink
+ * Its image is pixel = clamp(((x+y+frame) mod 255) · (1 + gain + log10(exposure/10000))),
+ * so the mean is 127 · (1 + log10(E/10 ms)) and the target 0.4 (mean 102)
+ * lies near 6.35 ms; exposure changes show on the next frame.
+ */
+#include <cmath>
+#include <cstdio>
+
+#include <arv.h>
+#include <gst/gst.h>
+#include <gtest/gtest.h>
+
+#include "aravis_loop.h"
+
+using aravis_loop::Convergence;
+using aravis_loop::Options;
+using aravis_loop::Result;
+
+namespace {
+
+constexpr double kTarget = 0.4;
+constexpr double kTolerance = 0.05;   /* converged: within 5 % of the target */
+constexpr double kMaxWobble = 0.02;   /* then peak-to-peak under 2 % of the target */
+constexpr long kConvergeWithin = 30;  /* frames */
+constexpr size_t kHoldFrames = 30;    /* frames checked after convergence */
+
+class GstEnvironment : public ::testing::Environment
+{
+public:
+	void SetUp() override
+	{
+		aravis_loop::add_system_plugins_to_environment();
+		gst_init(nullptr, nullptr);
+		/* Only the in-process fake: a name not found there must never
+		 * reach GigE Vision discovery. */
+		aravis_loop::enable_only_aravis_interface("Fake");
+	}
+};
+
+::testing::Environment *const gst_environment =
+	::testing::AddGlobalTestEnvironment(new GstEnvironment);
+
+bool have_elements(std::string *missing)
+{
+	for (const char *name : {"aravissrc", "autoexposure", "fakesink", "capsfilter"}) {
+		GstElementFactory *f = gst_element_factory_find(name);
+		if (f == nullptr) {
+			*missing = name;
+			return false;
+		}
+		gst_object_unref(f);
+	}
+	return true;
+}
+
+#define SKIP_WITHOUT_ELEMENTS()                                                              \
+	do {                                                                                 \
+		std::string missing;                                                         \
+		if (!have_elements(&missing))                                                \
+			GTEST_SKIP() << "element " << missing << " not available (is "          \
+				     << "GST_PLUGIN_SYSTEM_DIR set and libaravis-0.8-0 installed?)"; \
+	} while (0)
+
+void print_summary(const char *name, const Result &r, const Convergence &c)
+{
+	std::printf("[%s] %zu frames; first within 5%% at frame %ld, settled at frame %ld; next %zu frames: "
+		    "max |error| %.2f %%, peak-to-peak %.2f %% of target; final mean %.4f at "
+		    "%.1f us; commanded %.1f us, camera %.1f us (bounds %g..%g); "
+		    "exposure-auto %d gain-auto %d camera GainAuto %d\n",
+		    name, r.records.size(), c.first_within, c.settled_at, c.window, 100 * c.max_abs_error,
+		    100 * c.peak_to_peak, c.final_mean, c.final_exposure_us,
+		    r.commanded_exposure_us, r.camera_exposure_us, r.camera_exposure_min_us,
+		    r.camera_exposure_max_us, r.exposure_auto, r.gain_auto, r.camera_gain_auto);
+	for (const std::string &w : r.warnings)
+		std::printf("[%s] warning: %s\n", name, w.c_str());
+}
+
+void expect_converged(const char *name, const Options &o)
+{
+	const Result r = aravis_loop::run(o);
+	ASSERT_TRUE(r.ok) << r.error << "\n" << aravis_loop::format_records(r.records);
+	const Convergence c = aravis_loop::analyse(r.records, kTarget, kTolerance, kHoldFrames);
+	print_summary(name, r, c);
+	const std::string log = aravis_loop::format_records(r.records);
+
+	ASSERT_GE(c.settled_at, 0) << "never settles within 5 % of the target\n" << log;
+	EXPECT_LT(c.settled_at, kConvergeWithin) << "settles too late\n" << log;
+	ASSERT_EQ(c.window, kHoldFrames) << log;
+	EXPECT_LE(c.peak_to_peak, kMaxWobble) << "oscillates after convergence\n" << log;
+	EXPECT_LE(c.max_abs_error, kTolerance) << "leaves the 5 % band after convergence\n" << log;
+	EXPECT_EQ(r.records.back().state, "converged") << log;
+
+	/* The camera's own loops were turned off (0 = "off" in GstArvAuto and
+	 * ARV_AUTO_OFF in the camera). */
+	EXPECT_EQ(r.exposure_auto, 0) << "aravissrc exposure-auto not turned off";
+	EXPECT_EQ(r.gain_auto, 0) << "aravissrc gain-auto not turned off";
+	if (r.camera_gain_auto >= 0) {
+		EXPECT_EQ(r.camera_gain_auto, (int)ARV_AUTO_OFF) << "camera GainAuto still on";
+	}
+
+	/* What the camera really runs with is what the element commanded
+	 * (ExposureTimeAbs is whole µs on the fake camera). */
+	EXPECT_GT(r.commanded_exposure_us, 0.0);
+	EXPECT_NEAR(r.camera_exposure_us, r.commanded_exposure_us, 1.0);
+	EXPECT_NEAR(r.camera_exposure_us, r.records.back().requested_exposure_us, 1.0);
+	/* The real bounds were read from the camera, not aravissrc's −1..1e8. */
+	EXPECT_DOUBLE_EQ(r.camera_exposure_min_us, 10.0);
+	EXPECT_DOUBLE_EQ(r.camera_exposure_max_us, 1e7);
+}
+
+} /* namespace */
+
+/* The moving ramp leaves the mean of a 512-wide frame unchanged: any wobble
+ * seen in the loop tests comes from the loop, not from the camera. */
+TEST(AravisFakeCamera, MeanIsSteadyAtFixedExposure)
+{
+	SKIP_WITHOUT_ELEMENTS();
+	Options o;
+	o.algorithm = "off";
+	o.start_exposure_us = 6350.0;
+	o.source_auto_on = false;
+	o.num_buffers = 60;
+	const Result r = aravis_loop::run(o);
+	ASSERT_TRUE(r.ok) << r.error;
+	ASSERT_GE(r.records.size(), 50u);
+	double lo = 1.0, hi = 0.0;
+	for (size_t i = 2; i < r.records.size(); i++) {
+		lo = std::fmin(lo, r.records[i].mean);
+		hi = std::fmax(hi, r.records[i].mean);
+	}
+	std::printf("[fixed 6350 us] mean %.4f..%.4f, peak-to-peak %.3f %% of target\n", lo, hi,
+		    100 * (hi - lo) / kTarget);
+	EXPECT_NEAR(lo, 101.46 / 255.0, 0.01);
+	EXPECT_LE((hi - lo) / kTarget, 0.002) << aravis_loop::format_records(r.records);
+}
+
+/* From 1 ms, where the fake camera is black (mean 0). */
+TEST(AravisFakeCamera, ConvergesFromDarkStart)
+{
+	SKIP_WITHOUT_ELEMENTS();
+	Options o;
+	o.start_exposure_us = 1000.0;
+	expect_converged("start 1000 us", o);
+}
+
+/* From 1 s, where the fake camera is bright (mean 212, partly clipped); the
+ * element clamps its first request to the 40 ms frame period at 25 fps. */
+TEST(AravisFakeCamera, ConvergesFromBrightStart)
+{
+	SKIP_WITHOUT_ELEMENTS();
+	Options o;
+	o.start_exposure_us = 1e6;
+	expect_converged("start 1e6 us", o);
+}
