@@ -167,11 +167,14 @@ void accumulate(const std::uint8_t *p, int n, unsigned lo, unsigned hi, CellSums
 	cell->count += static_cast<std::uint64_t>(n);
 }
 
+/* Samples above @max (bits beyond the bit depth) count as @max, never wrap. */
 AE_VECTOR_CLONES
-void accumulate(const std::uint16_t *p, int n, unsigned lo, unsigned hi, CellSums *cell)
+void accumulate(const std::uint16_t *p, int n, unsigned lo, unsigned hi, unsigned max,
+		CellSums *cell)
 {
 	const std::uint16_t lo16 = static_cast<std::uint16_t>(lo);
 	const std::uint16_t hi16 = static_cast<std::uint16_t>(hi);
+	const std::uint16_t max16 = static_cast<std::uint16_t>(max);
 	std::uint64_t sum = 0, sat = 0, dark = 0;
 	/* 65535 samples of at most 65535 fit a 32-bit sum. */
 	for (int x0 = 0; x0 < n; x0 += 65535) {
@@ -180,7 +183,7 @@ void accumulate(const std::uint16_t *p, int n, unsigned lo, unsigned hi, CellSum
 		std::uint32_t block_sum = 0;
 		std::uint16_t block_sat = 0, block_dark = 0;
 		for (int x = 0; x < len; x++) {
-			const std::uint16_t v = q[x];
+			const std::uint16_t v = std::min(q[x], max16);
 			block_sum += v;
 			block_sat = static_cast<std::uint16_t>(block_sat + (v >= hi16));
 			block_dark = static_cast<std::uint16_t>(block_dark + (v <= lo16));
@@ -226,8 +229,7 @@ std::vector<CellSums> sum_cells(const ImageView &img, int x0, int x1, int y0, in
 	thread_local std::vector<std::uint16_t> scratch;
 	const bool direct8 = img.format == PixelFormat::Gray8;
 	/* Aligned 16-bit rows can be read in place; anything else goes through luma_row(). */
-	const bool direct16 = img.format == PixelFormat::Gray16 && img.bit_depth == 16 &&
-			      img.stride_bytes % 2 == 0 &&
+	const bool direct16 = img.format == PixelFormat::Gray16 && img.stride_bytes % 2 == 0 &&
 			      reinterpret_cast<std::uintptr_t>(img.data) % 2 == 0;
 	if (!direct8 && !direct16)
 		scratch.resize(static_cast<std::size_t>(img.luma_width()));
@@ -244,12 +246,12 @@ std::vector<CellSums> sum_cells(const ImageView &img, int x0, int x1, int y0, in
 			const auto *p = reinterpret_cast<const std::uint16_t *>(img.row(y));
 			for (int c = 0; c < cols; c++)
 				accumulate(p + col_start[c], col_start[c + 1] - col_start[c], lo, hi,
-					   &row_cells[c]);
+					   max, &row_cells[c]);
 		} else {
 			img.luma_row(y, scratch.data());
 			for (int c = 0; c < cols; c++)
 				accumulate(scratch.data() + col_start[c],
-					   col_start[c + 1] - col_start[c], lo, hi, &row_cells[c]);
+					   col_start[c + 1] - col_start[c], lo, hi, max, &row_cells[c]);
 		}
 	}
 	return cells;
