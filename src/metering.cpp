@@ -140,22 +140,29 @@ struct CellSums {
 #define AE_VECTOR_CLONES
 #endif
 
-AE_VECTOR_CLONES
-void accumulate(const std::uint8_t *p, int n, unsigned lo, unsigned hi, CellSums *cell)
+/*
+ * Sums @p n samples, each clipped to @p max, and counts those ≥ @p hi and
+ * ≤ @p lo. BlockSum and BlockCount are the narrowest types that cannot
+ * overflow over kBlock samples; inlined into each clone below.
+ */
+template<typename T, typename BlockSum, typename BlockCount, int kBlock>
+inline __attribute__((always_inline)) void
+accumulate_blocks(const T *p, int n, unsigned lo, unsigned hi, unsigned max, CellSums *cell)
 {
-	const std::uint8_t lo8 = static_cast<std::uint8_t>(lo);
-	const std::uint8_t hi8 = static_cast<std::uint8_t>(hi);
+	const T lo_t = static_cast<T>(lo);
+	const T hi_t = static_cast<T>(hi);
+	const T max_t = static_cast<T>(max);
 	std::uint64_t sum = 0, sat = 0, dark = 0;
-	for (int x0 = 0; x0 < n; x0 += 255) {
-		const int len = std::min(255, n - x0);
-		const std::uint8_t *q = p + x0;
-		std::uint16_t block_sum = 0;
-		std::uint8_t block_sat = 0, block_dark = 0;
+	for (int x0 = 0; x0 < n; x0 += kBlock) {
+		const int len = std::min(kBlock, n - x0);
+		const T *q = p + x0;
+		BlockSum block_sum = 0;
+		BlockCount block_sat = 0, block_dark = 0;
 		for (int x = 0; x < len; x++) {
-			const std::uint8_t v = q[x];
-			block_sum = static_cast<std::uint16_t>(block_sum + v);
-			block_sat = static_cast<std::uint8_t>(block_sat + (v >= hi8));
-			block_dark = static_cast<std::uint8_t>(block_dark + (v <= lo8));
+			const T v = std::min(q[x], max_t);
+			block_sum = static_cast<BlockSum>(block_sum + v);
+			block_sat = static_cast<BlockCount>(block_sat + (v >= hi_t));
+			block_dark = static_cast<BlockCount>(block_dark + (v <= lo_t));
 		}
 		sum += block_sum;
 		sat += block_sat;
@@ -167,35 +174,21 @@ void accumulate(const std::uint8_t *p, int n, unsigned lo, unsigned hi, CellSums
 	cell->count += static_cast<std::uint64_t>(n);
 }
 
-/* Samples above @max (bits beyond the bit depth) count as @max, never wrap. */
+/* 255 bytes fit a 16-bit sum and 8-bit counts. */
+AE_VECTOR_CLONES
+void accumulate(const std::uint8_t *p, int n, unsigned lo, unsigned hi, CellSums *cell)
+{
+	accumulate_blocks<std::uint8_t, std::uint16_t, std::uint8_t, 255>(p, n, lo, hi, 255, cell);
+}
+
+/* 65535 words fit a 32-bit sum and 16-bit counts; samples above @p max (bits
+ * beyond the bit depth) count as @p max, never wrap. */
 AE_VECTOR_CLONES
 void accumulate(const std::uint16_t *p, int n, unsigned lo, unsigned hi, unsigned max,
 		CellSums *cell)
 {
-	const std::uint16_t lo16 = static_cast<std::uint16_t>(lo);
-	const std::uint16_t hi16 = static_cast<std::uint16_t>(hi);
-	const std::uint16_t max16 = static_cast<std::uint16_t>(max);
-	std::uint64_t sum = 0, sat = 0, dark = 0;
-	/* 65535 samples of at most 65535 fit a 32-bit sum. */
-	for (int x0 = 0; x0 < n; x0 += 65535) {
-		const int len = std::min(65535, n - x0);
-		const std::uint16_t *q = p + x0;
-		std::uint32_t block_sum = 0;
-		std::uint16_t block_sat = 0, block_dark = 0;
-		for (int x = 0; x < len; x++) {
-			const std::uint16_t v = std::min(q[x], max16);
-			block_sum += v;
-			block_sat = static_cast<std::uint16_t>(block_sat + (v >= hi16));
-			block_dark = static_cast<std::uint16_t>(block_dark + (v <= lo16));
-		}
-		sum += block_sum;
-		sat += block_sat;
-		dark += block_dark;
-	}
-	cell->sum += sum;
-	cell->saturated += sat;
-	cell->dark += dark;
-	cell->count += static_cast<std::uint64_t>(n);
+	accumulate_blocks<std::uint16_t, std::uint32_t, std::uint16_t, 65535>(p, n, lo, hi, max,
+									      cell);
 }
 
 /* Pixel index range [first, last) whose centres fall in [a, b) of a side of n pixels. */
