@@ -322,16 +322,6 @@ post_deferred_warnings (GstAutoexposure * self)
     post_settings_warning (self, t);
 }
 
-/* Sets a limit pair member, refusing min > max; called with the object lock held. */
-static gboolean
-set_limit (double *member, double value, const ae::ExposureLimits & candidate_base,
-    const ae::ExposureLimits & old, std::string * why)
-{
-  (void) old;
-  *member = value;
-  return candidate_base.valid (why);
-}
-
 static void
 gst_autoexposure_set_property (GObject * object, guint prop_id, const GValue * value,
     GParamSpec * pspec)
@@ -413,7 +403,9 @@ gst_autoexposure_set_property (GObject * object, guint prop_id, const GValue * v
           prop_id == PROP_GAIN_MAX ? &l.gain_max_db :
           prop_id == PROP_FOCUS_MIN ? &l.focus_min :
           prop_id == PROP_FOCUS_MAX ? &l.focus_max : &l.flicker_period_us;
-      if (set_limit (m, g_value_get_double (value), l, c->limits, &why)) {
+      /* The candidate pair must stay ordered; otherwise the old value stays. */
+      *m = g_value_get_double (value);
+      if (l.valid (&why)) {
         c->limits = l;
         notify = TRUE;
       } else {
@@ -907,10 +899,8 @@ gst_autoexposure_transform_ip (GstBaseTransform * trans, GstBuffer * buf)
 {
   GstAutoexposure *self = GST_AUTOEXPOSURE (trans);
   AeStream *st = self->stream;
-  const gint64 t0 = g_get_monotonic_time ();
   struct timespec ts0;
   clock_gettime (CLOCK_MONOTONIC, &ts0);
-  (void) t0;
 
   sync_config (self);
   record_application_command (self);
