@@ -269,6 +269,77 @@ TEST_F (ElementTest, MessagesCarryEveryField)
   free_all (msgs);
 }
 
+/* Pushes one buffer of @caps filled by @fill and returns the metered mean. */
+static double
+mean_of_one_frame (const char *caps, gsize size, void (*fill) (guint8 *, gsize))
+{
+  GstHarness *h = gst_harness_new ("autoexposure");
+  GstBus *bus = gst_bus_new ();
+  gst_element_set_bus (h->element, bus);
+  g_object_set (h->element, "algorithm", 8 /* off */ , NULL);
+  gst_harness_set_src_caps_str (h, caps);
+  GstBuffer *b = gst_buffer_new_allocate (nullptr, size, nullptr);
+  GstMapInfo map;
+  gst_buffer_map (b, &map, GST_MAP_WRITE);
+  fill (map.data, map.size);
+  gst_buffer_unmap (b, &map);
+  EXPECT_EQ (gst_harness_push (h, b), GST_FLOW_OK);
+  gst_buffer_unref (gst_harness_pull (h));
+  double mean = -1;
+  while (GstMessage * m = gst_bus_pop (bus)) {
+    const GstStructure *s = gst_message_get_structure (m);
+    if (s && gst_structure_has_name (s, "autoexposure"))
+      gst_structure_get_double (s, "mean", &mean);
+    gst_message_unref (m);
+  }
+  gst_element_set_bus (h->element, NULL);
+  gst_object_unref (bus);
+  gst_harness_teardown (h);
+  return mean;
+}
+
+TEST (ElementFormats, LumaOfEveryFormatFamily)
+{
+  /* I420 64×48: Y plane 3072 bytes of 100, chroma 2 × 768 of 255 that must
+   * not be metered → 100/255. */
+  EXPECT_NEAR (mean_of_one_frame ("video/x-raw,format=I420,width=64,height=48,framerate=30/1",
+          64 * 48 * 3 / 2, [](guint8 * d, gsize n) {
+            memset (d, 255, n);
+            memset (d, 100, 64 * 48);
+          }), 100.0 / 255.0, 1e-9);
+  /* NV12: the same layout rule for the Y plane. */
+  EXPECT_NEAR (mean_of_one_frame ("video/x-raw,format=NV12,width=64,height=48,framerate=30/1",
+          64 * 48 * 3 / 2, [](guint8 * d, gsize n) {
+            memset (d, 255, n);
+            memset (d, 100, 64 * 48);
+          }), 100.0 / 255.0, 1e-9);
+  /* Bayer rggb 64×48: rows alternate 40 (R G R G) and 200 (G B G B) → each
+   * 2×2 cell averages 120. */
+  EXPECT_NEAR (mean_of_one_frame ("video/x-bayer,format=rggb,width=64,height=48,framerate=30/1",
+          64 * 48, [](guint8 * d, gsize n) {
+            for (gsize i = 0; i < n; i++)
+              d[i] = ((i / 64) % 2) ? 200 : 40;
+          }), 120.0 / 255.0, 1e-9);
+  /* BGRx: B=0 G=255 R=0 → (150·255 + 128) >> 8 = 149. */
+  EXPECT_NEAR (mean_of_one_frame ("video/x-raw,format=BGRx,width=64,height=48,framerate=30/1",
+          64 * 48 * 4, [](guint8 * d, gsize n) {
+            for (gsize i = 0; i < n; i += 4) {
+              d[i] = 0;
+              d[i + 1] = 255;
+              d[i + 2] = 0;
+              d[i + 3] = 77;
+            }
+          }), 149.0 / 255.0, 1e-9);
+  /* GRAY16_LE without a meta or bit-depth: all 16 bits; 32768 → 32768/65535. */
+  EXPECT_NEAR (mean_of_one_frame ("video/x-raw,format=GRAY16_LE,width=64,height=48,framerate=30/1",
+          64 * 48 * 2, [](guint8 * d, gsize n) {
+            for (gsize i = 0; i < n; i += 2) {
+              d[i] = 0x00;
+              d[i + 1] = 0x80;
+            }
+          }), 32768.0 / 65535.0, 1e-9);
+}
+
 TEST_F (ElementTest, EveryOutputBufferHasTheSettingsMeta)
 {
   g_object_set (h_->element, "algorithm", 8 /* off */ , "exposure", 2500.0, "gain", 3.0, NULL);
