@@ -9,7 +9,9 @@ install_headers(
   'autoexposure/parameters.h',
   'autoexposure/controller.h',
   'autoexposure/mean_controller.h',
+  'autoexposure/gamma_controller.h',
   subdir : 'autoexposure')
+install_subdir('autoexposure/metrics', install_dir : get_option('includedir') / 'autoexposure')
 install_subdir('autoexposure/sim', install_dir : get_option('includedir') / 'autoexposure')
 install_headers('gst/autoexposure/frame-settings-meta.h',
   subdir : 'gstreamer-1.0/gst/autoexposure')

@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 #include "autoexposure/controller.h"
 
+#include "autoexposure/gamma_controller.h"
 #include "autoexposure/mean_controller.h"
 
 namespace autoexposure {
@@ -50,6 +51,10 @@ std::unique_ptr<Controller> create_controller(Algorithm algorithm, std::string *
 	switch (algorithm) {
 	case Algorithm::Mean:
 		return std::make_unique<MeanController>();
+	case Algorithm::GammaLinear:
+		return std::make_unique<GammaController>(GammaController::Update::Linear);
+	case Algorithm::GammaNonlinear:
+		return std::make_unique<GammaController>(GammaController::Update::Nonlinear);
 	case Algorithm::Off:
 		if (error)
 			*error = "algorithm \"off\" drives nothing";
@@ -57,7 +62,8 @@ std::unique_ptr<Controller> create_controller(Algorithm algorithm, std::string *
 	default:
 		if (error)
 			*error = std::string("algorithm \"") + algorithm_name(algorithm) +
-				 "\" is not implemented yet; available: mean, off";
+				 "\" is not implemented yet; available: mean, gamma-linear, "
+				 "gamma-nonlinear, off";
 		return nullptr;
 	}
 }

@@ -7,12 +7,27 @@ core_sources = files(
   'parameters.cpp',
   'controller.cpp',
   'mean_controller.cpp',
+  'gamma_controller.cpp',
 )
+
+# The float metric loops want FMA contraction and the vectoriser at any -O
+# level (see vector_clones.h).
+metrics_lib = static_library('ae_metrics',
+  'metrics/working_image.cpp',
+  'metrics/gradient_information.cpp',
+  'metrics/soft_percentile.cpp',
+  'metrics/image_entropy.cpp',
+  'metrics/noise_estimate.cpp',
+  include_directories : core_inc,
+  cpp_args : cxx.get_supported_arguments(['-ffp-contract=fast', '-fvect-cost-model=dynamic']),
+  dependencies : [opencv_dep],
+  pic : true)
 
 # The simulated camera's model and scenes (defines sim_sources).
 subdir('sim')
 
 core_lib = static_library('autoexposure', core_sources + sim_sources,
+  link_whole : metrics_lib,
   include_directories : core_inc,
   dependencies : [opencv_dep, thread_dep],
   pic : true,

@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 #include "autoexposure/metering.h"
+#include "vector_clones.h"
 
 #include <algorithm>
 #include <charconv>
@@ -134,11 +135,6 @@ struct CellSums {
  * word lanes instead of widening every sample to 64 bits; on x86-64 an AVX2
  * clone is picked at run time where the CPU has it.
  */
-#if defined(__x86_64__) && defined(__GNUC__)
-#define AE_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define AE_VECTOR_CLONES
-#endif
 
 /*
  * Sums @p n samples, each clipped to @p max, and counts those ≥ @p hi and

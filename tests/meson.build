@@ -18,6 +18,12 @@ core_tests = {
   'test_delayed_settings' : files('core/test_delayed_settings.cpp'),
   'test_parameters' : files('core/test_parameters.cpp'),
   'test_mean_controller' : files('core/test_mean_controller.cpp'),
+  'test_gamma_controller' : files('core/test_gamma_controller.cpp'),
+  'test_working_image' : files('metrics/test_working_image.cpp'),
+  'test_gradient_information' : files('metrics/test_gradient_information.cpp'),
+  'test_soft_percentile' : files('metrics/test_soft_percentile.cpp'),
+  'test_image_entropy' : files('metrics/test_image_entropy.cpp'),
+  'test_noise_estimate' : files('metrics/test_noise_estimate.cpp'),
 }
 
 foreach name, src : core_tests
@@ -38,3 +44,8 @@ closed_loop_test = executable('test_closed_loop', 'closedloop/test_closed_loop.c
   dependencies : [gstcheck_dep, gst_dep, dependency('gtest')])
 test('test_closed_loop', closed_loop_test, env : test_env, suite : 'closedloop',
   timeout : 600, depends : gst_plugin)
+
+gradient_closed_loop_test = executable('test_gradient_closed_loop',
+  'closedloop/test_gradient_closed_loop.cpp', dependencies : [core_dep, gtest_dep])
+test('test_gradient_closed_loop', gradient_closed_loop_test, env : test_env,
+  suite : 'closedloop', timeout : 600)

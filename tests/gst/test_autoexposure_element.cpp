@@ -364,7 +364,7 @@ TEST_F (ElementTest, NotImplementedAlgorithmFailsAtStartWithAClearError)
 {
   GstElement *e = gst_element_factory_make ("autoexposure", NULL);
   ASSERT_NE (e, nullptr);
-  g_object_set (e, "algorithm", 2 /* gamma-linear */ , NULL);
+  g_object_set (e, "algorithm", 7 /* sweep */ , NULL);
   GstBus *bus = gst_bus_new ();
   gst_element_set_bus (e, bus);
   EXPECT_EQ (gst_element_set_state (e, GST_STATE_PAUSED), GST_STATE_CHANGE_FAILURE);
@@ -372,7 +372,7 @@ TEST_F (ElementTest, NotImplementedAlgorithmFailsAtStartWithAClearError)
   ASSERT_NE (m, nullptr);
   GError *err = nullptr;
   gst_message_parse_error (m, &err, NULL);
-  EXPECT_NE (std::string (err->message).find ("gamma-linear"), std::string::npos) << err->message;
+  EXPECT_NE (std::string (err->message).find ("sweep"), std::string::npos) << err->message;
   EXPECT_NE (std::string (err->message).find ("not implemented"), std::string::npos);
   g_error_free (err);
   gst_message_unref (m);

@@ -1,0 +1,392 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#include "autoexposure/gamma_controller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include <opencv2/core.hpp>
+
+namespace autoexposure {
+
+namespace {
+
+constexpr std::size_t kMaxSamples = 16;
+constexpr int kMaxTerms = 6; /* 5th order */
+/* Dense grid over the scaled range, then a golden-section refinement. */
+constexpr int kDenseSteps = 180;
+constexpr int kRefineIterations = 40;
+/* A fitted peak further than this share of the sample range from the best
+ * sample (above: ringing, below: a fit that misses the peak) is not trusted. */
+constexpr double kMaxPeakError = 0.25;
+/* Means below this are black: step up by the cap. */
+constexpr double kBlackMean = 1e-6;
+constexpr double kFallbackMean = 0.5;
+/* The search's reference intensity stays where μ^(γ̂−1) is a sane ratio. */
+constexpr double kMinSearchMean = 0.02;
+constexpr double kMaxSearchMean = 0.98;
+/* A bracket narrower than this ratio hands over to the paper's update. */
+constexpr double kNarrowBracket = 1.25;
+/* Consecutive search steps the same way grow at least by this factor. */
+constexpr double kSearchGrowth = 2.0;
+/* Exposure values closer than this (log ratio) count as the same setting. */
+constexpr double kSameSettings = 1e-3;
+/* The element's longest control delay: a decision is repeated no longer. */
+constexpr std::uint64_t kMaxInFlightFrames = 16;
+
+/* Σ c_k t^k (Horner). */
+double poly(const double *c, int terms, double t)
+{
+	double v = 0.0;
+	for (int k = terms - 1; k >= 0; k--)
+		v = v * t + c[k];
+	return v;
+}
+
+double poly_second_derivative(const double *c, int terms, double t)
+{
+	double v = 0.0;
+	for (int k = terms - 1; k >= 2; k--)
+		v = v * t + k * (k - 1) * c[k];
+	return v;
+}
+
+/*
+ * Least squares min ‖A c − y‖ for the n × k row-major @p a (n ≥ k) by
+ * Householder QR, in place: @p a and @p y are overwritten. No normal
+ * equations, no allocation. False when a column is (numerically) dependent.
+ */
+bool solve_least_squares_qr(double *a, double *y, int n, int k, double *c)
+{
+	double diagonal[kMaxTerms];
+	for (int j = 0; j < k; j++) {
+		double norm = 0.0;
+		for (int i = j; i < n; i++)
+			norm += a[i * k + j] * a[i * k + j];
+		norm = std::sqrt(norm);
+		if (norm < 1e-12)
+			return false;
+		/* v = column j (rows j..n−1) − α e_j, with α of the opposite sign
+		 * to avoid cancellation; H = I − 2 v vᵀ / vᵀv maps it to α e_j. */
+		const double alpha = a[j * k + j] > 0.0 ? -norm : norm;
+		a[j * k + j] -= alpha;
+		double v_norm2 = 0.0;
+		for (int i = j; i < n; i++)
+			v_norm2 += a[i * k + j] * a[i * k + j];
+		for (int col = j + 1; col <= k; col++) { /* col == k: the right-hand side */
+			double dot = 0.0;
+			for (int i = j; i < n; i++)
+				dot += a[i * k + j] * (col < k ? a[i * k + col] : y[i]);
+			const double f = 2.0 * dot / v_norm2;
+			for (int i = j; i < n; i++) {
+				double &x = col < k ? a[i * k + col] : y[i];
+				x -= f * a[i * k + j];
+			}
+		}
+		diagonal[j] = alpha;
+	}
+	for (int j = k - 1; j >= 0; j--) {
+		double v = y[j];
+		for (int l = j + 1; l < k; l++)
+			v -= a[j * k + l] * c[l];
+		c[j] = v / diagonal[j];
+	}
+	return true;
+}
+
+} /* namespace */
+
+const std::vector<double> &GammaController::anchors()
+{
+	static const std::vector<double> kAnchors = {0.1, 0.5, 0.8, 1.0, 1.2, 1.5, 1.9};
+	return kAnchors;
+}
+
+GammaController::GammaController(Update update) : update_(update)
+{
+	const bool linear = update == Update::Linear;
+	parameters_.add({"delta", 0.0, 0.99, 0.06,
+			 "activation threshold δ on the Sobel magnitude normalised by 4√2"},
+			&delta_);
+	parameters_.add({"lambda", 1.0, 1.0e6, 1000.0,
+			 "steepness λ of the log mapping of gradient magnitude to information"},
+			&lambda_);
+	parameters_.add({"kp", 0.01, 2.0, linear ? 0.2 : 0.1,
+			 "proportional gain K_p of the exposure update"},
+			&kp_);
+	if (!linear)
+		parameters_.add({"d", 0.01, 10.0, 0.5,
+				 "shape d of the non-linear update: smaller is flatter near γ̂ = 1"},
+				&d_);
+	parameters_.add({"working-width", 0.0, 8192.0, 320.0,
+			 "luma width the metric runs at after area downsampling (0: full size)"},
+			&working_width_);
+	parameters_.add({"max-step", 1.01, 64.0, 4.0,
+			 "largest change of exposure value per frame, as a ratio"},
+			&max_step_);
+	parameters_.add({"converged-band", 0.0, 0.9, 0.05,
+			 "|γ̂ − 1| up to which the exposure is held and counts as converged"},
+			&converged_band_);
+	parameters_.add({"min-information", 0.0, 1.0, 1e-3,
+			 "gradient information per pixel (at γ = 1) below which a brightness step "
+			 "towards mid-grey replaces the γ search"},
+			&min_information_);
+	parameters_.add({"fast-start", 0.0, 1.0, 1.0,
+			 "1: at start and after a fallback, search: step by the ratio γ̂ stands for at "
+			 "the frame's mean, μ^(γ̂−1), if larger than the update, bisecting the bracket "
+			 "of exposures seen too dark and too bright, until it is narrow or γ̂ converges"},
+			&fast_start_);
+	parameters_.add({"saturated-share", 0.0, 1.0, 0.5,
+			 "share of clipped samples above which the frame steps down by max-step"},
+			&saturated_share_);
+	parameters_.add({"dark-share", 0.0, 1.0, 0.5,
+			 "share of black samples above which a frame whose γ̂ < 1 steps up by max-step"},
+			&dark_share_);
+
+	const std::vector<double> &g = anchors();
+	unit_anchor_ = static_cast<std::size_t>(std::find(g.begin(), g.end(), 1.0) - g.begin());
+}
+
+const char *GammaController::name() const
+{
+	return update_ == Update::Linear ? "gamma-linear" : "gamma-nonlinear";
+}
+
+void GammaController::configure(const ExposureLimits &limits, const ExposureSettings &start)
+{
+	(void)start;
+	allocator_ = ExposureAllocator(limits);
+	last_gamma_ = 1.0;
+	decided_ev_us_ = 0.0;
+	start_search();
+}
+
+void GammaController::start_search()
+{
+	searching_ = fast_start_ >= 0.5;
+	too_dark_ev_us_ = 0.0;
+	too_bright_ev_us_ = HUGE_VAL;
+	last_search_log_step_ = 0.0;
+}
+
+double GammaController::search_step(double ev_us, double direction, double log_step,
+				    double max_log_step)
+{
+	/* Each frame's direction tightens the bracket around the exposure
+	 * where γ̂ = 1; a direction that contradicts it means that exposure is
+	 * here (or the scene moved): track with the paper's update from now. */
+	if (direction > 0.0) {
+		if (ev_us >= too_bright_ev_us_)
+			searching_ = false;
+		else
+			too_dark_ev_us_ = std::max(too_dark_ev_us_, ev_us);
+	} else {
+		if (ev_us <= too_dark_ev_us_)
+			searching_ = false;
+		else
+			too_bright_ev_us_ = std::min(too_bright_ev_us_, ev_us);
+	}
+	if (!searching_)
+		return log_step;
+	if (too_bright_ev_us_ / too_dark_ev_us_ < kNarrowBracket)
+		searching_ = false;
+	/* Still going the same way as the last step: the estimate falls
+	 * short (γ cannot see clipped detail), so widen the step. */
+	if (last_search_log_step_ * direction > 0.0)
+		log_step = direction * std::max(std::fabs(log_step),
+						kSearchGrowth * std::fabs(last_search_log_step_));
+	log_step = std::clamp(log_step, -max_log_step, max_log_step);
+	/* Never step past the other end of the bracket: halve it instead. */
+	const double wanted_us = ev_us * std::exp(log_step);
+	if (direction > 0.0 && wanted_us >= too_bright_ev_us_)
+		log_step = 0.5 * std::log(too_bright_ev_us_ / ev_us);
+	else if (direction < 0.0 && wanted_us <= too_dark_ev_us_)
+		log_step = 0.5 * std::log(too_dark_ev_us_ / ev_us);
+	last_search_log_step_ = log_step;
+	return log_step;
+}
+
+double GammaController::frame_mean(const FrameContext &frame) const
+{
+	return frame.meter.weight > 0.0 ? frame.meter.mean : cv::mean(working_.luma)[0];
+}
+
+double GammaController::best_gamma(const std::vector<double> &gammas,
+				   const std::vector<double> &metric)
+{
+	const std::size_t n = std::min({gammas.size(), metric.size(), kMaxSamples});
+	if (n == 0)
+		return 1.0;
+	const std::size_t best = static_cast<std::size_t>(
+		std::max_element(metric.begin(), metric.begin() + n) - metric.begin());
+	const double hi = metric[best];
+	const double lo = *std::min_element(metric.begin(), metric.begin() + n);
+	if (!(hi - lo > 1e-12 * std::max(1.0, std::fabs(hi))))
+		return 1.0; /* flat (or not finite): no direction to go */
+	if (n < 3)
+		return gammas[best];
+
+	/* Least squares on t = (2γ − a − b)/(b − a) ∈ [−1, 1] with M scaled to
+	 * [0, 1]: a Vandermonde matrix there is well conditioned for QR. */
+	const double a = gammas[0], b = gammas[n - 1];
+	const int terms = std::min<int>(kMaxTerms, static_cast<int>(n));
+	double a_buf[kMaxSamples * kMaxTerms], y_buf[kMaxSamples], c_buf[kMaxTerms];
+	for (std::size_t i = 0; i < n; i++) {
+		const double t = (2.0 * gammas[i] - a - b) / (b - a);
+		double p = 1.0;
+		for (int k = 0; k < terms; k++, p *= t)
+			a_buf[i * terms + k] = p;
+		y_buf[i] = (metric[i] - lo) / (hi - lo);
+	}
+	if (!solve_least_squares_qr(a_buf, y_buf, static_cast<int>(n), terms, c_buf))
+		return gammas[best];
+
+	/* The maximum on [−1, 1]: dense grid, then golden section around it. */
+	int best_i = 0;
+	double best_v = -HUGE_VAL;
+	for (int i = 0; i <= kDenseSteps; i++) {
+		const double v = poly(c_buf, terms, -1.0 + 2.0 * i / kDenseSteps);
+		if (v > best_v) {
+			best_v = v;
+			best_i = i;
+		}
+	}
+	const double h = 2.0 / kDenseSteps;
+	double l = std::max(-1.0, -1.0 + (best_i - 1) * h);
+	double r = std::min(1.0, -1.0 + (best_i + 1) * h);
+	const double phi = 0.5 * (std::sqrt(5.0) - 1.0);
+	for (int it = 0; it < kRefineIterations; it++) {
+		const double m1 = r - phi * (r - l), m2 = l + phi * (r - l);
+		if (poly(c_buf, terms, m1) >= poly(c_buf, terms, m2))
+			r = m2;
+		else
+			l = m1;
+	}
+	double t_fit = 0.5 * (l + r);
+	if (poly(c_buf, terms, t_fit) < best_v)
+		t_fit = -1.0 + best_i * h;
+	const double peak = poly(c_buf, terms, t_fit);
+	const double gamma_fit = a + 0.5 * (t_fit + 1.0) * (b - a);
+
+	/* Trust the fit only where the samples agree with it: its peak between
+	 * the best sample's neighbours, close to its value, and the fit concave
+	 * from the best sample to its peak. */
+	const double left = gammas[best == 0 ? 0 : best - 1];
+	const double right = gammas[std::min(best + 1, n - 1)];
+	if (gamma_fit < left || gamma_fit > right || std::fabs(peak - 1.0) > kMaxPeakError)
+		return gammas[best];
+	const double t_best = (2.0 * gammas[best] - a - b) / (b - a);
+	for (double s : {0.0, 0.5, 1.0}) {
+		const double t = t_best + s * (t_fit - t_best);
+		if (poly_second_derivative(c_buf, terms, t) > 1e-9)
+			return gammas[best];
+	}
+	return gamma_fit;
+}
+
+double GammaController::update_factor(double gamma_hat) const
+{
+	/* Beyond [0, 2] the non-linear update's tangent runs off to infinity. */
+	const double g = std::clamp(gamma_hat, 0.0, 2.0);
+	const double alpha = g >= 1.0 ? 0.5 : 1.0;
+	double error; /* 1 − γ̂ (linear) or R − 1 (non-linear), positive: brighten */
+	if (update_ == Update::Linear) {
+		error = 1.0 - g;
+	} else {
+		const double w = std::atan(1.0 / d_);
+		error = d_ * std::tan((2.0 - g) * w - w);
+	}
+	return 1.0 + alpha * kp_ * error;
+}
+
+ControllerOutput GammaController::process(const FrameContext &frame)
+{
+	ControllerOutput out;
+	if (!frame.image ||
+	    !make_working_image(*frame.image, static_cast<int>(working_width_), &working_))
+		return out; /* nothing to measure: leave the camera alone */
+
+	metric_params_.delta = delta_;
+	metric_params_.lambda = lambda_;
+	const double ev_us = exposure_value_us(frame.taken_with);
+
+	/* A frame taken with the same setting as the last one that moved the
+	 * exposure is still in flight: repeat that decision, so that noise
+	 * cannot split the frames of a control delay into chains that each
+	 * settle somewhere else. */
+	if (decided_ev_us_ > 0.0 && std::fabs(std::log(ev_us / decided_ev_us_)) < kSameSettings &&
+	    frame.frame >= decided_frame_ && frame.frame - decided_frame_ <= kMaxInFlightFrames) {
+		out = decided_;
+		out.metric = gradient_information(working_.luma, metric_params_);
+		return out;
+	}
+
+	const std::vector<double> information =
+		gradient_information_gamma(working_.luma, anchors(), metric_params_);
+	out.metric = information[unit_anchor_];
+
+	const double max_log_step = std::log(max_step_);
+	/* log_step > 0 brightens; fallback: no γ̂ (or not trusted) on this frame. */
+	double log_step = 0.0;
+	bool fallback = true;
+	out.state = ControllerState::Searching;
+	if (working_.saturated_fraction > saturated_share_) {
+		/* γ cannot darken detail that is already clipped, so its answer
+		 * on a mostly clipped frame is unreliable: step down. */
+		log_step = -max_log_step;
+	} else if (out.metric < min_information_) {
+		/* Black, white or flat: no gradient to compare, aim at mid-grey. */
+		const double mean = frame_mean(frame);
+		log_step = mean <= kBlackMean ? max_log_step : std::log(kFallbackMean / mean);
+	} else {
+		const double gamma_hat = best_gamma(anchors(), information);
+		last_gamma_ = gamma_hat;
+		if (working_.dark_fraction > dark_share_ && gamma_hat < 1.0) {
+			log_step = max_log_step;
+		} else if (std::fabs(gamma_hat - 1.0) <= converged_band_) {
+			out.state = ControllerState::Converged;
+			searching_ = false;
+			fallback = false;
+		} else {
+			fallback = false;
+			log_step = std::log(update_factor(gamma_hat));
+			if (searching_) {
+				/* γ̂ simulates an exposure change: I^γ̂ = I · I^(γ̂−1), so
+				 * at the frame's mean it stands for the ratio μ^(γ̂−1). */
+				const double mean =
+					std::clamp(frame_mean(frame), kMinSearchMean, kMaxSearchMean);
+				const double equivalent = (gamma_hat - 1.0) * std::log(mean);
+				if (std::fabs(equivalent) > std::fabs(log_step))
+					log_step = equivalent;
+			}
+		}
+	}
+	/* A fallback while tracking: the scene changed, search again. */
+	if (fallback && !searching_)
+		start_search();
+	log_step = std::clamp(log_step, -max_log_step, max_log_step);
+	if (searching_ && log_step != 0.0)
+		log_step = search_step(ev_us, log_step > 0.0 ? 1.0 : -1.0, log_step, max_log_step);
+
+	/* Based on what this frame was taken with, like the mean controller:
+	 * frames still in flight repeat the request rather than compound it. */
+	const double wanted_ev_us = ev_us * std::exp(log_step);
+	out.request = allocator_.split(wanted_ev_us, frame.taken_with.focus);
+	out.has_request = true;
+
+	const double got_ev_us = exposure_value_us(out.request);
+	if (out.state == ControllerState::Searching &&
+	    std::fabs(std::log(got_ev_us / wanted_ev_us)) > 1e-3 &&
+	    std::fabs(std::log(got_ev_us / ev_us)) < 1e-3)
+		out.state = ControllerState::Locked; /* pinned at a limit */
+
+	const bool moved = std::fabs(std::log(got_ev_us / ev_us)) >= kSameSettings;
+	decided_ev_us_ = moved ? ev_us : 0.0;
+	if (moved) {
+		decided_ = out;
+		decided_frame_ = frame.frame;
+	}
+	return out;
+}
+
+} /* namespace autoexposure */

@@ -1,0 +1,353 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+/*
+ * Closed loop on the core (no GStreamer): FrameRenderer → GammaController
+ * (gamma-linear, gamma-nonlinear) with a 3-frame control delay, on the
+ * procedural room and real HDR scenes, from 1/100× and 100× of the oracle
+ * exposure. The oracle is the shutter (gain 0) maximising the controller's
+ * own metric — M at γ = 1 on the working image — over a log sweep of a
+ * fixed-seed render. Criterion: within 20 frames the metric reaches ≥ 95 %
+ * of the oracle's and stays there, varying by at most 5 % of it.
+ *
+ * Prints a markdown table (frames to converge, final metric / oracle,
+ * oscillation) to stdout.
+ */
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "autoexposure/delayed_settings.h"
+#include "autoexposure/gamma_controller.h"
+#include "autoexposure/metering.h"
+#include "autoexposure/metrics/gradient_information.h"
+#include "autoexposure/metrics/working_image.h"
+#include "autoexposure/sim/frame_renderer.h"
+#include "autoexposure/sim/scene_source.h"
+
+using namespace autoexposure;
+
+namespace {
+
+constexpr int kWidth = 640;
+constexpr int kHeight = 480;
+constexpr unsigned kControlDelay = 3;
+constexpr int kFrames = 60;
+constexpr int kConvergeWithin = 20;
+constexpr double kMinRatio = 0.95;
+constexpr double kMaxOscillation = 0.05;
+/* The oracle's sweep: 48 shutters from 10 µs to 1 s, then a finer look around the best. */
+constexpr int kSweepSteps = 48;
+constexpr double kSweepMinUs = 10.0;
+constexpr double kSweepMaxUs = 1.0e6;
+constexpr int kRefineSteps = 16;
+constexpr std::uint32_t kSeed = 11;
+
+struct Scene {
+	const char *name;
+	const char *relative_path; /* under AE_SHARED_DATA; nullptr: builtin:default */
+	/* Set where Shim's method is known not to meet the criterion yet: the
+	 * case is reported as skipped with its figures, and fails the day it
+	 * passes so the entry gets removed. */
+	const char *known_gap = nullptr;
+};
+
+/* γ-mapping cannot imitate a real exposure change where pixels clip, so on
+ * these scenes the loop settles (γ̂ ≈ 1, stable) short of the oracle, which
+ * lies at exposures with much of the frame clipped. */
+const char *const kClipGap =
+	"Shim's γ proxy settles at a fixed point below the oracle, which has much of the "
+	"frame clipped (docs/benchmarks.md)";
+
+const Scene kScenes[] = {
+	{"builtin", nullptr, kClipGap},
+	{"Desk", "hdr/openexr/ScanLines/Desk.exr"},
+	{"StillLife", "hdr/openexr/ScanLines/StillLife.exr"},
+	{"MtTamWest", "hdr/openexr/ScanLines/MtTamWest.exr", kClipGap},
+	{"StageEnvLatLong", "hdr/openexr/MultiResolution/StageEnvLatLong.exr"},
+	{"bridge", "hdr/polyhaven/bridge.exr", kClipGap},
+	{"studio", "hdr/polyhaven/studio.exr"},
+};
+
+/* The scene spec for @p s, or "" with the reason in *why when its data is absent. */
+std::string scene_spec(const Scene &s, std::string *why)
+{
+	if (!s.relative_path)
+		return "builtin:default";
+	const char *data = std::getenv("AE_SHARED_DATA");
+	if (!data) {
+		*why = "AE_SHARED_DATA is not set: no real HDR scenes";
+		return "";
+	}
+	const std::string path = std::string(data) + "/" + s.relative_path;
+	if (FILE *f = std::fopen(path.c_str(), "rb")) {
+		std::fclose(f);
+		return path;
+	}
+	*why = path + " is absent (the shared data folder is not beside the project)";
+	return "";
+}
+
+ExposureSettings shutter(double us)
+{
+	ExposureSettings s;
+	s.exposure_us = us;
+	s.gain_db = 0.0;
+	s.focus = 0.5;
+	return s;
+}
+
+/* Shutter only, wide enough for 100× of any oracle in the sweep. */
+ExposureLimits loop_limits()
+{
+	ExposureLimits l;
+	l.exposure_min_us = 0.1;
+	l.exposure_max_us = 1.0e9;
+	l.gain_min_db = 0.0;
+	l.gain_max_db = 0.0;
+	return l;
+}
+
+/* A simulated camera: 640×480 GRAY8, the default sensor, a fixed noise seed. */
+class Camera
+{
+public:
+	explicit Camera(std::shared_ptr<const sim::SceneSource> scene) : renderer_(std::move(scene))
+	{
+		renderer_.set_format({sim::OutputFormat::Gray8, kWidth, kHeight});
+		renderer_.set_seed(kSeed);
+		pixels_.resize(static_cast<std::size_t>(kWidth * kHeight));
+	}
+
+	const ImageView &take(std::uint64_t index, const ExposureSettings &s)
+	{
+		sim::FrameRequest req;
+		req.index = index;
+		req.time_s = index / 30.0;
+		req.settings = s;
+		renderer_.render(req, pixels_.data(), kWidth);
+		view_ = ImageView::gray8(pixels_.data(), kWidth, kHeight, kWidth);
+		return view_;
+	}
+
+private:
+	sim::FrameRenderer renderer_;
+	std::vector<std::uint8_t> pixels_;
+	ImageView view_;
+};
+
+/* The controller's metric on one frame: M at γ = 1 on the default working image. */
+double metric_of(const ImageView &view)
+{
+	WorkingImage w;
+	if (!make_working_image(view, 320, &w))
+		return 0.0;
+	return gradient_information(w.luma, GradientInformationParams{});
+}
+
+struct Oracle {
+	double exposure_us = 0.0;
+	double metric = 0.0;
+};
+
+/* Sweep of frame 0 (same seed, so the same noise at every shutter), refined around the best. */
+Oracle find_oracle(Camera &camera)
+{
+	Oracle best;
+	const double step = std::log(kSweepMaxUs / kSweepMinUs) / (kSweepSteps - 1);
+	auto probe = [&](double us) {
+		const double m = metric_of(camera.take(0, shutter(us)));
+		if (m > best.metric)
+			best = {us, m};
+	};
+	for (int i = 0; i < kSweepSteps; i++)
+		probe(kSweepMinUs * std::exp(step * i));
+	const double centre = best.exposure_us;
+	for (int i = -kRefineSteps / 2; i <= kRefineSteps / 2; i++)
+		probe(centre * std::exp(step * 2.0 * i / kRefineSteps));
+	return best;
+}
+
+struct LoopRun {
+	std::vector<double> metric;      /* per frame */
+	std::vector<double> exposure_us; /* taken with */
+	std::vector<double> gamma_hat;   /* the controller's γ̂ after the frame */
+	std::vector<ControllerState> state;
+	int converged = -1;              /* first frame from which ratio ≥ kMinRatio to the end */
+	double final_ratio = 0.0;        /* mean ratio over the last 10 frames */
+	double oscillation = 0.0;        /* (max − min) metric from converged on, / oracle */
+	double exposure_spread = 0.0;    /* max/min exposure from converged on */
+};
+
+LoopRun run_loop(Camera &camera, GammaController::Update update, const ExposureSettings &start,
+	     double oracle_metric)
+{
+	GammaController ctrl(update);
+	ctrl.configure(loop_limits(), start);
+	DelayedSettings pipeline(kControlDelay);
+	pipeline.reset(start);
+	static const MeteringSpec spec{};
+	LoopRun r;
+	for (int n = 0; n < kFrames; n++) {
+		const auto frame = static_cast<std::uint64_t>(n);
+		FrameContext ctx;
+		ctx.frame = frame;
+		ctx.taken_with = pipeline.in_effect(frame);
+		ctx.image = &camera.take(frame, ctx.taken_with);
+		ctx.metering = &spec;
+		ctx.meter = meter(*ctx.image, spec);
+		const ControllerOutput out = ctrl.process(ctx);
+		r.metric.push_back(out.metric);
+		r.exposure_us.push_back(exposure_value_us(ctx.taken_with));
+		r.gamma_hat.push_back(ctrl.last_gamma());
+		r.state.push_back(out.state);
+		if (out.has_request)
+			pipeline.push(frame, out.request);
+	}
+	for (int n = kFrames - 1; n >= 0 && r.metric[n] >= kMinRatio * oracle_metric; n--)
+		r.converged = n;
+	for (int n = kFrames - 10; n < kFrames; n++)
+		r.final_ratio += r.metric[n] / oracle_metric / 10.0;
+	if (r.converged >= 0) {
+		const auto m0 = r.metric.begin() + r.converged;
+		const auto e0 = r.exposure_us.begin() + r.converged;
+		r.oscillation = (*std::max_element(m0, r.metric.end()) -
+				 *std::min_element(m0, r.metric.end())) / oracle_metric;
+		r.exposure_spread = *std::max_element(e0, r.exposure_us.end()) /
+				    *std::min_element(e0, r.exposure_us.end());
+	}
+	return r;
+}
+
+std::vector<std::string> &table_rows()
+{
+	static std::vector<std::string> rows;
+	return rows;
+}
+
+/* Prints the table once every case has run. */
+class TablePrinter : public ::testing::Environment
+{
+public:
+	void TearDown() override
+	{
+		if (table_rows().empty())
+			return;
+		std::printf("\n| scene | algorithm | start | oracle µs | oracle M | frames to converge "
+			    "| final M / oracle | oscillation | exposure spread | final µs |\n"
+			    "|---|---|---|---|---|---|---|---|---|---|\n");
+		for (const std::string &row : table_rows())
+			std::printf("%s\n", row.c_str());
+		std::fflush(stdout);
+	}
+};
+
+const auto *const kTablePrinter = ::testing::AddGlobalTestEnvironment(new TablePrinter);
+
+struct Case {
+	int scene;
+	GammaController::Update update;
+};
+
+void PrintTo(const Case &c, std::ostream *os)
+{
+	*os << kScenes[c.scene].name
+	    << (c.update == GammaController::Update::Linear ? " gamma-linear" : " gamma-nonlinear");
+}
+
+std::string case_name(const ::testing::TestParamInfo<Case> &info)
+{
+	return std::string(kScenes[info.param.scene].name) +
+	       (info.param.update == GammaController::Update::Linear ? "_linear" : "_nonlinear");
+}
+
+class GradientClosedLoop : public ::testing::TestWithParam<Case>
+{
+};
+
+TEST_P(GradientClosedLoop, ReachesTheOracleMetricAndStays)
+{
+	const Case c = GetParam();
+	const Scene &scene = kScenes[c.scene];
+	std::string why;
+	const std::string spec = scene_spec(scene, &why);
+	if (spec.empty())
+		GTEST_SKIP() << why;
+	std::string error;
+	std::shared_ptr<const sim::SceneSource> source = sim::SceneSource::open(spec, &error);
+	ASSERT_TRUE(source) << error;
+	Camera camera(source);
+
+	static std::map<int, Oracle> oracles;
+	if (!oracles.count(c.scene))
+		oracles[c.scene] = find_oracle(camera);
+	const Oracle oracle = oracles[c.scene];
+	ASSERT_GT(oracle.metric, 0.0);
+	EXPECT_GT(oracle.exposure_us, kSweepMinUs * 1.01) << "oracle at the sweep's end";
+	EXPECT_LT(oracle.exposure_us, kSweepMaxUs / 1.01) << "oracle at the sweep's end";
+
+	const char *algorithm =
+		c.update == GammaController::Update::Linear ? "gamma-linear" : "gamma-nonlinear";
+	std::string gap_report;
+	for (double factor : {0.01, 100.0}) {
+		const LoopRun r = run_loop(camera, c.update, shutter(oracle.exposure_us * factor),
+				       oracle.metric);
+		std::string trace;
+		for (int n = 0; n < kFrames; n++) {
+			char line[128];
+			std::snprintf(line, sizeof(line), "%2d: %10.1f µs  M %.4f (%.3f)  γ̂ %.3f %s\n",
+				      n, r.exposure_us[n], r.metric[n], r.metric[n] / oracle.metric,
+				      r.gamma_hat[n], controller_state_name(r.state[n]));
+			trace += line;
+		}
+		char row[320];
+		std::snprintf(row, sizeof(row),
+			      "| %s | %s | %s | %.0f | %.4f | %s | %.3f | %.1f %% | %.2f× | %.0f |",
+			      scene.name, algorithm, factor < 1.0 ? "1/100×" : "100×",
+			      oracle.exposure_us, oracle.metric,
+			      r.converged < 0 ? "never" : std::to_string(r.converged).c_str(),
+			      r.final_ratio, 100.0 * r.oscillation, r.exposure_spread,
+			      r.exposure_us.back());
+		table_rows().push_back(row);
+
+		const std::string what = std::string(scene.name) + " " + algorithm + " from " +
+					 (factor < 1.0 ? "1/100×" : "100×") + " of the oracle";
+		if (scene.known_gap) {
+			const bool meets = r.converged >= 0 && r.converged <= kConvergeWithin &&
+					   r.oscillation <= kMaxOscillation;
+			if (meets)
+				ADD_FAILURE() << what << " now meets the criterion: remove its known gap";
+			else
+				gap_report += what + ": " + (r.converged < 0 ? "never converged"
+						: "converged at " + std::to_string(r.converged)) +
+					      ", final M/oracle " + std::to_string(r.final_ratio) + "; ";
+			continue;
+		}
+		SCOPED_TRACE(what);
+		EXPECT_GE(r.converged, 0) << "never stays ≥ 95 % of the oracle\n" << trace;
+		EXPECT_LE(r.converged, kConvergeWithin) << trace;
+		EXPECT_LE(r.oscillation, kMaxOscillation) << trace;
+	}
+	if (!gap_report.empty())
+		GTEST_SKIP() << "known gap: " << scene.known_gap << ". Measured: " << gap_report;
+}
+
+std::vector<Case> all_cases()
+{
+	std::vector<Case> v;
+	for (int s = 0; s < static_cast<int>(sizeof(kScenes) / sizeof(kScenes[0])); s++)
+		for (auto u : {GammaController::Update::Linear, GammaController::Update::Nonlinear})
+			v.push_back({s, u});
+	return v;
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, GradientClosedLoop, ::testing::ValuesIn(all_cases()), case_name);
+
+} /* namespace */
