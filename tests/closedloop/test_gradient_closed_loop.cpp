@@ -1,11 +1,12 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 /*
- * Closed loop on the core (no GStreamer): FrameRenderer → GammaController
- * (gamma-linear, gamma-nonlinear) with a 3-frame control delay, on the
- * procedural room and real HDR scenes, from 1/100× and 100× of the oracle
- * exposure. The oracle is the shutter (gain 0) maximising the controller's
- * own metric — M at γ = 1 on the working image — over a log sweep of a
- * fixed-seed render. Criterion: within 20 frames the metric reaches ≥ 95 %
+ * Closed loop on the core (no GStreamer): FrameRenderer → each gradient-domain
+ * controller the factory provides (gamma-linear, gamma-nonlinear, and
+ * gradient-ascent / noise-aware once implemented) with a 3-frame control
+ * delay, on the procedural room and real HDR scenes, from 1/100× and 100× of
+ * the oracle exposure. The oracle is the shutter (gain 0) maximising the
+ * controller's own metric (what it reports as `metric`: Shim's M at γ = 1
+ * for the gamma methods) over a log sweep of a fixed-seed render. Criterion: within 20 frames the metric reaches ≥ 95 %
  * of the oracle's and stays there, varying by at most 5 % of it.
  *
  * Prints a markdown table (frames to converge, final metric / oracle,
@@ -27,8 +28,6 @@
 #include "autoexposure/delayed_settings.h"
 #include "autoexposure/gamma_controller.h"
 #include "autoexposure/metering.h"
-#include "autoexposure/metrics/gradient_information.h"
-#include "autoexposure/metrics/working_image.h"
 #include "autoexposure/sim/frame_renderer.h"
 #include "autoexposure/sim/scene_source.h"
 
@@ -53,10 +52,6 @@ constexpr std::uint32_t kSeed = 11;
 struct Scene {
 	const char *name;
 	const char *relative_path; /* under AE_SHARED_DATA; nullptr: builtin:default */
-	/* Set where Shim's method is known not to meet the criterion yet: the
-	 * case is reported as skipped with its figures, and fails the day it
-	 * passes so the entry gets removed. */
-	const char *known_gap = nullptr;
 };
 
 /* γ-mapping cannot imitate a real exposure change where pixels clip, so on
@@ -67,14 +62,55 @@ const char *const kClipGap =
 	"frame clipped (docs/benchmarks.md)";
 
 const Scene kScenes[] = {
-	{"builtin", nullptr, kClipGap},
+	{"builtin", nullptr},
 	{"Desk", "hdr/openexr/ScanLines/Desk.exr"},
 	{"StillLife", "hdr/openexr/ScanLines/StillLife.exr"},
-	{"MtTamWest", "hdr/openexr/ScanLines/MtTamWest.exr", kClipGap},
+	{"MtTamWest", "hdr/openexr/ScanLines/MtTamWest.exr"},
 	{"StageEnvLatLong", "hdr/openexr/MultiResolution/StageEnvLatLong.exr"},
-	{"bridge", "hdr/polyhaven/bridge.exr", kClipGap},
+	{"bridge", "hdr/polyhaven/bridge.exr"},
 	{"studio", "hdr/polyhaven/studio.exr"},
 };
+
+/* The algorithms this test runs, where the factory has them. */
+const Algorithm kAlgorithms[] = {
+	Algorithm::GammaLinear,
+	Algorithm::GammaNonlinear,
+	Algorithm::GradientAscent,
+	Algorithm::NoiseAware,
+};
+
+/*
+ * Cases known not to meet the criterion yet: reported as skipped with their
+ * figures, and failing the day they pass so the entry gets removed.
+ */
+struct KnownGap {
+	const char *scene;
+	Algorithm algorithm;
+	const char *reason;
+};
+
+const KnownGap kKnownGaps[] = {
+	{"builtin", Algorithm::GammaLinear, kClipGap},
+	{"builtin", Algorithm::GammaNonlinear, kClipGap},
+	{"MtTamWest", Algorithm::GammaLinear, kClipGap},
+	{"MtTamWest", Algorithm::GammaNonlinear, kClipGap},
+	{"bridge", Algorithm::GammaLinear, kClipGap},
+	{"bridge", Algorithm::GammaNonlinear, kClipGap},
+};
+
+const char *known_gap(const Scene &scene, Algorithm algorithm)
+{
+	for (const KnownGap &g : kKnownGaps)
+		if (std::string(g.scene) == scene.name && g.algorithm == algorithm)
+			return g.reason;
+	return nullptr;
+}
+
+std::unique_ptr<Controller> make_controller(Algorithm algorithm)
+{
+	std::string error;
+	return create_controller(algorithm, &error);
+}
 
 /* The scene spec for @p s, or "" with the reason in *why when its data is absent. */
 std::string scene_spec(const Scene &s, std::string *why)
@@ -143,13 +179,18 @@ private:
 	ImageView view_;
 };
 
-/* The controller's metric on one frame: M at γ = 1 on the default working image. */
-double metric_of(const ImageView &view)
+/* The metric a fresh controller of @p algorithm reports for one frame. */
+double metric_of(Algorithm algorithm, const ImageView &view, const ExposureSettings &taken_with)
 {
-	WorkingImage w;
-	if (!make_working_image(view, 320, &w))
-		return 0.0;
-	return gradient_information(w.luma, GradientInformationParams{});
+	std::unique_ptr<Controller> ctrl = make_controller(algorithm);
+	ctrl->configure(loop_limits(), taken_with);
+	static const MeteringSpec spec{};
+	FrameContext ctx;
+	ctx.image = &view;
+	ctx.taken_with = taken_with;
+	ctx.metering = &spec;
+	ctx.meter = meter(view, spec);
+	return ctrl->process(ctx).metric;
 }
 
 struct Oracle {
@@ -158,12 +199,12 @@ struct Oracle {
 };
 
 /* Sweep of frame 0 (same seed, so the same noise at every shutter), refined around the best. */
-Oracle find_oracle(Camera &camera)
+Oracle find_oracle(Camera &camera, Algorithm algorithm)
 {
 	Oracle best;
 	const double step = std::log(kSweepMaxUs / kSweepMinUs) / (kSweepSteps - 1);
 	auto probe = [&](double us) {
-		const double m = metric_of(camera.take(0, shutter(us)));
+		const double m = metric_of(algorithm, camera.take(0, shutter(us)), shutter(us));
 		if (m > best.metric)
 			best = {us, m};
 	};
@@ -186,10 +227,12 @@ struct LoopRun {
 	double exposure_spread = 0.0;    /* max/min exposure from converged on */
 };
 
-LoopRun run_loop(Camera &camera, GammaController::Update update, const ExposureSettings &start,
+LoopRun run_loop(Camera &camera, Algorithm algorithm, const ExposureSettings &start,
 	     double oracle_metric)
 {
-	GammaController ctrl(update);
+	std::unique_ptr<Controller> owned = make_controller(algorithm);
+	Controller &ctrl = *owned;
+	const auto *gamma = dynamic_cast<const GammaController *>(owned.get());
 	ctrl.configure(loop_limits(), start);
 	DelayedSettings pipeline(kControlDelay);
 	pipeline.reset(start);
@@ -206,7 +249,7 @@ LoopRun run_loop(Camera &camera, GammaController::Update update, const ExposureS
 		const ControllerOutput out = ctrl.process(ctx);
 		r.metric.push_back(out.metric);
 		r.exposure_us.push_back(exposure_value_us(ctx.taken_with));
-		r.gamma_hat.push_back(ctrl.last_gamma());
+		r.gamma_hat.push_back(gamma ? gamma->last_gamma() : std::nan(""));
 		r.state.push_back(out.state);
 		if (out.has_request)
 			pipeline.push(frame, out.request);
@@ -253,19 +296,20 @@ const auto *const kTablePrinter = ::testing::AddGlobalTestEnvironment(new TableP
 
 struct Case {
 	int scene;
-	GammaController::Update update;
+	Algorithm algorithm;
 };
 
 void PrintTo(const Case &c, std::ostream *os)
 {
-	*os << kScenes[c.scene].name
-	    << (c.update == GammaController::Update::Linear ? " gamma-linear" : " gamma-nonlinear");
+	*os << kScenes[c.scene].name << " " << algorithm_name(c.algorithm);
 }
 
 std::string case_name(const ::testing::TestParamInfo<Case> &info)
 {
-	return std::string(kScenes[info.param.scene].name) +
-	       (info.param.update == GammaController::Update::Linear ? "_linear" : "_nonlinear");
+	std::string name = std::string(kScenes[info.param.scene].name) + "_" +
+			   algorithm_name(info.param.algorithm);
+	std::replace(name.begin(), name.end(), '-', '_');
+	return name;
 }
 
 class GradientClosedLoop : public ::testing::TestWithParam<Case>
@@ -285,19 +329,16 @@ TEST_P(GradientClosedLoop, ReachesTheOracleMetricAndStays)
 	ASSERT_TRUE(source) << error;
 	Camera camera(source);
 
-	static std::map<int, Oracle> oracles;
-	if (!oracles.count(c.scene))
-		oracles[c.scene] = find_oracle(camera);
-	const Oracle oracle = oracles[c.scene];
+	const Oracle oracle = find_oracle(camera, c.algorithm);
 	ASSERT_GT(oracle.metric, 0.0);
 	EXPECT_GT(oracle.exposure_us, kSweepMinUs * 1.01) << "oracle at the sweep's end";
 	EXPECT_LT(oracle.exposure_us, kSweepMaxUs / 1.01) << "oracle at the sweep's end";
 
-	const char *algorithm =
-		c.update == GammaController::Update::Linear ? "gamma-linear" : "gamma-nonlinear";
+	const char *algorithm = algorithm_name(c.algorithm);
+	const char *gap = known_gap(scene, c.algorithm);
 	std::string gap_report;
 	for (double factor : {0.01, 100.0}) {
-		const LoopRun r = run_loop(camera, c.update, shutter(oracle.exposure_us * factor),
+		const LoopRun r = run_loop(camera, c.algorithm, shutter(oracle.exposure_us * factor),
 				       oracle.metric);
 		std::string trace;
 		for (int n = 0; n < kFrames; n++) {
@@ -319,7 +360,7 @@ TEST_P(GradientClosedLoop, ReachesTheOracleMetricAndStays)
 
 		const std::string what = std::string(scene.name) + " " + algorithm + " from " +
 					 (factor < 1.0 ? "1/100×" : "100×") + " of the oracle";
-		if (scene.known_gap) {
+		if (gap) {
 			const bool meets = r.converged >= 0 && r.converged <= kConvergeWithin &&
 					   r.oscillation <= kMaxOscillation;
 			if (meets)
@@ -336,15 +377,16 @@ TEST_P(GradientClosedLoop, ReachesTheOracleMetricAndStays)
 		EXPECT_LE(r.oscillation, kMaxOscillation) << trace;
 	}
 	if (!gap_report.empty())
-		GTEST_SKIP() << "known gap: " << scene.known_gap << ". Measured: " << gap_report;
+		GTEST_SKIP() << "known gap: " << gap << ". Measured: " << gap_report;
 }
 
 std::vector<Case> all_cases()
 {
 	std::vector<Case> v;
 	for (int s = 0; s < static_cast<int>(sizeof(kScenes) / sizeof(kScenes[0])); s++)
-		for (auto u : {GammaController::Update::Linear, GammaController::Update::Nonlinear})
-			v.push_back({s, u});
+		for (Algorithm a : kAlgorithms)
+			if (make_controller(a))
+				v.push_back({s, a});
 	return v;
 }
 
