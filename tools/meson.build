@@ -23,3 +23,8 @@ endif
 executable('ae-record', 'ae-record.cpp',
   dependencies : [gst_dep],
   install : true)
+
+# ae-gamma-reference: Shim's fast γ̂ against a full-resolution reference (docs/performance.md).
+executable('ae-gamma-reference', 'ae-gamma-reference.cpp',
+  dependencies : [core_dep],
+  install : false)
