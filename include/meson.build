@@ -10,6 +10,7 @@ install_headers(
   'autoexposure/controller.h',
   'autoexposure/mean_controller.h',
   'autoexposure/gamma_controller.h',
+  'autoexposure/camera_response.h',
   subdir : 'autoexposure')
 install_subdir('autoexposure/metrics', install_dir : get_option('includedir') / 'autoexposure')
 install_subdir('autoexposure/sim', install_dir : get_option('includedir') / 'autoexposure')

@@ -8,6 +8,7 @@ core_sources = files(
   'controller.cpp',
   'mean_controller.cpp',
   'gamma_controller.cpp',
+  'camera_response.cpp',
 )
 
 # The float metric loops want FMA contraction and the vectoriser at any -O

@@ -19,6 +19,7 @@ core_tests = {
   'test_parameters' : files('core/test_parameters.cpp'),
   'test_mean_controller' : files('core/test_mean_controller.cpp'),
   'test_gamma_controller' : files('core/test_gamma_controller.cpp'),
+  'test_camera_response' : files('core/test_camera_response.cpp'),
   'test_working_image' : files('metrics/test_working_image.cpp'),
   'test_gradient_information' : files('metrics/test_gradient_information.cpp'),
   'test_soft_percentile' : files('metrics/test_soft_percentile.cpp'),

@@ -28,3 +28,8 @@ executable('ae-record', 'ae-record.cpp',
 executable('ae-gamma-reference', 'ae-gamma-reference.cpp',
   dependencies : [core_dep],
   install : false)
+
+# ae-calibrate: camera response calibration from an exposure sweep (docs/camera-response.md).
+executable('ae-calibrate', 'ae-calibrate.cpp',
+  dependencies : [core_dep, gstae_dep, gst_dep, gstvideo_dep],
+  install : true)
