@@ -11,6 +11,9 @@ install_headers(
   'autoexposure/mean_controller.h',
   'autoexposure/gamma_controller.h',
   'autoexposure/camera_response.h',
+  'autoexposure/gradient_ascent_controller.h',
+  'autoexposure/nelder_mead.h',
+  'autoexposure/noise_aware_controller.h',
   subdir : 'autoexposure')
 install_subdir('autoexposure/metrics', install_dir : get_option('includedir') / 'autoexposure')
 install_subdir('autoexposure/sim', install_dir : get_option('includedir') / 'autoexposure')

@@ -2,7 +2,9 @@
 #include "autoexposure/controller.h"
 
 #include "autoexposure/gamma_controller.h"
+#include "autoexposure/gradient_ascent_controller.h"
 #include "autoexposure/mean_controller.h"
+#include "autoexposure/noise_aware_controller.h"
 
 namespace autoexposure {
 
@@ -55,6 +57,10 @@ std::unique_ptr<Controller> create_controller(Algorithm algorithm, std::string *
 		return std::make_unique<GammaController>(GammaController::Update::Linear);
 	case Algorithm::GammaNonlinear:
 		return std::make_unique<GammaController>(GammaController::Update::Nonlinear);
+	case Algorithm::GradientAscent:
+		return std::make_unique<GradientAscentController>();
+	case Algorithm::NoiseAware:
+		return std::make_unique<NoiseAwareController>();
 	case Algorithm::Off:
 		if (error)
 			*error = "algorithm \"off\" drives nothing";
@@ -63,7 +69,7 @@ std::unique_ptr<Controller> create_controller(Algorithm algorithm, std::string *
 		if (error)
 			*error = std::string("algorithm \"") + algorithm_name(algorithm) +
 				 "\" is not implemented yet; available: mean, gamma-linear, "
-				 "gamma-nonlinear, off";
+				 "gamma-nonlinear, gradient-ascent, noise-aware, off";
 		return nullptr;
 	}
 }

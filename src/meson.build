@@ -9,6 +9,9 @@ core_sources = files(
   'mean_controller.cpp',
   'gamma_controller.cpp',
   'camera_response.cpp',
+  'gradient_ascent_controller.cpp',
+  'nelder_mead.cpp',
+  'noise_aware_controller.cpp',
 )
 
 # The float metric loops want FMA contraction and the vectoriser at any -O

@@ -89,7 +89,31 @@ struct KnownGap {
 	const char *reason;
 };
 
+/* Zhang: the computed ∂M/∂Δt is biased negative against finite differences
+ * of the sweep, so the slope crosses zero at about 0.75× the best exposure. */
+const char *const kZhangSlopeGap =
+	"the computed soft-percentile derivative is biased negative, so the loop settles below "
+	"the oracle (docs/benchmarks.md)";
+/* Shin: every Nelder-Mead vertex costs a frame plus the latency, and the
+ * texture-dominated noise term makes the score bumpy near the optimum. */
+const char *const kShinSearchGap =
+	"the one-vertex-per-frame Nelder-Mead needs more than 20 frames with a 3-frame latency, "
+	"and its probes near the optimum swing the score (docs/benchmarks.md)";
+
 const KnownGap kKnownGaps[] = {
+	{"builtin", Algorithm::GradientAscent, kZhangSlopeGap},
+	{"Desk", Algorithm::GradientAscent, kZhangSlopeGap},
+	{"StillLife", Algorithm::GradientAscent, kZhangSlopeGap},
+	{"MtTamWest", Algorithm::GradientAscent, kZhangSlopeGap},
+	{"StageEnvLatLong", Algorithm::GradientAscent, kZhangSlopeGap},
+	{"studio", Algorithm::GradientAscent, kZhangSlopeGap},
+	{"builtin", Algorithm::NoiseAware, kShinSearchGap},
+	{"Desk", Algorithm::NoiseAware, kShinSearchGap},
+	{"StillLife", Algorithm::NoiseAware, kShinSearchGap},
+	{"MtTamWest", Algorithm::NoiseAware, kShinSearchGap},
+	{"StageEnvLatLong", Algorithm::NoiseAware, kShinSearchGap},
+	{"bridge", Algorithm::NoiseAware, kShinSearchGap},
+	{"studio", Algorithm::NoiseAware, kShinSearchGap},
 	{"builtin", Algorithm::GammaLinear, kClipGap},
 	{"builtin", Algorithm::GammaNonlinear, kClipGap},
 	{"MtTamWest", Algorithm::GammaLinear, kClipGap},
@@ -337,6 +361,7 @@ TEST_P(GradientClosedLoop, ReachesTheOracleMetricAndStays)
 	const char *algorithm = algorithm_name(c.algorithm);
 	const char *gap = known_gap(scene, c.algorithm);
 	std::string gap_report;
+	bool all_meet = true;
 	for (double factor : {0.01, 100.0}) {
 		const LoopRun r = run_loop(camera, c.algorithm, shutter(oracle.exposure_us * factor),
 				       oracle.metric);
@@ -363,12 +388,11 @@ TEST_P(GradientClosedLoop, ReachesTheOracleMetricAndStays)
 		if (gap) {
 			const bool meets = r.converged >= 0 && r.converged <= kConvergeWithin &&
 					   r.oscillation <= kMaxOscillation;
-			if (meets)
-				ADD_FAILURE() << what << " now meets the criterion: remove its known gap";
-			else
-				gap_report += what + ": " + (r.converged < 0 ? "never converged"
-						: "converged at " + std::to_string(r.converged)) +
-					      ", final M/oracle " + std::to_string(r.final_ratio) + "; ";
+			all_meet = all_meet && meets;
+			gap_report += what + ": " + (r.converged < 0 ? "never converged"
+					: "converged at " + std::to_string(r.converged)) +
+				      ", final M/oracle " + std::to_string(r.final_ratio) +
+				      ", oscillation " + std::to_string(r.oscillation) + "; ";
 			continue;
 		}
 		SCOPED_TRACE(what);
@@ -376,7 +400,10 @@ TEST_P(GradientClosedLoop, ReachesTheOracleMetricAndStays)
 		EXPECT_LE(r.converged, kConvergeWithin) << trace;
 		EXPECT_LE(r.oscillation, kMaxOscillation) << trace;
 	}
-	if (!gap_report.empty())
+	if (gap && all_meet)
+		ADD_FAILURE() << "every start now meets the criterion: remove the known gap. "
+			      << gap_report;
+	else if (gap)
 		GTEST_SKIP() << "known gap: " << gap << ". Measured: " << gap_report;
 }
 

@@ -1,0 +1,346 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#include "autoexposure/gradient_ascent_controller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "autoexposure/metrics/soft_percentile.h"
+
+namespace autoexposure {
+
+namespace {
+
+/* J is tabulated at v = j / kTableSize, j = 0..kTableSize. */
+constexpr int kTableSize = 4096;
+/* Working pixels at or beyond these levels with G = 0 are saturated / black
+ * (the shares' thresholds, WorkingImage). */
+constexpr float kSaturatedLevel = 0.98f;
+constexpr float kBlackLevel = 0.02f;
+/* Means below this are black: step up by the cap. */
+constexpr double kBlackMean = 1e-6;
+constexpr double kFallbackMean = 0.5;
+/* A bracket narrower than this ratio hands over to the paper's update. */
+constexpr double kNarrowBracket = 1.25;
+/* Consecutive search steps the same way grow at least by this factor. */
+constexpr double kSearchGrowth = 2.0;
+/* Exposure values closer than this (log ratio) count as the same setting. */
+constexpr double kSameSettings = 1e-3;
+/* The element's longest control delay: a decision is repeated no longer. */
+constexpr std::uint64_t kMaxInFlightFrames = 16;
+/* Tracking steps below this (log ratio, 1 %) are not taken: converged. */
+constexpr double kMinLogStep = 0.01;
+
+/* Sobel / 4 of @p src into @p dx, @p dy (borders replicated). */
+void gradients(const cv::Mat &src, cv::Mat *dx, cv::Mat *dy)
+{
+	cv::Sobel(src, *dx, CV_32F, 1, 0, 3, 0.25, 0.0, cv::BORDER_REPLICATE);
+	cv::Sobel(src, *dy, CV_32F, 0, 1, 3, 0.25, 0.0, cv::BORDER_REPLICATE);
+}
+
+/* G = gx² + gy² of the contiguous float images, row by row, into @p g. */
+void squared_magnitude(const cv::Mat &gx, const cv::Mat &gy, std::vector<float> *g)
+{
+	const int w = gx.cols, h = gx.rows;
+	g->resize(static_cast<std::size_t>(w) * h);
+	for (int y = 0; y < h; y++) {
+		const float *a = gx.ptr<float>(y);
+		const float *b = gy.ptr<float>(y);
+		float *o = g->data() + static_cast<std::size_t>(y) * w;
+		for (int x = 0; x < w; x++)
+			o[x] = a[x] * a[x] + b[x] * b[x];
+	}
+}
+
+} /* namespace */
+
+GradientAscentController::GradientAscentController()
+{
+	parameters_.add({"p", 0.0, 1.0, 0.7,
+			 "percentile p of the soft-percentile weights (authors' code 0.7; thesis 0.00001)"},
+			&p_);
+	parameters_.add({"k", 0.1, 50.0, 5.0,
+			 "sharpness k of the soft-percentile weights (authors' code 5; thesis 7)"},
+			&k_);
+	parameters_.add({"step", 0.001, 10.0, 0.8,
+			 "gradient-ascent step γ: ln Δt' = ln Δt + γ ∂ln M/∂ln Δt (thesis γ 0.8, "
+			 "here on the scale-free log update)"},
+			&step_);
+	parameters_.add({"max-step", 1.001, 64.0, 1.1,
+			 "largest change of exposure value per decision of the update, as a ratio "
+			 "(authors: ±10 %)"},
+			&max_step_);
+	parameters_.add({"search-max-step", 1.001, 64.0, 4.0,
+			 "largest change per decision during the fast-start search and the "
+			 "clipped/dark/flat fallbacks, as a ratio"},
+			&search_max_step_);
+	parameters_.add({"working-width", 0.0, 8192.0, 320.0,
+			 "luma width the metric runs at after area downsampling (0: full size)"},
+			&working_width_);
+	parameters_.add({"clip-knee", 0.5, 1.0, 0.9,
+			 "working level from which ∂I/∂Δt falls linearly to 0 at full scale "
+			 "(clipped samples do not respond; 1: no taper, as the official code)"},
+			&clip_knee_);
+	parameters_.add({"saturation-term", 0.0, 100.0, 2.0,
+			 "the thesis' ∓2 for saturated/black pixels with G = 0, in units of M"},
+			&saturation_term_);
+	parameters_.add({"converged-band", 0.0, 10.0, 0.05,
+			 "|∂ln M/∂ln Δt| up to which the exposure is held and counts as converged"},
+			&converged_band_);
+	parameters_.add({"min-metric", 0.0, 1.0, 1e-6,
+			 "M (squared gradient, full-range edge = 1) below which the frame is flat and "
+			 "a brightness step towards mid-grey replaces the gradient"},
+			&min_metric_);
+	parameters_.add({"fast-start", 0.0, 1.0, 1.0,
+			 "1: at start and after a fallback, search: steps of at least max-step up to "
+			 "search-max-step, doubling while the sign stays, bisecting the bracket of "
+			 "exposures seen too dark and too bright, until it is narrow or converged"},
+			&fast_start_);
+	parameters_.add({"saturated-share", 0.0, 1.0, 0.5,
+			 "full-resolution share of clipped samples above which the frame steps down "
+			 "by search-max-step"},
+			&saturated_share_);
+	parameters_.add({"dark-share", 0.0, 1.0, 0.5,
+			 "full-resolution share of black samples above which a frame whose derivative "
+			 "is positive steps up by search-max-step"},
+			&dark_share_);
+	parameters_.add({"bins", 0.0, 65536.0, 4096.0,
+			 "histogram bins of the gradient ranking (0: exact sort, slow)"},
+			&bins_);
+	build_table();
+}
+
+void GradientAscentController::set_response(const CameraResponse &response)
+{
+	response_ = response;
+	table_knee_ = -1.0;
+	build_table();
+}
+
+void GradientAscentController::build_table()
+{
+	j_table_.resize(kTableSize + 1);
+	const double knee = std::min(clip_knee_, 1.0);
+	for (int j = 0; j <= kTableSize; j++) {
+		const double v = static_cast<double>(j) / kTableSize;
+		double jv = 1.0 / response_.g_prime(v);
+		if (knee < 1.0 && v > knee)
+			jv *= (1.0 - v) / (1.0 - knee);
+		j_table_[j] = static_cast<float>(jv);
+	}
+	table_knee_ = clip_knee_;
+}
+
+double GradientAscentController::metric(const cv::Mat &luma01, double p, double k)
+{
+	if (luma01.empty() || luma01.type() != CV_32FC1)
+		return 0.0;
+	cv::Mat gx, gy;
+	gradients(luma01, &gx, &gy);
+	std::vector<float> g;
+	squared_magnitude(gx, gy, &g);
+	return soft_percentile(g, p, k, 4096);
+}
+
+GradientAscentController::Analysis GradientAscentController::analyse(const cv::Mat &luma01)
+{
+	Analysis a;
+	if (luma01.empty() || luma01.type() != CV_32FC1)
+		return a;
+	if (table_knee_ != clip_knee_)
+		build_table();
+
+	const int w = luma01.cols, h = luma01.rows;
+	gradients(luma01, &gx_, &gy_);
+	squared_magnitude(gx_, gy_, &g_);
+	soft_percentile_value_weights(g_, p_, k_, static_cast<int>(bins_), &w_);
+
+	/* J = Δt ∂I/∂Δt = 1/g′(I), tapered to 0 at full scale. */
+	jimg_.create(h, w, CV_32FC1);
+	const float *table = j_table_.data();
+	for (int y = 0; y < h; y++) {
+		const float *l = luma01.ptr<float>(y);
+		float *o = jimg_.ptr<float>(y);
+		for (int x = 0; x < w; x++) {
+			const float v = std::clamp(l[x], 0.0f, 1.0f);
+			o[x] = table[static_cast<int>(v * kTableSize + 0.5f)];
+		}
+	}
+	gradients(jimg_, &jx_, &jy_);
+
+	double m = 0.0, d = 0.0, w_over = 0.0, w_under = 0.0;
+	for (int y = 0; y < h; y++) {
+		const float *l = luma01.ptr<float>(y);
+		const float *ax = gx_.ptr<float>(y), *ay = gy_.ptr<float>(y);
+		const float *bx = jx_.ptr<float>(y), *by = jy_.ptr<float>(y);
+		const std::size_t row = static_cast<std::size_t>(y) * w;
+		const float *gg = g_.data() + row, *ww = w_.data() + row;
+		float rm = 0.0f, rd = 0.0f;
+		for (int x = 0; x < w; x++) {
+			rm += ww[x] * gg[x];
+			rd += ww[x] * 2.0f * (ax[x] * bx[x] + ay[x] * by[x]);
+			if (gg[x] == 0.0f) {
+				if (l[x] >= kSaturatedLevel)
+					w_over += ww[x];
+				else if (l[x] <= kBlackLevel)
+					w_under += ww[x];
+			}
+		}
+		m += rm;
+		d += rd;
+	}
+	a.metric = m;
+	a.derivative = d + saturation_term_ * m * (w_under - w_over);
+	a.slope = m > 0.0 ? a.derivative / m : 0.0;
+	return a;
+}
+
+void GradientAscentController::configure(const ExposureLimits &limits,
+					 const ExposureSettings &start)
+{
+	(void)start;
+	allocator_ = ExposureAllocator(limits);
+	decided_ev_us_ = 0.0;
+	last_ = Analysis{};
+	have_previous_ = false;
+	start_search();
+}
+
+void GradientAscentController::start_search()
+{
+	searching_ = fast_start_ >= 0.5;
+	too_dark_ev_us_ = 0.0;
+	too_bright_ev_us_ = HUGE_VAL;
+	last_search_log_step_ = 0.0;
+}
+
+double GradientAscentController::search_step(double ev_us, double direction, double log_step,
+					     double max_log_step)
+{
+	/* As GammaController::search_step: each frame's sign tightens the
+	 * bracket around ∂M/∂Δt = 0; a sign contradicting it ends the search. */
+	if (direction > 0.0) {
+		if (ev_us >= too_bright_ev_us_)
+			searching_ = false;
+		else
+			too_dark_ev_us_ = std::max(too_dark_ev_us_, ev_us);
+	} else {
+		if (ev_us <= too_dark_ev_us_)
+			searching_ = false;
+		else
+			too_bright_ev_us_ = std::min(too_bright_ev_us_, ev_us);
+	}
+	if (!searching_)
+		return log_step;
+	if (too_bright_ev_us_ / too_dark_ev_us_ < kNarrowBracket)
+		searching_ = false;
+	/* Never slower than the update; growing while the sign stays. */
+	log_step = direction * std::max(std::fabs(log_step), std::log(max_step_));
+	if (last_search_log_step_ * direction > 0.0)
+		log_step = direction * std::max(std::fabs(log_step),
+						kSearchGrowth * std::fabs(last_search_log_step_));
+	log_step = std::clamp(log_step, -max_log_step, max_log_step);
+	const double wanted_us = ev_us * std::exp(log_step);
+	if (direction > 0.0 && wanted_us >= too_bright_ev_us_)
+		log_step = 0.5 * std::log(too_bright_ev_us_ / ev_us);
+	else if (direction < 0.0 && wanted_us <= too_dark_ev_us_)
+		log_step = 0.5 * std::log(too_dark_ev_us_ / ev_us);
+	last_search_log_step_ = log_step;
+	return log_step;
+}
+
+ControllerOutput GradientAscentController::process(const FrameContext &frame)
+{
+	ControllerOutput out;
+	if (!frame.image ||
+	    !make_working_image(*frame.image, static_cast<int>(working_width_), &working_))
+		return out;
+
+	const double ev_us = exposure_value_us(frame.taken_with);
+
+	/* In flight: repeat the decision (see GammaController). */
+	if (decided_ev_us_ > 0.0 && std::fabs(std::log(ev_us / decided_ev_us_)) < kSameSettings &&
+	    frame.frame >= decided_frame_ && frame.frame - decided_frame_ <= kMaxInFlightFrames) {
+		out = decided_;
+		out.metric = metric(working_.luma, p_, k_);
+		return out;
+	}
+
+	last_ = analyse(working_.luma);
+	out.metric = last_.metric;
+
+	const double search_log_cap = std::log(search_max_step_);
+	const double update_log_cap = std::log(max_step_);
+	double log_step = 0.0;
+	bool fallback = true;
+	out.state = ControllerState::Searching;
+	if (working_.saturated_fraction > saturated_share_) {
+		/* Counted at full resolution: the downsampled mean hides clipping. */
+		log_step = -search_log_cap;
+	} else if (last_.metric < min_metric_) {
+		double mean = frame.meter.weight > 0.0 ? frame.meter.mean
+						       : cv::mean(working_.luma)[0];
+		log_step = mean <= kBlackMean ? search_log_cap : std::log(kFallbackMean / mean);
+	} else if (working_.dark_fraction > dark_share_ && last_.derivative > 0.0) {
+		log_step = search_log_cap;
+	} else {
+		fallback = false;
+		if (std::fabs(last_.slope) <= converged_band_) {
+			out.state = ControllerState::Converged;
+			searching_ = false;
+		} else {
+			log_step = step_ * last_.slope;
+			/* Tracking across a sign change of the slope: the secant's
+			 * zero between the two exposures (regula falsi) instead of
+			 * γ·slope, which overshoots a sharp peak into a ±cap cycle. */
+			const double x = std::log(ev_us);
+			if (!searching_ && have_previous_ && previous_slope_ * last_.slope < 0.0 &&
+			    std::fabs(x - previous_log_ev_) > kSameSettings)
+				log_step = -last_.slope * (x - previous_log_ev_) /
+					   (last_.slope - previous_slope_);
+			if (!searching_) {
+				log_step = std::clamp(log_step, -update_log_cap, update_log_cap);
+				if (std::fabs(log_step) < kMinLogStep) {
+					log_step = 0.0;
+					out.state = ControllerState::Converged;
+				}
+			}
+		}
+		previous_log_ev_ = std::log(ev_us);
+		previous_slope_ = last_.slope;
+		have_previous_ = true;
+	}
+	if (fallback)
+		have_previous_ = false;
+	if (fallback && !searching_)
+		start_search();
+	log_step = std::clamp(log_step, -search_log_cap, search_log_cap);
+	if (searching_ && log_step != 0.0)
+		log_step = search_step(ev_us, log_step > 0.0 ? 1.0 : -1.0, log_step,
+				       search_log_cap);
+	if (!searching_ && !fallback)
+		log_step = std::clamp(log_step, -update_log_cap, update_log_cap);
+
+	const double wanted_ev_us = ev_us * std::exp(log_step);
+	out.request = allocator_.split(wanted_ev_us, frame.taken_with.focus);
+	out.has_request = true;
+
+	const double got_ev_us = exposure_value_us(out.request);
+	if (out.state == ControllerState::Searching &&
+	    std::fabs(std::log(got_ev_us / wanted_ev_us)) > 1e-3 &&
+	    std::fabs(std::log(got_ev_us / ev_us)) < 1e-3)
+		out.state = ControllerState::Locked;
+
+	const bool moved = std::fabs(std::log(got_ev_us / ev_us)) >= kSameSettings;
+	decided_ev_us_ = moved ? ev_us : 0.0;
+	if (moved) {
+		decided_ = out;
+		decided_frame_ = frame.frame;
+	}
+	return out;
+}
+
+} /* namespace autoexposure */

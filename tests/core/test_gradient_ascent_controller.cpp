@@ -1,0 +1,408 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+/*
+ * GradientAscentController (Zhang, Forster & Scaramuzza 2017): M and
+ * Δt ∂M/∂Δt on a tiny image against hand-computed values, the sign of the
+ * derivative on simulated under- and over-exposed frames and on a frame
+ * 53 % clipped (the official code's trap), black and white starts with a
+ * 3-frame delay, a closed loop on the simulator core against an oracle
+ * sweep of the same metric, and the per-frame cost at 1280×800.
+ */
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "autoexposure/camera_response.h"
+#include "autoexposure/controller.h"
+#include "autoexposure/delayed_settings.h"
+#include "autoexposure/gradient_ascent_controller.h"
+#include "autoexposure/metering.h"
+#include "autoexposure/metrics/working_image.h"
+#include "autoexposure/sim/frame_renderer.h"
+#include "autoexposure/sim/scene_source.h"
+
+using namespace autoexposure;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+ExposureSettings shutter(double us)
+{
+	ExposureSettings s;
+	s.exposure_us = us;
+	s.gain_db = 0.0;
+	s.focus = 0.5;
+	return s;
+}
+
+ExposureLimits wide_limits()
+{
+	ExposureLimits l;
+	l.exposure_min_us = 0.1;
+	l.exposure_max_us = 1.0e9;
+	l.gain_min_db = 0.0;
+	l.gain_max_db = 0.0;
+	return l;
+}
+
+/* A simulated GRAY8 camera on @p spec with a fixed noise seed. */
+class Camera
+{
+public:
+	Camera(const std::string &spec, int width, int height, std::uint32_t seed = 11)
+		: width_(width), height_(height)
+	{
+		std::string error;
+		std::shared_ptr<const sim::SceneSource> scene = sim::SceneSource::open(spec, &error);
+		if (!scene) {
+			error_ = error;
+			return;
+		}
+		renderer_ = std::make_unique<sim::FrameRenderer>(scene);
+		renderer_->set_format({sim::OutputFormat::Gray8, width, height});
+		renderer_->set_seed(seed);
+		pixels_.resize(static_cast<std::size_t>(width) * height);
+	}
+
+	bool ok() const { return renderer_ != nullptr; }
+	const std::string &error() const { return error_; }
+
+	const ImageView &take(std::uint64_t index, const ExposureSettings &s)
+	{
+		sim::FrameRequest req;
+		req.index = index;
+		req.time_s = index / 30.0;
+		req.settings = s;
+		renderer_->render(req, pixels_.data(), width_);
+		view_ = ImageView::gray8(pixels_.data(), width_, height_, width_);
+		return view_;
+	}
+
+	ControllerOutput process(Controller &c, std::uint64_t index, const ExposureSettings &s,
+				 MeteringResult *metered = nullptr)
+	{
+		static const MeteringSpec spec{};
+		FrameContext ctx;
+		ctx.frame = index;
+		ctx.image = &take(index, s);
+		ctx.taken_with = s;
+		ctx.metering = &spec;
+		ctx.meter = meter(*ctx.image, spec);
+		if (metered)
+			*metered = ctx.meter;
+		return c.process(ctx);
+	}
+
+private:
+	int width_, height_;
+	std::unique_ptr<sim::FrameRenderer> renderer_;
+	std::vector<std::uint8_t> pixels_;
+	ImageView view_;
+	std::string error_;
+};
+
+WorkingImage working_of(const ImageView &view, int width = 320)
+{
+	WorkingImage w;
+	make_working_image(view, width, &w);
+	return w;
+}
+
+/* Unnormalised soft-percentile weight of rank i (1..S), as the thesis' eq. 3.15. */
+double raw_w(int i, int s, double p, double k)
+{
+	const double ps = p * s;
+	if (i <= ps)
+		return std::pow(std::sin(kPi * i / (2.0 * ps)), k);
+	return std::pow(std::max(0.0, std::sin(kPi / 2.0 - kPi * (i - ps) / (2.0 * (s - ps)))), k);
+}
+
+} /* namespace */
+
+TEST(GradientAscentParameters, DefaultsAndFactory)
+{
+	GradientAscentController c;
+	EXPECT_STREQ(c.name(), "gradient-ascent");
+	std::map<std::string, double> d;
+	for (const ParameterInfo &i : c.parameters().info())
+		d[i.name] = i.default_value;
+	EXPECT_EQ(d.at("p"), 0.7);
+	EXPECT_EQ(d.at("k"), 5.0);
+	EXPECT_EQ(d.at("step"), 0.8);
+	EXPECT_EQ(d.at("max-step"), 1.1);
+	EXPECT_EQ(d.at("working-width"), 320.0);
+	EXPECT_EQ(d.at("saturated-share"), 0.5);
+	EXPECT_EQ(d.at("dark-share"), 0.5);
+	EXPECT_EQ(d.at("fast-start"), 1.0);
+	EXPECT_TRUE(d.count("converged-band"));
+	EXPECT_TRUE(d.count("search-max-step"));
+	EXPECT_EQ(c.response().name(), CameraResponse().name());
+	std::string error;
+	auto made = create_controller(Algorithm::GradientAscent, &error);
+	ASSERT_TRUE(made) << error;
+	EXPECT_STREQ(made->name(), "gradient-ascent");
+}
+
+/*
+ * A 4×1 image, linear response (J = 1/g′(I) = I), clip-knee 0.9, p 0.7,
+ * k 5. Sobel/4 with replicated borders on one row: gx(x) = L(x+1) − L(x−1),
+ * gy = 0, so G = gx², ∇J·∇L = Jx · gx, d = 2 gx Jx.
+ *
+ * S = 4, pS = 2.8. Raw weights by rank: W1 = sin(π/5.6)^5 = 0.5320^5 =
+ * 0.04261, W2 = sin(2π/5.6)^5 = 0.9010^5 = 0.5938, W3 = sin(π/2 − π·0.2/2.4)^5
+ * = 0.9659^5 = 0.8408, W4 = sin(0)^5 = 0; N = 1.4772. Ties share their
+ * ranks' mean weight: the two zero gradients ranks 1–2, w_lo = (W1+W2)/2N =
+ * 0.2154; the two edges ranks 3–4, w_hi = W3/2N = 0.2846.
+ *
+ * (a) L = [0.2 0.2 0.95 0.95]: J(0.95) = 0.95 · (1 − 0.95)/(1 − 0.9) = 0.475.
+ *     gx = [0 0.75 0.75 0], G = 0.5625 at x = 1, 2; Jx = 0.475 − 0.2 = 0.275;
+ *     d = 2 · 0.75 · 0.275 = 0.4125. M = 2 w_hi 0.5625 = 0.3202,
+ *     D = 2 w_hi 0.4125 = 0.2348, D/M = 0.4125/0.5625 = 0.7333 (> 0: brighten).
+ *     No saturated pixel (0.95 < 0.98).
+ * (b) L = [0.5 0.5 0.99 0.99]: J(0.99) = 0.99 · 0.1 = 0.099; gx = 0.49,
+ *     G = 0.2401, Jx = 0.099 − 0.5 = −0.401, d = 2 · 0.49 · (−0.401) = −0.39298:
+ *     brighter would clip the edge. x = 3 is saturated (0.99 ≥ 0.98) with
+ *     G = 0: the thesis' −2 (in units of M) with its weight w_lo.
+ *     M = 2 w_hi 0.2401 = 0.13667, D = 2 w_hi (−0.39298) − 2 M w_lo =
+ *     −0.22368 − 0.05888 = −0.28256.
+ */
+TEST(GradientAscentDerivative, TinyImageByHand)
+{
+	GradientAscentController c;
+	c.set_response(CameraResponse::linear());
+	std::string error;
+	ASSERT_TRUE(c.parameters().set({{"clip-knee", 0.9}}, &error)) << error;
+	const double n = raw_w(1, 4, 0.7, 5) + raw_w(2, 4, 0.7, 5) + raw_w(3, 4, 0.7, 5) +
+			 raw_w(4, 4, 0.7, 5);
+	EXPECT_NEAR(n, 1.4772, 1e-3);
+	const double w_lo = (raw_w(1, 4, 0.7, 5) + raw_w(2, 4, 0.7, 5)) / (2.0 * n);
+	const double w_hi = (raw_w(3, 4, 0.7, 5) + raw_w(4, 4, 0.7, 5)) / (2.0 * n);
+	EXPECT_NEAR(w_lo, 0.2154, 1e-4);
+	EXPECT_NEAR(w_hi, 0.2846, 1e-4);
+
+	{
+		cv::Mat l = (cv::Mat_<float>(1, 4) << 0.2f, 0.2f, 0.95f, 0.95f);
+		const auto a = c.analyse(l);
+		EXPECT_NEAR(a.metric, 2.0 * w_hi * 0.5625, 1e-5);
+		EXPECT_NEAR(a.metric, 0.3202, 1e-4);
+		EXPECT_NEAR(a.derivative, 2.0 * w_hi * 0.4125, 1e-3); /* J from tables: ~0.2 % */
+		EXPECT_NEAR(a.slope, 0.4125 / 0.5625, 3e-3);
+		EXPECT_NEAR(GradientAscentController::metric(l), a.metric, 1e-7);
+	}
+	{
+		cv::Mat l = (cv::Mat_<float>(1, 4) << 0.5f, 0.5f, 0.99f, 0.99f);
+		const auto a = c.analyse(l);
+		const double m = 2.0 * w_hi * 0.2401;
+		EXPECT_NEAR(a.metric, m, 1e-5);
+		const double d = 2.0 * w_hi * 2.0 * 0.49 * (0.099 - 0.5) - 2.0 * m * w_lo;
+		EXPECT_NEAR(d, -0.28256, 1e-4);
+		EXPECT_NEAR(a.derivative, d, 2e-4);
+		EXPECT_LT(a.slope, 0.0);
+	}
+	/* With a gamma response J = I/2.2 and no taper: D/M = 2/2.2 on any unclipped image. */
+	{
+		c.set_response(CameraResponse::gamma(2.2));
+		ASSERT_TRUE(c.parameters().set({{"clip-knee", 1.0}}, &error)) << error;
+		cv::Mat l = (cv::Mat_<float>(1, 4) << 0.2f, 0.2f, 0.6f, 0.6f);
+		EXPECT_NEAR(c.analyse(l).slope, 2.0 / 2.2, 2e-3);
+	}
+}
+
+/*
+ * The procedural room (builtin:default) at 640×480: mid-grey near 10 ms.
+ * Under-exposed frames have ∂M/∂Δt > 0, over-exposed ones < 0, with the
+ * fallbacks off so the derivative alone decides the step's sign.
+ */
+TEST(GradientAscentDerivative, UnderExposedPositiveOverExposedNegative)
+{
+	Camera cam("builtin:default", 640, 480);
+	ASSERT_TRUE(cam.ok()) << cam.error();
+	for (double us : {300.0, 1000.0, 2000.0, 100000.0, 200000.0}) {
+		GradientAscentController c;
+		std::string error;
+		ASSERT_TRUE(c.parameters().set({{"saturated-share", 1.0}, {"dark-share", 1.0},
+						{"fast-start", 0.0}},
+					       &error))
+			<< error;
+		c.configure(wide_limits(), shutter(us));
+		const ControllerOutput out = cam.process(c, 0, shutter(us));
+		ASSERT_TRUE(out.has_request);
+		const double ratio = exposure_value_us(out.request) / us;
+		const auto &a = c.last_analysis();
+		if (us < 10000.0) {
+			EXPECT_GT(a.derivative, 0.0) << us;
+			EXPECT_GT(ratio, 1.0) << us;
+		} else {
+			EXPECT_LT(a.derivative, 0.0) << us;
+			EXPECT_LT(ratio, 1.0) << us;
+		}
+		EXPECT_LE(std::fabs(std::log(ratio)), std::log(1.1) + 1e-9) << "max-step";
+	}
+}
+
+/*
+ * The official code's trap: on a frame 53 % clipped (at full resolution) its
+ * derivative stays positive. Here it is negative (the taper of J at full
+ * scale), and the step is down both with the clipped fallback off and with
+ * the defaults. The exposure giving 53 % clipping is found by bisection.
+ */
+TEST(GradientAscentDerivative, FiftyThreePercentClippedStepsDown)
+{
+	Camera cam("builtin:default", 640, 480);
+	ASSERT_TRUE(cam.ok()) << cam.error();
+	double lo = 1000.0, hi = 1.0e7, us = 0.0, sat = 0.0;
+	for (int it = 0; it < 60; it++) {
+		us = std::sqrt(lo * hi);
+		sat = working_of(cam.take(0, shutter(us))).saturated_fraction;
+		if (std::fabs(sat - 0.53) < 0.005)
+			break;
+		(sat < 0.53 ? lo : hi) = us;
+	}
+	ASSERT_NEAR(sat, 0.53, 0.01) << us;
+	const WorkingImage w = working_of(cam.take(0, shutter(us)));
+	std::printf("53 %% clipped at %.0f µs: working-image mean %.3f, full-res clipped %.3f\n", us,
+		    cv::mean(w.luma)[0], w.saturated_fraction);
+
+	for (double share : {1.0, 0.5}) {
+		GradientAscentController c;
+		std::string error;
+		ASSERT_TRUE(c.parameters().set({{"saturated-share", share}}, &error)) << error;
+		c.configure(wide_limits(), shutter(us));
+		const ControllerOutput out = cam.process(c, 0, shutter(us));
+		if (share >= 1.0) {
+			EXPECT_LT(c.last_analysis().derivative, 0.0);
+		}
+		EXPECT_LT(exposure_value_us(out.request), us) << "saturated-share " << share;
+	}
+	/* The official code's response (no taper): report its sign, for the record. */
+	GradientAscentController official;
+	std::string error;
+	ASSERT_TRUE(official.parameters().set({{"clip-knee", 1.0}}, &error)) << error;
+	std::printf("without the taper (official J) D = %.3g\n", official.analyse(w.luma).derivative);
+}
+
+/* In flight: the frames after a decision, taken with the old setting, repeat it. */
+TEST(GradientAscentDelay, FramesInFlightRepeatTheDecision)
+{
+	Camera cam("builtin:default", 320, 240, 3);
+	ASSERT_TRUE(cam.ok());
+	GradientAscentController c;
+	c.configure(wide_limits(), shutter(2000.0));
+	const ControllerOutput first = cam.process(c, 0, shutter(2000.0));
+	ASSERT_NE(exposure_value_us(first.request), 2000.0);
+	for (std::uint64_t n = 1; n < 3; n++)
+		EXPECT_EQ(cam.process(c, n, shutter(2000.0)).request, first.request) << n;
+	EXPECT_NE(cam.process(c, 3, first.request).request, first.request);
+}
+
+/* Uniform frames: black up by search-max-step, white down by it, grey towards 0.5. */
+TEST(GradientAscentFallback, UniformFrames)
+{
+	for (std::uint8_t level : {std::uint8_t{0}, std::uint8_t{255}, std::uint8_t{64}}) {
+		GradientAscentController c;
+		c.configure(wide_limits(), shutter(1000.0));
+		std::vector<std::uint8_t> px(64 * 48, level);
+		const ImageView view = ImageView::gray8(px.data(), 64, 48, 64);
+		static const MeteringSpec spec{};
+		FrameContext ctx;
+		ctx.image = &view;
+		ctx.taken_with = shutter(1000.0);
+		ctx.metering = &spec;
+		ctx.meter = meter(view, spec);
+		const ControllerOutput out = c.process(ctx);
+		ASSERT_TRUE(out.has_request);
+		const double ratio = exposure_value_us(out.request) / 1000.0;
+		if (level == 0)
+			EXPECT_NEAR(ratio, 4.0, 1e-9);
+		else if (level == 255)
+			EXPECT_NEAR(ratio, 0.25, 1e-9);
+		else
+			EXPECT_NEAR(ratio, 0.5 / (64.0 / 255.0), 1e-9);
+	}
+}
+
+/* Black (10 µs) and white (10 s) starts reach mean 0.1..0.9 within 15 frames, delay 3. */
+TEST(GradientAscentFallback, BlackAndWhiteStartsReachAUsableImage)
+{
+	for (double start_us : {10.0, 1.0e7}) {
+		Camera cam("builtin:default", 320, 240, 3);
+		ASSERT_TRUE(cam.ok());
+		GradientAscentController c;
+		c.configure(wide_limits(), shutter(start_us));
+		DelayedSettings pipeline(3);
+		pipeline.reset(shutter(start_us));
+		int usable = -1;
+		std::string trace;
+		for (int n = 0; n < 40 && usable < 0; n++) {
+			const auto frame = static_cast<std::uint64_t>(n);
+			const ExposureSettings taken = pipeline.in_effect(frame);
+			MeteringResult m;
+			const ControllerOutput out = cam.process(c, frame, taken, &m);
+			if (n == 0) {
+				if (start_us < 100.0)
+					ASSERT_LT(m.mean, 0.005);
+				else
+					ASSERT_GT(m.saturated_fraction, 0.95);
+			}
+			trace += std::to_string(n) + ": " + std::to_string(exposure_value_us(taken)) +
+				 " µs mean " + std::to_string(m.mean) + "\n";
+			if (m.mean >= 0.1 && m.mean <= 0.9 && out.metric > 1e-6)
+				usable = n;
+			ASSERT_TRUE(out.has_request);
+			pipeline.push(frame, out.request);
+		}
+		EXPECT_GE(usable, 0) << start_us << "\n" << trace;
+		EXPECT_LE(usable, 15) << start_us << "\n" << trace;
+		std::printf("start %.0f µs: usable at frame %d\n", start_us, usable);
+	}
+}
+
+/* The closed loop against the oracle runs in tests/closedloop/test_gradient_closed_loop.cpp. */
+
+TEST(GradientAscentCost, PerFrameAt1280x800)
+{
+	Camera cam("builtin:default", 1280, 800);
+	ASSERT_TRUE(cam.ok());
+	std::vector<std::vector<std::uint8_t>> frames;
+	std::vector<ImageView> views;
+	const int kDistinct = 8;
+	for (int i = 0; i < kDistinct; i++) {
+		const ImageView &v = cam.take(static_cast<std::uint64_t>(i), shutter(2000.0 * (1 + i)));
+		frames.emplace_back(v.data, v.data + static_cast<std::size_t>(1280) * 800);
+	}
+	for (int i = 0; i < kDistinct; i++)
+		views.push_back(ImageView::gray8(frames[i].data(), 1280, 800, 1280));
+	GradientAscentController c;
+	c.configure(wide_limits(), shutter(1000.0));
+	static const MeteringSpec spec{};
+	const int kRuns = 300;
+	double best = HUGE_VAL, total = 0.0;
+	for (int n = 0; n < kRuns; n++) {
+		FrameContext ctx;
+		ctx.frame = static_cast<std::uint64_t>(n);
+		ctx.image = &views[n % kDistinct];
+		ctx.taken_with = shutter(1000.0 * (1.0 + 0.01 * n)); /* never the decided one */
+		ctx.metering = &spec;
+		const auto t0 = std::chrono::steady_clock::now();
+		const ControllerOutput out = c.process(ctx);
+		const auto t1 = std::chrono::steady_clock::now();
+		ASSERT_TRUE(out.has_request);
+		const double ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+		best = std::min(best, ms);
+		total += ms;
+	}
+	std::printf("gradient-ascent process() at 1280x800 GRAY8: mean %.3f ms, best %.3f ms\n",
+		    total / kRuns, best);
+	EXPECT_LT(best, 5.0);
+}
