@@ -9,6 +9,7 @@ install_headers(
   'autoexposure/parameters.h',
   'autoexposure/controller.h',
   'autoexposure/mean_controller.h',
+  'autoexposure/bracket_search.h',
   'autoexposure/gamma_controller.h',
   'autoexposure/camera_response.h',
   'autoexposure/gradient_ascent_controller.h',

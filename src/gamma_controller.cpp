@@ -26,9 +26,7 @@ constexpr double kFallbackMean = 0.5;
 constexpr double kMinSearchMean = 0.02;
 constexpr double kMaxSearchMean = 0.98;
 /* A bracket narrower than this ratio hands over to the paper's update. */
-constexpr double kNarrowBracket = 1.25;
 /* Consecutive search steps the same way grow at least by this factor. */
-constexpr double kSearchGrowth = 2.0;
 /* Exposure values closer than this (log ratio) count as the same setting. */
 constexpr double kSameSettings = 1e-3;
 /* The element's longest control delay: a decision is repeated no longer. */
@@ -158,52 +156,7 @@ void GammaController::configure(const ExposureLimits &limits, const ExposureSett
 	allocator_ = ExposureAllocator(limits);
 	last_gamma_ = 1.0;
 	decided_ev_us_ = 0.0;
-	start_search();
-}
-
-void GammaController::start_search()
-{
-	searching_ = fast_start_ >= 0.5;
-	too_dark_ev_us_ = 0.0;
-	too_bright_ev_us_ = HUGE_VAL;
-	last_search_log_step_ = 0.0;
-}
-
-double GammaController::search_step(double ev_us, double direction, double log_step,
-				    double max_log_step)
-{
-	/* Each frame's direction tightens the bracket around the exposure
-	 * where γ̂ = 1; a direction that contradicts it means that exposure is
-	 * here (or the scene moved): track with the paper's update from now. */
-	if (direction > 0.0) {
-		if (ev_us >= too_bright_ev_us_)
-			searching_ = false;
-		else
-			too_dark_ev_us_ = std::max(too_dark_ev_us_, ev_us);
-	} else {
-		if (ev_us <= too_dark_ev_us_)
-			searching_ = false;
-		else
-			too_bright_ev_us_ = std::min(too_bright_ev_us_, ev_us);
-	}
-	if (!searching_)
-		return log_step;
-	if (too_bright_ev_us_ / too_dark_ev_us_ < kNarrowBracket)
-		searching_ = false;
-	/* Still going the same way as the last step: the estimate falls
-	 * short (γ cannot see clipped detail), so widen the step. */
-	if (last_search_log_step_ * direction > 0.0)
-		log_step = direction * std::max(std::fabs(log_step),
-						kSearchGrowth * std::fabs(last_search_log_step_));
-	log_step = std::clamp(log_step, -max_log_step, max_log_step);
-	/* Never step past the other end of the bracket: halve it instead. */
-	const double wanted_us = ev_us * std::exp(log_step);
-	if (direction > 0.0 && wanted_us >= too_bright_ev_us_)
-		log_step = 0.5 * std::log(too_bright_ev_us_ / ev_us);
-	else if (direction < 0.0 && wanted_us <= too_dark_ev_us_)
-		log_step = 0.5 * std::log(too_dark_ev_us_ / ev_us);
-	last_search_log_step_ = log_step;
-	return log_step;
+	search_.start(fast_start_ >= 0.5);
 }
 
 double GammaController::frame_mean(const FrameContext &frame) const
@@ -345,12 +298,12 @@ ControllerOutput GammaController::process(const FrameContext &frame)
 			log_step = max_log_step;
 		} else if (std::fabs(gamma_hat - 1.0) <= converged_band_) {
 			out.state = ControllerState::Converged;
-			searching_ = false;
+			search_.stop();
 			fallback = false;
 		} else {
 			fallback = false;
 			log_step = std::log(update_factor(gamma_hat));
-			if (searching_) {
+			if (search_.active()) {
 				/* γ̂ simulates an exposure change: I^γ̂ = I · I^(γ̂−1), so
 				 * at the frame's mean it stands for the ratio μ^(γ̂−1). */
 				const double mean =
@@ -362,11 +315,11 @@ ControllerOutput GammaController::process(const FrameContext &frame)
 		}
 	}
 	/* A fallback while tracking: the scene changed, search again. */
-	if (fallback && !searching_)
-		start_search();
+	if (fallback && !search_.active())
+		search_.start(fast_start_ >= 0.5);
 	log_step = std::clamp(log_step, -max_log_step, max_log_step);
-	if (searching_ && log_step != 0.0)
-		log_step = search_step(ev_us, log_step > 0.0 ? 1.0 : -1.0, log_step, max_log_step);
+	if (search_.active() && log_step != 0.0)
+		log_step = search_.step(ev_us, log_step > 0.0 ? 1.0 : -1.0, log_step, max_log_step);
 
 	/* Based on what this frame was taken with, like the mean controller:
 	 * frames still in flight repeat the request rather than compound it. */

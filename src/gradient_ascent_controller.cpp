@@ -24,9 +24,7 @@ constexpr float kBlackLevel = 0.02f;
 constexpr double kBlackMean = 1e-6;
 constexpr double kFallbackMean = 0.5;
 /* A bracket narrower than this ratio hands over to the paper's update. */
-constexpr double kNarrowBracket = 1.25;
 /* Consecutive search steps the same way grow at least by this factor. */
-constexpr double kSearchGrowth = 2.0;
 /* Exposure values closer than this (log ratio) count as the same setting. */
 constexpr double kSameSettings = 1e-3;
 /* The element's longest control delay: a decision is repeated no longer. */
@@ -206,50 +204,7 @@ void GradientAscentController::configure(const ExposureLimits &limits,
 	decided_ev_us_ = 0.0;
 	last_ = Analysis{};
 	have_previous_ = false;
-	start_search();
-}
-
-void GradientAscentController::start_search()
-{
-	searching_ = fast_start_ >= 0.5;
-	too_dark_ev_us_ = 0.0;
-	too_bright_ev_us_ = HUGE_VAL;
-	last_search_log_step_ = 0.0;
-}
-
-double GradientAscentController::search_step(double ev_us, double direction, double log_step,
-					     double max_log_step)
-{
-	/* As GammaController::search_step: each frame's sign tightens the
-	 * bracket around ∂M/∂Δt = 0; a sign contradicting it ends the search. */
-	if (direction > 0.0) {
-		if (ev_us >= too_bright_ev_us_)
-			searching_ = false;
-		else
-			too_dark_ev_us_ = std::max(too_dark_ev_us_, ev_us);
-	} else {
-		if (ev_us <= too_dark_ev_us_)
-			searching_ = false;
-		else
-			too_bright_ev_us_ = std::min(too_bright_ev_us_, ev_us);
-	}
-	if (!searching_)
-		return log_step;
-	if (too_bright_ev_us_ / too_dark_ev_us_ < kNarrowBracket)
-		searching_ = false;
-	/* Never slower than the update; growing while the sign stays. */
-	log_step = direction * std::max(std::fabs(log_step), std::log(max_step_));
-	if (last_search_log_step_ * direction > 0.0)
-		log_step = direction * std::max(std::fabs(log_step),
-						kSearchGrowth * std::fabs(last_search_log_step_));
-	log_step = std::clamp(log_step, -max_log_step, max_log_step);
-	const double wanted_us = ev_us * std::exp(log_step);
-	if (direction > 0.0 && wanted_us >= too_bright_ev_us_)
-		log_step = 0.5 * std::log(too_bright_ev_us_ / ev_us);
-	else if (direction < 0.0 && wanted_us <= too_dark_ev_us_)
-		log_step = 0.5 * std::log(too_dark_ev_us_ / ev_us);
-	last_search_log_step_ = log_step;
-	return log_step;
+	search_.start(fast_start_ >= 0.5);
 }
 
 ControllerOutput GradientAscentController::process(const FrameContext &frame)
@@ -290,18 +245,18 @@ ControllerOutput GradientAscentController::process(const FrameContext &frame)
 		fallback = false;
 		if (std::fabs(last_.slope) <= converged_band_) {
 			out.state = ControllerState::Converged;
-			searching_ = false;
+			search_.stop();
 		} else {
 			log_step = step_ * last_.slope;
 			/* Tracking across a sign change of the slope: the secant's
 			 * zero between the two exposures (regula falsi) instead of
 			 * γ·slope, which overshoots a sharp peak into a ±cap cycle. */
 			const double x = std::log(ev_us);
-			if (!searching_ && have_previous_ && previous_slope_ * last_.slope < 0.0 &&
+			if (!search_.active() && have_previous_ && previous_slope_ * last_.slope < 0.0 &&
 			    std::fabs(x - previous_log_ev_) > kSameSettings)
 				log_step = -last_.slope * (x - previous_log_ev_) /
 					   (last_.slope - previous_slope_);
-			if (!searching_) {
+			if (!search_.active()) {
 				log_step = std::clamp(log_step, -update_log_cap, update_log_cap);
 				if (std::fabs(log_step) < kMinLogStep) {
 					log_step = 0.0;
@@ -315,13 +270,13 @@ ControllerOutput GradientAscentController::process(const FrameContext &frame)
 	}
 	if (fallback)
 		have_previous_ = false;
-	if (fallback && !searching_)
-		start_search();
+	if (fallback && !search_.active())
+		search_.start(fast_start_ >= 0.5);
 	log_step = std::clamp(log_step, -search_log_cap, search_log_cap);
-	if (searching_ && log_step != 0.0)
-		log_step = search_step(ev_us, log_step > 0.0 ? 1.0 : -1.0, log_step,
-				       search_log_cap);
-	if (!searching_ && !fallback)
+	if (search_.active() && log_step != 0.0)
+		log_step = search_.step(ev_us, log_step > 0.0 ? 1.0 : -1.0, log_step,
+					search_log_cap, std::log(max_step_));
+	if (!search_.active() && !fallback)
 		log_step = std::clamp(log_step, -update_log_cap, update_log_cap);
 
 	const double wanted_ev_us = ev_us * std::exp(log_step);

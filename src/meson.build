@@ -7,6 +7,7 @@ core_sources = files(
   'parameters.cpp',
   'controller.cpp',
   'mean_controller.cpp',
+  'bracket_search.cpp',
   'gamma_controller.cpp',
   'camera_response.cpp',
   'gradient_ascent_controller.cpp',

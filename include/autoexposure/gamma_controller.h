@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "autoexposure/bracket_search.h"
 #include "autoexposure/controller.h"
 #include "autoexposure/exposure_allocator.h"
 #include "autoexposure/metrics/gradient_information.h"
@@ -63,9 +64,6 @@ public:
 	double last_gamma() const { return last_gamma_; }
 
 private:
-	void start_search();
-	/** @p log_step limited to the search's bracket, which @p ev_us and @p direction narrow. */
-	double search_step(double ev_us, double direction, double log_step, double max_log_step);
 	double frame_mean(const FrameContext &frame) const;
 
 	Update update_;
@@ -74,11 +72,7 @@ private:
 	GradientInformationParams metric_params_;
 	std::size_t unit_anchor_ = 0; /**< index of γ = 1 in anchors() */
 	double last_gamma_ = 1.0;
-	/* The search: exposure values seen asking for more and for less light. */
-	bool searching_ = true;
-	double too_dark_ev_us_ = 0.0;
-	double too_bright_ev_us_ = 0.0;
-	double last_search_log_step_ = 0.0;
+	BracketSearch search_; /**< the fast-start search */
 	/* The last decision that moved the exposure, the EV and frame it was made at. */
 	double decided_ev_us_ = 0.0;
 	std::uint64_t decided_frame_ = 0;

@@ -7,6 +7,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "autoexposure/camera_response.h"
+#include "autoexposure/bracket_search.h"
 #include "autoexposure/controller.h"
 #include "autoexposure/exposure_allocator.h"
 #include "autoexposure/metrics/working_image.h"
@@ -86,8 +87,6 @@ public:
 	const Analysis &last_analysis() const { return last_; }
 
 private:
-	void start_search();
-	double search_step(double ev_us, double direction, double log_step, double max_log_step);
 	void build_table();
 
 	ExposureAllocator allocator_{ExposureLimits{}};
@@ -101,10 +100,7 @@ private:
 	std::vector<float> g_, w_;
 	Analysis last_;
 
-	bool searching_ = true;
-	double too_dark_ev_us_ = 0.0;
-	double too_bright_ev_us_ = 0.0;
-	double last_search_log_step_ = 0.0;
+	BracketSearch search_;
 	double decided_ev_us_ = 0.0;
 	std::uint64_t decided_frame_ = 0;
 	ControllerOutput decided_;
