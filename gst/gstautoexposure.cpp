@@ -73,6 +73,7 @@ enum {
   PROP_MESSAGE_INTERVAL,
   PROP_PARAMETERS,
   PROP_BIT_DEPTH,
+  PROP_CRF_FILE,
   N_PROPERTIES
 };
 
@@ -113,8 +114,11 @@ struct AeConfig {
   guint message_interval = DEFAULT_MESSAGE_INTERVAL;
   GstStructure *parameters = nullptr;
   guint bit_depth = 0;
+  std::string crf_spec;           /* "" = builtin:default */
+  ae::CameraResponse response;    /* loaded from crf_spec */
   guint generation = 0;           /* bumped on every change the stream must see */
   guint command_generation = 0;   /* bumped when the application sets exposure/gain/focus */
+  guint crf_generation = 0;       /* bumped when a new camera response is loaded */
 };
 
 /* State of the streaming thread only. */
@@ -141,6 +145,7 @@ struct AeStream {
   gboolean submitted_any = FALSE;
   guint seen_command_generation = 0;
   gboolean configured = FALSE;
+  guint applied_crf_generation = 0;
   GstStructure *applied_parameters = nullptr;  /* what the controller was made with */
   gboolean warned_short_buffer = FALSE;
 };
@@ -467,6 +472,21 @@ gst_autoexposure_set_property (GObject * object, guint prop_id, const GValue * v
       c->bit_depth = g_value_get_uint (value);
       notify = TRUE;
       break;
+    case PROP_CRF_FILE:{
+      /* Loaded here so a bad file is refused at once with the old kept. */
+      const gchar *spec = g_value_get_string (value);
+      std::string text = spec ? spec : "";
+      ae::CameraResponse loaded;
+      if (ae::CameraResponse::open (text.empty ()? "builtin:default" : text, &loaded, &why)) {
+        c->crf_spec = text;
+        c->response = loaded;
+        c->crf_generation++;
+        notify = TRUE;
+      } else {
+        rejected = "crf-file";
+      }
+      break;
+    }
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -562,6 +582,9 @@ gst_autoexposure_get_property (GObject * object, guint prop_id, GValue * value,
       break;
     case PROP_BIT_DEPTH:
       g_value_set_uint (value, c->bit_depth);
+      break;
+    case PROP_CRF_FILE:
+      g_value_set_string (value, c->crf_spec.c_str ());
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -677,12 +700,19 @@ sync_config (GstAutoexposure * self)
     st->metering.mode = ae::MeteringMode::FullFrame;
   }
   const ae::ExposureSettings commanded = c->commanded;
+  const guint crf_generation = c->crf_generation;
+  const ae::CameraResponse response = c->response;
   GST_OBJECT_UNLOCK (self);
 
   const gboolean rebuild = !st->configured || algorithm != st->controller_algorithm
-      || !same_parameters (params, st->applied_parameters);
-  if (rebuild)
+      || !same_parameters (params, st->applied_parameters)
+      || crf_generation != st->applied_crf_generation;
+  if (rebuild) {
     make_controller (self, algorithm, params);
+    if (st->controller)
+      st->controller->set_response (response);
+    st->applied_crf_generation = crf_generation;
+  }
   if (params)
     gst_structure_free (params);
   if (rebuild || limits_changed) {
@@ -1117,6 +1147,10 @@ gst_autoexposure_class_init (GstAutoexposureClass * klass)
   properties[PROP_BIT_DEPTH] = g_param_spec_uint ("bit-depth", "Bit depth",
       "Significant bits of GRAY16_LE samples; 0: from the frame-settings meta, else 16",
       0, 16, 0, rw_playing);
+  properties[PROP_CRF_FILE] = g_param_spec_string ("crf-file", "Camera response",
+      "Inverse camera response for the methods that differentiate through it "
+      "(gradient-ascent): a response file (docs/camera-response.md, made by ae-calibrate) or "
+      "builtin:linear|gamma|srgb|default; empty: builtin:default (linear)", "", rw_playing);
   g_object_class_install_properties (gobject_class, N_PROPERTIES, properties);
 
   gst_element_class_set_static_metadata (element_class, "Auto exposure",

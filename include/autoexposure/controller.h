@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "autoexposure/camera_response.h"
 #include "autoexposure/exposure_settings.h"
 #include "autoexposure/image_view.h"
 #include "autoexposure/metering.h"
@@ -50,6 +51,9 @@ public:
 
 	/** Mean brightness wanted, fraction 0..1 of the output range (mean-based methods). */
 	virtual void set_target(double target) { (void)target; }
+
+	/** The camera's inverse response, for methods that differentiate through it. */
+	virtual void set_response(const CameraResponse &response) { (void)response; }
 
 	ParameterTable &parameters() { return parameters_; }
 	const ParameterTable &parameters() const { return parameters_; }

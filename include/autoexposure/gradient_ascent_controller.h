@@ -67,7 +67,7 @@ public:
 	ControllerOutput process(const FrameContext &frame) override;
 
 	/** The inverse response g whose g′ gives ∂I/∂Δt (default builtin:default, linear). */
-	void set_response(const CameraResponse &response);
+	void set_response(const CameraResponse &response) override;
 	const CameraResponse &response() const { return response_; }
 
 	/** M and D = Δt ∂M/∂Δt of one working image. */

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <gst/check/gstharness.h>
+#include <glib/gstdio.h>
 #include <gst/gst.h>
 #include <gtest/gtest.h>
 
@@ -165,6 +166,29 @@ TEST_F (ElementTest, RoiIsParsedAndBadRoiKeepsOldValue)
     g_free (roi);
     EXPECT_NE (warnings_text ().find ("roi"), std::string::npos) << bad;
   }
+}
+
+TEST_F (ElementTest, CrfFileIsLoadedOrRefused)
+{
+  gchar *crf = nullptr;
+  g_object_set (h_->element, "crf-file", "builtin:gamma", NULL);
+  g_object_get (h_->element, "crf-file", &crf, NULL);
+  EXPECT_STREQ (crf, "builtin:gamma");
+  g_free (crf);
+  EXPECT_EQ (warnings_text (), "");
+
+  /* A missing file and a malformed one are refused; the old value stays. */
+  gchar *path = g_build_filename (g_get_tmp_dir (), "ae-test-bad-crf.txt", NULL);
+  ASSERT_TRUE (g_file_set_contents (path, "not a response file\n", -1, NULL));
+  for (const char *bad : { "/nonexistent/response.txt", (const char *) path, "builtin:nope" }) {
+    g_object_set (h_->element, "crf-file", bad, NULL);
+    g_object_get (h_->element, "crf-file", &crf, NULL);
+    EXPECT_STREQ (crf, "builtin:gamma") << bad;
+    g_free (crf);
+    EXPECT_NE (warnings_text ().find ("crf-file"), std::string::npos) << bad;
+  }
+  g_unlink (path);
+  g_free (path);
 }
 
 TEST_F (ElementTest, InvertedLimitPairIsRejected)
