@@ -30,8 +30,11 @@
 #include <gst/check/gstharness.h>
 #include <gst/gst.h>
 
+#include "autoexposure/controller.h"
 #include "autoexposure/image_view.h"
 #include "autoexposure/metering.h"
+#include "autoexposure/sim/frame_renderer.h"
+#include "autoexposure/sim/scene_source.h"
 #include "gst/autoexposure/frame-settings-meta.h"
 
 namespace ae = autoexposure;
@@ -362,6 +365,74 @@ void drain_bus(GstBus *bus, BusTally *tally)
 		gst_message_unref(m);
 	}
 }
+
+/*
+ * One controller's process() per frame at 1280×800 (issue 3's budget: ≤ 1 ms
+ * for GRAY8, ≤ 1.5 ms for GRAY16 on one core): the procedural room rendered by
+ * the simulator at a mid exposure, four frames in turn so the controller keeps
+ * working (its request is ignored: the frames do not change with it).
+ */
+void BM_Controller(benchmark::State &state, autoexposure::Algorithm algorithm, bool sixteen_bit)
+{
+	namespace sim = autoexposure::sim;
+	using namespace autoexposure;
+	constexpr int kW = 1280, kH = 800, kFrames = 4;
+	std::string error;
+	std::shared_ptr<const sim::SceneSource> scene = sim::SceneSource::open("builtin:default", &error);
+	if (!scene) {
+		state.SkipWithError(error.c_str());
+		return;
+	}
+	sim::FrameRenderer renderer(scene);
+	renderer.set_format({sixteen_bit ? sim::OutputFormat::Gray16 : sim::OutputFormat::Gray8, kW, kH});
+	const int bpp = sixteen_bit ? 2 : 1;
+	std::vector<std::vector<std::uint8_t>> frames(kFrames,
+						      std::vector<std::uint8_t>(std::size_t(kW) * kH * bpp));
+	std::vector<ImageView> views;
+	for (int f = 0; f < kFrames; f++) {
+		sim::FrameRequest req;
+		req.index = static_cast<std::uint64_t>(f);
+		req.settings.exposure_us = 5000.0 * (f + 1);
+		req.settings.focus = 0.5;
+		renderer.render(req, frames[f].data(), kW * bpp);
+		views.push_back(sixteen_bit
+			? ImageView::gray16(frames[f].data(), kW, kH, kW * 2, 12)
+			: ImageView::gray8(frames[f].data(), kW, kH, kW));
+	}
+	std::unique_ptr<Controller> ctrl = create_controller(algorithm, &error);
+	if (!ctrl) {
+		state.SkipWithError(error.c_str());
+		return;
+	}
+	ExposureLimits limits;
+	ctrl->configure(limits, ExposureSettings{});
+	const MeteringSpec spec;
+	std::uint64_t n = 0;
+	for (auto _ : state) {
+		const int f = static_cast<int>(n % kFrames);
+		FrameContext ctx;
+		ctx.frame = n++;
+		ctx.image = &views[f];
+		ctx.taken_with.exposure_us = 5000.0 * (f + 1);
+		ctx.metering = &spec;
+		ctx.meter = meter(views[f], spec);
+		benchmark::DoNotOptimize(ctrl->process(ctx));
+	}
+	state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+}
+
+#define AE_BENCH_CONTROLLER(name, algorithm)                                          \
+	BENCHMARK_CAPTURE(BM_Controller, name##_gray8_1280x800, algorithm, false)      \
+		->Unit(benchmark::kMicrosecond);                                       \
+	BENCHMARK_CAPTURE(BM_Controller, name##_gray16_1280x800, algorithm, true)      \
+		->Unit(benchmark::kMicrosecond)
+
+AE_BENCH_CONTROLLER(mean, autoexposure::Algorithm::Mean);
+AE_BENCH_CONTROLLER(gamma_linear, autoexposure::Algorithm::GammaLinear);
+AE_BENCH_CONTROLLER(gamma_nonlinear, autoexposure::Algorithm::GammaNonlinear);
+AE_BENCH_CONTROLLER(gradient_ascent, autoexposure::Algorithm::GradientAscent);
+AE_BENCH_CONTROLLER(noise_aware, autoexposure::Algorithm::NoiseAware);
+
 
 /*
  * Each iteration pushes one 1920×1200 GRAY8 frame through autoexposure
