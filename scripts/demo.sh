@@ -16,6 +16,8 @@ export GST_PLUGIN_PATH_1_0="$top/build/gst${GST_PLUGIN_PATH_1_0:+:$GST_PLUGIN_PA
 export GST_REGISTRY_1_0="$top/build/demo-registry.bin"
 
 frames=300
+# The element's settings, for the plot's title (default: algorithm=mean).
+props="${*:-algorithm=mean}"
 illumination="sunset,frames=$frames,stops=8;step,layer=lamp,frame=150,before=0,factor=1"
 
 echo "demo: $frames frames of the simulated camera (10 s at 30 fps) ..."
@@ -30,7 +32,7 @@ set terminal pngcairo size 1200,800 font ",11"
 set output "$out/plot.png"
 set datafile separator ","
 set key autotitle columnhead outside top center horizontal
-set multiplot layout 2,1 title "autoexposure (algorithm=mean) on hdrsimsrc: sunset of 8 stops, lamp on at frame 150"
+set multiplot layout 2,1 title "autoexposure ${props} on hdrsimsrc: sunset of 8 stops, lamp on at frame 150"
 set grid
 set xlabel "frame"
 set ylabel "exposure (ms)"
@@ -49,7 +51,7 @@ plot "$out/demo.csv" using 1:6 with lines lw 2 title "mean", \
 unset multiplot
 GNUPLOT
 
-awk -F, -v target=0.4 '
+awk -F, -v target=0.4 -v props="$props" '
   NR == 1 { next }
   {
     n++; mean[n] = $6; exp_us[n] = $3; gain[n] = $4; pt += $12
@@ -58,7 +60,7 @@ awk -F, -v target=0.4 '
     if (dev <= 0.05) { inband++; if (!first) first = $1 }
   }
   END {
-    printf "autoexposure demo (hdrsimsrc builtin:default, 640x480 GRAY8, 30 fps)\n"
+    printf "autoexposure demo (%s; hdrsimsrc builtin:default, 640x480 GRAY8, 30 fps)\n", props
     printf "  illumination: sunset over %d frames (8 stops), lamp on at frame 150\n", n
     printf "  frames: %d; first within 5%% of target %.2f at frame %d\n", n, target, first
     printf "  frames within 5%% of target: %d of %d (%.0f%%)\n", inband, n, 100 * inband / n
