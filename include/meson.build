@@ -10,6 +10,7 @@ install_headers(
   'autoexposure/controller.h',
   'autoexposure/mean_controller.h',
   'autoexposure/bracket_search.h',
+  'autoexposure/decision_memory.h',
   'autoexposure/gamma_controller.h',
   'autoexposure/camera_response.h',
   'autoexposure/gradient_ascent_controller.h',

@@ -25,12 +25,6 @@ constexpr double kFallbackMean = 0.5;
 /* The search's reference intensity stays where μ^(γ̂−1) is a sane ratio. */
 constexpr double kMinSearchMean = 0.02;
 constexpr double kMaxSearchMean = 0.98;
-/* A bracket narrower than this ratio hands over to the paper's update. */
-/* Consecutive search steps the same way grow at least by this factor. */
-/* Exposure values closer than this (log ratio) count as the same setting. */
-constexpr double kSameSettings = 1e-3;
-/* The element's longest control delay: a decision is repeated no longer. */
-constexpr std::uint64_t kMaxInFlightFrames = 16;
 
 /* Σ c_k t^k (Horner). */
 double poly(const double *c, int terms, double t)
@@ -155,7 +149,7 @@ void GammaController::configure(const ExposureLimits &limits, const ExposureSett
 	(void)start;
 	allocator_ = ExposureAllocator(limits);
 	last_gamma_ = 1.0;
-	decided_ev_us_ = 0.0;
+	decisions_.reset();
 	search_.start(fast_start_ >= 0.5);
 }
 
@@ -267,9 +261,8 @@ ControllerOutput GammaController::process(const FrameContext &frame)
 	 * exposure is still in flight: repeat that decision, so that noise
 	 * cannot split the frames of a control delay into chains that each
 	 * settle somewhere else. */
-	if (decided_ev_us_ > 0.0 && std::fabs(std::log(ev_us / decided_ev_us_)) < kSameSettings &&
-	    frame.frame >= decided_frame_ && frame.frame - decided_frame_ <= kMaxInFlightFrames) {
-		out = decided_;
+	if (const ControllerOutput *repeated = decisions_.repeat(ev_us, frame.frame)) {
+		out = *repeated;
 		out.metric = gradient_information(working_.luma, metric_params_);
 		return out;
 	}
@@ -323,22 +316,8 @@ ControllerOutput GammaController::process(const FrameContext &frame)
 
 	/* Based on what this frame was taken with, like the mean controller:
 	 * frames still in flight repeat the request rather than compound it. */
-	const double wanted_ev_us = ev_us * std::exp(log_step);
-	out.request = allocator_.split(wanted_ev_us, frame.taken_with.focus);
-	out.has_request = true;
-
-	const double got_ev_us = exposure_value_us(out.request);
-	if (out.state == ControllerState::Searching &&
-	    std::fabs(std::log(got_ev_us / wanted_ev_us)) > 1e-3 &&
-	    std::fabs(std::log(got_ev_us / ev_us)) < 1e-3)
-		out.state = ControllerState::Locked; /* pinned at a limit */
-
-	const bool moved = std::fabs(std::log(got_ev_us / ev_us)) >= kSameSettings;
-	decided_ev_us_ = moved ? ev_us : 0.0;
-	if (moved) {
-		decided_ = out;
-		decided_frame_ = frame.frame;
-	}
+	request_exposure_value(allocator_, frame.taken_with, ev_us * std::exp(log_step), &out);
+	decisions_.record(out, ev_us, frame.frame);
 	return out;
 }
 

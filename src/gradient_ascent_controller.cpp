@@ -23,12 +23,8 @@ constexpr float kBlackLevel = 0.02f;
 /* Means below this are black: step up by the cap. */
 constexpr double kBlackMean = 1e-6;
 constexpr double kFallbackMean = 0.5;
-/* A bracket narrower than this ratio hands over to the paper's update. */
-/* Consecutive search steps the same way grow at least by this factor. */
 /* Exposure values closer than this (log ratio) count as the same setting. */
 constexpr double kSameSettings = 1e-3;
-/* The element's longest control delay: a decision is repeated no longer. */
-constexpr std::uint64_t kMaxInFlightFrames = 16;
 /* Tracking steps below this (log ratio, 1 %) are not taken: converged. */
 constexpr double kMinLogStep = 0.01;
 
@@ -201,7 +197,7 @@ void GradientAscentController::configure(const ExposureLimits &limits,
 {
 	(void)start;
 	allocator_ = ExposureAllocator(limits);
-	decided_ev_us_ = 0.0;
+	decisions_.reset();
 	last_ = Analysis{};
 	have_previous_ = false;
 	search_.start(fast_start_ >= 0.5);
@@ -217,9 +213,8 @@ ControllerOutput GradientAscentController::process(const FrameContext &frame)
 	const double ev_us = exposure_value_us(frame.taken_with);
 
 	/* In flight: repeat the decision (see GammaController). */
-	if (decided_ev_us_ > 0.0 && std::fabs(std::log(ev_us / decided_ev_us_)) < kSameSettings &&
-	    frame.frame >= decided_frame_ && frame.frame - decided_frame_ <= kMaxInFlightFrames) {
-		out = decided_;
+	if (const ControllerOutput *repeated = decisions_.repeat(ev_us, frame.frame)) {
+		out = *repeated;
 		out.metric = metric(working_.luma, p_, k_);
 		return out;
 	}
@@ -279,22 +274,8 @@ ControllerOutput GradientAscentController::process(const FrameContext &frame)
 	if (!search_.active() && !fallback)
 		log_step = std::clamp(log_step, -update_log_cap, update_log_cap);
 
-	const double wanted_ev_us = ev_us * std::exp(log_step);
-	out.request = allocator_.split(wanted_ev_us, frame.taken_with.focus);
-	out.has_request = true;
-
-	const double got_ev_us = exposure_value_us(out.request);
-	if (out.state == ControllerState::Searching &&
-	    std::fabs(std::log(got_ev_us / wanted_ev_us)) > 1e-3 &&
-	    std::fabs(std::log(got_ev_us / ev_us)) < 1e-3)
-		out.state = ControllerState::Locked;
-
-	const bool moved = std::fabs(std::log(got_ev_us / ev_us)) >= kSameSettings;
-	decided_ev_us_ = moved ? ev_us : 0.0;
-	if (moved) {
-		decided_ = out;
-		decided_frame_ = frame.frame;
-	}
+	request_exposure_value(allocator_, frame.taken_with, ev_us * std::exp(log_step), &out);
+	decisions_.record(out, ev_us, frame.frame);
 	return out;
 }
 

@@ -1,6 +1,8 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 #include "autoexposure/mean_controller.h"
 
+#include "autoexposure/decision_memory.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -102,14 +104,7 @@ ControllerOutput MeanController::process(const FrameContext &frame)
 	/* Always answer with a request based on what this frame was taken
 	 * with: frames still in flight under an older setting then repeat it
 	 * instead of piling corrections on top of each other. */
-	const double wanted_ev_us = ev_us * std::exp(log_step);
-	out.request = allocator_.split(wanted_ev_us, frame.taken_with.focus);
-	out.has_request = true;
-
-	const double got_ev_us = exposure_value_us(out.request);
-	if (out.state == ControllerState::Searching && std::fabs(std::log(got_ev_us / wanted_ev_us)) > 1e-3 &&
-	    std::fabs(std::log(got_ev_us / ev_us)) < 1e-3)
-		out.state = ControllerState::Locked; /* pinned at a limit */
+	request_exposure_value(allocator_, frame.taken_with, ev_us * std::exp(log_step), &out);
 	return out;
 }
 

@@ -8,6 +8,7 @@ core_sources = files(
   'controller.cpp',
   'mean_controller.cpp',
   'bracket_search.cpp',
+  'decision_memory.cpp',
   'gamma_controller.cpp',
   'camera_response.cpp',
   'gradient_ascent_controller.cpp',

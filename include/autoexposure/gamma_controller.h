@@ -6,6 +6,7 @@
 
 #include "autoexposure/bracket_search.h"
 #include "autoexposure/controller.h"
+#include "autoexposure/decision_memory.h"
 #include "autoexposure/exposure_allocator.h"
 #include "autoexposure/metrics/gradient_information.h"
 #include "autoexposure/metrics/working_image.h"
@@ -74,9 +75,7 @@ private:
 	double last_gamma_ = 1.0;
 	BracketSearch search_; /**< the fast-start search */
 	/* The last decision that moved the exposure, the EV and frame it was made at. */
-	double decided_ev_us_ = 0.0;
-	std::uint64_t decided_frame_ = 0;
-	ControllerOutput decided_;
+	DecisionMemory decisions_;
 
 	/* Tunables (see the parameter table for meaning and range). */
 	double delta_ = 0.06;

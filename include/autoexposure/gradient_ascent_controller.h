@@ -9,6 +9,7 @@
 #include "autoexposure/camera_response.h"
 #include "autoexposure/bracket_search.h"
 #include "autoexposure/controller.h"
+#include "autoexposure/decision_memory.h"
 #include "autoexposure/exposure_allocator.h"
 #include "autoexposure/metrics/working_image.h"
 
@@ -101,9 +102,7 @@ private:
 	Analysis last_;
 
 	BracketSearch search_;
-	double decided_ev_us_ = 0.0;
-	std::uint64_t decided_frame_ = 0;
-	ControllerOutput decided_;
+	DecisionMemory decisions_;
 	/* The last analysed (ln EV, slope) for the secant across a sign change. */
 	bool have_previous_ = false;
 	double previous_log_ev_ = 0.0;
