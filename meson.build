@@ -42,6 +42,18 @@ if not opencv_dep.found()
     compile_args : ['-isystem', opencv_inc])
 endif
 
+# The benchmark tools also count features (FAST, Shi-Tomasi, SIFT), track them
+# (pyramidal KLT) and check the tracks (RANSAC homography); the core does not.
+opencv_bench_libs = []
+foreach m : ['features2d', 'video', 'calib3d']
+  opencv_bench_libs += cxx.find_library('opencv_' + m, required : false)
+endforeach
+opencv_bench_found = true
+foreach l : opencv_bench_libs
+  opencv_bench_found = opencv_bench_found and l.found()
+endforeach
+opencv_bench_dep = declare_dependency(dependencies : [opencv_dep] + opencv_bench_libs)
+
 aravis_dep = dependency('aravis-0.8', required : get_option('aravis'))
 
 plugins_install_dir = join_paths(get_option('libdir'), 'gstreamer-1.0')

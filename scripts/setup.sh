@@ -12,6 +12,7 @@ packages=(
   gstreamer1.0-tools gstreamer1.0-plugins-base gstreamer1.0-plugins-good
   libaravis-dev libusb-1.0-0-dev aravis-tools
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
+  libopencv-features2d-dev libopencv-video-dev libopencv-calib3d-dev
   libapriltag-dev
   libgtest-dev libbenchmark-dev
   gnuplot-nox
