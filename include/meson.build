@@ -19,5 +19,5 @@ install_headers(
   subdir : 'autoexposure')
 install_subdir('autoexposure/metrics', install_dir : get_option('includedir') / 'autoexposure')
 install_subdir('autoexposure/sim', install_dir : get_option('includedir') / 'autoexposure')
-install_headers('gst/autoexposure/frame-settings-meta.h',
+install_headers('gst/autoexposure/frame-settings-meta.h', 'gst/autoexposure/detection-event.h',
   subdir : 'gstreamer-1.0/gst/autoexposure')
