@@ -1,7 +1,8 @@
 # Public helpers other elements and applications link against: the
-# frame-settings meta (and, later, the detection event).
+# frame-settings meta and the detections event.
 gstae_lib = shared_library('gstautoexposure-1.0',
   'frame-settings-meta.c',
+  'detection-event.c',
   c_args : ['-DBUILDING_GST_AUTOEXPOSURE'],
   include_directories : core_inc,
   dependencies : [gst_dep],

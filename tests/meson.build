@@ -44,6 +44,10 @@ element_test = executable('test_autoexposure_element',
 test('test_autoexposure_element', element_test, env : test_env, suite : 'gst',
   timeout : 120, depends : gst_plugin)
 
+detection_event_test = executable('test_detection_event',
+  'gst/test_detection_event.cpp', dependencies : [gst_dep, gstae_dep, gtest_dep])
+test('test_detection_event', detection_event_test, env : test_env, suite : 'gst', timeout : 60)
+
 closed_loop_test = executable('test_closed_loop', 'closedloop/test_closed_loop.cpp',
   dependencies : [gstcheck_dep, gst_dep, dependency('gtest')])
 test('test_closed_loop', closed_loop_test, env : test_env, suite : 'closedloop',
