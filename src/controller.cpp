@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 #include "autoexposure/controller.h"
 
+#include "autoexposure/detection_focus_controller.h"
 #include "autoexposure/gamma_controller.h"
 #include "autoexposure/gradient_ascent_controller.h"
 #include "autoexposure/mean_controller.h"
@@ -53,6 +54,8 @@ std::unique_ptr<Controller> create_controller(Algorithm algorithm, std::string *
 	switch (algorithm) {
 	case Algorithm::Mean:
 		return std::make_unique<MeanController>();
+	case Algorithm::DetectionFocus:
+		return std::make_unique<DetectionFocusController>();
 	case Algorithm::GammaLinear:
 		return std::make_unique<GammaController>(GammaController::Update::Linear);
 	case Algorithm::GammaNonlinear:

@@ -42,9 +42,7 @@ void MeanController::configure(const ExposureLimits &limits, const ExposureSetti
 	(void)start;
 	allocator_ = ExposureAllocator(limits);
 	converged_once_ = false;
-	slope_ = 1.0;
-	last_ev_us_ = 0.0;
-	last_mean_ = 0.0;
+	reset_slope();
 }
 
 /*
@@ -71,10 +69,22 @@ double MeanController::response_slope(double ev_us, double mean)
 	return slope_;
 }
 
+void MeanController::reset_slope()
+{
+	slope_ = 1.0;
+	last_ev_us_ = 0.0;
+	last_mean_ = 0.0;
+}
+
 ControllerOutput MeanController::process(const FrameContext &frame)
 {
+	return step(frame, frame.meter, 1.0);
+}
+
+ControllerOutput MeanController::step(const FrameContext &frame, const MeteringResult &m,
+				      double boost)
+{
 	ControllerOutput out;
-	const MeteringResult &m = frame.meter;
 	out.metric = m.mean;
 	if (m.weight <= 0.0)
 		return out; /* nothing metered: leave the camera alone */
@@ -89,7 +99,9 @@ ControllerOutput MeanController::process(const FrameContext &frame)
 		out.state = ControllerState::Converged;
 		log_step = 0.0;
 	} else {
-		const double k = (fast_start_ >= 0.5 && !converged_once_) ? 1.0 : damping_;
+		const double k = (fast_start_ >= 0.5 && !converged_once_)
+					 ? 1.0
+					 : std::min(1.0, damping_ * boost);
 		if (m.mean <= 1e-6)
 			log_step = max_log_step;
 		else

@@ -7,6 +7,8 @@ core_sources = files(
   'parameters.cpp',
   'controller.cpp',
   'mean_controller.cpp',
+  'target_mask.cpp',
+  'detection_focus_controller.cpp',
   'bracket_search.cpp',
   'decision_memory.cpp',
   'gamma_controller.cpp',

@@ -23,6 +23,7 @@ core_tests = {
   'test_gradient_ascent_controller' : files('core/test_gradient_ascent_controller.cpp'),
   'test_nelder_mead' : files('core/test_nelder_mead.cpp'),
   'test_noise_aware_controller' : files('core/test_noise_aware_controller.cpp'),
+  'test_detection_focus_controller' : files('core/test_detection_focus_controller.cpp'),
   'test_working_image' : files('metrics/test_working_image.cpp'),
   'test_gradient_information' : files('metrics/test_gradient_information.cpp'),
   'test_soft_percentile' : files('metrics/test_soft_percentile.cpp'),

@@ -10,6 +10,7 @@
 #include "autoexposure/image_view.h"
 #include "autoexposure/metering.h"
 #include "autoexposure/parameters.h"
+#include "autoexposure/target_quad.h"
 
 namespace autoexposure {
 
@@ -23,6 +24,7 @@ struct FrameContext {
 	ExposureSettings taken_with;      /**< what this frame was really taken with */
 	const MeteringSpec *metering = nullptr;
 	MeteringResult meter;             /**< metering of @ref image under @ref metering */
+	const TargetList *targets = nullptr; /**< detections still fresh; nullptr or empty: none */
 };
 
 struct ControllerOutput {

@@ -25,6 +25,16 @@ public:
 
 	double target() const { return target_; }
 
+protected:
+	/**
+	 * One step towards the target from metering @p m (whatever region the
+	 * caller weighted), the log error scaled by @p boost (the correction
+	 * per frame is capped at the whole way: k·boost ≤ 1).
+	 */
+	ControllerOutput step(const FrameContext &frame, const MeteringResult &m, double boost);
+	/** Forget the measured response slope (the metered region changed). */
+	void reset_slope();
+
 private:
 	double response_slope(double ev_us, double mean);
 

@@ -1,0 +1,241 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+/*
+ * "Detection area focus" (thesis §3.3): the target mask, E = Σ D·I / Σ D
+ * pinned by hand, the ×5 gain while a target is seen, hold then decay when
+ * it is lost, and a closed loop that exposes a dark target in a bright
+ * frame for the target, not for the frame.
+ */
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "autoexposure/controller.h"
+#include "autoexposure/delayed_settings.h"
+#include "autoexposure/detection_focus_controller.h"
+#include "autoexposure/target_mask.h"
+
+using namespace autoexposure;
+
+namespace {
+
+constexpr int kWidth = 160;
+constexpr int kHeight = 120;
+
+TargetQuad square(double x, double y, double side)
+{
+	TargetQuad q;
+	const double c[8] = {x, y, x + side, y, x + side, y + side, x, y + side};
+	for (int i = 0; i < 8; i++)
+		q.corners[i] = c[i];
+	return q;
+}
+
+/* A 0.6-bright frame with a 0.1-dark square target (fractions 0.4..0.6 across, 0.4..0.6 down),
+ * times the linear brightness @p scale. */
+std::vector<std::uint8_t> scene(double scale)
+{
+	std::vector<std::uint8_t> px(kWidth * kHeight);
+	for (int y = 0; y < kHeight; y++)
+		for (int x = 0; x < kWidth; x++) {
+			const bool in = x >= 64 && x < 96 && y >= 48 && y < 72;
+			const double v = std::min(1.0, (in ? 0.1 : 0.6) * scale);
+			px[y * kWidth + x] = static_cast<std::uint8_t>(std::lround(255.0 * v));
+		}
+	return px;
+}
+
+const TargetList kTarget = {square(0.4, 0.4, 0.2)};
+
+ExposureLimits limits()
+{
+	ExposureLimits l;
+	l.exposure_min_us = 10.0;
+	l.exposure_max_us = 1.0e6;
+	l.gain_min_db = 0.0;
+	l.gain_max_db = 0.0;
+	return l;
+}
+
+ControllerOutput run(Controller &c, std::uint64_t n, const std::vector<std::uint8_t> &px,
+		     const ExposureSettings &taken, const TargetList *targets)
+{
+	static const MeteringSpec spec{};
+	const ImageView view = ImageView::gray8(px.data(), kWidth, kHeight, kWidth);
+	FrameContext ctx;
+	ctx.frame = n;
+	ctx.image = &view;
+	ctx.taken_with = taken;
+	ctx.metering = &spec;
+	ctx.meter = meter(view, spec);
+	ctx.targets = targets;
+	return c.process(ctx);
+}
+
+TEST(TargetMask, WeightedMeanByHand)
+{
+	cv::Mat luma = (cv::Mat_<float>(2, 2) << 0.2f, 0.4f, 0.6f, 0.8f);
+	cv::Mat d1 = (cv::Mat_<float>(2, 2) << 1.f, 0.f, 0.f, 1.f);
+	MeteringResult m = meter_with_mask(luma, d1);
+	EXPECT_NEAR(m.mean, 0.5, 1e-6); /* (0.2 + 0.8) / 2 */
+	EXPECT_NEAR(m.weight, 2.0, 1e-6);
+	cv::Mat d2 = (cv::Mat_<float>(2, 2) << 1.f, 1.f, 1.f, 3.f);
+	EXPECT_NEAR(meter_with_mask(luma, d2).mean, 0.6, 1e-6); /* (0.2+0.4+0.6+2.4) / 6 */
+	cv::Mat zero = cv::Mat::zeros(2, 2, CV_32FC1);
+	EXPECT_EQ(meter_with_mask(luma, zero).weight, 0.0);
+	cv::Mat wrong = cv::Mat::ones(3, 2, CV_32FC1);
+	EXPECT_EQ(meter_with_mask(luma, wrong).weight, 0.0);
+}
+
+TEST(TargetMask, EnlargedBlurredAndClipped)
+{
+	cv::Mat sharp, enlarged, blurred;
+	ASSERT_TRUE(draw_target_mask(kTarget, {1.0, 0.0}, kWidth, kHeight, &sharp));
+	ASSERT_TRUE(draw_target_mask(kTarget, {1.5, 0.0}, kWidth, kHeight, &enlarged));
+	ASSERT_TRUE(draw_target_mask(kTarget, {1.5, 0.25}, kWidth, kHeight, &blurred));
+	/* The quad covers 32×24 px; enlarged by 1.5: 48×36. */
+	EXPECT_NEAR(cv::sum(sharp)[0], 32.0 * 24.0, 32.0 * 24.0 * 0.05);
+	EXPECT_NEAR(cv::sum(enlarged)[0], 48.0 * 36.0, 48.0 * 36.0 * 0.05);
+	EXPECT_NEAR(sharp.at<float>(60, 80), 1.0f, 1e-6);
+	EXPECT_EQ(sharp.at<float>(60, 100), 0.0f);
+	EXPECT_GT(enlarged.at<float>(60, 100), 0.9f);
+	/* Blurring spreads weight past the enlarged edge and keeps the centre near 1. */
+	EXPECT_EQ(enlarged.at<float>(60, 110), 0.0f);
+	EXPECT_GT(blurred.at<float>(60, 110), 0.01f);
+	EXPECT_GT(blurred.at<float>(60, 80), 0.8f);
+	double max_value = 0.0;
+	cv::minMaxLoc(blurred, nullptr, &max_value);
+	EXPECT_LE(max_value, 1.0 + 1e-6);
+
+	cv::Mat outside;
+	EXPECT_FALSE(draw_target_mask({square(1.5, 1.5, 0.2)}, {1.5, 0.25}, kWidth, kHeight, &outside));
+	EXPECT_EQ(cv::countNonZero(outside), 0);
+	EXPECT_TRUE(draw_target_mask({square(0.9, 0.9, 0.2)}, {1.0, 0.0}, kWidth, kHeight, &outside));
+	EXPECT_NEAR(cv::sum(outside)[0], 16.0 * 12.0, 16.0 * 12.0 * 0.1); /* the part inside */
+}
+
+TEST(DetectionFocus, MetersTheTargetNotTheFrame)
+{
+	std::string error;
+	std::unique_ptr<Controller> c = create_controller(Algorithm::DetectionFocus, &error);
+	ASSERT_TRUE(c) << error;
+	EXPECT_STREQ(c->name(), "detection-focus");
+	c->set_target(0.4);
+	const ExposureSettings start{1000.0, 0.0};
+	c->configure(limits(), start);
+	const auto px = scene(1.0);
+
+	/* No detection: the frame is bright (mean ≈ 0.57 > 0.4), exposure goes down. */
+	ControllerOutput plain = run(*c, 0, px, start, nullptr);
+	ASSERT_TRUE(plain.has_request);
+	EXPECT_LT(exposure_value_us(plain.request), 1000.0);
+
+	/* With the dark target (0.1) seen, the masked mean is far below 0.4: exposure goes up. */
+	c->configure(limits(), start);
+	ControllerOutput seen = run(*c, 0, px, start, &kTarget);
+	ASSERT_TRUE(seen.has_request);
+	EXPECT_GT(exposure_value_us(seen.request), 1000.0);
+	EXPECT_LT(seen.metric, 0.35);
+	EXPECT_GT(seen.metric, 0.1);
+}
+
+/* After the fast start, the thesis' ×5: a damped step (k = 0.2) becomes the whole way. */
+TEST(DetectionFocus, DetectionGainMultipliesTheDeviation)
+{
+	const ExposureSettings start{1000.0, 0.0};
+	auto step_ratio = [&](double gain) {
+		DetectionFocusController c;
+		std::string error;
+		ASSERT_TRUE(c.parameters().set({{"fast-start", 0.0}, {"damping", 0.2},
+						{"detection-gain", gain}, {"blur", 0.0},
+						{"enlarge", 1.0}},
+					       &error))
+			<< error;
+		c.set_target(0.2);
+		c.configure(limits(), start);
+		const ControllerOutput out = run(c, 0, scene(1.0), start, &kTarget);
+		ASSERT_TRUE(out.has_request);
+		/* The masked mean is the target's 0.1 (26/255 after rounding). */
+		EXPECT_NEAR(out.metric, 26.0 / 255.0, 0.01);
+		const double expected = std::pow(0.2 / out.metric, std::min(1.0, 0.2 * gain));
+		EXPECT_NEAR(exposure_value_us(out.request) / 1000.0, expected, 0.02 * expected)
+			<< "gain " << gain;
+	};
+	step_ratio(1.0);
+	step_ratio(5.0);
+}
+
+TEST(DetectionFocus, HoldsThenDecaysToTheFrame)
+{
+	DetectionFocusController c;
+	std::string error;
+	ASSERT_TRUE(c.parameters().set({{"hold-frames", 3}, {"decay-frames", 4}}, &error)) << error;
+	c.set_target(0.4);
+	const ExposureSettings start{1000.0, 0.0};
+	c.configure(limits(), start);
+	const auto px = scene(1.0);
+	std::uint64_t n = 0;
+	const ControllerOutput seen = run(c, n++, px, start, &kTarget);
+	ASSERT_TRUE(seen.has_request);
+
+	const TargetList none;
+	for (int i = 0; i < 3; i++) {
+		const ControllerOutput held = run(c, n++, px, start, &none);
+		EXPECT_FALSE(held.has_request) << "hold frame " << i;
+		EXPECT_EQ(held.state, ControllerState::Locked);
+		EXPECT_NEAR(held.metric, seen.metric, 1e-9);
+	}
+	/* Decay: the metered mean climbs from the target's towards the frame's, strictly. */
+	double last = seen.metric;
+	for (int i = 0; i < 4; i++) {
+		const ControllerOutput d = run(c, n++, px, start, nullptr);
+		EXPECT_TRUE(d.has_request);
+		EXPECT_GT(d.metric, last) << "decay frame " << i;
+		last = d.metric;
+	}
+	/* Then the element's own metering: exactly what the mean controller does. */
+	const ControllerOutput after = run(c, n++, px, start, nullptr);
+	const auto view = ImageView::gray8(px.data(), kWidth, kHeight, kWidth);
+	EXPECT_NEAR(after.metric, meter(view, MeteringSpec{}).mean, 1e-9);
+	EXPECT_GT(after.metric, last);
+	EXPECT_TRUE(c.last_mask().empty());
+}
+
+/* Closed loop, latency 3: the dark target ends up at the target brightness,
+ * where mean metering would have left it at a sixth of the frame's. */
+TEST(DetectionFocus, ClosedLoopExposesTheTarget)
+{
+	DetectionFocusController c;
+	c.set_target(0.4);
+	const ExposureSettings start{200.0, 0.0};
+	c.configure(limits(), start);
+	DelayedSettings pipeline(3);
+	pipeline.reset(start);
+	double target_mean = 0.0;
+	for (std::uint64_t n = 0; n < 40; n++) {
+		const ExposureSettings taken = pipeline.in_effect(n);
+		const auto px = scene(exposure_value_us(taken) / 1000.0);
+		const ControllerOutput out = run(c, n, px, taken, &kTarget);
+		target_mean = out.metric;
+		if (out.has_request)
+			pipeline.push(n, out.request);
+	}
+	EXPECT_NEAR(target_mean, 0.4, 0.4 * 0.05);
+}
+
+TEST(DetectionFocus, ParametersAreListedAndChecked)
+{
+	DetectionFocusController c;
+	std::string error;
+	EXPECT_FALSE(c.parameters().set({{"detection-gain", 0.0}}, &error));
+	EXPECT_FALSE(error.empty());
+	EXPECT_FALSE(c.parameters().set({{"hold-frames", -1.0}}, &error));
+	EXPECT_TRUE(c.parameters().set({{"damping", 0.3}, {"enlarge", 2.0}}, &error)) << error;
+}
+
+} // namespace
