@@ -39,6 +39,8 @@
 #include "autoexposure/delayed_settings.h"
 #include "autoexposure/metering.h"
 #include "gst/autoexposure/frame-settings-meta.h"
+#include "detection_store.h"
+#include "gst/autoexposure/detection-event.h"
 #include "image_view_from_buffer.h"
 #include "source_actuator.h"
 
@@ -74,6 +76,7 @@ enum {
   PROP_PARAMETERS,
   PROP_BIT_DEPTH,
   PROP_CRF_FILE,
+  PROP_DETECTION_TIMEOUT,
   N_PROPERTIES
 };
 
@@ -92,6 +95,7 @@ static void reset_stream (AeStream * st);
 #define DEFAULT_TARGET 0.4
 #define DEFAULT_CONTROL_DELAY 2
 #define DEFAULT_MESSAGE_INTERVAL 1
+#define DEFAULT_DETECTION_TIMEOUT (500 * GST_MSECOND)
 
 /* User-visible configuration, guarded by the object lock. */
 struct AeConfig {
@@ -119,6 +123,7 @@ struct AeConfig {
   guint generation = 0;           /* bumped on every change the stream must see */
   guint command_generation = 0;   /* bumped when the application sets exposure/gain/focus */
   guint crf_generation = 0;       /* bumped when a new camera response is loaded */
+  guint64 detection_timeout = DEFAULT_DETECTION_TIMEOUT;
 };
 
 /* State of the streaming thread only. */
@@ -148,6 +153,7 @@ struct AeStream {
   guint applied_crf_generation = 0;
   GstStructure *applied_parameters = nullptr;  /* what the controller was made with */
   gboolean warned_short_buffer = FALSE;
+  guint64 detection_timeout = DEFAULT_DETECTION_TIMEOUT;
 };
 
 static void
@@ -163,6 +169,7 @@ struct _GstAutoexposure {
   AeConfig *config;
   AeStream *stream;
   SourceActuator *actuator;
+  DetectionStore *detections;  /* written from the detector's thread */
 };
 
 G_DEFINE_TYPE (GstAutoexposure, gst_autoexposure, GST_TYPE_BASE_TRANSFORM);
@@ -472,6 +479,10 @@ gst_autoexposure_set_property (GObject * object, guint prop_id, const GValue * v
       c->bit_depth = g_value_get_uint (value);
       notify = TRUE;
       break;
+    case PROP_DETECTION_TIMEOUT:
+      c->detection_timeout = g_value_get_uint64 (value);
+      notify = TRUE;
+      break;
     case PROP_CRF_FILE:{
       /* Loaded here so a bad file is refused at once with the old kept. */
       const gchar *spec = g_value_get_string (value);
@@ -583,6 +594,9 @@ gst_autoexposure_get_property (GObject * object, guint prop_id, GValue * value,
     case PROP_BIT_DEPTH:
       g_value_set_uint (value, c->bit_depth);
       break;
+    case PROP_DETECTION_TIMEOUT:
+      g_value_set_uint64 (value, self->config->detection_timeout);
+      break;
     case PROP_CRF_FILE:
       g_value_set_string (value, c->crf_spec.c_str ());
       break;
@@ -687,6 +701,7 @@ sync_config (GstAutoexposure * self)
   st->target = c->target;
   st->message_interval = c->message_interval;
   st->bit_depth = c->bit_depth;
+  st->detection_timeout = c->detection_timeout;
   st->user_limits = c->limits;
   st->limit_to_frame_period = c->limit_to_frame_period;
   if (st->history.control_delay () != c->control_delay)
@@ -745,6 +760,7 @@ gst_autoexposure_start (GstBaseTransform * trans)
   }
 
   reset_stream (st);
+  self->detections->clear ();
   st->history.reset (commanded);
   post_deferred_warnings (self);
   return TRUE;
@@ -756,7 +772,36 @@ gst_autoexposure_stop (GstBaseTransform * trans)
   GstAutoexposure *self = GST_AUTOEXPOSURE (trans);
   self->actuator->detach ();
   reset_stream (self->stream);
+  self->detections->clear ();
   return TRUE;
+}
+
+/* Detections from a downstream detector; called in the sender's thread. */
+static gboolean
+gst_autoexposure_src_event (GstBaseTransform * trans, GstEvent * event)
+{
+  GstAutoexposure *self = GST_AUTOEXPOSURE (trans);
+
+  if (gst_ae_event_is_detections (event)) {
+    GstAeDetections d;
+    gchar *why = NULL;
+    if (gst_ae_detections_event_parse (event, &d, &why)) {
+      self->detections->update (d);
+      gst_ae_detections_clear (&d);
+    } else {
+      if (self->detections->note_malformed ())
+        GST_ELEMENT_WARNING (self, STREAM, DECODE,
+            ("Ignoring a malformed " GST_AE_DETECTIONS_EVENT_NAME " event: %s. Later ones are "
+                "ignored without a warning.", why), (NULL));
+      else
+        GST_DEBUG_OBJECT (self, "ignoring a malformed detections event: %s", why);
+      g_free (why);
+    }
+    /* Elements further upstream may want the boxes too; they are ours either way. */
+    GST_BASE_TRANSFORM_CLASS (gst_autoexposure_parent_class)->src_event (trans, event);
+    return TRUE;
+  }
+  return GST_BASE_TRANSFORM_CLASS (gst_autoexposure_parent_class)->src_event (trans, event);
 }
 
 static gboolean
@@ -896,7 +941,8 @@ adopt_source_state (GstAutoexposure * self, const AeSourceState & s)
 
 static void
 post_message (GstAutoexposure * self, GstBuffer * buf, const ae::ExposureSettings & taken,
-    const ae::ControllerOutput & out, const ae::MeteringResult & m, guint64 process_ns)
+    const ae::ControllerOutput & out, const ae::MeteringResult & m, guint n_targets,
+    guint64 process_ns)
 {
   GstBaseTransform *trans = GST_BASE_TRANSFORM (self);
   AeStream *st = self->stream;
@@ -919,6 +965,7 @@ post_message (GstAutoexposure * self, GstBuffer * buf, const ae::ExposureSetting
       "mean", G_TYPE_DOUBLE, m.mean,
       "saturated", G_TYPE_DOUBLE, m.saturated_fraction,
       "state", G_TYPE_STRING, ae::controller_state_name (out.state),
+      "targets", G_TYPE_UINT, n_targets,
       "process-time", G_TYPE_UINT64, process_ns, NULL);
   gst_element_post_message (GST_ELEMENT (self),
       gst_message_new_element (GST_OBJECT (self), s));
@@ -956,6 +1003,7 @@ gst_autoexposure_transform_ip (GstBaseTransform * trans, GstBuffer * buf)
 
   ae::ControllerOutput out;
   ae::MeteringResult m;
+  ae::TargetList targets;
   GstMapInfo map;
   if (!gst_buffer_map (buf, &map, GST_MAP_READ)) {
     GST_ELEMENT_WARNING (self, STREAM, FAILED, ("Cannot read a buffer; it passes unmetered."),
@@ -973,8 +1021,15 @@ gst_autoexposure_transform_ip (GstBaseTransform * trans, GstBuffer * buf)
     out.state = ae::ControllerState::Locked;
   } else {
     m = ae::meter (view, st->metering);
+    const GstClockTime now = gst_segment_to_running_time (&trans->segment, GST_FORMAT_TIME,
+        GST_BUFFER_PTS (buf));
+    targets = self->detections->fresh (now, st->detection_timeout);
+    ae::TargetList upstream_targets = targets_from_roi_metas (buf, st->layout.width,
+        st->layout.height);
+    targets.insert (targets.end (), upstream_targets.begin (), upstream_targets.end ());
     if (st->controller && st->prepared) {
       ae::FrameContext ctx;
+      ctx.targets = &targets;
       ctx.frame = st->frame;
       ctx.image = &view;
       ctx.taken_with = taken;
@@ -1016,7 +1071,7 @@ gst_autoexposure_transform_ip (GstBaseTransform * trans, GstBuffer * buf)
     clock_gettime (CLOCK_MONOTONIC, &ts1);
     guint64 ns = (guint64) ((ts1.tv_sec - ts0.tv_sec) * 1000000000LL +
         (ts1.tv_nsec - ts0.tv_nsec));
-    post_message (self, buf, taken, out, m, ns);
+    post_message (self, buf, taken, out, m, (guint) targets.size (), ns);
   }
   st->frame++;
   return GST_FLOW_OK;
@@ -1027,6 +1082,7 @@ gst_autoexposure_finalize (GObject * object)
 {
   GstAutoexposure *self = GST_AUTOEXPOSURE (object);
   delete self->actuator;
+  delete self->detections;
   if (self->config->source)
     gst_object_unref (self->config->source);
   if (self->config->parameters)
@@ -1050,6 +1106,7 @@ gst_autoexposure_init (GstAutoexposure * self)
   self->config->limits.focus_max = FOCUS_RANGE;
   self->stream = new AeStream ();
   self->actuator = new SourceActuator ();
+  self->detections = new DetectionStore ();
   gst_base_transform_set_in_place (GST_BASE_TRANSFORM (self), TRUE);
   gst_base_transform_set_passthrough (GST_BASE_TRANSFORM (self), FALSE);
 }
@@ -1151,6 +1208,11 @@ gst_autoexposure_class_init (GstAutoexposureClass * klass)
       "Inverse camera response for the methods that differentiate through it "
       "(gradient-ascent): a response file (docs/camera-response.md, made by ae-calibrate) or "
       "builtin:linear|gamma|srgb|default; empty: builtin:default (linear)", "", rw_playing);
+  properties[PROP_DETECTION_TIMEOUT] = g_param_spec_uint64 ("detection-timeout",
+      "Detection timeout",
+      "Targets reported by a downstream detector (autoexposure-detections events) are "
+      "dropped when older than this, ns of running time", 0, G_MAXUINT64,
+      DEFAULT_DETECTION_TIMEOUT, rw_playing);
   g_object_class_install_properties (gobject_class, N_PROPERTIES, properties);
 
   gst_element_class_set_static_metadata (element_class, "Auto exposure",
@@ -1165,6 +1227,7 @@ gst_autoexposure_class_init (GstAutoexposureClass * klass)
   trans_class->set_caps = GST_DEBUG_FUNCPTR (gst_autoexposure_set_caps);
   trans_class->accept_caps = GST_DEBUG_FUNCPTR (gst_autoexposure_accept_caps);
   trans_class->transform_ip = GST_DEBUG_FUNCPTR (gst_autoexposure_transform_ip);
+  trans_class->src_event = GST_DEBUG_FUNCPTR (gst_autoexposure_src_event);
 
   gst_type_mark_as_plugin_api (GST_TYPE_AUTOEXPOSURE_ALGORITHM, (GstPluginAPIFlags) 0);
   gst_type_mark_as_plugin_api (GST_TYPE_AUTOEXPOSURE_METERING, (GstPluginAPIFlags) 0);

@@ -49,6 +49,12 @@ detection_event_test = executable('test_detection_event',
   'gst/test_detection_event.cpp', dependencies : [gst_dep, gstae_dep, gtest_dep])
 test('test_detection_event', detection_event_test, env : test_env, suite : 'gst', timeout : 60)
 
+detections_test = executable('test_autoexposure_detections',
+  'gst/test_autoexposure_detections.cpp', 'gst/test_camera_object.c',
+  dependencies : [gstcheck_dep, gst_dep, gstvideo_dep, gstae_dep, dependency('gtest')])
+test('test_autoexposure_detections', detections_test, env : test_env, suite : 'gst',
+  timeout : 120, depends : gst_plugin)
+
 closed_loop_test = executable('test_closed_loop', 'closedloop/test_closed_loop.cpp',
   dependencies : [gstcheck_dep, gst_dep, dependency('gtest')])
 test('test_closed_loop', closed_loop_test, env : test_env, suite : 'closedloop',

@@ -1,0 +1,301 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+/* autoexposure and a detector: autoexposure-detections events from
+ * downstream (also through queue ! videoconvert ! tee), ROI metas from
+ * upstream, ageing out, malformed events, and detection-focus metering the
+ * reported target. */
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <gst/check/gstharness.h>
+#include <gst/gst.h>
+#include <gst/video/video.h>
+#include <gtest/gtest.h>
+
+#include "gst/autoexposure/detection-event.h"
+#include "test_camera_object.h"
+
+namespace {
+
+constexpr int kWidth = 64;
+constexpr int kHeight = 48;
+const char *kGray8Caps = "video/x-raw,format=GRAY8,width=64,height=48,framerate=30/1";
+constexpr guint kDetectionFocus = 1;
+
+/* A bright frame (200) with a dark 16×12 square (20) at (24, 18). */
+GstBuffer *
+target_frame (guint64 index)
+{
+  GstBuffer *b = gst_buffer_new_allocate (nullptr, kWidth * kHeight, nullptr);
+  GstMapInfo map;
+  gst_buffer_map (b, &map, GST_MAP_WRITE);
+  for (int y = 0; y < kHeight; y++)
+    for (int x = 0; x < kWidth; x++)
+      map.data[y * kWidth + x] = (x >= 24 && x < 40 && y >= 18 && y < 30) ? 20 : 200;
+  gst_buffer_unmap (b, &map);
+  GST_BUFFER_PTS (b) = index * GST_SECOND / 30;
+  GST_BUFFER_DURATION (b) = GST_SECOND / 30;
+  return b;
+}
+
+/* The dark square as the detector reports it, in a frame of @scale × our size. */
+GstEvent *
+square_event (GstClockTime running_time, double scale = 1.0)
+{
+  GstAeDetectionBox box = { { 24, 18, 40, 18, 40, 30, 24, 30 }, 0.8, 5 };
+  for (double &c : box.corners)
+    c *= scale;
+  GstAeDetections d = { running_time, running_time, (guint) (kWidth * scale),
+    (guint) (kHeight * scale), 1, &box };
+  return gst_ae_detections_event_new (&d);
+}
+
+class DetectionsTest : public ::testing::Test
+{
+protected:
+  void SetUp () override
+  {
+    h_ = gst_harness_new ("autoexposure");
+    ASSERT_NE (h_, nullptr);
+    bus_ = gst_bus_new ();
+    gst_element_set_bus (h_->element, bus_);
+    cam_ = TEST_CAMERA (g_object_new (TEST_TYPE_CAMERA, NULL));
+    gst_object_ref_sink (cam_);
+    g_object_set (h_->element, "source", cam_, "algorithm", kDetectionFocus, NULL);
+    gst_harness_set_src_caps_str (h_, kGray8Caps);
+  }
+  void TearDown () override
+  {
+    gst_harness_teardown (h_);
+    gst_object_unref (cam_);
+    while (GstMessage * m = gst_bus_pop (bus_))
+      gst_message_unref (m);
+    gst_object_unref (bus_);
+  }
+
+  struct Report {
+    guint targets = 0;
+    double metric = 0.0;
+    double mean = 0.0;
+    std::string state;
+  };
+
+  /* Pushes frame @index (optionally changed by @edit) and returns what its message said. */
+  Report push (guint64 index, void (*edit) (GstBuffer *) = nullptr)
+  {
+    GstBuffer *b = target_frame (index);
+    if (edit)
+      edit (b);
+    EXPECT_EQ (gst_harness_push (h_, b), GST_FLOW_OK);
+    gst_buffer_unref (gst_harness_pull (h_));
+    Report r;
+    drain (&r);
+    return r;
+  }
+
+  /* Takes every message off the bus: the report of the last autoexposure
+   * message into @r, warnings counted (gst_bus_pop_filtered would drop them). */
+  void drain (Report * r = nullptr)
+  {
+    while (GstMessage * m = gst_bus_pop (bus_)) {
+      const GstStructure *s = gst_message_get_structure (m);
+      if (GST_MESSAGE_TYPE (m) == GST_MESSAGE_WARNING) {
+        GError *err = nullptr;
+        gst_message_parse_warning (m, &err, nullptr);
+        last_warning_ = err->message;
+        g_error_free (err);
+        warnings_++;
+      } else if (r && GST_MESSAGE_TYPE (m) == GST_MESSAGE_ELEMENT
+          && gst_structure_has_name (s, "autoexposure")) {
+        EXPECT_TRUE (gst_structure_get_uint (s, "targets", &r->targets));
+        gst_structure_get_double (s, "metric", &r->metric);
+        gst_structure_get_double (s, "mean", &r->mean);
+        const gchar *state = gst_structure_get_string (s, "state");
+        r->state = state ? state : "";
+      }
+      gst_message_unref (m);
+    }
+  }
+
+  guint warnings ()
+  {
+    drain ();
+    const guint n = warnings_;
+    warnings_ = 0;
+    return n;
+  }
+
+  /* Frames until the worker has read the camera and the controller runs
+   * (until then every frame reports "locked"); returns the next index. */
+  guint64 warm_up ()
+  {
+    guint64 i = 0;
+    for (; i < 400; i++) {
+      if (push (i).state != "locked")
+        return i + 1;
+      g_usleep (2000);
+    }
+    ADD_FAILURE () << "the controller never started";
+    return i;
+  }
+
+  GstHarness *h_ = nullptr;
+  GstBus *bus_ = nullptr;
+  TestCamera *cam_ = nullptr;
+  std::string last_warning_;
+  guint warnings_ = 0;
+};
+
+TEST_F (DetectionsTest, EventTargetIsMeteredByDetectionFocus)
+{
+  guint64 n = warm_up ();
+  Report before = push (n++);
+  EXPECT_EQ (before.targets, 0u);
+  /* Without a target, detection-focus meters the frame like mean. */
+  EXPECT_NEAR (before.metric, before.mean, 1e-9);
+
+  ASSERT_TRUE (gst_harness_push_upstream_event (h_, square_event (n * GST_SECOND / 30)));
+  Report seen = push (n);
+  EXPECT_EQ (seen.targets, 1u);
+  /* The masked mean sits near the dark square's 20/255, far below the frame's. */
+  EXPECT_LT (seen.metric, 0.5 * seen.mean);
+  EXPECT_GT (seen.metric, 20.0 / 255.0 - 1e-6);
+}
+
+TEST_F (DetectionsTest, BoxesFromAScaledFrameMeterTheSamePlace)
+{
+  guint64 n = warm_up ();
+  ASSERT_TRUE (gst_harness_push_upstream_event (h_, square_event (n * GST_SECOND / 30)));
+  const Report same = push (n++);
+  EXPECT_LT (same.metric, 0.5 * same.mean);
+  /* A detector behind videoscale ×2 reports corners in its own pixels. */
+  ASSERT_TRUE (gst_harness_push_upstream_event (h_, square_event (n * GST_SECOND / 30, 2.0)));
+  const double scaled = push (n).metric;
+  EXPECT_NEAR (scaled, same.metric, 0.01);
+}
+
+TEST_F (DetectionsTest, StaleBoxesAgeOutAndEmptyEventsClear)
+{
+  g_object_set (h_->element, "detection-timeout", (guint64) (100 * GST_MSECOND), NULL);
+  push (0);
+  ASSERT_TRUE (gst_harness_push_upstream_event (h_, square_event (0)));
+  EXPECT_EQ (push (1).targets, 1u);  /* 33 ms after the detection */
+  EXPECT_EQ (push (3).targets, 1u);  /* 100 ms */
+  EXPECT_EQ (push (4).targets, 0u);  /* 133 ms: gone */
+  EXPECT_EQ (push (5).targets, 0u);
+
+  ASSERT_TRUE (gst_harness_push_upstream_event (h_, square_event (5 * GST_SECOND / 30)));
+  EXPECT_EQ (push (6).targets, 1u);
+  GstAeDetections none = { 6 * GST_SECOND / 30, 6 * GST_SECOND / 30, kWidth, kHeight, 0,
+    nullptr };
+  ASSERT_TRUE (gst_harness_push_upstream_event (h_, gst_ae_detections_event_new (&none)));
+  EXPECT_EQ (push (7).targets, 0u);  /* the detector looked and found nothing */
+}
+
+TEST_F (DetectionsTest, MalformedEventsAreIgnoredWithOneWarning)
+{
+  push (0);
+  warnings ();  /* whatever start-up said */
+  ASSERT_TRUE (gst_harness_push_upstream_event (h_, square_event (0)));
+  EXPECT_EQ (push (1).targets, 1u);
+
+  const char *bad[] = {
+    "autoexposure-detections, frame-width=(uint)64, frame-height=(uint)48, "
+        "boxes=< [box, corners=< 1.0, 2.0, 30.0, 2.0, 30.0, nan, 1.0, 40.0 >] >",
+    "autoexposure-detections, frame-width=(uint)64, frame-height=(uint)48, "
+        "boxes=< [box, corners=< 100.0, 2.0, 130.0, 2.0, 130.0, 40.0, 100.0, 40.0 >] >",
+    "autoexposure-detections, frame-width=(uint)64, boxes=<>",
+  };
+  for (const char *text : bad) {
+    GstStructure *s = gst_structure_from_string (text, nullptr);
+    ASSERT_NE (s, nullptr) << text;
+    gst_harness_push_upstream_event (h_, gst_event_new_custom (GST_EVENT_CUSTOM_UPSTREAM, s));
+  }
+  /* The good boxes stay: a bad event changes nothing. */
+  EXPECT_EQ (push (2).targets, 1u);
+  EXPECT_EQ (warnings (), 1u);
+  EXPECT_NE (last_warning_.find ("malformed"), std::string::npos) << last_warning_;
+}
+
+TEST_F (DetectionsTest, RoiMetaOnTheInputIsATarget)
+{
+  guint64 n = warm_up ();
+  Report r = push (n++, [](GstBuffer * b) {
+    gst_buffer_add_video_region_of_interest_meta (b, "apriltag", 24, 18, 16, 12);
+  });
+  EXPECT_EQ (r.targets, 1u);
+  EXPECT_LT (r.metric, 0.5 * r.mean);
+  /* A meta wholly outside the frame is not. */
+  r = push (n, [](GstBuffer * b) {
+    gst_buffer_add_video_region_of_interest_meta (b, "apriltag", 100, 100, 16, 12);
+  });
+  EXPECT_EQ (r.targets, 0u);
+}
+
+/* The event of a detector behind queue ! videoconvert ! tee reaches autoexposure. */
+TEST (DetectionsPipeline, EventTravelsThroughQueueVideoconvertTee)
+{
+  const gchar *system_dir = g_getenv ("GST_PLUGIN_SYSTEM_DIR");
+  if (system_dir)
+    gst_registry_scan_path (gst_registry_get (), system_dir);
+  GstElementFactory *vc = gst_element_factory_find ("videoconvert");
+  if (!vc)
+    GTEST_SKIP () << "videoconvert (gstreamer1.0-plugins-base) is not installed";
+  gst_object_unref (vc);
+
+  GError *error = nullptr;
+  GstElement *pipeline = gst_parse_launch ("appsrc name=src is-live=false format=time "
+      "caps=\"video/x-raw,format=GRAY8,width=64,height=48,framerate=30/1\" ! "
+      "autoexposure name=ae algorithm=detection-focus ! queue ! videoconvert ! tee name=t ! "
+      "queue ! fakesink name=sink sync=false", &error);
+  ASSERT_NE (pipeline, nullptr) << (error ? error->message : "");
+  GstElement *src = gst_bin_get_by_name (GST_BIN (pipeline), "src");
+  GstElement *sink = gst_bin_get_by_name (GST_BIN (pipeline), "sink");
+  GstBus *bus = gst_element_get_bus (pipeline);
+  ASSERT_NE (gst_element_set_state (pipeline, GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
+
+  auto push_and_report = [&](guint64 index) -> guint {
+    GstFlowReturn ret;
+    g_signal_emit_by_name (src, "push-buffer", target_frame (index), &ret);
+    EXPECT_EQ (ret, GST_FLOW_OK);
+    /* Wait (bounded) for this frame's message. */
+    guint targets = G_MAXUINT;
+    for (int tries = 0; tries < 100 && targets == G_MAXUINT; tries++) {
+      GstMessage *m = gst_bus_timed_pop_filtered (bus, 50 * GST_MSECOND, GST_MESSAGE_ELEMENT);
+      if (!m)
+        continue;
+      const GstStructure *s = gst_message_get_structure (m);
+      guint64 frame = 0;
+      if (gst_structure_has_name (s, "autoexposure")
+          && gst_structure_get_uint64 (s, "frame", &frame) && frame == index)
+        gst_structure_get_uint (s, "targets", &targets);
+      gst_message_unref (m);
+    }
+    return targets;
+  };
+
+  EXPECT_EQ (push_and_report (0), 0u);
+  /* Let frame 0 reach the sink so the upstream path is linked and flowing. */
+  g_usleep (50000);
+  GstPad *sinkpad = gst_element_get_static_pad (sink, "sink");
+  EXPECT_TRUE (gst_pad_push_event (sinkpad, square_event (0)));
+  gst_object_unref (sinkpad);
+  EXPECT_EQ (push_and_report (1), 1u);
+
+  gst_element_set_state (pipeline, GST_STATE_NULL);
+  gst_object_unref (bus);
+  gst_object_unref (src);
+  gst_object_unref (sink);
+  gst_object_unref (pipeline);
+}
+
+}  // namespace
+
+int
+main (int argc, char **argv)
+{
+  gst_init (&argc, &argv);
+  ::testing::InitGoogleTest (&argc, argv);
+  return RUN_ALL_TESTS ();
+}
