@@ -54,6 +54,14 @@ foreach l : opencv_bench_libs
 endforeach
 opencv_bench_dep = declare_dependency(dependencies : [opencv_dep] + opencv_bench_libs)
 
+# AprilTag 3: the apriltag element and the simulator's tag patterns. The
+# image helpers (image_u8_destroy) live in the library's -utils part.
+apriltag_dep = dependency('apriltag', required : false)
+if apriltag_dep.found()
+  apriltag_dep = declare_dependency(dependencies : [apriltag_dep,
+    cxx.find_library('apriltag-utils', required : false)])
+endif
+
 aravis_dep = dependency('aravis-0.8', required : get_option('aravis'))
 
 plugins_install_dir = join_paths(get_option('libdir'), 'gstreamer-1.0')

@@ -46,6 +46,10 @@
 #include "autoexposure/sim/frame_renderer.h"
 #include "autoexposure/sim/illumination_script.h"
 #include "autoexposure/sim/motion_path.h"
+#include "autoexposure/sim/target_script.h"
+#ifdef HAVE_APRILTAG
+#include "autoexposure/tags/apriltag_pattern.h"
+#endif
 #include "autoexposure/sim/scene_source.h"
 #include "autoexposure/sim/sensor_model.h"
 #include "gst/autoexposure/frame-settings-meta.h"
@@ -62,6 +66,7 @@ GST_DEBUG_CATEGORY_STATIC (gst_hdr_sim_src_debug);
 #define DEFAULT_CONTROL_DELAY 1
 #define DEFAULT_ILLUMINATION "constant"
 #define DEFAULT_MOTION "none"
+#define DEFAULT_TARGET "none"
 #define DEFAULT_SEED 0
 #define DEFAULT_BIT_DEPTH 12
 #define DEFAULT_RESPONSE GST_HDR_SIM_SRC_RESPONSE_LINEAR
@@ -92,10 +97,38 @@ enum
   PROP_READ_NOISE,
   PROP_RADIANCE_SCALE,
   PROP_IS_LIVE,
+  PROP_TARGET,
   N_PROPERTIES
 };
 
 static GParamSpec *properties[N_PROPERTIES];
+
+/* The target property: its script and the pattern it draws, loaded when set
+ * so an unknown id is refused at once. */
+struct SimTarget
+{
+  sim::TargetScript script;
+  sim::TargetPattern pattern;
+
+  static bool parse (const std::string & text, SimTarget * out, std::string * error)
+  {
+    SimTarget t;
+    if (!sim::TargetScript::parse (text, &t.script, error))
+      return false;
+    if (t.script.active ()) {
+#ifdef HAVE_APRILTAG
+      if (!autoexposure::tags::apriltag_pattern (t.script.family (), t.script.id (),
+              &t.pattern, error))
+        return false;
+#else
+      *error = "this build has no AprilTag library to draw tags with";
+      return false;
+#endif
+    }
+    *out = t;
+    return true;
+  }
+};
 
 /* C++ members, kept out of the zero-initialised GObject instance. */
 struct HdrSimState
@@ -105,10 +138,12 @@ struct HdrSimState
       std::make_shared<sim::IlluminationScript> ();
   std::shared_ptr<const sim::MotionPath> motion =
       std::make_shared<sim::MotionPath> ();
+  std::shared_ptr<const SimTarget> target = std::make_shared<SimTarget> ();
 
   /* Streaming thread only. */
   std::unique_ptr<sim::FrameRenderer> renderer;
   std::shared_ptr<const sim::IlluminationScript> applied_illumination;
+  std::shared_ptr<const SimTarget> applied_target;
   autoexposure::DelayedSettings delayed { DEFAULT_CONTROL_DELAY };
 };
 
@@ -124,6 +159,7 @@ struct _GstHdrSimSrc
   guint control_delay;
   gchar *illumination;
   gchar *motion;
+  gchar *target;
   guint seed;
   gint bit_depth;
   GstHdrSimSrcResponse response;
@@ -289,6 +325,10 @@ gst_hdr_sim_src_set_property (GObject * object, guint prop_id,
       changed = set_script (self, value, "motion", DEFAULT_MOTION,
           &self->motion, &self->state->motion);
       break;
+    case PROP_TARGET:
+      changed = set_script (self, value, "target", DEFAULT_TARGET,
+          &self->target, &self->state->target);
+      break;
     case PROP_SEED:
       GST_OBJECT_LOCK (self);
       changed = self->seed != g_value_get_uint (value);
@@ -364,6 +404,9 @@ gst_hdr_sim_src_get_property (GObject * object, guint prop_id,
     case PROP_MOTION:
       g_value_set_string (value, self->motion);
       break;
+    case PROP_TARGET:
+      g_value_set_string (value, self->target);
+      break;
     case PROP_SEED:
       g_value_set_uint (value, self->seed);
       break;
@@ -397,6 +440,7 @@ gst_hdr_sim_src_finalize (GObject * object)
   g_free (self->scene);
   g_free (self->illumination);
   g_free (self->motion);
+  g_free (self->target);
   delete self->state;
 
   G_OBJECT_CLASS (parent_class)->finalize (object);
@@ -694,6 +738,7 @@ struct FrameSnapshot
   sim::SensorParameters sensor;
   std::shared_ptr<const sim::IlluminationScript> illumination;
   std::shared_ptr<const sim::MotionPath> motion;
+  std::shared_ptr<const SimTarget> target;
   guint seed;
   guint control_delay;
 };
@@ -714,10 +759,30 @@ gst_hdr_sim_src_snapshot (GstHdrSimSrc * self)
   s.sensor.response = to_response_curve (self->response);
   s.illumination = self->state->illumination;
   s.motion = self->state->motion;
+  s.target = self->state->target;
   s.seed = self->seed;
   s.control_delay = self->control_delay;
   GST_OBJECT_UNLOCK (self);
   return s;
+}
+
+/* Ground truth for benchmarks: where the target's outline is in frame @n. */
+static void
+post_target_truth (GstHdrSimSrc * self, guint64 n, GstClockTime pts, const double corners[8])
+{
+  GValue array = G_VALUE_INIT;
+  g_value_init (&array, GST_TYPE_ARRAY);
+  for (int i = 0; i < 8; i++) {
+    GValue v = G_VALUE_INIT;
+    g_value_init (&v, G_TYPE_DOUBLE);
+    g_value_set_double (&v, corners[i]);
+    gst_value_array_append_and_take_value (&array, &v);
+  }
+  GstStructure *s = gst_structure_new ("hdrsimsrc-target",
+      "frame", G_TYPE_UINT64, n, "timestamp", G_TYPE_UINT64, (guint64) pts, NULL);
+  gst_structure_take_value (s, "corners", &array);
+  gst_element_post_message (GST_ELEMENT (self),
+      gst_message_new_element (GST_OBJECT (self), s));
 }
 
 static GstFlowReturn
@@ -785,6 +850,10 @@ gst_hdr_sim_src_create (GstPushSrc * psrc, GstBuffer ** outbuf)
       st->applied_illumination = snap.illumination;
     }
     r.set_motion (*snap.motion);
+    if (snap.target != st->applied_target) {
+      r.set_target (snap.target->script, snap.target->pattern);
+      st->applied_target = snap.target;
+    }
     r.set_seed (snap.seed);
     r.render (request, (guint8 *) GST_VIDEO_FRAME_PLANE_DATA (&frame, 0),
         GST_VIDEO_FRAME_PLANE_STRIDE (&frame, 0));
@@ -815,6 +884,10 @@ gst_hdr_sim_src_create (GstPushSrc * psrc, GstBuffer ** outbuf)
   /* GRAY16_LE caps do not say how many of the 16 bits are used; the meta does. */
   if (meta)
     meta->bit_depth = (guint) st->renderer->sensor ().parameters ().bit_depth;
+
+  double corners[8];
+  if (st->renderer->target_corners (n, corners))
+    post_target_truth (self, n, pts, corners);
 
   self->n_frames = n + 1;
   *outbuf = buf;
@@ -897,7 +970,7 @@ gst_hdr_sim_src_class_init (GstHdrSimSrcClass * klass)
   properties[PROP_ILLUMINATION] = g_param_spec_string ("illumination",
       "Illumination",
       "Light script: terms 'name,key=value,...' joined by ';', each taking "
-      "layer=daylight|lamp|all (default all; sunset: daylight), frames "
+      "layer=daylight|lamp|target|all (default all; sunset: daylight), frames "
       "counted from start. constant[,factor=F]; "
       "ramp,to=B,frames=N[,from=A][,start=S]; step,frame=K,factor=F[,before=A]; "
       "sunset,frames=N[,stops=8][,start=S] (smooth fall by S stops); "
@@ -915,6 +988,22 @@ gst_hdr_sim_src_class_init (GstHdrSimSrcClass * klass)
       "'none' or 'pan[,speed=PX_PER_FRAME][,width=W]': the frame is a window "
       "moving back and forth over a scene W (default 1.5) times as wide, "
       "speed (default 2) output pixels per frame", DEFAULT_MOTION, playing);
+
+  /**
+   * GstHdrSimSrc:target:
+   *
+   * An AprilTag in front of the scene, with its own light (illumination
+   * layer "target"). While one is set, an element message "hdrsimsrc-target"
+   * gives each frame's ground truth: its outline's corners in pixels.
+   */
+  properties[PROP_TARGET] = g_param_spec_string ("target", "Target",
+      "'none' or 'tag[,family=tag36h11][,id=0][,x=0.5][,y=0.5][,size=0.25][,from=S0]"
+      "[,start=K][,frames=100][,angle=DEG][,irradiance=0.25][,black=0.03][,white=0.8]': "
+      "a tag centred at x,y (fractions of the frame), size its side as a fraction of the "
+      "frame height (growing from S0 over frames N from frame K: an approach), lit with "
+      "irradiance (scene units; the scene's median is 0.18) times the illumination "
+      "layer 'target'. Posts 'hdrsimsrc-target' messages with the ground-truth corners",
+      DEFAULT_TARGET, playing);
 
   /**
    * GstHdrSimSrc:seed:
@@ -1016,6 +1105,7 @@ gst_hdr_sim_src_init (GstHdrSimSrc * self)
   self->control_delay = DEFAULT_CONTROL_DELAY;
   self->illumination = g_strdup (DEFAULT_ILLUMINATION);
   self->motion = g_strdup (DEFAULT_MOTION);
+  self->target = g_strdup (DEFAULT_TARGET);
   self->seed = DEFAULT_SEED;
   self->bit_depth = DEFAULT_BIT_DEPTH;
   self->response = DEFAULT_RESPONSE;

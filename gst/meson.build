@@ -22,6 +22,9 @@ plugin_cpp_args = ['-DPACKAGE="autoexposure"', '-DVERSION="@0@"'.format(meson.pr
 if aravis_dep.found()
   plugin_cpp_args += ['-DHAVE_ARAVIS=1']
 endif
+if apriltag_dep.found()
+  plugin_cpp_args += ['-DHAVE_APRILTAG=1']
+endif
 
 gst_plugin = library('gstautoexposure',
   'plugin.cpp',
@@ -31,6 +34,7 @@ gst_plugin = library('gstautoexposure',
   'image_view_from_buffer.cpp',
   'gsthdrsimsrc.cpp',
   cpp_args : plugin_cpp_args,
-  dependencies : [core_dep, gstae_dep, gst_dep, gstbase_dep, gstvideo_dep, aravis_dep],
+  dependencies : [core_dep, gstae_dep, gst_dep, gstbase_dep, gstvideo_dep, aravis_dep,
+    tags_dep],
   install : true,
   install_dir : gst_dep.get_variable('pluginsdir'))

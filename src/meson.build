@@ -45,6 +45,8 @@ core_dep = declare_dependency(link_with : core_lib,
   include_directories : core_inc,
   dependencies : [opencv_dep, thread_dep])
 
+subdir('tags')
+
 pkg = import('pkgconfig')
 pkg.generate(core_lib,
   name : 'autoexposure',

@@ -2,11 +2,13 @@
 #include "autoexposure/sim/frame_renderer.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include <opencv2/core.hpp>
 
 #include "autoexposure/sim/defocus_blur.h"
+#include "autoexposure/sim/illumination_script.h"
 #include "autoexposure/sim/radiance_statistics.h"
 
 namespace autoexposure::sim {
@@ -52,6 +54,86 @@ void FrameRenderer::set_motion(const MotionPath &motion)
 	if (motion.overscan() != motion_.overscan())
 		layers_.clear();
 	motion_ = motion;
+}
+
+void FrameRenderer::set_target(const TargetScript &script, const TargetPattern &pattern)
+{
+	target_ = script;
+	pattern_ = pattern;
+	if (!target_.active() || pattern_.cells.empty() || pattern_.cells.type() != CV_8UC1 ||
+	    pattern_.cells.rows != pattern_.cells.cols) {
+		target_ = TargetScript();
+		pattern_ = TargetPattern();
+	}
+	target_rect_ = cv::Rect();
+}
+
+bool FrameRenderer::target_corners(std::uint64_t frame, double out[8]) const
+{
+	if (!target_.active())
+		return false;
+	target_.corners(frame, format_.width, format_.height, pattern_.border_inset, out);
+	return true;
+}
+
+/*
+ * Coverage and radiance of the target over the pixels its square touches,
+ * 4×4 samples a pixel so a tag only ten pixels wide is drawn as a camera
+ * would integrate it.
+ */
+void FrameRenderer::draw_target(const FrameRequest &request)
+{
+	target_rect_ = cv::Rect();
+	if (!target_.active())
+		return;
+	const TargetPose p = target_.pose(request.index, format_.width, format_.height);
+	const double reach = p.side_px * 0.7072; /* half diagonal */
+	const cv::Rect all(0, 0, format_.width, format_.height);
+	const int x0 = static_cast<int>(std::floor(p.centre_x - reach));
+	const int y0 = static_cast<int>(std::floor(p.centre_y - reach));
+	const int x1 = static_cast<int>(std::ceil(p.centre_x + reach));
+	const int y1 = static_cast<int>(std::ceil(p.centre_y + reach));
+	const cv::Rect r = cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1) & all;
+	if (r.empty() || p.side_px <= 0.0)
+		return;
+
+	const double exposure_s = request.settings.exposure_us * 1e-6;
+	const double light = target_.irradiance() *
+			     illumination_.factor(kLayerTarget, request.index, request.time_s,
+						  exposure_s);
+	const int cells = pattern_.cells.cols;
+	const double c = std::cos(p.angle_rad), s = std::sin(p.angle_rad);
+	const double to_cells = cells / p.side_px;
+	const double black = target_.black(), span = target_.white() - target_.black();
+	constexpr int kSub = 4;
+
+	target_alpha_.create(r.height, r.width, CV_32FC1);
+	target_radiance_.create(r.height, r.width, CV_32FC1);
+	for (int y = 0; y < r.height; y++) {
+		float *alpha = target_alpha_.ptr<float>(y);
+		float *radiance = target_radiance_.ptr<float>(y);
+		for (int x = 0; x < r.width; x++) {
+			int hits = 0;
+			double reflectance = 0.0;
+			for (int sy = 0; sy < kSub; sy++) {
+				const double dy = r.y + y + (sy + 0.5) / kSub - p.centre_y;
+				for (int sx = 0; sx < kSub; sx++) {
+					const double dx = r.x + x + (sx + 0.5) / kSub - p.centre_x;
+					const double u = (c * dx - s * dy) * to_cells + cells / 2.0;
+					const double v = (s * dx + c * dy) * to_cells + cells / 2.0;
+					if (u < 0.0 || v < 0.0 || u >= cells || v >= cells)
+						continue;
+					hits++;
+					reflectance += black + span * pattern_.cells.at<std::uint8_t>(
+									static_cast<int>(v), static_cast<int>(u)) /
+								       255.0;
+				}
+			}
+			alpha[x] = static_cast<float>(hits) / (kSub * kSub);
+			radiance[x] = hits ? static_cast<float>(light * reflectance / hits) : 0.0f;
+		}
+	}
+	target_rect_ = r;
 }
 
 std::size_t FrameRenderer::row_bytes() const
@@ -108,6 +190,7 @@ void FrameRenderer::render(const FrameRequest &request, std::uint8_t *data,
 		factors.push_back(static_cast<float>(f));
 	}
 
+	draw_target(request);
 	const int range = layers_.empty() ? 0 : layers_[0].base.cols - format_.width;
 	const int crop_x = motion_.crop_x(request.index, range);
 
@@ -139,6 +222,16 @@ void FrameRenderer::render_rows(int y_begin, int y_end, const FrameRequest &requ
 			const float f = factors[l];
 			for (int i = 0; i < n; i++)
 				row[i] += f * src[i];
+		}
+
+		if (y >= target_rect_.y && y < target_rect_.y + target_rect_.height) {
+			const float *alpha = target_alpha_.ptr<float>(y - target_rect_.y);
+			const float *radiance = target_radiance_.ptr<float>(y - target_rect_.y);
+			for (int x = 0; x < target_rect_.width; x++) {
+				float *px = row.data() + (target_rect_.x + x) * channels;
+				for (int ch = 0; ch < channels; ch++)
+					px[ch] += alpha[x] * (radiance[x] - px[ch]);
+			}
 		}
 
 		std::uint8_t *out = data + y * stride_bytes;

@@ -10,6 +10,7 @@ namespace autoexposure::sim {
 const char *const kLayerDaylight = "daylight";
 const char *const kLayerLamp = "lamp";
 const char *const kLayerAll = "all";
+const char *const kLayerTarget = "target";
 
 namespace {
 
@@ -84,7 +85,7 @@ bool IlluminationScript::parse_term(const SpecTerm &spec, Term *term, std::strin
 		return false;
 	}
 
-	ok = ok && r.word("layer", &t.layer, { kLayerDaylight, kLayerLamp, kLayerAll }, error) &&
+	ok = ok && r.word("layer", &t.layer, { kLayerDaylight, kLayerLamp, kLayerTarget, kLayerAll }, error) &&
 	     r.all_used(error);
 	if (ok)
 		*term = t;

@@ -3,6 +3,7 @@ sim_sources = files(
   'spec_parser.cpp',
   'illumination_script.cpp',
   'motion_path.cpp',
+  'target_script.cpp',
   'gaussian_noise.cpp',
   'response_curve.cpp',
   'sensor_model.cpp',

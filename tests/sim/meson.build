@@ -16,3 +16,10 @@ test_hdrsimsrc = executable('test_hdrsimsrc', 'test_hdrsimsrc.cpp',
   dependencies : [gstae_dep, gst_dep, gstcheck_dep, gtest_dep])
 test('test_hdrsimsrc', test_hdrsimsrc, env : test_env, suite : 'sim', timeout : 120,
   depends : gst_plugin)
+
+# The simulator's AprilTag target, checked with the AprilTag library's detector.
+if apriltag_dep.found()
+  test_sim_target = executable('test_sim_target', 'test_sim_target.cpp',
+    dependencies : [core_dep, tags_dep, gtest_dep])
+  test('test_sim_target', test_sim_target, env : test_env, suite : 'sim', timeout : 120)
+endif

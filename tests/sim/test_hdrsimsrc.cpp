@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* The hdrsimsrc element in a GstHarness: caps, meta, latency, properties. */
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <string>
@@ -276,6 +277,62 @@ TEST(HdrSimSrc, BadScriptsKeepTheOldValue)
 	g_object_set(e, "exposure", 500.0, NULL);
 	EXPECT_EQ(exposure_notified, 1);
 	gst_object_unref(e);
+}
+
+/* A target is drawn and each frame's ground truth posted; a bad one keeps the old. */
+TEST(HdrSimSrc, TargetIsDrawnWithItsGroundTruth)
+{
+	GstHarness *h = new_harness("video/x-raw,format=GRAY8,width=320,height=240");
+	GstBus *bus = gst_bus_new();
+	gst_element_set_bus(h->element, bus);
+	g_object_set(h->element, "target", "tag,id=3,size=0.5", NULL);
+	g_object_set(h->element, "target", "tag,id=999999", NULL); /* tag36h11 has 587 ids */
+	g_object_set(h->element, "target", "tag,size=big", NULL);
+	gchar *value = nullptr;
+	g_object_get(h->element, "target", &value, NULL);
+	EXPECT_STREQ(value, "tag,id=3,size=0.5");
+	g_free(value);
+
+	gst_harness_play(h);
+	GstBuffer *with_tag = gst_harness_pull(h);
+	ASSERT_NE(with_tag, nullptr);
+	GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_ELEMENT);
+	ASSERT_NE(m, nullptr);
+	const GstStructure *s = gst_message_get_structure(m);
+	ASSERT_TRUE(gst_structure_has_name(s, "hdrsimsrc-target"));
+	const GValue *corners = gst_structure_get_value(s, "corners");
+	ASSERT_NE(corners, nullptr);
+	ASSERT_EQ(gst_value_array_get_size(corners), 8u);
+	/* side 120 px, outline 12 px in: x from 112 to 208 about the centre 160. */
+	EXPECT_NEAR(g_value_get_double(gst_value_array_get_value(corners, 0)), 112.0, 1e-6);
+	EXPECT_NEAR(g_value_get_double(gst_value_array_get_value(corners, 2)), 208.0, 1e-6);
+	gst_message_unref(m);
+
+	/* Without a target the messages stop: from some frame on (the harness'
+	 * thread renders ahead of the change) no frame has one. */
+	gst_buffer_unref(with_tag);
+	g_object_set(h->element, "target", "none", NULL);
+	std::vector<guint64> with_truth;
+	std::vector<guint64> frames;
+	for (int i = 0; i < 40; i++) {
+		GstBuffer *b = gst_harness_pull(h);
+		frames.push_back(GST_BUFFER_OFFSET(b));
+		gst_buffer_unref(b);
+	}
+	while ((m = gst_bus_pop_filtered(bus, GST_MESSAGE_ELEMENT))) {
+		guint64 frame = 0;
+		gst_structure_get_uint64(gst_message_get_structure(m), "frame", &frame);
+		with_truth.push_back(frame);
+		gst_message_unref(m);
+	}
+	ASSERT_FALSE(with_truth.empty());
+	const guint64 last_with = *std::max_element(with_truth.begin(), with_truth.end());
+	EXPECT_LT(last_with, frames.back()) << "the target was never removed";
+	/* Messages are for consecutive frames up to the change, none after. */
+	EXPECT_EQ(with_truth.size(), last_with);
+	gst_element_set_bus(h->element, nullptr);
+	gst_object_unref(bus);
+	gst_harness_teardown(h);
 }
 
 TEST(HdrSimSrc, MissingSceneFileIsAnErrorNamingIt)

@@ -14,6 +14,7 @@
 #include "autoexposure/sim/motion_path.h"
 #include "autoexposure/sim/scene_source.h"
 #include "autoexposure/sim/sensor_model.h"
+#include "autoexposure/sim/target_script.h"
 
 namespace autoexposure::sim {
 
@@ -59,6 +60,18 @@ public:
 	void set_illumination(const IlluminationScript &script) { illumination_ = script; }
 	void set_motion(const MotionPath &motion);
 	void set_seed(std::uint32_t seed) { seed_ = seed; }
+	/**
+	 * A target drawn over the scene (sharp, lit by the illumination
+	 * layer "target"); an inactive script or an empty pattern removes it.
+	 */
+	void set_target(const TargetScript &script, const TargetPattern &pattern);
+	const TargetScript &target() const { return target_; }
+	/**
+	 * Ground truth: the corners of the target's outline (the pattern's
+	 * border_inset in) at @p frame, pixels of the current format; false
+	 * when there is no target.
+	 */
+	bool target_corners(std::uint64_t frame, double out[8]) const;
 
 	const FrameFormat &format() const { return format_; }
 	const SensorModel &sensor() const { return sensor_; }
@@ -90,6 +103,7 @@ private:
 			 const std::vector<const cv::Mat *> &layers,
 			 const std::vector<float> &factors, int crop_x,
 			 std::uint8_t *data, std::ptrdiff_t stride_bytes) const;
+	void draw_target(const FrameRequest &request);
 
 	std::shared_ptr<const SceneSource> scene_;
 	FrameFormat format_;
@@ -100,6 +114,12 @@ private:
 	std::uint32_t seed_ = 0;
 
 	std::vector<CachedLayer> layers_; /**< empty until prepared for format_ */
+	TargetScript target_;
+	TargetPattern pattern_;
+	/* This frame's target: coverage and radiance over target_rect_. */
+	cv::Rect target_rect_;
+	cv::Mat target_alpha_;
+	cv::Mat target_radiance_;
 };
 
 } /* namespace autoexposure::sim */

@@ -13,12 +13,15 @@ namespace autoexposure::sim {
 extern const char *const kLayerDaylight;
 extern const char *const kLayerLamp;
 extern const char *const kLayerAll;
+/** The light on a TargetScript's target (not a scene layer). */
+extern const char *const kLayerTarget;
 
 /**
  * How the light of each scene layer changes over time, as a product of terms.
  *
  * Syntax: terms "name,key=value,…" separated by ';'. Every term takes
- * layer=daylight|lamp|all (default all, except sunset: daylight). Frames
+ * layer=daylight|lamp|target|all (default all, except sunset: daylight;
+ * target: the light on a TargetScript's target). Frames
  * count from 0 at stream start.
  *   constant[,factor=F]                      F (default 1) for ever
  *   ramp,to=B[,from=A][,start=S],frames=N    A (default 1) until S (default 0),

@@ -1,0 +1,67 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#include "autoexposure/tags/apriltag_pattern.h"
+
+#include <cstring>
+
+#include <opencv2/core.hpp>
+
+extern "C" {
+#include <apriltag/apriltag.h>
+#include <apriltag/tag16h5.h>
+#include <apriltag/tag25h9.h>
+#include <apriltag/tag36h11.h>
+#include <apriltag/tagStandard41h12.h>
+}
+
+namespace autoexposure::tags {
+
+namespace {
+
+struct Family {
+	const char *name;
+	apriltag_family_t *(*create)();
+	void (*destroy)(apriltag_family_t *);
+};
+
+const Family kFamilies[] = {
+	{"tag36h11", tag36h11_create, tag36h11_destroy},
+	{"tag25h9", tag25h9_create, tag25h9_destroy},
+	{"tag16h5", tag16h5_create, tag16h5_destroy},
+	{"tagStandard41h12", tagStandard41h12_create, tagStandard41h12_destroy},
+};
+
+} /* namespace */
+
+bool apriltag_pattern(const std::string &family, int id, sim::TargetPattern *out,
+		      std::string *error)
+{
+	const Family *f = nullptr;
+	for (const Family &candidate : kFamilies)
+		if (family == candidate.name)
+			f = &candidate;
+	if (!f) {
+		*error = "unknown tag family \"" + family +
+			 "\" (tag36h11, tag25h9, tag16h5, tagStandard41h12)";
+		return false;
+	}
+	apriltag_family_t *fam = f->create();
+	if (id < 0 || static_cast<unsigned>(id) >= fam->ncodes) {
+		*error = family + " has ids 0.." + std::to_string(fam->ncodes - 1) + ", not " +
+			 std::to_string(id);
+		f->destroy(fam);
+		return false;
+	}
+	image_u8_t *im = apriltag_to_image(fam, id);
+	sim::TargetPattern p;
+	p.cells.create(im->height, im->width, CV_8UC1);
+	for (int y = 0; y < im->height; y++)
+		std::memcpy(p.cells.ptr(y), im->buf + y * im->stride, im->width);
+	/* The detector reports the outline at width_at_border cells across. */
+	p.border_inset = (fam->total_width - fam->width_at_border) / (2.0 * fam->total_width);
+	image_u8_destroy(im);
+	f->destroy(fam);
+	*out = p;
+	return true;
+}
+
+} /* namespace autoexposure::tags */
