@@ -973,7 +973,7 @@ gst_hdr_sim_src_class_init (GstHdrSimSrcClass * klass)
       "layer=daylight|lamp|target|all (default all; sunset: daylight), frames "
       "counted from start. constant[,factor=F]; "
       "ramp,to=B,frames=N[,from=A][,start=S]; step,frame=K,factor=F[,before=A]; "
-      "sunset,frames=N[,stops=8][,start=S] (smooth fall by S stops); "
+      "sunset,frames=N[,stops=8][,start=S] (smooth fall by S stops); sunrise (the same, rising); "
       "flicker,hz=F[,depth=1][,phase=DEG] (1 + D*sin, averaged over the "
       "shutter). Example: 'sunset,frames=300,stops=8;step,layer=lamp,frame=150,"
       "factor=0'. File scenes have only the daylight layer",

@@ -72,6 +72,13 @@ bool IlluminationScript::parse_term(const SpecTerm &spec, Term *term, std::strin
 		ok = r.number("frames", &t.frames, 1.0, kMaxFrame, true, error) &&
 		     r.number("stops", &t.b, 0.0, 40.0, false, error) &&
 		     r.number("start", &t.start, 0.0, kMaxFrame, false, error);
+	} else if (spec.name == "sunrise") {
+		t.kind = Kind::Sunrise;
+		t.layer = kLayerDaylight;
+		t.b = 8.0;
+		ok = r.number("frames", &t.frames, 1.0, kMaxFrame, true, error) &&
+		     r.number("stops", &t.b, 0.0, 40.0, false, error) &&
+		     r.number("start", &t.start, 0.0, kMaxFrame, false, error);
 	} else if (spec.name == "flicker") {
 		t.kind = Kind::Flicker;
 		double phase_deg = 0.0;
@@ -81,7 +88,7 @@ bool IlluminationScript::parse_term(const SpecTerm &spec, Term *term, std::strin
 		t.start = phase_deg * kPi / 180.0;
 	} else {
 		*error = "unknown illumination term \"" + spec.name +
-			 "\" (constant, ramp, step, sunset, flicker)";
+			 "\" (constant, ramp, step, sunset, sunrise, flicker)";
 		return false;
 	}
 
@@ -107,6 +114,10 @@ double IlluminationScript::evaluate(const Term &t, std::uint64_t frame,
 	case Kind::Sunset: {
 		double p = clamp01((n - t.start) / t.frames);
 		return std::exp2(-t.b * p * p * (3.0 - 2.0 * p));
+	}
+	case Kind::Sunrise: {
+		double p = clamp01((n - t.start) / t.frames);
+		return std::exp2(-t.b * (1.0 - p * p * (3.0 - 2.0 * p)));
 	}
 	case Kind::Flicker: {
 		/* Mean of 1 + D·sin(ωt + φ) over [t, t + E]; the instantaneous value for E → 0. */

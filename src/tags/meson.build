@@ -1,7 +1,8 @@
-# The AprilTag patterns the simulator draws, from the AprilTag library itself.
+# The AprilTag patterns the simulator draws, from the AprilTag library itself,
+# and the library's detector for closed loops and benchmarks.
 # Kept out of the core library, which depends on OpenCV only.
 if apriltag_dep.found()
-  tags_lib = static_library('ae_tags', 'apriltag_pattern.cpp',
+  tags_lib = static_library('ae_tags', 'apriltag_pattern.cpp', 'tag_detector.cpp',
     include_directories : core_inc,
     dependencies : [opencv_dep, apriltag_dep],
     pic : true)

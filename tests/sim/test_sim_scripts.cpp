@@ -100,6 +100,21 @@ TEST(IlluminationScript, SunsetPlusLampStep)
 	EXPECT_DOUBLE_EQ(lamp(s, 200), 0.0);
 }
 
+TEST(IlluminationScript, SunriseIsSunsetReversed)
+{
+	IlluminationScript rise = parse_ok("sunrise,frames=200,stops=6,start=50");
+	IlluminationScript set = parse_ok("sunset,frames=200,stops=6,start=50");
+	EXPECT_NEAR(day(rise, 0), std::exp2(-6.0), 1e-12);
+	EXPECT_NEAR(day(rise, 150), std::exp2(-3.0), 1e-12);
+	EXPECT_DOUBLE_EQ(day(rise, 250), 1.0);
+	for (int n = 0; n <= 300; n += 25)
+		EXPECT_NEAR(day(rise, n) * day(set, n), std::exp2(-6.0), 1e-12) << n;
+	/* The target's light can follow too. */
+	IlluminationScript target = parse_ok("sunrise,layer=target,frames=10,stops=2");
+	EXPECT_NEAR(target.factor(kLayerTarget, 0, 0.0, 0.01), 0.25, 1e-12);
+	EXPECT_DOUBLE_EQ(day(target, 0), 1.0);
+}
+
 TEST(IlluminationScript, FlickerIntegratesOverTheShutter)
 {
 	IlluminationScript s = parse_ok("flicker,hz=100,depth=0.5");
@@ -140,8 +155,8 @@ TEST(IlluminationScript, ErrorsSayWhatIsWrong)
 	EXPECT_NE(error.find("frames"), std::string::npos) << error;
 	EXPECT_FALSE(IlluminationScript::parse("ramp,to=1,frames=10,frame=3", &s, &error));
 	EXPECT_NE(error.find("unknown field \"frame\""), std::string::npos) << error;
-	EXPECT_FALSE(IlluminationScript::parse("sunrise,frames=3", &s, &error));
-	EXPECT_NE(error.find("sunrise"), std::string::npos) << error;
+	EXPECT_FALSE(IlluminationScript::parse("moonrise,frames=3", &s, &error));
+	EXPECT_NE(error.find("moonrise"), std::string::npos) << error;
 }
 
 TEST(MotionPath, ParsesNoneAndPan)

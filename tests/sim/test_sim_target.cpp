@@ -15,16 +15,12 @@
 
 #include <opencv2/core.hpp>
 
-extern "C" {
-#include <apriltag/apriltag.h>
-#include <apriltag/tag36h11.h>
-}
-
 #include "autoexposure/sim/frame_renderer.h"
 #include "autoexposure/sim/illumination_script.h"
 #include "autoexposure/sim/procedural_room_scene.h"
 #include "autoexposure/sim/target_script.h"
 #include "autoexposure/tags/apriltag_pattern.h"
+#include "autoexposure/tags/tag_detector.h"
 
 using namespace autoexposure;
 using namespace autoexposure::sim;
@@ -124,36 +120,12 @@ TEST(AprilTagPattern, ComesFromTheLibrary)
 	EXPECT_FALSE(tags::apriltag_pattern("qr", 0, &p, &error));
 }
 
-struct Detection {
-	int id;
-	double corners[8];
-};
-
-std::vector<Detection> detect(const cv::Mat &gray)
+std::vector<tags::TagDetection> detect(const cv::Mat &gray)
 {
-	apriltag_family_t *fam = tag36h11_create();
-	apriltag_detector_t *det = apriltag_detector_create();
-	apriltag_detector_add_family(det, fam);
-	det->quad_decimate = 1.0f;
-	det->nthreads = 1;
-	image_u8_t im = {gray.cols, gray.rows, static_cast<int32_t>(gray.step),
-			 const_cast<uint8_t *>(gray.ptr<uint8_t>(0))};
-	zarray_t *found = apriltag_detector_detect(det, &im);
-	std::vector<Detection> out;
-	for (int i = 0; i < zarray_size(found); i++) {
-		apriltag_detection_t *d;
-		zarray_get(found, i, &d);
-		Detection r{d->id, {}};
-		for (int k = 0; k < 4; k++) {
-			r.corners[2 * k] = d->p[k][0];
-			r.corners[2 * k + 1] = d->p[k][1];
-		}
-		out.push_back(r);
-	}
-	apriltag_detections_destroy(found);
-	apriltag_detector_destroy(det);
-	tag36h11_destroy(fam);
-	return out;
+	std::string error;
+	auto detector = tags::TagDetector::create(tags::TagDetectorOptions{}, &error);
+	EXPECT_TRUE(detector) << error;
+	return detector ? detector->detect(gray) : std::vector<tags::TagDetection>{};
 }
 
 /* Largest corner distance, over the four rotations of the corner order. */
@@ -217,7 +189,7 @@ TEST(SimTarget, DrawnTagIsDetectedAtTheGroundTruthCorners)
 	for (const char *script : {"tag,size=0.4", "tag,size=0.15,x=0.3,y=0.6,angle=20"}) {
 		FrameRenderer r = tag_renderer(script);
 		const double us = exposure_for_tag(r, 0);
-		const std::vector<Detection> found = detect(render(r, 0, us));
+		const std::vector<tags::TagDetection> found = detect(render(r, 0, us));
 		ASSERT_EQ(found.size(), 1u) << script << " at " << us << " µs";
 		EXPECT_EQ(found[0].id, 7);
 		double truth[8];

@@ -30,6 +30,8 @@ extern const char *const kLayerTarget;
  *   sunset,frames=N[,stops=S][,start=K]      daylight falls smoothly (smoothstep
  *                                            in stops) by S (default 8) stops
  *                                            over N frames from frame K
+ *   sunrise,frames=N[,stops=S][,start=K]     the reverse: daylight S stops down
+ *                                            until K, smoothly up to 1 over N frames
  *   flicker,hz=F[,depth=D][,phase=P]         light ∝ 1 + D·sin(2πF·t + P°)
  *                                            (D default 1, P default 0),
  *                                            averaged over the shutter so the
@@ -56,7 +58,7 @@ public:
 	bool is_constant() const { return terms_.empty(); }
 
 private:
-	enum class Kind { Constant, Ramp, Step, Sunset, Flicker };
+	enum class Kind { Constant, Ramp, Step, Sunset, Sunrise, Flicker };
 	struct Term {
 		Kind kind;
 		std::string layer;

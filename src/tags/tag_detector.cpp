@@ -1,0 +1,101 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#include "autoexposure/tags/tag_detector.h"
+
+#include <cmath>
+
+extern "C" {
+#include <apriltag/apriltag.h>
+#include <apriltag/tag16h5.h>
+#include <apriltag/tag25h9.h>
+#include <apriltag/tag36h11.h>
+#include <apriltag/tagStandard41h12.h>
+}
+
+namespace autoexposure::tags {
+
+double TagDetection::area_px2() const
+{
+	double twice = 0.0;
+	for (int i = 0; i < 4; i++) {
+		const int j = (i + 1) % 4;
+		twice += corners[2 * i] * corners[2 * j + 1] - corners[2 * j] * corners[2 * i + 1];
+	}
+	return std::fabs(twice) / 2.0;
+}
+
+struct TagDetector::Impl {
+	apriltag_family_t *family = nullptr;
+	void (*destroy)(apriltag_family_t *) = nullptr;
+	apriltag_detector_t *detector = nullptr;
+
+	~Impl()
+	{
+		if (detector)
+			apriltag_detector_destroy(detector);
+		if (family)
+			destroy(family);
+	}
+};
+
+std::unique_ptr<TagDetector> TagDetector::create(const TagDetectorOptions &options,
+						 std::string *error)
+{
+	std::unique_ptr<TagDetector> d(new TagDetector());
+	d->options_ = options;
+	d->impl_ = std::make_unique<Impl>();
+	Impl &i = *d->impl_;
+	if (options.family == "tag36h11") {
+		i.family = tag36h11_create();
+		i.destroy = tag36h11_destroy;
+	} else if (options.family == "tag25h9") {
+		i.family = tag25h9_create();
+		i.destroy = tag25h9_destroy;
+	} else if (options.family == "tag16h5") {
+		i.family = tag16h5_create();
+		i.destroy = tag16h5_destroy;
+	} else if (options.family == "tagStandard41h12") {
+		i.family = tagStandard41h12_create();
+		i.destroy = tagStandard41h12_destroy;
+	} else {
+		*error = "unknown tag family \"" + options.family + "\"";
+		return nullptr;
+	}
+	i.detector = apriltag_detector_create();
+	apriltag_detector_add_family_bits(i.detector, i.family, options.max_hamming);
+	i.detector->quad_decimate = static_cast<float>(options.decimate);
+	i.detector->quad_sigma = static_cast<float>(options.blur);
+	i.detector->nthreads = options.threads;
+	i.detector->refine_edges = options.refine_edges;
+	return d;
+}
+
+TagDetector::~TagDetector() = default;
+
+std::vector<TagDetection> TagDetector::detect(const cv::Mat &gray)
+{
+	std::vector<TagDetection> out;
+	if (gray.empty() || gray.type() != CV_8UC1)
+		return out;
+	image_u8_t im = {gray.cols, gray.rows, static_cast<int32_t>(gray.step),
+			 const_cast<uint8_t *>(gray.ptr<uint8_t>(0))};
+	zarray_t *found = apriltag_detector_detect(impl_->detector, &im);
+	for (int k = 0; k < zarray_size(found); k++) {
+		apriltag_detection_t *det;
+		zarray_get(found, k, &det);
+		if (det->decision_margin < options_.min_margin)
+			continue;
+		TagDetection t;
+		t.id = det->id;
+		t.hamming = det->hamming;
+		t.decision_margin = det->decision_margin;
+		for (int c = 0; c < 4; c++) {
+			t.corners[2 * c] = det->p[c][0];
+			t.corners[2 * c + 1] = det->p[c][1];
+		}
+		out.push_back(t);
+	}
+	apriltag_detections_destroy(found);
+	return out;
+}
+
+} /* namespace autoexposure::tags */
