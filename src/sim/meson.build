@@ -12,4 +12,5 @@ sim_sources = files(
   'scene_source.cpp',
   'defocus_blur.cpp',
   'frame_renderer.cpp',
+  'closed_loop.cpp',
 )

@@ -10,7 +10,8 @@
  * of the oracle's and stays there, varying by at most 5 % of it.
  *
  * Prints a markdown table (frames to converge, final metric / oracle,
- * oscillation) to stdout.
+ * oscillation) to stdout. The loop, the oracle and the measures are the
+ * simulator's (sim/closed_loop.h), shared with tools/ae-bench.
  */
 #include <gtest/gtest.h>
 
@@ -25,10 +26,8 @@
 #include <string>
 #include <vector>
 
-#include "autoexposure/delayed_settings.h"
 #include "autoexposure/gamma_controller.h"
-#include "autoexposure/metering.h"
-#include "autoexposure/sim/frame_renderer.h"
+#include "autoexposure/sim/closed_loop.h"
 #include "autoexposure/sim/scene_source.h"
 
 using namespace autoexposure;
@@ -48,6 +47,7 @@ constexpr double kSweepMinUs = 10.0;
 constexpr double kSweepMaxUs = 1.0e6;
 constexpr int kRefineSteps = 16;
 constexpr std::uint32_t kSeed = 11;
+constexpr int kFinalFrames = 10;
 
 struct Scene {
 	const char *name;
@@ -175,69 +175,16 @@ ExposureLimits loop_limits()
 	return l;
 }
 
-/* A simulated camera: 640×480 GRAY8, the default sensor, a fixed noise seed. */
-class Camera
+/* The oracle's sweep (gain 0 only): 48 shutters from 10 µs to 1 s, then a finer look around the best. */
+sim::OracleSweep oracle_sweep()
 {
-public:
-	explicit Camera(std::shared_ptr<const sim::SceneSource> scene) : renderer_(std::move(scene))
-	{
-		renderer_.set_format({sim::OutputFormat::Gray8, kWidth, kHeight});
-		renderer_.set_seed(kSeed);
-		pixels_.resize(static_cast<std::size_t>(kWidth * kHeight));
-	}
-
-	const ImageView &take(std::uint64_t index, const ExposureSettings &s)
-	{
-		sim::FrameRequest req;
-		req.index = index;
-		req.time_s = index / 30.0;
-		req.settings = s;
-		renderer_.render(req, pixels_.data(), kWidth);
-		view_ = ImageView::gray8(pixels_.data(), kWidth, kHeight, kWidth);
-		return view_;
-	}
-
-private:
-	sim::FrameRenderer renderer_;
-	std::vector<std::uint8_t> pixels_;
-	ImageView view_;
-};
-
-/* The metric a fresh controller of @p algorithm reports for one frame. */
-double metric_of(Algorithm algorithm, const ImageView &view, const ExposureSettings &taken_with)
-{
-	std::unique_ptr<Controller> ctrl = make_controller(algorithm);
-	ctrl->configure(loop_limits(), taken_with);
-	static const MeteringSpec spec{};
-	FrameContext ctx;
-	ctx.image = &view;
-	ctx.taken_with = taken_with;
-	ctx.metering = &spec;
-	ctx.meter = meter(view, spec);
-	return ctrl->process(ctx).metric;
-}
-
-struct Oracle {
-	double exposure_us = 0.0;
-	double metric = 0.0;
-};
-
-/* Sweep of frame 0 (same seed, so the same noise at every shutter), refined around the best. */
-Oracle find_oracle(Camera &camera, Algorithm algorithm)
-{
-	Oracle best;
-	const double step = std::log(kSweepMaxUs / kSweepMinUs) / (kSweepSteps - 1);
-	auto probe = [&](double us) {
-		const double m = metric_of(algorithm, camera.take(0, shutter(us)), shutter(us));
-		if (m > best.metric)
-			best = {us, m};
-	};
-	for (int i = 0; i < kSweepSteps; i++)
-		probe(kSweepMinUs * std::exp(step * i));
-	const double centre = best.exposure_us;
-	for (int i = -kRefineSteps / 2; i <= kRefineSteps / 2; i++)
-		probe(centre * std::exp(step * 2.0 * i / kRefineSteps));
-	return best;
+	sim::OracleSweep sweep;
+	sweep.steps = kSweepSteps;
+	sweep.min_us = kSweepMinUs;
+	sweep.max_us = kSweepMaxUs;
+	sweep.refine_steps = kRefineSteps;
+	sweep.gains_db = {0.0};
+	return sweep;
 }
 
 struct LoopRun {
@@ -245,51 +192,32 @@ struct LoopRun {
 	std::vector<double> exposure_us; /* taken with */
 	std::vector<double> gamma_hat;   /* the controller's γ̂ after the frame */
 	std::vector<ControllerState> state;
-	int converged = -1;              /* first frame from which ratio ≥ kMinRatio to the end */
-	double final_ratio = 0.0;        /* mean ratio over the last 10 frames */
-	double oscillation = 0.0;        /* (max − min) metric from converged on, / oracle */
-	double exposure_spread = 0.0;    /* max/min exposure from converged on */
+	sim::Convergence measures;
 };
 
-LoopRun run_loop(Camera &camera, Algorithm algorithm, const ExposureSettings &start,
-	     double oracle_metric)
+LoopRun run_loop(sim::SimulatedCamera &camera, Algorithm algorithm, const ExposureSettings &start,
+		 double oracle_metric)
 {
 	std::unique_ptr<Controller> owned = make_controller(algorithm);
-	Controller &ctrl = *owned;
 	const auto *gamma = dynamic_cast<const GammaController *>(owned.get());
-	ctrl.configure(loop_limits(), start);
-	DelayedSettings pipeline(kControlDelay);
-	pipeline.reset(start);
-	static const MeteringSpec spec{};
+	sim::LoopOptions options;
+	options.control_delay = kControlDelay;
+	options.frames = kFrames;
+	options.limits = loop_limits();
 	LoopRun r;
-	for (int n = 0; n < kFrames; n++) {
-		const auto frame = static_cast<std::uint64_t>(n);
-		FrameContext ctx;
-		ctx.frame = frame;
-		ctx.taken_with = pipeline.in_effect(frame);
-		ctx.image = &camera.take(frame, ctx.taken_with);
-		ctx.metering = &spec;
-		ctx.meter = meter(*ctx.image, spec);
-		const ControllerOutput out = ctrl.process(ctx);
-		r.metric.push_back(out.metric);
-		r.exposure_us.push_back(exposure_value_us(ctx.taken_with));
-		r.gamma_hat.push_back(gamma ? gamma->last_gamma() : std::nan(""));
-		r.state.push_back(out.state);
-		if (out.has_request)
-			pipeline.push(frame, out.request);
+	const std::vector<sim::LoopFrame> frames = sim::run_closed_loop(
+		camera, *owned, start, options, [&](const FrameContext &, const ControllerOutput &) {
+			r.gamma_hat.push_back(gamma ? gamma->last_gamma() : std::nan(""));
+		});
+	for (const sim::LoopFrame &f : frames) {
+		r.metric.push_back(f.output.metric);
+		r.exposure_us.push_back(exposure_value_us(f.taken_with));
+		r.state.push_back(f.output.state);
 	}
-	for (int n = kFrames - 1; n >= 0 && r.metric[n] >= kMinRatio * oracle_metric; n--)
-		r.converged = n;
-	for (int n = kFrames - 10; n < kFrames; n++)
-		r.final_ratio += r.metric[n] / oracle_metric / 10.0;
-	if (r.converged >= 0) {
-		const auto m0 = r.metric.begin() + r.converged;
-		const auto e0 = r.exposure_us.begin() + r.converged;
-		r.oscillation = (*std::max_element(m0, r.metric.end()) -
-				 *std::min_element(m0, r.metric.end())) / oracle_metric;
-		r.exposure_spread = *std::max_element(e0, r.exposure_us.end()) /
-				    *std::min_element(e0, r.exposure_us.end());
-	}
+	sim::ConvergenceCriterion criterion;
+	criterion.min_ratio = kMinRatio;
+	criterion.final_frames = kFinalFrames;
+	r.measures = sim::measure_convergence(frames, oracle_metric, criterion);
 	return r;
 }
 
@@ -351,36 +279,38 @@ TEST_P(GradientClosedLoop, ReachesTheOracleMetricAndStays)
 	std::string error;
 	std::shared_ptr<const sim::SceneSource> source = sim::SceneSource::open(spec, &error);
 	ASSERT_TRUE(source) << error;
-	Camera camera(source);
+	sim::SimulatedCamera camera(source, kWidth, kHeight, kSeed);
 
-	const Oracle oracle = find_oracle(camera, c.algorithm);
+	const sim::Oracle oracle = sim::find_oracle(camera, c.algorithm, loop_limits(), oracle_sweep());
+	const double oracle_us = oracle.settings.exposure_us;
 	ASSERT_GT(oracle.metric, 0.0);
-	EXPECT_GT(oracle.exposure_us, kSweepMinUs * 1.01) << "oracle at the sweep's end";
-	EXPECT_LT(oracle.exposure_us, kSweepMaxUs / 1.01) << "oracle at the sweep's end";
+	EXPECT_GT(oracle_us, kSweepMinUs * 1.01) << "oracle at the sweep's end";
+	EXPECT_LT(oracle_us, kSweepMaxUs / 1.01) << "oracle at the sweep's end";
 
 	const char *algorithm = algorithm_name(c.algorithm);
 	const char *gap = known_gap(scene, c.algorithm);
 	std::string gap_report;
 	bool all_meet = true;
 	for (double factor : {0.01, 100.0}) {
-		const LoopRun r = run_loop(camera, c.algorithm, shutter(oracle.exposure_us * factor),
-				       oracle.metric);
+		const LoopRun run = run_loop(camera, c.algorithm, shutter(oracle_us * factor),
+					     oracle.metric);
+		const sim::Convergence &r = run.measures;
 		std::string trace;
 		for (int n = 0; n < kFrames; n++) {
 			char line[128];
 			std::snprintf(line, sizeof(line), "%2d: %10.1f µs  M %.4f (%.3f)  γ̂ %.3f %s\n",
-				      n, r.exposure_us[n], r.metric[n], r.metric[n] / oracle.metric,
-				      r.gamma_hat[n], controller_state_name(r.state[n]));
+				      n, run.exposure_us[n], run.metric[n], run.metric[n] / oracle.metric,
+				      run.gamma_hat[n], controller_state_name(run.state[n]));
 			trace += line;
 		}
 		char row[320];
 		std::snprintf(row, sizeof(row),
 			      "| %s | %s | %s | %.0f | %.4f | %s | %.3f | %.1f %% | %.2f× | %.0f |",
 			      scene.name, algorithm, factor < 1.0 ? "1/100×" : "100×",
-			      oracle.exposure_us, oracle.metric,
+			      oracle_us, oracle.metric,
 			      r.converged < 0 ? "never" : std::to_string(r.converged).c_str(),
 			      r.final_ratio, 100.0 * r.oscillation, r.exposure_spread,
-			      r.exposure_us.back());
+			      run.exposure_us.back());
 		table_rows().push_back(row);
 
 		const std::string what = std::string(scene.name) + " " + algorithm + " from " +

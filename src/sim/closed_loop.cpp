@@ -1,0 +1,199 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#include "autoexposure/sim/closed_loop.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "autoexposure/delayed_settings.h"
+#include "autoexposure/mean_controller.h"
+
+namespace autoexposure::sim {
+
+namespace {
+
+constexpr double kFrameRate = 30.0;
+constexpr double kFocus = 0.5;
+
+const MeteringSpec &full_frame()
+{
+	static const MeteringSpec spec{};
+	return spec;
+}
+
+} /* namespace */
+
+SimulatedCamera::SimulatedCamera(std::shared_ptr<const SceneSource> scene, int width, int height,
+				 std::uint32_t seed)
+	: renderer_(std::move(scene)), width_(width), height_(height)
+{
+	renderer_.set_format({OutputFormat::Gray8, width, height});
+	renderer_.set_seed(seed);
+	pixels_.resize(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
+}
+
+const ImageView &SimulatedCamera::take(std::uint64_t index, const ExposureSettings &settings)
+{
+	FrameRequest req;
+	req.index = index;
+	req.time_s = index / kFrameRate;
+	req.settings = settings;
+	renderer_.render(req, pixels_.data(), width_);
+	view_ = ImageView::gray8(pixels_.data(), width_, height_, width_);
+	return view_;
+}
+
+double MetricGoal::score(double metric) const
+{
+	return kind == Kind::Maximum ? metric : -std::fabs(metric - target);
+}
+
+MetricGoal metric_goal(const Controller &controller)
+{
+	MetricGoal goal;
+	if (const auto *mean = dynamic_cast<const MeanController *>(&controller)) {
+		goal.kind = MetricGoal::Kind::Target;
+		goal.target = mean->target();
+	}
+	return goal;
+}
+
+double controller_metric(Algorithm algorithm, const ExposureLimits &limits,
+			 const ImageView &image, const ExposureSettings &taken_with)
+{
+	std::unique_ptr<Controller> ctrl = create_controller(algorithm, nullptr);
+	if (!ctrl)
+		return 0.0;
+	ctrl->configure(limits, taken_with);
+	FrameContext ctx;
+	ctx.image = &image;
+	ctx.taken_with = taken_with;
+	ctx.metering = &full_frame();
+	ctx.meter = meter(image, full_frame());
+	return ctrl->process(ctx).metric;
+}
+
+Oracle find_oracle(SimulatedCamera &camera, Algorithm algorithm, const ExposureLimits &limits,
+		   const OracleSweep &sweep, std::uint64_t frame)
+{
+	std::unique_ptr<Controller> probe_ctrl = create_controller(algorithm, nullptr);
+	if (!probe_ctrl)
+		return {};
+	const MetricGoal goal = metric_goal(*probe_ctrl);
+
+	Oracle best;
+	bool have_best = false;
+	auto probe = [&](double us, double gain_db) {
+		ExposureSettings s;
+		s.exposure_us = us;
+		s.gain_db = gain_db;
+		s.focus = kFocus;
+		const double m = controller_metric(algorithm, limits, camera.take(frame, s), s);
+		/* Strictly better only: ties keep the earlier (lower gain, shorter) setting. */
+		if (!have_best || goal.score(m) > goal.score(best.metric)) {
+			best = {s, m};
+			have_best = true;
+		}
+	};
+	const double step = std::log(sweep.max_us / sweep.min_us) / (sweep.steps - 1);
+	for (double gain_db : sweep.gains_db)
+		for (int i = 0; i < sweep.steps; i++)
+			probe(sweep.min_us * std::exp(step * i), gain_db);
+	const ExposureSettings centre = best.settings;
+	for (int i = -sweep.refine_steps / 2; i <= sweep.refine_steps / 2; i++)
+		probe(centre.exposure_us * std::exp(step * 2.0 * i / sweep.refine_steps),
+		      centre.gain_db);
+	return best;
+}
+
+std::vector<LoopFrame> run_closed_loop(SimulatedCamera &camera, Controller &controller,
+				       const ExposureSettings &start, const LoopOptions &options,
+				       const FrameObserver &observe)
+{
+	controller.configure(options.limits, start);
+	DelayedSettings pipeline(options.control_delay);
+	pipeline.reset(start);
+	std::vector<LoopFrame> frames;
+	frames.reserve(static_cast<std::size_t>(std::max(options.frames, 0)));
+	for (int n = 0; n < options.frames; n++) {
+		const auto index = static_cast<std::uint64_t>(n);
+		FrameContext ctx;
+		ctx.frame = index;
+		ctx.taken_with = pipeline.in_effect(index);
+		ctx.image = &camera.take(index, ctx.taken_with);
+		ctx.metering = &full_frame();
+		ctx.meter = meter(*ctx.image, full_frame());
+
+		const auto t0 = std::chrono::steady_clock::now();
+		const ControllerOutput out = controller.process(ctx);
+		const auto t1 = std::chrono::steady_clock::now();
+
+		LoopFrame f;
+		f.taken_with = ctx.taken_with;
+		f.output = out;
+		f.mean = ctx.meter.mean;
+		f.process_us = std::chrono::duration<double, std::micro>(t1 - t0).count();
+		frames.push_back(f);
+		if (observe)
+			observe(ctx, out);
+		if (out.has_request)
+			pipeline.push(index, out.request);
+	}
+	return frames;
+}
+
+ConvergenceCriterion ConvergenceCriterion::for_goal(const MetricGoal &goal, double tolerance)
+{
+	ConvergenceCriterion c;
+	c.min_ratio = 1.0 - tolerance;
+	if (goal.kind == MetricGoal::Kind::Target)
+		c.max_ratio = 1.0 + tolerance;
+	return c;
+}
+
+Convergence measure_convergence(const std::vector<LoopFrame> &frames, double oracle_metric,
+				const ConvergenceCriterion &criterion)
+{
+	Convergence r;
+	const int count = static_cast<int>(frames.size());
+	if (count == 0)
+		return r;
+	auto in_band = [&](double m) {
+		return m >= criterion.min_ratio * oracle_metric &&
+		       (std::isinf(criterion.max_ratio) || m <= criterion.max_ratio * oracle_metric);
+	};
+	for (int n = count - 1; n >= 0 && in_band(frames[n].output.metric); n--)
+		r.converged = n;
+
+	const int window = std::clamp(criterion.final_frames, 1, count);
+	double log_settled = 0.0;
+	for (int n = count - window; n < count; n++) {
+		r.final_ratio += frames[n].output.metric / oracle_metric / window;
+		log_settled += std::log(exposure_value_us(frames[n].taken_with)) / window;
+	}
+
+	if (r.converged >= 0) {
+		double m_lo = frames[r.converged].output.metric, m_hi = m_lo;
+		double e_lo = exposure_value_us(frames[r.converged].taken_with), e_hi = e_lo;
+		for (int n = r.converged; n < count; n++) {
+			m_lo = std::min(m_lo, frames[n].output.metric);
+			m_hi = std::max(m_hi, frames[n].output.metric);
+			e_lo = std::min(e_lo, exposure_value_us(frames[n].taken_with));
+			e_hi = std::max(e_hi, exposure_value_us(frames[n].taken_with));
+		}
+		r.oscillation = (m_hi - m_lo) / oracle_metric;
+		r.exposure_spread = e_hi / e_lo;
+	}
+
+	/* Beyond the settled value on the far side of the start. */
+	const double log_start = std::log(exposure_value_us(frames.front().taken_with));
+	const double direction = log_settled >= log_start ? 1.0 : -1.0;
+	double past = 0.0;
+	for (const LoopFrame &f : frames)
+		past = std::max(past, direction * (std::log(exposure_value_us(f.taken_with)) -
+						   log_settled));
+	r.overshoot_ev = past / std::log(2.0);
+	return r;
+}
+
+} /* namespace autoexposure::sim */
