@@ -53,3 +53,11 @@ gradient_closed_loop_test = executable('test_gradient_closed_loop',
   'closedloop/test_gradient_closed_loop.cpp', dependencies : [core_dep, gtest_dep])
 test('test_gradient_closed_loop', gradient_closed_loop_test, env : test_env,
   suite : 'closedloop', timeout : 600)
+
+# ae-bench end to end (tools/ae-bench.cpp): its CSV, determinism, bad arguments.
+if get_option('tools') and opencv_bench_found
+  ae_bench_test = executable('test_ae_bench', 'tools/test_ae_bench.cpp',
+    dependencies : [dependency('gtest')])
+  test('test_ae_bench', ae_bench_test, args : [ae_bench.full_path()], env : test_env,
+    suite : 'tools', timeout : 300, depends : ae_bench)
+endif

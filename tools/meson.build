@@ -33,3 +33,20 @@ executable('ae-gamma-reference', 'ae-gamma-reference.cpp',
 executable('ae-calibrate', 'ae-calibrate.cpp',
   dependencies : [core_dep, gstae_dep, gst_dep, gstvideo_dep],
   install : true)
+
+# ae-bench: every controller in closed loop against the oracle, with feature
+# counts (docs/benchmarks.md). The measures live in a library of their own so
+# that tests and later tools can reuse them.
+if opencv_bench_found
+  bench_lib = static_library('ae_bench',
+    'bench/feature_counts.cpp',
+    'bench/result_table.cpp',
+    'bench/run_measure.cpp',
+    dependencies : [core_dep, opencv_bench_dep])
+  ae_bench = executable('ae-bench', 'ae-bench.cpp',
+    link_with : bench_lib,
+    dependencies : [core_dep, opencv_bench_dep],
+    install : true)
+else
+  message('ae-bench: OpenCV features2d/video/calib3d not found, not built')
+endif

@@ -1,0 +1,285 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+/*
+ * ae-bench as a user runs it (the program's path is the first argument):
+ * --quick on builtin:default for two algorithms writes one CSV row per run
+ * with the documented columns, the oracle is at least as good as what the
+ * loop reached, features are found and times measured; two runs with the
+ * same seed agree on everything but the times; bad arguments and missing
+ * scenes fail with a readable message; a real HDR scene runs when the
+ * shared data is there.
+ */
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+std::string g_ae_bench;
+
+struct Result {
+	int exit_code = -1;
+	std::string stderr_text;
+};
+
+std::string read_file(const std::string &path)
+{
+	std::ifstream f(path);
+	std::stringstream s;
+	s << f.rdbuf();
+	return s.str();
+}
+
+std::string temp_dir()
+{
+	std::string tmpl = ::testing::TempDir() + "ae-bench-XXXXXX";
+	std::vector<char> buf(tmpl.begin(), tmpl.end());
+	buf.push_back('\0');
+	const char *dir = ::mkdtemp(buf.data());
+	return dir ? std::string(dir) : std::string();
+}
+
+std::string shell_quoted(const std::string &s)
+{
+	std::string q = "'";
+	for (char c : s)
+		q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+	return q + "'";
+}
+
+/* Runs ae-bench with @p args (shell-quoted here), stdout discarded. */
+Result run_bench(const std::vector<std::string> &args, const std::string &dir)
+{
+	std::string cmd = shell_quoted(g_ae_bench);
+	for (const std::string &a : args)
+		cmd += " " + shell_quoted(a);
+	const std::string err = dir + "/stderr.txt";
+	cmd += " >/dev/null 2>" + shell_quoted(err);
+	Result r;
+	const int status = std::system(cmd.c_str());
+	r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+	r.stderr_text = read_file(err);
+	return r;
+}
+
+/* A CSV without quoted commas (ae-bench's labels have none): header → column. */
+struct Csv {
+	std::vector<std::string> header;
+	std::vector<std::vector<std::string>> rows;
+
+	int column(const std::string &key) const
+	{
+		for (std::size_t i = 0; i < header.size(); i++)
+			if (header[i] == key)
+				return static_cast<int>(i);
+		return -1;
+	}
+	std::string text(std::size_t row, const std::string &key) const
+	{
+		const int i = column(key);
+		return i < 0 || static_cast<std::size_t>(i) >= rows[row].size() ? std::string()
+										 : rows[row][i];
+	}
+	double number(std::size_t row, const std::string &key) const
+	{
+		const std::string t = text(row, key);
+		return t.empty() ? std::nan("") : std::strtod(t.c_str(), nullptr);
+	}
+};
+
+std::vector<std::string> split(const std::string &line)
+{
+	std::vector<std::string> cells;
+	std::string cell;
+	std::istringstream s(line);
+	while (std::getline(s, cell, ','))
+		cells.push_back(cell);
+	if (!line.empty() && line.back() == ',')
+		cells.emplace_back();
+	return cells;
+}
+
+Csv read_csv(const std::string &path)
+{
+	Csv csv;
+	std::ifstream f(path);
+	std::string line;
+	if (std::getline(f, line))
+		csv.header = split(line);
+	while (std::getline(f, line))
+		if (!line.empty())
+			csv.rows.push_back(split(line));
+	return csv;
+}
+
+const char *const kColumns[] = {
+	"scene", "algorithm", "start_ratio", "frames", "control_delay", "seed",
+	"oracle_exposure_us", "oracle_gain_db", "oracle_metric", "converged_frame",
+	"final_ratio", "overshoot_ev", "oscillation_percent", "mean_brightness",
+	"fast", "shi_tomasi", "sift", "oracle_fast", "oracle_shi_tomasi", "oracle_sift",
+	"process_median_us",
+};
+
+/* The converged metric may exceed the oracle's only by the noise of other frames. */
+constexpr double kEpsilon = 0.05;
+
+TEST(AeBench, QuickRunWritesOneCheckedRowPerRun)
+{
+	const std::string dir = temp_dir();
+	ASSERT_FALSE(dir.empty());
+	const std::string csv_path = dir + "/bench.csv", md_path = dir + "/bench.md";
+	const Result r = run_bench({"--quick", "--scene", "builtin:default", "--algorithms",
+				    "gamma-linear,noise-aware", "--start-exposure-ratio", "0.01,100",
+				    "--csv", csv_path, "--md", md_path},
+				   dir);
+	ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+
+	const Csv csv = read_csv(csv_path);
+	for (const char *key : kColumns)
+		EXPECT_GE(csv.column(key), 0) << "no column " << key;
+	ASSERT_EQ(csv.rows.size(), 4u) << "2 algorithms × 2 start ratios";
+
+	std::map<std::string, int> runs;
+	for (std::size_t i = 0; i < csv.rows.size(); i++) {
+		SCOPED_TRACE("row " + std::to_string(i + 1));
+		ASSERT_EQ(csv.rows[i].size(), csv.header.size());
+		EXPECT_EQ(csv.text(i, "scene"), "builtin");
+		runs[csv.text(i, "algorithm") + " " + csv.text(i, "start_ratio")]++;
+		EXPECT_EQ(csv.number(i, "control_delay"), 3.0);
+
+		const double oracle = csv.number(i, "oracle_metric");
+		EXPECT_GT(oracle, 0.0);
+		EXPECT_GT(csv.number(i, "oracle_exposure_us"), 10.0);
+		EXPECT_LT(csv.number(i, "oracle_exposure_us"), 1.0e6);
+		/* final_ratio = converged metric / oracle. */
+		const double converged_metric = csv.number(i, "final_ratio") * oracle;
+		EXPECT_GE(oracle, converged_metric * (1.0 - kEpsilon));
+		const double converged = csv.number(i, "converged_frame");
+		EXPECT_GE(converged, -1.0);
+		EXPECT_LT(converged, csv.number(i, "frames"));
+		EXPECT_GE(csv.number(i, "overshoot_ev"), 0.0);
+		EXPECT_GE(csv.number(i, "oscillation_percent"), 0.0);
+		EXPECT_GT(csv.number(i, "mean_brightness"), 0.0);
+		EXPECT_LT(csv.number(i, "mean_brightness"), 1.0);
+		for (const char *key : {"fast", "shi_tomasi", "sift", "oracle_fast",
+					"oracle_shi_tomasi", "oracle_sift"})
+			EXPECT_GT(csv.number(i, key), 0.0) << key;
+		EXPECT_GT(csv.number(i, "process_median_us"), 0.0);
+	}
+	EXPECT_EQ(runs.size(), 4u) << "each algorithm from each start, once";
+
+	const std::string md = read_file(md_path);
+	EXPECT_EQ(md.rfind("| scene | algorithm |", 0), 0u) << md;
+	int md_rows = 0;
+	for (std::size_t p = md.find("\n| builtin |"); p != std::string::npos;
+	     p = md.find("\n| builtin |", p + 1))
+		md_rows++;
+	EXPECT_EQ(md_rows, 4) << md;
+}
+
+TEST(AeBench, SameSeedSameResultsButTimes)
+{
+	const std::string dir = temp_dir();
+	ASSERT_FALSE(dir.empty());
+	std::vector<Csv> runs;
+	for (const char *name : {"/a.csv", "/b.csv"}) {
+		const Result r = run_bench({"--quick", "--frames", "25", "--algorithms", "mean",
+					    "--seed", "5", "--csv", dir + name},
+					   dir);
+		ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+		runs.push_back(read_csv(dir + name));
+	}
+	ASSERT_EQ(runs[0].rows.size(), 2u);
+	ASSERT_EQ(runs[0].header, runs[1].header);
+	ASSERT_EQ(runs[0].rows.size(), runs[1].rows.size());
+	for (std::size_t i = 0; i < runs[0].rows.size(); i++) {
+		for (const std::string &key : runs[0].header) {
+			if (key.rfind("process_", 0) == 0)
+				continue; /* times differ from run to run */
+			EXPECT_EQ(runs[0].text(i, key), runs[1].text(i, key)) << key;
+		}
+	}
+}
+
+TEST(AeBench, UnknownAlgorithmIsABadArgument)
+{
+	const std::string dir = temp_dir();
+	ASSERT_FALSE(dir.empty());
+	const Result r = run_bench({"--quick", "--algorithms", "gamma-linear,no-such-method",
+				    "--csv", dir + "/x.csv"},
+				   dir);
+	EXPECT_EQ(r.exit_code, 2);
+	EXPECT_NE(r.stderr_text.find("unknown algorithm 'no-such-method'"), std::string::npos)
+		<< r.stderr_text;
+	EXPECT_NE(r.stderr_text.find("usage: ae-bench"), std::string::npos) << r.stderr_text;
+	EXPECT_FALSE(std::ifstream(dir + "/x.csv").good()) << "no CSV on bad usage";
+}
+
+TEST(AeBench, MissingSceneFileFailsBeforeAnyRun)
+{
+	const std::string dir = temp_dir();
+	ASSERT_FALSE(dir.empty());
+	const std::string missing = dir + "/no-such-scene.exr";
+	const Result r = run_bench({"--quick", "--scene", "builtin:default", "--scene", missing,
+				    "--csv", dir + "/x.csv"},
+				   dir);
+	EXPECT_NE(r.exit_code, 0);
+	EXPECT_NE(r.stderr_text.find("cannot open scene '" + missing + "'"), std::string::npos)
+		<< r.stderr_text;
+	EXPECT_EQ(r.stderr_text.find("converged"), std::string::npos) << "a run started";
+	EXPECT_FALSE(std::ifstream(dir + "/x.csv").good());
+}
+
+TEST(AeBench, BadValueIsABadArgument)
+{
+	const std::string dir = temp_dir();
+	ASSERT_FALSE(dir.empty());
+	const Result r = run_bench({"--start-exposure-ratio", "0.01,-3"}, dir);
+	EXPECT_EQ(r.exit_code, 2);
+	EXPECT_NE(r.stderr_text.find("bad value '0.01,-3' for --start-exposure-ratio"),
+		  std::string::npos)
+		<< r.stderr_text;
+}
+
+TEST(AeBench, RealHdrScene)
+{
+	const char *data = std::getenv("AE_SHARED_DATA");
+	if (!data)
+		GTEST_SKIP() << "AE_SHARED_DATA is not set: no real HDR scenes";
+	const std::string scene = std::string(data) + "/hdr/openexr/ScanLines/Desk.exr";
+	if (!std::ifstream(scene).good())
+		GTEST_SKIP() << scene << " is absent (the shared data folder is not beside the project)";
+	const std::string dir = temp_dir();
+	ASSERT_FALSE(dir.empty());
+	const Result r = run_bench({"--quick", "--scene", scene, "--algorithms", "gamma-linear",
+				    "--start-exposure-ratio", "100", "--csv", dir + "/desk.csv"},
+				   dir);
+	ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+	const Csv csv = read_csv(dir + "/desk.csv");
+	ASSERT_EQ(csv.rows.size(), 1u);
+	EXPECT_EQ(csv.text(0, "scene"), "Desk");
+	EXPECT_GT(csv.number(0, "oracle_metric"), 0.0);
+	EXPECT_GT(csv.number(0, "sift"), 0.0);
+}
+
+} /* namespace */
+
+int main(int argc, char **argv)
+{
+	::testing::InitGoogleTest(&argc, argv);
+	if (argc != 2) {
+		std::fprintf(stderr, "usage: test_ae_bench PATH_OF_AE_BENCH\n");
+		return 2;
+	}
+	g_ae_bench = argv[1];
+	return RUN_ALL_TESTS();
+}

@@ -1,0 +1,461 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+/*
+ * ae-bench: the closed-loop benchmark (issue 3). Every controller runs on the
+ * simulator's camera model without GStreamer, a request taking effect
+ * control-delay frames later, from R× the oracle exposure. The oracle is the
+ * setting (shutter log sweep × gain steps) of the same frame whose metric,
+ * as the controller reports it, is best. Per run: frames to converge,
+ * overshoot, oscillation, converged metric / oracle, mean brightness,
+ * FAST / Shi-Tomasi / SIFT counts (final frames and oracle frame) and the
+ * median time of Controller::process(). Deterministic by seed except the
+ * times.
+ *
+ *   ae-bench --scene builtin:default --algorithms mean,gamma-linear --csv out.csv
+ *
+ * Exit codes: 0 done, 1 failure (printed), 2 bad usage.
+ */
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "autoexposure/controller.h"
+#include "autoexposure/sim/closed_loop.h"
+#include "autoexposure/sim/scene_source.h"
+#include "bench/result_table.h"
+#include "bench/run_measure.h"
+
+using namespace autoexposure;
+using autoexposure::bench::Column;
+using autoexposure::bench::ResultTable;
+using autoexposure::bench::RunMeasure;
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailure = 1;
+constexpr int kExitUsage = 2;
+
+/* Issue 3's criterion, reported per run: within 20 frames, oscillation ≤ 5 %. */
+constexpr double kTolerance = 0.05;
+constexpr int kConvergeWithin = 20;
+
+/* Every name of the algorithm enum; the factory decides which exist. */
+const Algorithm kAllAlgorithms[] = {
+	Algorithm::Mean,           Algorithm::DetectionFocus, Algorithm::GammaLinear,
+	Algorithm::GammaNonlinear, Algorithm::GradientAscent, Algorithm::NoiseAware,
+	Algorithm::ParticleFilter, Algorithm::Sweep,
+};
+
+struct Options {
+	std::vector<std::string> scenes;
+	std::vector<Algorithm> algorithms;
+	std::vector<double> start_ratios{0.01, 100.0};
+	int frames = 60;
+	unsigned control_delay = 3;
+	std::uint32_t seed = 11;
+	int width = 640;
+	int height = 480;
+	sim::OracleSweep sweep;
+	int feature_frames = 3;
+	std::string csv;
+	std::string md;
+};
+
+void usage(FILE *out)
+{
+	std::fprintf(out,
+		"usage: ae-bench [--scene PATH|builtin:NAME]... [options]\n"
+		"Runs each controller in closed loop on the simulator's camera model and\n"
+		"compares it with the oracle (the best setting of the same frame).\n"
+		"\n"
+		"  --scene SPEC             radiance file (.exr, .hdr, .pfm) or builtin:NAME;\n"
+		"                           repeat for several scenes (default builtin:default)\n"
+		"  --algorithms a,b,...     controllers (default: all the factory provides)\n"
+		"  --start-exposure-ratio R[,R...]\n"
+		"                           start at R x the oracle's exposure value, as shutter\n"
+		"                           at 0 dB (default 0.01,100)\n"
+		"  --frames N               frames per run (default 60)\n"
+		"  --control-delay D        frames until a request takes effect (default 3)\n"
+		"  --seed S                 noise seed (default 11)\n"
+		"  --width W, --height H    frame size, GRAY8 (default 640x480)\n"
+		"  --gain-steps DB[,DB...]  gains of the oracle's sweep; the controllers may use\n"
+		"                           0 dB up to the largest (default 0,6,12,18,24)\n"
+		"  --sweep-steps N          shutters of the oracle's log sweep, 10 us..1 s\n"
+		"                           (default 48; a finer look around the best follows)\n"
+		"  --feature-frames K       final frames whose features are counted (default 3)\n"
+		"  --csv FILE               one row per run, every column\n"
+		"  --md FILE                markdown table (default: standard output)\n"
+		"  --quick                  small and short, for tests: 320x240, 40 frames,\n"
+		"                           24 sweep steps, gains 0,12, 1 feature frame\n"
+		"                           (options after it override)\n"
+		"  --help\n"
+		"Exit codes: 0 done, 1 failure, 2 bad usage.\n");
+}
+
+bool parse_double(const std::string &s, double *v)
+{
+	const char *b = s.data(), *e = b + s.size();
+	if (b != e && *b == '+')
+		b++;
+	auto r = std::from_chars(b, e, *v);
+	return r.ec == std::errc() && r.ptr == e && std::isfinite(*v);
+}
+
+bool parse_int(const std::string &s, int *v)
+{
+	auto r = std::from_chars(s.data(), s.data() + s.size(), *v);
+	return r.ec == std::errc() && r.ptr == s.data() + s.size();
+}
+
+std::vector<std::string> split_list(const std::string &s)
+{
+	std::vector<std::string> items;
+	std::size_t a = 0;
+	while (a <= s.size()) {
+		const std::size_t b = std::min(s.find(',', a), s.size());
+		items.push_back(s.substr(a, b - a));
+		a = b + 1;
+	}
+	return items;
+}
+
+bool parse_double_list(const std::string &s, double min, double max, std::vector<double> *out)
+{
+	std::vector<double> v;
+	for (const std::string &item : split_list(s)) {
+		double d = 0.0;
+		if (!parse_double(item, &d) || d < min || d > max)
+			return false;
+		v.push_back(d);
+	}
+	*out = v;
+	return !v.empty();
+}
+
+bool parse_algorithm(const std::string &name, Algorithm *out)
+{
+	for (Algorithm a : kAllAlgorithms)
+		if (name == algorithm_name(a)) {
+			*out = a;
+			return true;
+		}
+	return false;
+}
+
+void apply_quick(Options *o)
+{
+	o->width = 320;
+	o->height = 240;
+	o->frames = 40;
+	o->sweep.steps = 24;
+	o->sweep.refine_steps = 8;
+	o->sweep.gains_db = {0.0, 12.0};
+	o->feature_frames = 1;
+}
+
+/* The label of a scene in the tables: the builtin's name or the file's stem. */
+std::string scene_label(const std::string &spec)
+{
+	if (spec.rfind("builtin:", 0) == 0)
+		return spec.substr(8) == "default" ? "builtin" : spec;
+	const std::size_t slash = spec.find_last_of('/');
+	std::string name = slash == std::string::npos ? spec : spec.substr(slash + 1);
+	const std::size_t dot = name.find_last_of('.');
+	return dot == std::string::npos || dot == 0 ? name : name.substr(0, dot);
+}
+
+std::string ratio_label(double r)
+{
+	char buf[32];
+	if (r < 1.0)
+		std::snprintf(buf, sizeof(buf), "1/%g×", 1.0 / r);
+	else
+		std::snprintf(buf, sizeof(buf), "%g×", r);
+	return buf;
+}
+
+double median(std::vector<double> v)
+{
+	if (v.empty())
+		return std::nan("");
+	const std::size_t mid = v.size() / 2;
+	std::nth_element(v.begin(), v.begin() + mid, v.end());
+	return v[mid];
+}
+
+double percentile(std::vector<double> v, double p)
+{
+	if (v.empty())
+		return std::nan("");
+	const auto k = static_cast<std::size_t>(std::ceil(p * v.size())) - 1;
+	std::nth_element(v.begin(), v.begin() + k, v.end());
+	return v[k];
+}
+
+/* The columns of every run: what it was, the oracle, convergence, time. */
+std::vector<Column> run_columns()
+{
+	using bench::printf_format;
+	auto frame_or_never = [](double v) { return v < 0 ? std::string("never") : printf_format("%.0f")(v); };
+	auto percent = printf_format("%.1f %%");
+	return {
+		{"scene", "scene", {}},
+		{"algorithm", "algorithm", {}},
+		{"start_label", "start", {}},
+		{"start_ratio", "", {}},
+		{"frames", "", {}},
+		{"control_delay", "", {}},
+		{"seed", "", {}},
+		{"width", "", {}},
+		{"height", "", {}},
+		{"oracle_exposure_us", "oracle µs", printf_format("%.0f")},
+		{"oracle_gain_db", "oracle dB", printf_format("%.0f")},
+		{"oracle_metric", "", {}},
+		{"converged_frame", "frames to converge", frame_or_never},
+		{"final_ratio", "final metric / oracle", printf_format("%.3f")},
+		{"overshoot_ev", "overshoot EV", printf_format("%.2f")},
+		{"oscillation_percent", "oscillation", percent},
+		{"exposure_spread", "", {}},
+		{"meets_criterion", "", {}},
+		{"final_exposure_us", "final µs", printf_format("%.0f")},
+		{"final_gain_db", "", {}},
+		{"mean_brightness", "mean", printf_format("%.2f")},
+	};
+}
+
+std::vector<Column> time_columns()
+{
+	using bench::printf_format;
+	return {
+		{"process_median_us", "process µs (median)", printf_format("%.3g")},
+		{"process_p90_us", "", {}},
+	};
+}
+
+struct Bench {
+	const Options &o;
+	ExposureLimits limits;
+	std::vector<std::unique_ptr<RunMeasure>> measures;
+	ResultTable table;
+
+	explicit Bench(const Options &options) : o(options)
+	{
+		/* A shutter wide enough for 100× of any oracle; gain up to the sweep's. */
+		limits.exposure_min_us = 0.1;
+		limits.exposure_max_us = 1.0e9;
+		limits.gain_min_db = 0.0;
+		limits.gain_max_db = *std::max_element(o.sweep.gains_db.begin(), o.sweep.gains_db.end());
+		measures.push_back(std::make_unique<bench::FeatureMeasure>(o.feature_frames));
+		table.add_columns(run_columns());
+		for (const auto &m : measures)
+			table.add_columns(m->columns());
+		table.add_columns(time_columns());
+	}
+
+	void run_scene(const std::string &spec, std::shared_ptr<const sim::SceneSource> scene);
+};
+
+void Bench::run_scene(const std::string &spec, std::shared_ptr<const sim::SceneSource> scene)
+{
+	const std::string label = scene_label(spec);
+	sim::SimulatedCamera camera(std::move(scene), o.width, o.height, o.seed);
+	for (Algorithm algorithm : o.algorithms) {
+		const sim::Oracle oracle = sim::find_oracle(camera, algorithm, limits, o.sweep);
+		for (const auto &m : measures)
+			m->oracle_frame(camera.take(0, oracle.settings));
+
+		for (double ratio : o.start_ratios) {
+			std::unique_ptr<Controller> ctrl = create_controller(algorithm, nullptr);
+			const sim::MetricGoal goal = sim::metric_goal(*ctrl);
+			ExposureSettings start = oracle.settings;
+			start.exposure_us = ratio * exposure_value_us(oracle.settings);
+			start.gain_db = 0.0;
+
+			sim::LoopOptions loop;
+			loop.control_delay = o.control_delay;
+			loop.frames = o.frames;
+			loop.limits = limits;
+			for (const auto &m : measures)
+				m->begin_run({o.frames});
+			const std::vector<sim::LoopFrame> frames = sim::run_closed_loop(
+				camera, *ctrl, start, loop,
+				[&](const FrameContext &f, const ControllerOutput &out) {
+					for (const auto &m : measures)
+						m->observe(f, out);
+				});
+
+			sim::ConvergenceCriterion criterion =
+				sim::ConvergenceCriterion::for_goal(goal, kTolerance);
+			const sim::Convergence c =
+				sim::measure_convergence(frames, oracle.metric, criterion);
+			const int window = std::min<int>(criterion.final_frames, frames.size());
+			double mean = 0.0;
+			for (std::size_t n = frames.size() - window; n < frames.size(); n++)
+				mean += frames[n].mean / window;
+			std::vector<double> times;
+			for (const sim::LoopFrame &f : frames)
+				times.push_back(f.process_us);
+			const bool meets = c.converged >= 0 && c.converged <= kConvergeWithin &&
+					   c.oscillation <= kTolerance;
+
+			table.begin_row();
+			table.set("scene", label);
+			table.set("algorithm", algorithm_name(algorithm));
+			table.set("start_label", ratio_label(ratio));
+			table.set("start_ratio", ratio);
+			table.set("frames", o.frames);
+			table.set("control_delay", o.control_delay);
+			table.set("seed", o.seed);
+			table.set("width", o.width);
+			table.set("height", o.height);
+			table.set("oracle_exposure_us", oracle.settings.exposure_us);
+			table.set("oracle_gain_db", oracle.settings.gain_db);
+			table.set("oracle_metric", oracle.metric);
+			table.set("converged_frame", c.converged);
+			table.set("final_ratio", c.final_ratio);
+			table.set("overshoot_ev", c.overshoot_ev);
+			table.set("oscillation_percent", 100.0 * c.oscillation);
+			table.set("exposure_spread", c.exposure_spread);
+			table.set("meets_criterion", meets ? "yes" : "no");
+			table.set("final_exposure_us", frames.back().taken_with.exposure_us);
+			table.set("final_gain_db", frames.back().taken_with.gain_db);
+			table.set("mean_brightness", mean);
+			for (const auto &m : measures)
+				m->fill(&table);
+			table.set("process_median_us", median(times));
+			table.set("process_p90_us", percentile(times, 0.9));
+
+			std::fprintf(stderr, "ae-bench: %s %s from %s: %s, final %.3f of the oracle\n",
+				     label.c_str(), algorithm_name(algorithm), ratio_label(ratio).c_str(),
+				     c.converged < 0 ? "never converged"
+						     : ("converged at " + std::to_string(c.converged)).c_str(),
+				     c.final_ratio);
+		}
+	}
+}
+
+} /* namespace */
+
+int main(int argc, char **argv)
+{
+	Options o;
+	auto bad = [](const std::string &what) {
+		std::fprintf(stderr, "ae-bench: %s\n", what.c_str());
+		usage(stderr);
+		return kExitUsage;
+	};
+	/* --quick first, so that options given with it override its values. */
+	for (int i = 1; i < argc; i++)
+		if (std::string(argv[i]) == "--quick")
+			apply_quick(&o);
+	for (int i = 1; i < argc; i++) {
+		const std::string arg = argv[i];
+		if (arg == "--help" || arg == "-h") {
+			usage(stdout);
+			return kExitOk;
+		}
+		if (arg == "--quick")
+			continue;
+		if (arg.rfind("--", 0) != 0)
+			return bad("unexpected argument '" + arg + "'");
+		if (i + 1 >= argc)
+			return bad(arg + " needs a value");
+		const std::string v = argv[++i];
+		int n = 0;
+		auto need_int = [&](int min, int max, int *out) {
+			if (!parse_int(v, &n) || n < min || n > max)
+				return false;
+			*out = n;
+			return true;
+		};
+		bool ok = true;
+		if (arg == "--scene") {
+			o.scenes.push_back(v);
+		} else if (arg == "--algorithms") {
+			o.algorithms.clear();
+			for (const std::string &name : split_list(v)) {
+				Algorithm a;
+				if (!parse_algorithm(name, &a))
+					return bad("unknown algorithm '" + name + "'");
+				std::string error;
+				if (!create_controller(a, &error))
+					return bad(error);
+				o.algorithms.push_back(a);
+			}
+		} else if (arg == "--start-exposure-ratio") {
+			ok = parse_double_list(v, 1e-6, 1e6, &o.start_ratios);
+		} else if (arg == "--frames") {
+			ok = need_int(2, 100000, &o.frames);
+		} else if (arg == "--control-delay") {
+			ok = need_int(0, 100, &n);
+			o.control_delay = static_cast<unsigned>(n);
+		} else if (arg == "--seed") {
+			ok = need_int(0, 2147483647, &n);
+			o.seed = static_cast<std::uint32_t>(n);
+		} else if (arg == "--width") {
+			ok = need_int(16, 16384, &o.width);
+		} else if (arg == "--height") {
+			ok = need_int(16, 16384, &o.height);
+		} else if (arg == "--gain-steps") {
+			ok = parse_double_list(v, 0.0, 60.0, &o.sweep.gains_db);
+		} else if (arg == "--sweep-steps") {
+			ok = need_int(2, 10000, &o.sweep.steps);
+		} else if (arg == "--feature-frames") {
+			ok = need_int(0, 100000, &o.feature_frames);
+		} else if (arg == "--csv") {
+			o.csv = v;
+		} else if (arg == "--md") {
+			o.md = v;
+		} else {
+			return bad("unknown option '" + arg + "'");
+		}
+		if (!ok)
+			return bad("bad value '" + v + "' for " + arg);
+	}
+	if (o.scenes.empty())
+		o.scenes.push_back("builtin:default");
+	if (o.algorithms.empty())
+		for (Algorithm a : kAllAlgorithms)
+			if (create_controller(a, nullptr))
+				o.algorithms.push_back(a);
+	o.feature_frames = std::min(o.feature_frames, o.frames);
+
+	/* Every scene opens before any run, so a typo costs no benchmark time. */
+	std::vector<std::shared_ptr<const sim::SceneSource>> sources;
+	for (const std::string &spec : o.scenes) {
+		std::string error;
+		std::shared_ptr<const sim::SceneSource> s = sim::SceneSource::open(spec, &error);
+		if (!s) {
+			std::fprintf(stderr, "ae-bench: cannot open scene '%s': %s\n", spec.c_str(),
+				     error.c_str());
+			return kExitFailure;
+		}
+		sources.push_back(std::move(s));
+	}
+
+	const auto t0 = std::chrono::steady_clock::now();
+	Bench bench(o);
+	for (std::size_t i = 0; i < sources.size(); i++)
+		bench.run_scene(o.scenes[i], sources[i]);
+	std::fprintf(stderr, "ae-bench: %zu runs in %.1f s\n", bench.table.rows(),
+		     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+
+	std::string error;
+	if (!o.csv.empty() && !bench.table.write_csv(o.csv, &error)) {
+		std::fprintf(stderr, "ae-bench: %s\n", error.c_str());
+		return kExitFailure;
+	}
+	if (o.md.empty())
+		bench.table.write_markdown(stdout);
+	else if (!bench.table.write_markdown(o.md, &error)) {
+		std::fprintf(stderr, "ae-bench: %s\n", error.c_str());
+		return kExitFailure;
+	}
+	return kExitOk;
+}

@@ -1,0 +1,161 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#include "result_table.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace autoexposure::bench {
+
+namespace {
+
+std::string csv_quoted(const std::string &s)
+{
+	if (s.find_first_of(",\"\n") == std::string::npos)
+		return s;
+	std::string q = "\"";
+	for (char c : s) {
+		if (c == '"')
+			q += '"';
+		q += c;
+	}
+	return q + "\"";
+}
+
+std::string csv_number(double v)
+{
+	if (!std::isfinite(v))
+		return std::isnan(v) ? "" : (v > 0 ? "inf" : "-inf");
+	char buf[32];
+	std::snprintf(buf, sizeof(buf), "%.6g", v);
+	return buf;
+}
+
+} /* namespace */
+
+std::function<std::string(double)> printf_format(const char *format)
+{
+	return [format](double v) {
+		char buf[64];
+		std::snprintf(buf, sizeof(buf), format, v);
+		return std::string(buf);
+	};
+}
+
+void ResultTable::add_columns(const std::vector<Column> &columns)
+{
+	for (const Column &c : columns)
+		if (index_of(c.key) < 0)
+			columns_.push_back(c);
+	for (std::vector<Cell> &row : rows_)
+		row.resize(columns_.size());
+}
+
+void ResultTable::begin_row()
+{
+	rows_.emplace_back(columns_.size());
+}
+
+int ResultTable::index_of(const std::string &key) const
+{
+	for (std::size_t i = 0; i < columns_.size(); i++)
+		if (columns_[i].key == key)
+			return static_cast<int>(i);
+	return -1;
+}
+
+ResultTable::Cell &ResultTable::cell(const std::string &key)
+{
+	const int i = index_of(key);
+	/* A measure filling a column it did not declare is a programming error. */
+	if (i < 0 || rows_.empty())
+		throw std::logic_error("ResultTable: no column '" + key + "' or no row");
+	return rows_.back()[static_cast<std::size_t>(i)];
+}
+
+void ResultTable::set(const std::string &key, double value)
+{
+	Cell &c = cell(key);
+	c.set = true;
+	c.is_number = true;
+	c.number = value;
+}
+
+void ResultTable::set(const std::string &key, const std::string &text)
+{
+	Cell &c = cell(key);
+	c.set = true;
+	c.is_number = false;
+	c.text = text;
+}
+
+bool ResultTable::write_csv(const std::string &path, std::string *error) const
+{
+	std::FILE *f = std::fopen(path.c_str(), "w");
+	if (!f) {
+		*error = "cannot write " + path;
+		return false;
+	}
+	for (std::size_t i = 0; i < columns_.size(); i++)
+		std::fprintf(f, "%s%s", i ? "," : "", csv_quoted(columns_[i].key).c_str());
+	std::fprintf(f, "\n");
+	for (const std::vector<Cell> &row : rows_) {
+		for (std::size_t i = 0; i < row.size(); i++) {
+			const Cell &c = row[i];
+			const std::string text = !c.set ? "" : c.is_number ? csv_number(c.number)
+									: csv_quoted(c.text);
+			std::fprintf(f, "%s%s", i ? "," : "", text.c_str());
+		}
+		std::fprintf(f, "\n");
+	}
+	const bool ok = std::fclose(f) == 0;
+	if (!ok)
+		*error = "cannot write " + path;
+	return ok;
+}
+
+void ResultTable::write_markdown(std::FILE *out) const
+{
+	std::vector<std::size_t> shown;
+	for (std::size_t i = 0; i < columns_.size(); i++)
+		if (!columns_[i].title.empty())
+			shown.push_back(i);
+	std::fprintf(out, "|");
+	for (std::size_t i : shown)
+		std::fprintf(out, " %s |", columns_[i].title.c_str());
+	std::fprintf(out, "\n|");
+	/* Text columns left, numbers right, as the first row has them. */
+	for (std::size_t i : shown)
+		std::fprintf(out, "%s", !rows_.empty() && rows_[0][i].set && !rows_[0][i].is_number
+						? "---|" : "---:|");
+	std::fprintf(out, "\n");
+	for (const std::vector<Cell> &row : rows_) {
+		std::fprintf(out, "|");
+		for (std::size_t i : shown) {
+			const Cell &c = row[i];
+			std::string text;
+			if (c.set && c.is_number)
+				text = columns_[i].format ? columns_[i].format(c.number)
+							  : printf_format("%.3g")(c.number);
+			else if (c.set)
+				text = c.text;
+			std::fprintf(out, " %s |", text.c_str());
+		}
+		std::fprintf(out, "\n");
+	}
+}
+
+bool ResultTable::write_markdown(const std::string &path, std::string *error) const
+{
+	std::FILE *f = std::fopen(path.c_str(), "w");
+	if (!f) {
+		*error = "cannot write " + path;
+		return false;
+	}
+	write_markdown(f);
+	const bool ok = std::fclose(f) == 0;
+	if (!ok)
+		*error = "cannot write " + path;
+	return ok;
+}
+
+} /* namespace autoexposure::bench */
