@@ -65,6 +65,7 @@ struct Options {
 	int feature_frames = 3;
 	std::string csv;
 	std::string md;
+	std::string trace;
 };
 
 void usage(FILE *out)
@@ -91,6 +92,8 @@ void usage(FILE *out)
 		"  --feature-frames K       final frames whose features are counted (default 3)\n"
 		"  --csv FILE               one row per run, every column\n"
 		"  --md FILE                markdown table (default: standard output)\n"
+		"  --trace FILE             one CSV row per frame of every run (settings,\n"
+		"                           metric, state, mean, process() time)\n"
 		"  --quick                  small and short, for tests: 320x240, 40 frames,\n"
 		"                           24 sweep steps, gains 0,12, 1 feature frame\n"
 		"                           (options after it override)\n"
@@ -184,9 +187,9 @@ double median(std::vector<double> v)
 {
 	if (v.empty())
 		return std::nan("");
+	std::sort(v.begin(), v.end());
 	const std::size_t mid = v.size() / 2;
-	std::nth_element(v.begin(), v.begin() + mid, v.end());
-	return v[mid];
+	return v.size() % 2 ? v[mid] : 0.5 * (v[mid - 1] + v[mid]);
 }
 
 double percentile(std::vector<double> v, double p)
@@ -198,11 +201,24 @@ double percentile(std::vector<double> v, double p)
 	return v[k];
 }
 
+/*
+ * What the camera looks at during a run. Today a static scene; scripted
+ * illumination, motion or exposure stacks are further fields, applied in
+ * make_camera().
+ */
+struct Scenario {
+	std::string label; /**< the scene column */
+	std::string spec;  /**< as given to --scene */
+	std::shared_ptr<const sim::SceneSource> source;
+};
+
 /* The columns of every run: what it was, the oracle, convergence, time. */
 std::vector<Column> run_columns()
 {
 	using bench::printf_format;
-	auto frame_or_never = [](double v) { return v < 0 ? std::string("never") : printf_format("%.0f")(v); };
+	auto frame_or_never = [](double v) {
+		return v < 0 ? std::string("never") : printf_format("%.0f")(v);
+	};
 	auto percent = printf_format("%.1f %%");
 	return {
 		{"scene", "scene", {}},
@@ -224,7 +240,7 @@ std::vector<Column> run_columns()
 		{"exposure_spread", "", {}},
 		{"meets_criterion", "", {}},
 		{"final_exposure_us", "final µs", printf_format("%.0f")},
-		{"final_gain_db", "", {}},
+		{"final_gain_db", "final dB", printf_format("%.1f")},
 		{"mean_brightness", "mean", printf_format("%.2f")},
 	};
 }
@@ -234,7 +250,7 @@ std::vector<Column> time_columns()
 	using bench::printf_format;
 	return {
 		{"process_median_us", "process µs (median)", printf_format("%.3g")},
-		{"process_p90_us", "", {}},
+		{"process_p90_us", "p90 µs", printf_format("%.3g")},
 	};
 }
 
@@ -243,6 +259,7 @@ struct Bench {
 	ExposureLimits limits;
 	std::vector<std::unique_ptr<RunMeasure>> measures;
 	ResultTable table;
+	std::FILE *trace = nullptr; /* per-frame rows, when asked for */
 
 	explicit Bench(const Options &options) : o(options)
 	{
@@ -258,13 +275,35 @@ struct Bench {
 		table.add_columns(time_columns());
 	}
 
-	void run_scene(const std::string &spec, std::shared_ptr<const sim::SceneSource> scene);
+	sim::SimulatedCamera make_camera(const Scenario &scenario) const;
+	void run_scenario(const Scenario &scenario);
+	void write_trace(const std::string &label, Algorithm algorithm, double ratio,
+			 double oracle_metric, const std::vector<sim::LoopFrame> &frames);
 };
 
-void Bench::run_scene(const std::string &spec, std::shared_ptr<const sim::SceneSource> scene)
+void Bench::write_trace(const std::string &label, Algorithm algorithm, double ratio,
+			double oracle_metric, const std::vector<sim::LoopFrame> &frames)
 {
-	const std::string label = scene_label(spec);
-	sim::SimulatedCamera camera(std::move(scene), o.width, o.height, o.seed);
+	if (!trace)
+		return;
+	for (std::size_t n = 0; n < frames.size(); n++) {
+		const sim::LoopFrame &f = frames[n];
+		std::fprintf(trace, "%s,%s,%g,%zu,%.6g,%.6g,%.6g,%.6g,%s,%.6g,%.6g\n", label.c_str(),
+			     algorithm_name(algorithm), ratio, n, f.taken_with.exposure_us,
+			     f.taken_with.gain_db, f.output.metric, f.output.metric / oracle_metric,
+			     controller_state_name(f.output.state), f.mean, f.process_us);
+	}
+}
+
+sim::SimulatedCamera Bench::make_camera(const Scenario &scenario) const
+{
+	return sim::SimulatedCamera(scenario.source, o.width, o.height, o.seed);
+}
+
+void Bench::run_scenario(const Scenario &scenario)
+{
+	const std::string &label = scenario.label;
+	sim::SimulatedCamera camera = make_camera(scenario);
 	for (Algorithm algorithm : o.algorithms) {
 		const sim::Oracle oracle = sim::find_oracle(camera, algorithm, limits, o.sweep);
 		for (const auto &m : measures)
@@ -294,6 +333,7 @@ void Bench::run_scene(const std::string &spec, std::shared_ptr<const sim::SceneS
 				sim::ConvergenceCriterion::for_goal(goal, kTolerance);
 			const sim::Convergence c =
 				sim::measure_convergence(frames, oracle.metric, criterion);
+			write_trace(label, algorithm, ratio, oracle.metric, frames);
 			const int window = std::min<int>(criterion.final_frames, frames.size());
 			double mean = 0.0;
 			for (std::size_t n = frames.size() - window; n < frames.size(); n++)
@@ -412,6 +452,8 @@ int main(int argc, char **argv)
 			o.csv = v;
 		} else if (arg == "--md") {
 			o.md = v;
+		} else if (arg == "--trace") {
+			o.trace = v;
 		} else {
 			return bad("unknown option '" + arg + "'");
 		}
@@ -427,7 +469,7 @@ int main(int argc, char **argv)
 	o.feature_frames = std::min(o.feature_frames, o.frames);
 
 	/* Every scene opens before any run, so a typo costs no benchmark time. */
-	std::vector<std::shared_ptr<const sim::SceneSource>> sources;
+	std::vector<Scenario> scenarios;
 	for (const std::string &spec : o.scenes) {
 		std::string error;
 		std::shared_ptr<const sim::SceneSource> s = sim::SceneSource::open(spec, &error);
@@ -436,16 +478,29 @@ int main(int argc, char **argv)
 				     error.c_str());
 			return kExitFailure;
 		}
-		sources.push_back(std::move(s));
+		scenarios.push_back({scene_label(spec), spec, std::move(s)});
 	}
 
 	const auto t0 = std::chrono::steady_clock::now();
 	Bench bench(o);
-	for (std::size_t i = 0; i < sources.size(); i++)
-		bench.run_scene(o.scenes[i], sources[i]);
+	if (!o.trace.empty()) {
+		bench.trace = std::fopen(o.trace.c_str(), "w");
+		if (!bench.trace) {
+			std::fprintf(stderr, "ae-bench: cannot write %s\n", o.trace.c_str());
+			return kExitFailure;
+		}
+		std::fprintf(bench.trace, "scene,algorithm,start_ratio,frame,exposure_us,gain_db,"
+					  "metric,metric_ratio,state,mean_brightness,process_us\n");
+	}
+	for (const Scenario &scenario : scenarios)
+		bench.run_scenario(scenario);
 	std::fprintf(stderr, "ae-bench: %zu runs in %.1f s\n", bench.table.rows(),
 		     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
 
+	if (bench.trace && std::fclose(bench.trace) != 0) {
+		std::fprintf(stderr, "ae-bench: cannot write %s\n", o.trace.c_str());
+		return kExitFailure;
+	}
 	std::string error;
 	if (!o.csv.empty() && !bench.table.write_csv(o.csv, &error)) {
 		std::fprintf(stderr, "ae-bench: %s\n", error.c_str());
