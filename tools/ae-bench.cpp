@@ -276,6 +276,7 @@ struct Bench {
 	}
 
 	sim::SimulatedCamera make_camera(const Scenario &scenario) const;
+	void write_markdown(std::FILE *out) const;
 	void run_scenario(const Scenario &scenario);
 	void write_trace(const std::string &label, Algorithm algorithm, double ratio,
 			 double oracle_metric, const std::vector<sim::LoopFrame> &frames);
@@ -292,6 +293,19 @@ void Bench::write_trace(const std::string &label, Algorithm algorithm, double ra
 			     algorithm_name(algorithm), ratio, n, f.taken_with.exposure_us,
 			     f.taken_with.gain_db, f.output.metric, f.output.metric / oracle_metric,
 			     controller_state_name(f.output.state), f.mean, f.process_us);
+	}
+}
+
+/* The run table, then the feature counts per scene and method (thesis Table 4.2). */
+void Bench::write_markdown(std::FILE *out) const
+{
+	table.write_markdown(out);
+	for (const auto &[key, name] : {std::pair<const char *, const char *>{"fast", "FAST"},
+					{"shi_tomasi", "Shi-Tomasi"},
+					{"sift", "SIFT"}}) {
+		std::fprintf(out, "\n%s features of the final frames, mean over the start ratios:\n\n",
+			     name);
+		table.write_pivot(out, "scene", "algorithm", key);
 	}
 }
 
@@ -506,10 +520,14 @@ int main(int argc, char **argv)
 		std::fprintf(stderr, "ae-bench: %s\n", error.c_str());
 		return kExitFailure;
 	}
-	if (o.md.empty())
-		bench.table.write_markdown(stdout);
-	else if (!bench.table.write_markdown(o.md, &error)) {
-		std::fprintf(stderr, "ae-bench: %s\n", error.c_str());
+	std::FILE *md = o.md.empty() ? stdout : std::fopen(o.md.c_str(), "w");
+	if (!md) {
+		std::fprintf(stderr, "ae-bench: cannot write %s\n", o.md.c_str());
+		return kExitFailure;
+	}
+	bench.write_markdown(md);
+	if (md != stdout && std::fclose(md) != 0) {
+		std::fprintf(stderr, "ae-bench: cannot write %s\n", o.md.c_str());
 		return kExitFailure;
 	}
 	return kExitOk;

@@ -177,13 +177,20 @@ TEST(AeBench, QuickRunWritesOneCheckedRowPerRun)
 	}
 	EXPECT_EQ(runs.size(), 4u) << "each algorithm from each start, once";
 
+	/* The run table first, then one scene × algorithm table per detector. */
 	const std::string md = read_file(md_path);
 	EXPECT_EQ(md.rfind("| scene | algorithm |", 0), 0u) << md;
+	const std::string runs_md = md.substr(0, md.find("\n\n"));
 	int md_rows = 0;
-	for (std::size_t p = md.find("\n| builtin |"); p != std::string::npos;
-	     p = md.find("\n| builtin |", p + 1))
+	for (std::size_t p = runs_md.find("\n| builtin |"); p != std::string::npos;
+	     p = runs_md.find("\n| builtin |", p + 1))
 		md_rows++;
 	EXPECT_EQ(md_rows, 4) << md;
+	for (const char *detector : {"FAST", "Shi-Tomasi", "SIFT"})
+		EXPECT_NE(md.find(std::string("\n") + detector + " features of the final frames"),
+			  std::string::npos)
+			<< detector;
+	EXPECT_NE(md.find("| scene | gamma-linear | noise-aware |"), std::string::npos) << md;
 }
 
 TEST(AeBench, SameSeedSameResultsButTimes)

@@ -144,18 +144,55 @@ void ResultTable::write_markdown(std::FILE *out) const
 	}
 }
 
-bool ResultTable::write_markdown(const std::string &path, std::string *error) const
+void ResultTable::write_pivot(std::FILE *out, const std::string &row_key,
+			      const std::string &col_key, const std::string &value_key) const
 {
-	std::FILE *f = std::fopen(path.c_str(), "w");
-	if (!f) {
-		*error = "cannot write " + path;
-		return false;
+	const int ri = index_of(row_key), ci = index_of(col_key), vi = index_of(value_key);
+	if (ri < 0 || ci < 0 || vi < 0)
+		return;
+	std::vector<std::string> row_names, col_names;
+	auto position = [](std::vector<std::string> *names, const std::string &name) {
+		for (std::size_t i = 0; i < names->size(); i++)
+			if ((*names)[i] == name)
+				return i;
+		names->push_back(name);
+		return names->size() - 1;
+	};
+	struct Sum {
+		double total = 0.0;
+		int count = 0;
+	};
+	std::vector<std::vector<Sum>> sums;
+	for (const std::vector<Cell> &row : rows_) {
+		const Cell &v = row[static_cast<std::size_t>(vi)];
+		if (!v.set || !v.is_number || std::isnan(v.number))
+			continue;
+		const std::size_t r = position(&row_names, row[static_cast<std::size_t>(ri)].text);
+		const std::size_t c = position(&col_names, row[static_cast<std::size_t>(ci)].text);
+		sums.resize(row_names.size());
+		for (std::vector<Sum> &s : sums)
+			s.resize(col_names.size());
+		sums[r][c].total += v.number;
+		sums[r][c].count++;
 	}
-	write_markdown(f);
-	const bool ok = std::fclose(f) == 0;
-	if (!ok)
-		*error = "cannot write " + path;
-	return ok;
+	const Column &column = columns_[static_cast<std::size_t>(vi)];
+	std::fprintf(out, "| %s |", columns_[static_cast<std::size_t>(ri)].title.c_str());
+	for (const std::string &name : col_names)
+		std::fprintf(out, " %s |", name.c_str());
+	std::fprintf(out, "\n|---|");
+	for (std::size_t c = 0; c < col_names.size(); c++)
+		std::fprintf(out, "---:|");
+	std::fprintf(out, "\n");
+	for (std::size_t r = 0; r < row_names.size(); r++) {
+		std::fprintf(out, "| %s |", row_names[r].c_str());
+		for (const Sum &s : sums[r]) {
+			const double mean = s.count ? s.total / s.count : std::nan("");
+			std::fprintf(out, " %s |", !s.count ? "" : column.format
+						  ? column.format(mean).c_str()
+						  : printf_format("%.3g")(mean).c_str());
+		}
+		std::fprintf(out, "\n");
+	}
 }
 
 } /* namespace autoexposure::bench */

@@ -37,7 +37,14 @@ public:
 	/** False with a reason in *error when @p path cannot be written. */
 	bool write_csv(const std::string &path, std::string *error) const;
 	void write_markdown(std::FILE *out) const;
-	bool write_markdown(const std::string &path, std::string *error) const;
+
+	/**
+	 * A markdown table of the mean of @p value_key per (@p row_key, @p col_key)
+	 * pair, rows and columns in order of first appearance (the thesis' Table 4.2
+	 * layout: scenes × methods).
+	 */
+	void write_pivot(std::FILE *out, const std::string &row_key, const std::string &col_key,
+			 const std::string &value_key) const;
 
 private:
 	struct Cell {
