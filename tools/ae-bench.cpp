@@ -250,7 +250,9 @@ std::vector<Column> time_columns()
 	using bench::printf_format;
 	return {
 		{"process_median_us", "process µs (median)", printf_format("%.3g")},
-		{"process_p90_us", "p90 µs", printf_format("%.3g")},
+		{"process_p90_us", "", {}},
+		{"process_cpu_median_us", "CPU µs (median)", printf_format("%.3g")},
+		{"process_cpu_p90_us", "CPU µs (p90)", printf_format("%.3g")},
 	};
 }
 
@@ -289,10 +291,11 @@ void Bench::write_trace(const std::string &label, Algorithm algorithm, double ra
 		return;
 	for (std::size_t n = 0; n < frames.size(); n++) {
 		const sim::LoopFrame &f = frames[n];
-		std::fprintf(trace, "%s,%s,%g,%zu,%.6g,%.6g,%.6g,%.6g,%s,%.6g,%.6g\n", label.c_str(),
-			     algorithm_name(algorithm), ratio, n, f.taken_with.exposure_us,
-			     f.taken_with.gain_db, f.output.metric, f.output.metric / oracle_metric,
-			     controller_state_name(f.output.state), f.mean, f.process_us);
+		std::fprintf(trace, "%s,%s,%g,%zu,%.6g,%.6g,%.6g,%.6g,%s,%.6g,%.6g,%.6g\n",
+			     label.c_str(), algorithm_name(algorithm), ratio, n,
+			     f.taken_with.exposure_us, f.taken_with.gain_db, f.output.metric,
+			     f.output.metric / oracle_metric, controller_state_name(f.output.state),
+			     f.mean, f.process_us, f.process_cpu_us);
 	}
 }
 
@@ -352,9 +355,11 @@ void Bench::run_scenario(const Scenario &scenario)
 			double mean = 0.0;
 			for (std::size_t n = frames.size() - window; n < frames.size(); n++)
 				mean += frames[n].mean / window;
-			std::vector<double> times;
-			for (const sim::LoopFrame &f : frames)
+			std::vector<double> times, cpu_times;
+			for (const sim::LoopFrame &f : frames) {
 				times.push_back(f.process_us);
+				cpu_times.push_back(f.process_cpu_us);
+			}
 			const bool meets = c.converged >= 0 && c.converged <= kConvergeWithin &&
 					   c.oscillation <= kTolerance;
 
@@ -384,6 +389,8 @@ void Bench::run_scenario(const Scenario &scenario)
 				m->fill(&table);
 			table.set("process_median_us", median(times));
 			table.set("process_p90_us", percentile(times, 0.9));
+			table.set("process_cpu_median_us", median(cpu_times));
+			table.set("process_cpu_p90_us", percentile(cpu_times, 0.9));
 
 			std::fprintf(stderr, "ae-bench: %s %s from %s: %s, final %.3f of the oracle\n",
 				     label.c_str(), algorithm_name(algorithm), ratio_label(ratio).c_str(),
@@ -504,7 +511,8 @@ int main(int argc, char **argv)
 			return kExitFailure;
 		}
 		std::fprintf(bench.trace, "scene,algorithm,start_ratio,frame,exposure_us,gain_db,"
-					  "metric,metric_ratio,state,mean_brightness,process_us\n");
+					  "metric,metric_ratio,state,mean_brightness,process_us,"
+					  "process_cpu_us\n");
 	}
 	for (const Scenario &scenario : scenarios)
 		bench.run_scenario(scenario);

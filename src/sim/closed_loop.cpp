@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 
 #include "autoexposure/delayed_settings.h"
 #include "autoexposure/mean_controller.h"
@@ -14,6 +15,15 @@ namespace {
 
 constexpr double kFrameRate = 30.0;
 constexpr double kFocus = 0.5;
+
+/* CPU time of the calling thread: on a shared machine, unlike wall time, it
+ * leaves out the time the thread was preempted. */
+double thread_cpu_us()
+{
+	timespec ts{};
+	clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+	return ts.tv_sec * 1e6 + ts.tv_nsec * 1e-3;
+}
 
 const MeteringSpec &full_frame()
 {
@@ -124,15 +134,18 @@ std::vector<LoopFrame> run_closed_loop(SimulatedCamera &camera, Controller &cont
 		ctx.metering = &full_frame();
 		ctx.meter = meter(*ctx.image, full_frame());
 
+		const double cpu0 = thread_cpu_us();
 		const auto t0 = std::chrono::steady_clock::now();
 		const ControllerOutput out = controller.process(ctx);
 		const auto t1 = std::chrono::steady_clock::now();
+		const double cpu1 = thread_cpu_us();
 
 		LoopFrame f;
 		f.taken_with = ctx.taken_with;
 		f.output = out;
 		f.mean = ctx.meter.mean;
 		f.process_us = std::chrono::duration<double, std::micro>(t1 - t0).count();
+		f.process_cpu_us = cpu1 - cpu0;
 		frames.push_back(f);
 		if (observe)
 			observe(ctx, out);

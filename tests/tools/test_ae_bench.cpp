@@ -126,7 +126,7 @@ const char *const kColumns[] = {
 	"oracle_exposure_us", "oracle_gain_db", "oracle_metric", "converged_frame",
 	"final_ratio", "overshoot_ev", "oscillation_percent", "mean_brightness",
 	"fast", "shi_tomasi", "sift", "oracle_fast", "oracle_shi_tomasi", "oracle_sift",
-	"process_median_us",
+	"process_median_us", "process_cpu_median_us",
 };
 
 /* The converged metric may exceed the oracle's only by the noise of other frames. */
@@ -174,6 +174,7 @@ TEST(AeBench, QuickRunWritesOneCheckedRowPerRun)
 					"oracle_shi_tomasi", "oracle_sift"})
 			EXPECT_GT(csv.number(i, key), 0.0) << key;
 		EXPECT_GT(csv.number(i, "process_median_us"), 0.0);
+		EXPECT_GT(csv.number(i, "process_cpu_median_us"), 0.0);
 	}
 	EXPECT_EQ(runs.size(), 4u) << "each algorithm from each start, once";
 

@@ -94,7 +94,8 @@ struct LoopFrame {
 	ExposureSettings taken_with;
 	ControllerOutput output;
 	double mean = 0.0;       /**< full-frame metered mean, 0..1 */
-	double process_us = 0.0; /**< wall time of Controller::process() */
+	double process_us = 0.0;     /**< wall time of Controller::process() */
+	double process_cpu_us = 0.0; /**< its CPU time on this thread (not preempted time) */
 };
 
 /** Sees every frame of a run while its image is valid (feature counts, traces). */
