@@ -7,8 +7,9 @@
  * as the controller reports it, is best. Per run: frames to converge,
  * overshoot, oscillation, converged metric / oracle, mean brightness,
  * FAST / Shi-Tomasi / SIFT counts (final frames and oracle frame) and the
- * median time of Controller::process(). Deterministic by seed except the
- * times.
+ * median time of Controller::process(): a CSV row and a markdown row per
+ * run, then the feature counts as scene × algorithm tables. Deterministic by
+ * seed except the times (docs/benchmarks.md).
  *
  *   ae-bench --scene builtin:default --algorithms mean,gamma-linear --csv out.csv
  *
@@ -247,12 +248,15 @@ std::vector<Column> run_columns()
 
 std::vector<Column> time_columns()
 {
-	using bench::printf_format;
+	/* Whole µs where that is three digits or more, three digits below. */
+	auto us = [](double v) {
+		return bench::printf_format(v >= 100.0 ? "%.0f" : "%.3g")(v);
+	};
 	return {
-		{"process_median_us", "process µs (median)", printf_format("%.3g")},
+		{"process_median_us", "process µs (median)", us},
 		{"process_p90_us", "", {}},
-		{"process_cpu_median_us", "CPU µs (median)", printf_format("%.3g")},
-		{"process_cpu_p90_us", "CPU µs (p90)", printf_format("%.3g")},
+		{"process_cpu_median_us", "CPU µs (median)", us},
+		{"process_cpu_p90_us", "CPU µs (p90)", us},
 	};
 }
 
