@@ -16,7 +16,6 @@
  * Exit codes: 0 done, 1 failure (printed), 2 bad usage.
  */
 #include <algorithm>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -30,6 +29,7 @@
 #include "autoexposure/sim/scene_source.h"
 #include "bench/result_table.h"
 #include "bench/run_measure.h"
+#include "command_line.h"
 
 using namespace autoexposure;
 using autoexposure::bench::Column;
@@ -38,9 +38,11 @@ using autoexposure::bench::RunMeasure;
 
 namespace {
 
-constexpr int kExitOk = 0;
-constexpr int kExitFailure = 1;
-constexpr int kExitUsage = 2;
+using cli::kExitFailure;
+using cli::kExitOk;
+using cli::kExitUsage;
+using cli::parse_double;
+using cli::parse_int;
 
 /* Issue 3's criterion, reported per run: within 20 frames, oscillation ≤ 5 %. */
 constexpr double kTolerance = 0.05;
@@ -100,21 +102,6 @@ void usage(FILE *out)
 		"                           (options after it override)\n"
 		"  --help\n"
 		"Exit codes: 0 done, 1 failure, 2 bad usage.\n");
-}
-
-bool parse_double(const std::string &s, double *v)
-{
-	const char *b = s.data(), *e = b + s.size();
-	if (b != e && *b == '+')
-		b++;
-	auto r = std::from_chars(b, e, *v);
-	return r.ec == std::errc() && r.ptr == e && std::isfinite(*v);
-}
-
-bool parse_int(const std::string &s, int *v)
-{
-	auto r = std::from_chars(s.data(), s.data() + s.size(), *v);
-	return r.ec == std::errc() && r.ptr == s.data() + s.size();
 }
 
 std::vector<std::string> split_list(const std::string &s)

@@ -36,14 +36,17 @@
 #include "autoexposure/sim/frame_renderer.h"
 #include "autoexposure/sim/scene_source.h"
 #include "gst/autoexposure/frame-settings-meta.h"
+#include "command_line.h"
 
 namespace ae = autoexposure;
 
 namespace {
 
-constexpr int kExitOk = 0;
-constexpr int kExitFailure = 1;
-constexpr int kExitUsage = 2;
+using ae::cli::kExitFailure;
+using ae::cli::kExitOk;
+using ae::cli::kExitUsage;
+using ae::cli::parse_double;
+using ae::cli::parse_int;
 
 void usage(FILE *out)
 {
@@ -90,21 +93,6 @@ void usage(FILE *out)
 		"                      (builtin:NAME or a file; --simulate compares with its own)\n"
 		"  --help\n"
 		"Exit codes: 0 written, 1 failure, 2 bad usage.\n");
-}
-
-bool parse_double(const std::string &s, double *v)
-{
-	const char *b = s.data(), *e = b + s.size();
-	if (b != e && *b == '+')
-		b++;
-	auto r = std::from_chars(b, e, *v);
-	return r.ec == std::errc() && r.ptr == e && std::isfinite(*v);
-}
-
-bool parse_int(const std::string &s, int *v)
-{
-	auto r = std::from_chars(s.data(), s.data() + s.size(), *v);
-	return r.ec == std::errc() && r.ptr == s.data() + s.size();
 }
 
 bool is_directory(const std::string &path)
