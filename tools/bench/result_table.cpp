@@ -133,7 +133,9 @@ void ResultTable::write_markdown(std::FILE *out) const
 		for (std::size_t i : shown) {
 			const Cell &c = row[i];
 			std::string text;
-			if (c.set && c.is_number)
+			if (c.set && c.is_number && std::isnan(c.number))
+				text = ""; /* not measured, as in the CSV */
+			else if (c.set && c.is_number)
 				text = columns_[i].format ? columns_[i].format(c.number)
 							  : printf_format("%.3g")(c.number);
 			else if (c.set)
