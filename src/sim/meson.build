@@ -13,4 +13,5 @@ sim_sources = files(
   'scene_source.cpp',
   'defocus_blur.cpp',
   'frame_renderer.cpp',
+  'closed_loop.cpp',
 )
