@@ -72,3 +72,11 @@ if get_option('tools') and opencv_bench_found
   test('test_ae_bench', ae_bench_test, args : [ae_bench.full_path()], env : test_env,
     suite : 'tools', timeout : 300, depends : ae_bench)
 endif
+
+# The thesis' drone experiment on the simulator: AprilTag detections fed back (issue 4).
+if apriltag_dep.found()
+  detection_closed_loop_test = executable('test_detection_closed_loop',
+    'closedloop/test_detection_closed_loop.cpp', dependencies : [core_dep, tags_dep, gtest_dep])
+  test('test_detection_closed_loop', detection_closed_loop_test, env : test_env,
+    suite : 'closedloop', timeout : 600)
+endif

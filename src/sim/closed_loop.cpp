@@ -133,6 +133,7 @@ std::vector<LoopFrame> run_closed_loop(SimulatedCamera &camera, Controller &cont
 		ctx.image = &camera.take(index, ctx.taken_with);
 		ctx.metering = &full_frame();
 		ctx.meter = meter(*ctx.image, full_frame());
+		ctx.targets = options.targets;
 
 		const double cpu0 = thread_cpu_us();
 		const auto t0 = std::chrono::steady_clock::now();

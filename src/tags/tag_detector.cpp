@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include <opencv2/core.hpp>
+
 extern "C" {
 #include <apriltag/apriltag.h>
 #include <apriltag/tag16h5.h>
@@ -76,8 +78,13 @@ std::vector<TagDetection> TagDetector::detect(const cv::Mat &gray)
 	std::vector<TagDetection> out;
 	if (gray.empty() || gray.type() != CV_8UC1)
 		return out;
-	image_u8_t im = {gray.cols, gray.rows, static_cast<int32_t>(gray.step),
-			 const_cast<uint8_t *>(gray.ptr<uint8_t>(0))};
+	/* Without decimation the library blurs its input in place: give it a copy then. */
+	cv::Mat own;
+	const cv::Mat &input = (options_.blur != 0.0 && options_.decimate == 1.0)
+				       ? (own = gray.clone())
+				       : gray;
+	image_u8_t im = {input.cols, input.rows, static_cast<int32_t>(input.step),
+			 const_cast<uint8_t *>(input.ptr<uint8_t>(0))};
 	zarray_t *found = apriltag_detector_detect(impl_->detector, &im);
 	for (int k = 0; k < zarray_size(found); k++) {
 		apriltag_detection_t *det;

@@ -325,10 +325,11 @@ TEST(HdrSimSrc, TargetIsDrawnWithItsGroundTruth)
 		with_truth.push_back(frame);
 		gst_message_unref(m);
 	}
-	ASSERT_FALSE(with_truth.empty());
-	const guint64 last_with = *std::max_element(with_truth.begin(), with_truth.end());
+	/* Messages are for consecutive frames up to the change (maybe none: the
+	 * change can land right after frame 0), none after. */
+	const guint64 last_with =
+		with_truth.empty() ? 0 : *std::max_element(with_truth.begin(), with_truth.end());
 	EXPECT_LT(last_with, frames.back()) << "the target was never removed";
-	/* Messages are for consecutive frames up to the change, none after. */
 	EXPECT_EQ(with_truth.size(), last_with);
 	gst_element_set_bus(h->element, nullptr);
 	gst_object_unref(bus);

@@ -87,6 +87,9 @@ struct LoopOptions {
 	unsigned control_delay = 3; /**< frames until a request takes effect */
 	int frames = 60;
 	ExposureLimits limits;      /**< given to the controller */
+	/** Detections handed to the controller with every frame (nullptr: none);
+	 * an observer may update them, as a downstream detector would. */
+	const TargetList *targets = nullptr;
 };
 
 /** One frame of a closed-loop run. */

@@ -22,7 +22,7 @@ struct TagDetection {
 
 struct TagDetectorOptions {
 	std::string family = "tag36h11";
-	double decimate = 1.0;    /**< quad_decimate */
+	double decimate = 1.0;    /**< quad_decimate: 1, 1.5 or a whole number (others give wrong corners) */
 	double blur = 0.0;        /**< quad_sigma */
 	int threads = 1;
 	bool refine_edges = true;
