@@ -54,12 +54,22 @@ foreach l : opencv_bench_libs
 endforeach
 opencv_bench_dep = declare_dependency(dependencies : [opencv_dep] + opencv_bench_libs)
 
-# AprilTag 3: the apriltag element and the simulator's tag patterns. The
+# AprilTag 3 (feature option 'apriltag'): the apriltag element and the
+# simulator's tag patterns. Its .pc file has no include flags (headers are
+# included as <apriltag/…>); without it the library is looked up by name. The
 # image helpers (image_u8_destroy) live in the library's -utils part.
-apriltag_dep = dependency('apriltag', required : false)
-if apriltag_dep.found()
-  apriltag_dep = declare_dependency(dependencies : [apriltag_dep,
-    cxx.find_library('apriltag-utils', required : false)])
+apriltag_opt = get_option('apriltag')
+apriltag_dep = dependency('', required : false)
+if not apriltag_opt.disabled()
+  apriltag_lib = dependency('apriltag', version : '>= 3', required : false)
+  if not apriltag_lib.found()
+    apriltag_lib = cxx.find_library('apriltag', has_headers : ['apriltag/apriltag.h'],
+      required : apriltag_opt)
+  endif
+  if apriltag_lib.found()
+    apriltag_dep = declare_dependency(dependencies : [apriltag_lib,
+      cxx.find_library('apriltag-utils', required : false)])
+  endif
 endif
 
 aravis_dep = dependency('aravis-0.8', required : get_option('aravis'))

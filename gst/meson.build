@@ -26,15 +26,16 @@ if apriltag_dep.found()
   plugin_cpp_args += ['-DHAVE_APRILTAG=1']
 endif
 
+plugin_sources = files('plugin.cpp', 'gstautoexposure.cpp', 'source_actuator.cpp',
+  'detection_store.cpp', 'image_view_from_buffer.cpp', 'gsthdrsimsrc.cpp')
+if apriltag_dep.found()
+  plugin_sources += files('gstapriltag.cpp')
+endif
+
 gst_plugin = library('gstautoexposure',
-  'plugin.cpp',
-  'gstautoexposure.cpp',
-  'source_actuator.cpp',
-  'detection_store.cpp',
-  'image_view_from_buffer.cpp',
-  'gsthdrsimsrc.cpp',
+  plugin_sources,
   cpp_args : plugin_cpp_args,
   dependencies : [core_dep, gstae_dep, gst_dep, gstbase_dep, gstvideo_dep, aravis_dep,
-    tags_dep],
+    tags_dep, apriltag_dep],
   install : true,
   install_dir : gst_dep.get_variable('pluginsdir'))

@@ -7,6 +7,9 @@
 
 #include "gstautoexposure.h"
 #include "gsthdrsimsrc.h"
+#ifdef HAVE_APRILTAG
+#include "gstapriltag.h"
+#endif
 
 static gboolean
 plugin_init (GstPlugin * plugin)
@@ -15,6 +18,9 @@ plugin_init (GstPlugin * plugin)
 
   ok |= GST_ELEMENT_REGISTER (autoexposure, plugin);
   ok |= GST_ELEMENT_REGISTER (hdrsimsrc, plugin);
+#ifdef HAVE_APRILTAG
+  ok |= GST_ELEMENT_REGISTER (apriltag, plugin);
+#endif
   return ok;
 }
 
