@@ -72,3 +72,11 @@ if get_option('tools') and opencv_bench_found
   test('test_ae_bench', ae_bench_test, args : [ae_bench.full_path()], env : test_env,
     suite : 'tools', timeout : 300, depends : ae_bench)
 endif
+
+if apriltag_dep.found()
+  apriltag_test = executable('test_apriltag_element', 'gst/test_apriltag_element.cpp',
+    dependencies : [gstcheck_dep, gst_dep, gstvideo_dep, gstae_dep, opencv_dep,
+      dependency('gtest')])
+  test('test_apriltag_element', apriltag_test, env : test_env, suite : 'gst',
+    timeout : 300, depends : gst_plugin)
+endif
