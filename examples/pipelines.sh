@@ -10,7 +10,8 @@
 # The plugin is taken from the build tree when there is one ($AE_BUILD_DIR,
 # else build/, else the newest build*/gst/libgstautoexposure.so); the system
 # plugins stay on the path (videoconvert, autovideosink, aravissrc, v4l2src).
-# Only the element's `autoexposure` bus messages are shown, one line each.
+# Only the elements' `autoexposure` and `apriltag` bus messages are shown,
+# one line each.
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -40,6 +41,11 @@ show_messages() {
     /\(element\): autoexposure, / {
       printf "frame %5s  exposure %9.1f us  gain %5.2f dB  mean %.3f  %-9s  %7.1f us\n",
         field("frame"), field("exposure"), field("gain"), field("mean"), field("state"),
+        field("process-time") / 1000; fflush()
+    }
+    /\(element\): apriltag, / {
+      line = $0; n = gsub(/\\ id\\=/, "", line)
+      printf "frame %5s  %3d tag(s)  detector %7.1f us\n", field("frame"), n,
         field("process-time") / 1000; fflush()
     }
     /^Got EOS/ { print "end of stream" }'
@@ -105,6 +111,30 @@ sim_view() {
     ! videoconvert ! autovideosink
 }
 
+# --- AprilTag feedback (apriltag) --------------------------------------------
+# apriltag finds tags in the luma, attaches them as region-of-interest metas,
+# posts an `apriltag` message per frame and sends the boxes upstream, where
+# autoexposure meters them. Built when libapriltag-dev is installed.
+
+sim_apriltag() {
+  # The loop on the simulated camera (the built-in room has no tag yet, so
+  # every frame reports 0 tags; the event still tells autoexposure the
+  # detector is alive).
+  run hdrsimsrc num-buffers=30 is-live=false exposure=500 \
+    ! video/x-raw,format=GRAY8,width=640,height=480,framerate=30/1 \
+    ! autoexposure message-interval=15 \
+    ! queue ! apriltag \
+    ! fakesink
+}
+
+apriltag_photo() {
+  # Tags in a photo: PHOTO=/path/to/tags.jpg examples/pipelines.sh apriltag-photo
+  # (full-resolution quad search: decimate=1 also finds the small ones).
+  run filesrc location="${PHOTO:?set PHOTO to a JPEG with AprilTags (tag36h11)}" \
+    ! jpegdec ! videoconvert ! apriltag decimate=1 \
+    ! fakesink
+}
+
 # --- GigE Vision / USB3 Vision cameras (aravissrc) --------------------------
 # autoexposure turns exposure-auto and gain-auto off, reads the real bounds
 # through the `camera` property and writes exposure/gain on its own thread
@@ -154,12 +184,12 @@ v4l2() {
     ! videoconvert ! autovideosink
 }
 
-examples="sim sim-sunset sim-16bit sim-file sim-view aravis aravis-fake v4l2"
+examples="sim sim-sunset sim-16bit sim-file sim-view sim-apriltag apriltag-photo aravis aravis-fake v4l2"
 
 case "${1:-sim}" in
   --functions) ;;  # sourced by aravis-fake inside its namespace
   --list) echo "$examples" | tr ' ' '\n' ;;
-  sim|sim-sunset|sim-16bit|sim-file|sim-view|aravis|aravis-fake|v4l2)
+  sim|sim-sunset|sim-16bit|sim-file|sim-view|sim-apriltag|apriltag-photo|aravis|aravis-fake|v4l2)
     if ! gst-inspect-1.0 autoexposure >/dev/null 2>&1; then
       echo "autoexposure not found: build the project (meson setup build && ninja -C build)" \
         "or set GST_PLUGIN_PATH to the directory of libgstautoexposure.so" >&2
