@@ -837,9 +837,11 @@ process_frame (GstApriltag * self, GstBuffer * buf)
     gst_video_region_of_interest_meta_add_param (roi, tag_structure (tags[i], family));
   }
 
-  post_message (self, buf, width, height, family, tags, process_ns);
+  /* The event first: upstream elements store it while it is pushed, so an
+   * application that sees the message knows the boxes have arrived. */
   if (s.send_detections)
     send_detections (self, buf, width, height, tags);
+  post_message (self, buf, width, height, family, tags, process_ns);
   st->frame++;
   return GST_FLOW_OK;
 }
