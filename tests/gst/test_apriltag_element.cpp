@@ -856,6 +856,69 @@ TEST (ApriltagPipeline, EventReachesUpstreamThroughQueueVideoconvertTee)
   g_mutex_clear (&seen.lock);
 }
 
+/* The whole loop: autoexposure upstream of queue ! videoconvert ! tee takes
+ * the boxes of frame k into the metering of frame k + 1. Frames are pushed one
+ * at a time; the apriltag message comes after its event has been delivered. */
+TEST (ApriltagPipeline, AutoexposureUpstreamMetersTheTags)
+{
+  REQUIRE_DATA (dir, "apriltag/apriltag-test");
+  for (const char *f : {"appsrc", "queue", "videoconvert", "tee", "fakesink", "autoexposure"})
+    if (!gst_element_factory_find (f))
+      GTEST_SKIP () << f << " not available";
+  const cv::Mat img = load_gray (files_with_suffix (dir, ".jpg").at (1));
+  GError *err = nullptr;
+  const std::string launch = "appsrc name=src format=time caps=" +
+      gray_caps (img.cols, img.rows) + " ! autoexposure algorithm=off message-interval=1"
+      " ! queue ! videoconvert ! tee name=t ! queue ! apriltag ! fakesink  t. ! queue ! fakesink";
+  GstElement *pipeline = gst_parse_launch (launch.c_str (), &err);
+  ASSERT_NE (pipeline, nullptr) << (err ? err->message : "");
+  GstElement *src = gst_bin_get_by_name (GST_BIN (pipeline), "src");
+  GstBus *bus = gst_element_get_bus (pipeline);
+  ASSERT_NE (gst_element_set_state (pipeline, GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
+  const int frames = 3;
+  std::vector<guint> tags_found, targets_metered;
+  for (int i = 0; i < frames; i++) {
+    GstBuffer *b = gray_buffer (img, GST_ROUND_UP_4 (img.cols), false);
+    GST_BUFFER_PTS (b) = i * GST_SECOND / 30;
+    GstFlowReturn ret = GST_FLOW_ERROR;
+    g_signal_emit_by_name (src, "push-buffer", b, &ret);
+    gst_buffer_unref (b);
+    ASSERT_EQ (ret, GST_FLOW_OK);
+    /* Both messages of this frame, in whichever order they come. */
+    bool have_tags = false, have_targets = false;
+    while (!have_tags || !have_targets) {
+      GstMessage *m = gst_bus_timed_pop_filtered (bus, 30 * GST_SECOND, (GstMessageType)
+          (GST_MESSAGE_ERROR | GST_MESSAGE_ELEMENT));
+      ASSERT_NE (m, nullptr) << "timed out at frame " << i;
+      ASSERT_NE (GST_MESSAGE_TYPE (m), GST_MESSAGE_ERROR);
+      const GstStructure *s = gst_message_get_structure (m);
+      if (gst_structure_has_name (s, "apriltag")) {
+        tags_found.push_back (gst_value_list_get_size (gst_structure_get_value (s,
+                    "detections")));
+        have_tags = true;
+      } else if (gst_structure_has_name (s, "autoexposure")) {
+        guint n = G_MAXUINT;
+        EXPECT_TRUE (gst_structure_get_uint (s, "targets", &n));
+        targets_metered.push_back (n);
+        have_targets = true;
+      }
+      gst_message_unref (m);
+    }
+  }
+  GstFlowReturn ret = GST_FLOW_ERROR;
+  g_signal_emit_by_name (src, "end-of-stream", &ret);
+  gst_element_set_state (pipeline, GST_STATE_NULL);
+  ASSERT_EQ (tags_found.size (), (size_t) frames);
+  EXPECT_EQ (targets_metered.at (0), 0u);       /* nothing seen before the first frame */
+  for (int i = 1; i < frames; i++) {
+    EXPECT_GT (tags_found[i - 1], 10u);
+    EXPECT_EQ (targets_metered.at (i), tags_found[i - 1]) << "frame " << i;
+  }
+  gst_object_unref (bus);
+  gst_object_unref (src);
+  gst_object_unref (pipeline);
+}
+
 }  // namespace
 
 /* The pipeline test needs queue, tee, videoconvert and appsrc: the system
