@@ -20,6 +20,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "gst/autoexposure/detection-event.h"
 
@@ -349,28 +350,36 @@ TEST (ApriltagPhotos, FindsTheLargerGroundTruthTagsWithDefaults)
   EXPECT_EQ (s.other_order_only, 0);
 }
 
-/* Median detector time at 799×533 over repeated frames, as the message reports it. */
+/* Median detector time over repeated frames, as the message reports it: the
+ * photos at their own 799×533 and scaled to 1280×800. */
 TEST (ApriltagPhotos, TimingOfTheDetector)
 {
   REQUIRE_DATA (dir, "apriltag/apriltag-test");
   const auto images = files_with_suffix (dir, ".jpg");
   ASSERT_FALSE (images.empty ());
-  for (double decimate : {2.0, 1.0}) {
-    std::vector<double> times_ms;
-    for (const std::string &path : images) {
-      const cv::Mat img = load_gray (path);
-      Detector det (gray_caps (img.cols, img.rows));
-      g_object_set (det.element (), "decimate", decimate, NULL);
-      for (int i = 0; i < 5; i++) {
-        FrameResult r;
-        det.run (gray_buffer (img, GST_ROUND_UP_4 (img.cols), false), &r);
-        if (i > 0)              /* the first frame builds the thread pool */
-          times_ms.push_back (r.process_ns / 1e6);
+  for (const cv::Size size : {cv::Size (0, 0), cv::Size (1280, 800)}) {
+    for (double decimate : {2.0, 1.0}) {
+      std::vector<double> times_ms;
+      int width = 0, height = 0;
+      for (const std::string &path : images) {
+        cv::Mat img = load_gray (path);
+        if (size.width > 0)
+          cv::resize (img, img, size, 0, 0, cv::INTER_LINEAR);
+        width = img.cols;
+        height = img.rows;
+        Detector det (gray_caps (img.cols, img.rows));
+        g_object_set (det.element (), "decimate", decimate, NULL);
+        for (int i = 0; i < 6; i++) {
+          FrameResult r;
+          det.run (gray_buffer (img, GST_ROUND_UP_4 (img.cols), false), &r);
+          if (i > 0)            /* the first frame builds the detector and its threads */
+            times_ms.push_back (r.process_ns / 1e6);
+        }
       }
+      std::printf ("decimate %.0f, %dx%d: %.2f ms per frame (median of %zu)\n", decimate,
+          width, height, median (times_ms), times_ms.size ());
+      EXPECT_GT (median (times_ms), 0.0);
     }
-    std::printf ("decimate %.0f, 799x533: %.2f ms per frame (median of %zu)\n", decimate,
-        median (times_ms), times_ms.size ());
-    EXPECT_GT (median (times_ms), 0.0);
   }
 }
 
