@@ -494,9 +494,10 @@ fill_rect (const Plane & p, int x0, int y0, int w, int h, guint8 v)
       plot (p, x, y, v);
 }
 
-/* A 2-pixel-wide Bresenham line. */
+/* A Bresenham line of @thickness × @thickness dots, centred on the path. */
 static void
-draw_line (const Plane & p, double fx0, double fy0, double fx1, double fy1, guint8 v)
+draw_line (const Plane & p, double fx0, double fy0, double fx1, double fy1, int thickness,
+    guint8 v)
 {
   const double limit = 1e6;     /* keeps the integer walk finite for wild corners */
   int x0 = (int) std::lround (std::clamp (fx0, -limit, limit));
@@ -506,8 +507,9 @@ draw_line (const Plane & p, double fx0, double fy0, double fx1, double fy1, guin
   const int dx = std::abs (x1 - x0), sx = x0 < x1 ? 1 : -1;
   const int dy = -std::abs (y1 - y0), sy = y0 < y1 ? 1 : -1;
   int err = dx + dy;
+  const int half = thickness / 2;
   for (;;) {
-    fill_rect (p, x0, y0, 2, 2, v);
+    fill_rect (p, x0 - half, y0 - half, thickness, thickness, v);
     if (x0 == x1 && y0 == y1)
       break;
     const int e2 = 2 * err;
@@ -550,14 +552,17 @@ draw_number (const Plane & p, int value, int cx, int cy)
 static void
 draw_tag (const Plane & p, const Tag & t)
 {
-  for (int i = 0; i < 4; i++) {
-    const int j = (i + 1) % 4;
-    draw_line (p, t.corners[2 * i], t.corners[2 * i + 1], t.corners[2 * j],
-        t.corners[2 * j + 1], 255);
-  }
-  /* The first corner, so the orientation shows. */
-  fill_rect (p, (int) std::lround (t.corners[0]) - 2, (int) std::lround (t.corners[1]) - 2, 5,
-      5, 0);
+  /* White on a black rim: visible on the tag's black border and on white. */
+  for (guint8 v : {(guint8) 0, (guint8) 255})
+    for (int i = 0; i < 4; i++) {
+      const int j = (i + 1) % 4;
+      draw_line (p, t.corners[2 * i], t.corners[2 * i + 1], t.corners[2 * j],
+          t.corners[2 * j + 1], v == 0 ? 3 : 1, v);
+    }
+  /* The first corner, so the orientation shows: black in a white rim. */
+  const int cx = (int) std::lround (t.corners[0]), cy = (int) std::lround (t.corners[1]);
+  fill_rect (p, cx - 3, cy - 3, 7, 7, 255);
+  fill_rect (p, cx - 2, cy - 2, 5, 5, 0);
   draw_number (p, t.id, (int) std::lround (t.center[0]), (int) std::lround (t.center[1]));
 }
 
