@@ -928,6 +928,65 @@ TEST (ApriltagPipeline, AutoexposureUpstreamMetersTheTags)
   gst_object_unref (pipeline);
 }
 
+/* The simulated camera's tag, under autoexposure, is found where the
+ * simulator says it is (corners in the same order). */
+TEST (ApriltagPipeline, FindsTheSimulatedTagWhereTheSimulatorPutsIt)
+{
+  for (const char *f : {"hdrsimsrc", "autoexposure", "queue", "fakesink"})
+    if (!gst_element_factory_find (f))
+      GTEST_SKIP () << f << " not available";
+  GstElement *sim = gst_element_factory_make ("hdrsimsrc", nullptr);
+  const bool has_target = g_object_class_find_property (G_OBJECT_GET_CLASS (sim), "target");
+  gst_object_unref (gst_object_ref_sink (sim));
+  if (!has_target)
+    GTEST_SKIP () << "hdrsimsrc has no target property";
+  GError *err = nullptr;
+  GstElement *pipeline = gst_parse_launch ("hdrsimsrc num-buffers=12 is-live=false "
+      "target=tag,size=0.3 ! video/x-raw,format=GRAY8,width=640,height=480 ! autoexposure "
+      "! queue ! apriltag ! fakesink", &err);
+  ASSERT_NE (pipeline, nullptr) << (err ? err->message : "");
+  GstBus *bus = gst_element_get_bus (pipeline);
+  ASSERT_NE (gst_element_set_state (pipeline, GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
+  std::vector<Quad> truth (12), found (12);
+  bool eos = false;
+  while (!eos) {
+    GstMessage *m = gst_bus_timed_pop_filtered (bus, 60 * GST_SECOND, (GstMessageType)
+        (GST_MESSAGE_EOS | GST_MESSAGE_ERROR | GST_MESSAGE_ELEMENT));
+    ASSERT_NE (m, nullptr) << "timed out";
+    ASSERT_NE (GST_MESSAGE_TYPE (m), GST_MESSAGE_ERROR);
+    eos = GST_MESSAGE_TYPE (m) == GST_MESSAGE_EOS;
+    const GstStructure *s = gst_message_get_structure (m);
+    guint64 frame = G_MAXUINT64;
+    if (s && gst_structure_get_uint64 (s, "frame", &frame) && frame < truth.size ()) {
+      if (gst_structure_has_name (s, "hdrsimsrc-target")) {
+        truth[frame] = quad_from_structure (s);
+        truth[frame].id = 0;
+      } else if (gst_structure_has_name (s, "apriltag")) {
+        const GValue *list = gst_structure_get_value (s, "detections");
+        if (gst_value_list_get_size (list) == 1)
+          found[frame] = quad_from_structure (gst_value_get_structure
+              (gst_value_list_get_value (list, 0)));
+      }
+    }
+    gst_message_unref (m);
+  }
+  gst_element_set_state (pipeline, GST_STATE_NULL);
+  int matched = 0;
+  double worst = 0;
+  for (size_t i = 0; i < truth.size (); i++) {
+    if (found[i].id != 0)
+      continue;
+    const double e = corner_error (truth[i], found[i]);
+    worst = std::max (worst, e);
+    matched += e <= 1.5;
+  }
+  std::printf ("simulated tag found in %d of %zu frames, worst corner error %.2f px\n", matched,
+      truth.size (), worst);
+  EXPECT_GE (matched, 11);
+  gst_object_unref (bus);
+  gst_object_unref (pipeline);
+}
+
 }  // namespace
 
 /* The pipeline test needs queue, tee, videoconvert and appsrc: the system
