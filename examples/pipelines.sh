@@ -117,10 +117,10 @@ sim_view() {
 # autoexposure meters them. Built when libapriltag-dev is installed.
 
 sim_apriltag() {
-  # The loop on the simulated camera (the built-in room has no tag yet, so
-  # every frame reports 0 tags; the event still tells autoexposure the
-  # detector is alive).
-  run hdrsimsrc num-buffers=30 is-live=false exposure=500 \
+  # The loop on the simulated camera: a tag36h11 tag (id 0) in the room,
+  # started far too dark; once autoexposure has brought it up, apriltag finds
+  # it in every frame and autoexposure's messages count it in `targets`.
+  run hdrsimsrc num-buffers=30 is-live=false exposure=500 target=tag,size=0.3 \
     ! video/x-raw,format=GRAY8,width=640,height=480,framerate=30/1 \
     ! autoexposure message-interval=15 \
     ! queue ! apriltag \
