@@ -4,12 +4,14 @@
  * queue ! videoconvert ! tee, properties, formats and strides. */
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -174,6 +176,7 @@ public:
     gst_harness_teardown (h_);
   }
   GstElement *element () { return h_->element; }
+  GstHarness *harness () { return h_; }
 
   /* Pushes @buf (taken) and collects what the element made of it. */
   void run (GstBuffer * buf, FrameResult * r)
@@ -603,6 +606,53 @@ TEST_F (ApriltagLayouts, PropertiesChangeWhilePlaying)
   EXPECT_GE (push (), reference_.size () - 1);
   g_object_set (det.element (), "threads", 1, "decimate", 2.0, NULL);
   EXPECT_EQ (push (), reference_.size ());
+}
+
+TEST_F (ApriltagLayouts, RestartsAfterStopWithTheSameResults)
+{
+  Detector det (gray_caps (img_.cols, img_.rows));
+  for (int round = 0; round < 3; round++) {
+    FrameResult r;
+    det.run (gray_buffer (img_, GST_ROUND_UP_4 (img_.cols), false), &r);
+    expect_same (r.message_tags);
+    ASSERT_EQ (gst_element_set_state (det.element (), GST_STATE_NULL),
+        GST_STATE_CHANGE_SUCCESS);
+    ASSERT_NE (gst_element_set_state (det.element (), GST_STATE_PLAYING),
+        GST_STATE_CHANGE_FAILURE);
+    gst_harness_set_src_caps_str (det.harness (), gray_caps (img_.cols, img_.rows).c_str ());
+  }
+}
+
+/* Properties set from another thread while frames stream: the detector is
+ * rebuilt between frames, never under a detection. */
+TEST_F (ApriltagLayouts, PropertiesSetFromAnotherThreadWhileStreaming)
+{
+  Detector det (gray_caps (img_.cols, img_.rows));
+  std::atomic<bool> stop {false};
+  GstElement *e = det.element ();
+  std::thread setter ([&]() {
+    const char *families[] = {"tag16h5", "tag36h11", "tag25h9"};
+    for (int i = 0; !stop; i++) {
+      gst_util_set_object_arg (G_OBJECT (e), "family", families[i % 3]);
+      g_object_set (e, "decimate", (i % 2) ? 2.0 : 1.5, "threads", 1 + i % 3, "max-hamming",
+          i % 3, "draw", (gboolean) (i % 2), NULL);
+      g_usleep (500);
+    }
+  });
+  for (int i = 0; i < 20; i++) {
+    FrameResult r;
+    det.run (gray_buffer (img_, GST_ROUND_UP_4 (img_.cols), false), &r);
+    EXPECT_TRUE (r.have_message);
+    EXPECT_EQ (r.roi_params.size (), r.message_structs.size ());
+  }
+  stop = true;
+  setter.join ();
+  /* Back to the defaults: the same tags as ever. */
+  g_object_set (e, "family", 0, "decimate", 2.0, "threads", 1, "max-hamming", 2, "draw",
+      FALSE, NULL);
+  FrameResult r;
+  det.run (gray_buffer (img_, GST_ROUND_UP_4 (img_.cols), false), &r);
+  expect_same (r.message_tags);
 }
 
 TEST (ApriltagSwatbotics, EveryPhotoHasADetection)
