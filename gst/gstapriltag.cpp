@@ -437,6 +437,12 @@ gst_apriltag_start (GstBaseTransform * trans)
   destroy_detector (self->stream);
   *self->stream = AtStream ();
   post_deferred_warnings (self);
+  /* Built now (0.2–1 s) rather than on the first frame of a live stream. */
+  GST_OBJECT_LOCK (self);
+  const GstApriltagFamily family = self->config->family;
+  const int max_hamming = self->config->max_hamming;
+  GST_OBJECT_UNLOCK (self);
+  ensure_detector (self, family, max_hamming);
   return TRUE;
 }
 
@@ -902,34 +908,81 @@ gst_apriltag_class_init (GstApriltagClass * klass)
   gobject_class->get_property = gst_apriltag_get_property;
   gobject_class->finalize = gst_apriltag_finalize;
 
+  /**
+   * GstApriltag:family:
+   *
+   * The tag family searched for; a change rebuilds the detector before the
+   * next frame.
+   */
   properties[PROP_FAMILY] = g_param_spec_enum ("family", "Family",
-      "Tag family to look for. A change rebuilds the detector before the next frame (up to "
-      "seconds for the families with tens of thousands of codes)",
+      "Tag family to look for. A change rebuilds the detector before the next frame "
+      "(0.2 s for tag36h11, up to 1 s for the families with thousands of codes)",
       GST_TYPE_APRILTAG_FAMILY, DEFAULT_FAMILY, rw);
+  /**
+   * GstApriltag:decimate:
+   *
+   * Decimation of the quad-search image: 1, 1.5 or a whole number; other
+   * values are refused with a warning.
+   */
   properties[PROP_DECIMATE] = g_param_spec_double ("decimate", "Decimate",
       "Find quads on an image decimated by this factor (1, 1.5 or a whole number): faster, "
       "fewer small tags; the decoding and the corners stay at full resolution",
       1.0, 8.0, DEFAULT_DECIMATE, rw);
+  /**
+   * GstApriltag:blur:
+   *
+   * Gaussian σ in pixels for the quad-search image; negative sharpens.
+   */
   properties[PROP_BLUR] = g_param_spec_double ("blur", "Blur",
       "Standard deviation in pixels of the Gaussian blur applied to the quad-search image "
       "(helps with noise, e.g. 0.8); negative: sharpen; below 0.5 in magnitude: nothing",
       -10.0, 10.0, DEFAULT_BLUR, rw);
+  /**
+   * GstApriltag:threads:
+   *
+   * Worker threads of the detector.
+   */
   properties[PROP_THREADS] = g_param_spec_int ("threads", "Threads",
       "Worker threads of the detector", 1, 64, DEFAULT_THREADS, rw);
+  /**
+   * GstApriltag:refine-edges:
+   *
+   * Snap quad edges to nearby gradients (with decimation).
+   */
   properties[PROP_REFINE_EDGES] = g_param_spec_boolean ("refine-edges", "Refine edges",
       "Snap the quad edges to strong gradients nearby (useful with decimate > 1; cheap)",
       DEFAULT_REFINE_EDGES, rw);
+  /**
+   * GstApriltag:max-hamming:
+   *
+   * Most bit errors corrected; held to a 256 MiB decode table, with a warning.
+   */
   properties[PROP_MAX_HAMMING] = g_param_spec_int ("max-hamming", "Max hamming",
       "Most bit errors corrected when decoding. More finds damaged tags but gives more false "
       "detections and a larger table; families with many codes are held to what fits in "
       "256 MiB (tagCircle49h12, tagCustom48h12, tagStandard52h13: 1), with a warning",
       0, 3, DEFAULT_MAX_HAMMING, rw);
+  /**
+   * GstApriltag:min-margin:
+   *
+   * Detections with a smaller decision margin are dropped everywhere.
+   */
   properties[PROP_MIN_MARGIN] = g_param_spec_double ("min-margin", "Minimum decision margin",
       "Discard detections whose decision margin (mean distance of the data bits from the "
       "threshold, in grey levels) is below this", 0.0, 255.0, DEFAULT_MIN_MARGIN, rw);
+  /**
+   * GstApriltag:draw:
+   *
+   * Draw outlines, first corners and ids into the Y plane.
+   */
   properties[PROP_DRAW] = g_param_spec_boolean ("draw", "Draw",
       "Draw each tag's outline (white), its first corner (black square) and its id into the "
       "luma of the frame", DEFAULT_DRAW, rw);
+  /**
+   * GstApriltag:send-detections:
+   *
+   * Send an autoexposure-detections event upstream after every frame.
+   */
   properties[PROP_SEND_DETECTIONS] = g_param_spec_boolean ("send-detections",
       "Send detections",
       "After every frame, send the tags upstream in an autoexposure-detections event "
