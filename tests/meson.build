@@ -80,3 +80,12 @@ if apriltag_dep.found()
   test('test_detection_closed_loop', detection_closed_loop_test, env : test_env,
     suite : 'closedloop', timeout : 600)
 endif
+
+# The apriltag element on real photos with ground truth, and with autoexposure.
+if apriltag_dep.found()
+  apriltag_test = executable('test_apriltag_element', 'gst/test_apriltag_element.cpp',
+    dependencies : [gstcheck_dep, gst_dep, gstvideo_dep, gstae_dep, opencv_dep,
+      dependency('gtest')])
+  test('test_apriltag_element', apriltag_test, env : test_env, suite : 'gst',
+    timeout : 300, depends : gst_plugin)
+endif
