@@ -66,7 +66,7 @@ test('test_gradient_closed_loop', gradient_closed_loop_test, env : test_env,
   suite : 'closedloop', timeout : 600)
 
 # ae-bench end to end (tools/ae-bench.cpp): its CSV, determinism, bad arguments.
-if get_option('tools') and opencv_bench_found
+if get_option('tools') and opencv_bench_found and apriltag_dep.found()
   ae_bench_test = executable('test_ae_bench', 'tools/test_ae_bench.cpp',
     dependencies : [dependency('gtest')])
   test('test_ae_bench', ae_bench_test, args : [ae_bench.full_path()], env : test_env,

@@ -26,7 +26,11 @@
 
 #include "autoexposure/controller.h"
 #include "autoexposure/sim/closed_loop.h"
+#include "autoexposure/sim/illumination_script.h"
 #include "autoexposure/sim/scene_source.h"
+#include "autoexposure/sim/target_script.h"
+#include "autoexposure/tags/apriltag_pattern.h"
+#include "bench/detection_measure.h"
 #include "bench/result_table.h"
 #include "bench/run_measure.h"
 #include "command_line.h"
@@ -69,6 +73,8 @@ struct Options {
 	std::string csv;
 	std::string md;
 	std::string trace;
+	std::string target;       /**< TargetScript spec: an AprilTag in the scene */
+	std::string illumination; /**< IlluminationScript spec */
 };
 
 void usage(FILE *out)
@@ -93,6 +99,11 @@ void usage(FILE *out)
 		"  --sweep-steps N          shutters of the oracle's log sweep, 10 us..1 s\n"
 		"                           (default 48; a finer look around the best follows)\n"
 		"  --feature-frames K       final frames whose features are counted (default 3)\n"
+		"  --target SPEC            an AprilTag in front of the scene (hdrsimsrc's\n"
+		"                           target syntax, e.g. tag,from=0.04,size=0.2,frames=200);\n"
+		"                           adds the detection ratio and the smallest detected\n"
+		"                           tag, the detections fed back to the controller\n"
+		"  --illumination SPEC      light over time (hdrsimsrc's illumination syntax)\n"
 		"  --csv FILE               one row per run, every column\n"
 		"  --md FILE                markdown table (default: standard output)\n"
 		"  --trace FILE             one CSV row per frame of every run (settings,\n"
@@ -251,10 +262,17 @@ struct Bench {
 	const Options &o;
 	ExposureLimits limits;
 	std::vector<std::unique_ptr<RunMeasure>> measures;
+	sim::TargetScript target;
+	sim::TargetPattern pattern;
+	sim::IlluminationScript illumination;
+	const bench::DetectionMeasure *detection = nullptr; /* with a target */
 	ResultTable table;
 	std::FILE *trace = nullptr; /* per-frame rows, when asked for */
 
-	explicit Bench(const Options &options) : o(options)
+	Bench(const Options &options, const sim::TargetScript &target_script,
+	      const sim::TargetPattern &target_pattern, const sim::IlluminationScript &light,
+	      std::unique_ptr<bench::DetectionMeasure> detection_measure)
+		: o(options), target(target_script), pattern(target_pattern), illumination(light)
 	{
 		/* A shutter wide enough for 100× of any oracle; gain up to the sweep's. */
 		limits.exposure_min_us = 0.1;
@@ -262,6 +280,10 @@ struct Bench {
 		limits.gain_min_db = 0.0;
 		limits.gain_max_db = *std::max_element(o.sweep.gains_db.begin(), o.sweep.gains_db.end());
 		measures.push_back(std::make_unique<bench::FeatureMeasure>(o.feature_frames));
+		if (detection_measure) {
+			detection = detection_measure.get();
+			measures.push_back(std::move(detection_measure));
+		}
 		table.add_columns(run_columns());
 		for (const auto &m : measures)
 			table.add_columns(m->columns());
@@ -301,11 +323,19 @@ void Bench::write_markdown(std::FILE *out) const
 			     name);
 		table.write_pivot(out, "scene", "algorithm", key);
 	}
+	if (detection) {
+		std::fprintf(out, "\nDetection ratio (frames with the tag found / frames with it in "
+			     "view), mean over the start ratios:\n\n");
+		table.write_pivot(out, "scene", "algorithm", "detection_ratio");
+	}
 }
 
 sim::SimulatedCamera Bench::make_camera(const Scenario &scenario) const
 {
-	return sim::SimulatedCamera(scenario.source, o.width, o.height, o.seed);
+	sim::SimulatedCamera camera(scenario.source, o.width, o.height, o.seed);
+	camera.renderer().set_target(target, pattern);
+	camera.renderer().set_illumination(illumination);
+	return camera;
 }
 
 void Bench::run_scenario(const Scenario &scenario)
@@ -328,6 +358,7 @@ void Bench::run_scenario(const Scenario &scenario)
 			loop.control_delay = o.control_delay;
 			loop.frames = o.frames;
 			loop.limits = limits;
+			loop.targets = detection ? detection->targets() : nullptr;
 			for (const auto &m : measures)
 				m->begin_run({o.frames});
 			const std::vector<sim::LoopFrame> frames = sim::run_closed_loop(
@@ -466,6 +497,10 @@ int main(int argc, char **argv)
 			o.md = v;
 		} else if (arg == "--trace") {
 			o.trace = v;
+		} else if (arg == "--target") {
+			o.target = v;
+		} else if (arg == "--illumination") {
+			o.illumination = v;
 		} else {
 			return bad("unknown option '" + arg + "'");
 		}
@@ -493,8 +528,27 @@ int main(int argc, char **argv)
 		scenarios.push_back({scene_label(spec), spec, std::move(s)});
 	}
 
+	sim::TargetScript target;
+	sim::TargetPattern pattern;
+	sim::IlluminationScript illumination;
+	std::unique_ptr<bench::DetectionMeasure> detection;
+	{
+		std::string error;
+		if (!o.illumination.empty() &&
+		    !sim::IlluminationScript::parse(o.illumination, &illumination, &error))
+			return bad("bad --illumination: " + error);
+		if (!o.target.empty()) {
+			if (!sim::TargetScript::parse(o.target, &target, &error))
+				return bad("bad --target: " + error);
+			if (target.active() &&
+			    (!tags::apriltag_pattern(target.family(), target.id(), &pattern, &error) ||
+			     !(detection = bench::DetectionMeasure::create(target, pattern, &error))))
+				return bad("bad --target: " + error);
+		}
+	}
+
 	const auto t0 = std::chrono::steady_clock::now();
-	Bench bench(o);
+	Bench bench(o, target, pattern, illumination, std::move(detection));
 	if (!o.trace.empty()) {
 		bench.trace = std::fopen(o.trace.c_str(), "w");
 		if (!bench.trace) {

@@ -37,16 +37,17 @@ executable('ae-calibrate', 'ae-calibrate.cpp',
 # ae-bench: every controller in closed loop against the oracle, with feature
 # counts (docs/benchmarks.md). The measures live in a library of their own so
 # that tests and later tools can reuse them.
-if opencv_bench_found
+if opencv_bench_found and apriltag_dep.found()
   bench_lib = static_library('ae_bench',
     'bench/feature_counts.cpp',
     'bench/result_table.cpp',
     'bench/run_measure.cpp',
-    dependencies : [core_dep, opencv_bench_dep])
+    'bench/detection_measure.cpp',
+    dependencies : [core_dep, tags_dep, opencv_bench_dep])
   ae_bench = executable('ae-bench', 'ae-bench.cpp',
     link_with : bench_lib,
-    dependencies : [core_dep, opencv_bench_dep],
+    dependencies : [core_dep, tags_dep, opencv_bench_dep],
     install : true)
 else
-  message('ae-bench: OpenCV features2d/video/calib3d not found, not built')
+  message('ae-bench: OpenCV features2d/video/calib3d or AprilTag not found, not built')
 endif

@@ -258,6 +258,39 @@ TEST(AeBench, BadValueIsABadArgument)
 		<< r.stderr_text;
 }
 
+/* With a tag in the scene: detection ratio and the smallest tag; detection-focus
+ * meters the tag the detector found (the thesis' drone experiment, small). */
+TEST(AeBench, TargetAddsDetectionColumns)
+{
+	const std::string dir = temp_dir();
+	ASSERT_FALSE(dir.empty());
+	const std::string csv_path = dir + "/tag.csv", md_path = dir + "/tag.md";
+	const Result r = run_bench({"--quick", "--algorithms", "mean,detection-focus",
+				    "--start-exposure-ratio", "1", "--frames", "30", "--target",
+				    "tag,size=0.4", "--csv", csv_path, "--md", md_path},
+				   dir);
+	ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+	const Csv csv = read_csv(csv_path);
+	ASSERT_EQ(csv.rows.size(), 2u);
+	for (std::size_t i = 0; i < csv.rows.size(); i++) {
+		SCOPED_TRACE(csv.text(i, "algorithm"));
+		EXPECT_EQ(csv.number(i, "tag_frames_in_view"), 30.0);
+		const double ratio = csv.number(i, "detection_ratio");
+		EXPECT_GE(ratio, 0.5); /* a large, plainly lit tag */
+		EXPECT_LE(ratio, 1.0);
+		EXPECT_EQ(ratio, csv.number(i, "tag_frames_detected") / 30.0);
+		/* The pattern is 0.4 × 240 = 96 px, its outline 8/10 of that: 76.8² px². */
+		EXPECT_NEAR(csv.number(i, "smallest_detected_tag_px2"), 76.8 * 76.8, 0.02 * 76.8 * 76.8);
+	}
+	EXPECT_NE(read_file(md_path).find("Detection ratio"), std::string::npos);
+
+	const Result bad = run_bench({"--quick", "--target", "tag,id=-4"}, dir);
+	EXPECT_EQ(bad.exit_code, 2);
+	EXPECT_NE(bad.stderr_text.find("--target"), std::string::npos) << bad.stderr_text;
+	const Result bad_light = run_bench({"--quick", "--illumination", "dusk"}, dir);
+	EXPECT_EQ(bad_light.exit_code, 2);
+}
+
 TEST(AeBench, RealHdrScene)
 {
 	const char *data = std::getenv("AE_SHARED_DATA");
