@@ -55,8 +55,10 @@ ControllerOutput DetectionFocusController::process(const FrameContext &frame)
 	if (have_targets && make_working_image(*frame.image, static_cast<int>(working_width_), &work_)) {
 		const TargetMaskShape shape{enlarge_, blur_};
 		cv::Mat mask;
-		if (draw_target_mask(*frame.targets, shape, work_.luma.cols, work_.luma.rows, &mask)) {
-			const MeteringResult m = meter_with_mask(work_.luma, mask);
+		cv::Rect support;
+		if (draw_target_mask(*frame.targets, shape, work_.luma.cols, work_.luma.rows, &mask,
+				     &support)) {
+			const MeteringResult m = meter_with_mask(work_.luma, mask, support);
 			if (m.weight > 0.0) {
 				if (!seen_ || frames_since_seen_ > 0)
 					reset_slope(); /* metering moved onto the target */

@@ -59,15 +59,19 @@ void fill_quad(const double px[4], const double py[4], cv::Mat *out)
 } /* namespace */
 
 bool draw_target_mask(const TargetList &targets, const TargetMaskShape &shape, int width,
-		      int height, cv::Mat *mask)
+		      int height, cv::Mat *mask, cv::Rect *support)
 {
+	if (support)
+		*support = cv::Rect();
 	mask->create(height, width, CV_32FC1);
 	mask->setTo(0.0f);
 	if (width <= 0 || height <= 0)
 		return false;
 
-	cv::Mat one(height, width, CV_32FC1);
+	const cv::Rect frame(0, 0, width, height);
 	bool any = false;
+	cv::Rect drawn;
+	cv::Mat patch;
 	for (const TargetQuad &t : targets) {
 		double cx = 0.0, cy = 0.0;
 		for (int i = 0; i < 4; i++) {
@@ -84,28 +88,54 @@ bool draw_target_mask(const TargetList &targets, const TargetMaskShape &shape, i
 			const int j = (i + 1) % 4;
 			side_px += std::hypot(px[j] - px[i], py[j] - py[i]) / 4.0;
 		}
-		one.setTo(0.0f);
-		fill_quad(px, py, &one);
 		const double sigma = shape.blur * side_px;
+		/* Work on the quad's neighbourhood only: the blur reaches 4σ. */
+		const int margin = sigma >= 0.3 ? static_cast<int>(std::ceil(4.0 * sigma)) + 1 : 1;
+		const int x0 = static_cast<int>(std::floor(*std::min_element(px, px + 4))) - margin;
+		const int y0 = static_cast<int>(std::floor(*std::min_element(py, py + 4))) - margin;
+		const int x1 = static_cast<int>(std::ceil(*std::max_element(px, px + 4))) + margin;
+		const int y1 = static_cast<int>(std::ceil(*std::max_element(py, py + 4))) + margin;
+		if (x1 <= 0 || y1 <= 0 || x0 >= width || y0 >= height)
+			continue;
+		const cv::Rect around(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
+		patch.create(around.height, around.width, CV_32FC1);
+		patch.setTo(0.0f);
+		double lx[4], ly[4];
+		for (int i = 0; i < 4; i++) {
+			lx[i] = px[i] - x0;
+			ly[i] = py[i] - y0;
+		}
+		fill_quad(lx, ly, &patch);
 		if (sigma >= 0.3)
-			cv::GaussianBlur(one, one, cv::Size(0, 0), sigma, sigma, cv::BORDER_CONSTANT);
-		cv::max(*mask, one, *mask);
+			cv::GaussianBlur(patch, patch, cv::Size(0, 0), sigma, sigma, cv::BORDER_CONSTANT);
+		const cv::Rect inside = around & frame;
+		cv::Mat dst = (*mask)(inside);
+		cv::max(dst, patch(inside - around.tl()), dst);
+		drawn = any ? (drawn | inside) : inside;
 		any = true;
 	}
-	return any && cv::countNonZero(*mask > 1e-4f) > 0;
+	if (support)
+		*support = drawn;
+	return any && cv::countNonZero((*mask)(drawn) > 1e-4f) > 0;
 }
 
 MeteringResult meter_with_mask(const cv::Mat &luma, const cv::Mat &mask)
+{
+	return meter_with_mask(luma, mask, cv::Rect(0, 0, luma.cols, luma.rows));
+}
+
+MeteringResult meter_with_mask(const cv::Mat &luma, const cv::Mat &mask, const cv::Rect &support)
 {
 	MeteringResult r;
 	if (luma.empty() || luma.size() != mask.size() || luma.type() != CV_32FC1 ||
 	    mask.type() != CV_32FC1)
 		return r;
+	const cv::Rect area = support & cv::Rect(0, 0, luma.cols, luma.rows);
 	double sum_d = 0.0, sum_di = 0.0, sum_sat = 0.0, sum_dark = 0.0;
-	for (int y = 0; y < luma.rows; y++) {
+	for (int y = area.y; y < area.y + area.height; y++) {
 		const float *l = luma.ptr<float>(y);
 		const float *d = mask.ptr<float>(y);
-		for (int x = 0; x < luma.cols; x++) {
+		for (int x = area.x; x < area.x + area.width; x++) {
 			const double w = d[x];
 			sum_d += w;
 			sum_di += w * l[x];

@@ -372,7 +372,8 @@ void drain_bus(GstBus *bus, BusTally *tally)
  * the simulator at a mid exposure, four frames in turn so the controller keeps
  * working (its request is ignored: the frames do not change with it).
  */
-void BM_Controller(benchmark::State &state, autoexposure::Algorithm algorithm, bool sixteen_bit)
+void BM_Controller(benchmark::State &state, autoexposure::Algorithm algorithm, bool sixteen_bit,
+		   bool with_target = false)
 {
 	namespace sim = autoexposure::sim;
 	using namespace autoexposure;
@@ -407,12 +408,21 @@ void BM_Controller(benchmark::State &state, autoexposure::Algorithm algorithm, b
 	ExposureLimits limits;
 	ctrl->configure(limits, ExposureSettings{});
 	const MeteringSpec spec;
+	/* A detected target, ~10 % of the frame wide, as the apriltag element reports it. */
+	TargetList targets;
+	if (with_target) {
+		TargetQuad q;
+		const double c[8] = {0.45, 0.58, 0.55, 0.58, 0.55, 0.42, 0.45, 0.42};
+		std::copy(c, c + 8, q.corners);
+		targets.push_back(q);
+	}
 	std::uint64_t n = 0;
 	for (auto _ : state) {
 		const int f = static_cast<int>(n % kFrames);
 		FrameContext ctx;
 		ctx.frame = n++;
 		ctx.image = &views[f];
+		ctx.targets = &targets;
 		ctx.taken_with.exposure_us = 5000.0 * (f + 1);
 		ctx.metering = &spec;
 		ctx.meter = meter(views[f], spec);
@@ -432,6 +442,13 @@ AE_BENCH_CONTROLLER(gamma_linear, autoexposure::Algorithm::GammaLinear);
 AE_BENCH_CONTROLLER(gamma_nonlinear, autoexposure::Algorithm::GammaNonlinear);
 AE_BENCH_CONTROLLER(gradient_ascent, autoexposure::Algorithm::GradientAscent);
 AE_BENCH_CONTROLLER(noise_aware, autoexposure::Algorithm::NoiseAware);
+/* detection-focus with a target in every frame (issue 4's budget: ≤ 0.5 ms at 1280×800). */
+BENCHMARK_CAPTURE(BM_Controller, detection_focus_target_gray8_1280x800,
+		  autoexposure::Algorithm::DetectionFocus, false, true)
+	->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Controller, detection_focus_target_gray16_1280x800,
+		  autoexposure::Algorithm::DetectionFocus, true, true)
+	->Unit(benchmark::kMicrosecond);
 
 
 /*
