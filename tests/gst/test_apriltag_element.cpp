@@ -1037,6 +1037,56 @@ TEST (ApriltagPipeline, FindsTheSimulatedTagWhereTheSimulatorPutsIt)
   gst_object_unref (pipeline);
 }
 
+/* The loop closed in one gst-launch line: apriltag's boxes travel upstream to
+ * autoexposure algorithm=detection-focus, which exposes for the dark tag. */
+TEST (ApriltagPipeline, DetectionFocusClosesTheLoop)
+{
+  for (const char *f : {"hdrsimsrc", "autoexposure", "queue", "fakesink"})
+    if (!gst_element_factory_find (f))
+      GTEST_SKIP () << f << " not available";
+  GError *err = nullptr;
+  /* A shaded tag (white 0.04) below a window the sun rises behind by 8 stops:
+   * the frame's mean soon is not the tag's. */
+  /* Live, as a camera is: a non-live source would run the queue full, and the
+   * boxes would come back older than detection-timeout and be dropped. */
+  GstElement *pipeline = gst_parse_launch ("hdrsimsrc num-buffers=60 is-live=true "
+      "target=\"tag,x=0.24,y=0.62,size=0.15,irradiance=0.05\" "
+      "illumination=\"sunrise,layer=daylight,frames=30,stops=8,start=5\" ! "
+      "video/x-raw,format=GRAY8,width=640,height=480,framerate=30/1 ! "
+      "autoexposure algorithm=detection-focus target=0.4 ! queue ! apriltag ! fakesink", &err);
+  ASSERT_NE (pipeline, nullptr) << (err ? err->message : "");
+  GstBus *bus = gst_element_get_bus (pipeline);
+  ASSERT_NE (gst_element_set_state (pipeline, GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
+  guint frames_with_targets = 0, last_targets = 0;
+  double last_metric = 0.0, last_mean = 0.0;
+  bool eos = false;
+  while (!eos) {
+    GstMessage *m = gst_bus_timed_pop_filtered (bus, 60 * GST_SECOND, (GstMessageType)
+        (GST_MESSAGE_EOS | GST_MESSAGE_ERROR | GST_MESSAGE_ELEMENT));
+    ASSERT_NE (m, nullptr) << "timed out";
+    ASSERT_NE (GST_MESSAGE_TYPE (m), GST_MESSAGE_ERROR);
+    eos = GST_MESSAGE_TYPE (m) == GST_MESSAGE_EOS;
+    const GstStructure *s = gst_message_get_structure (m);
+    if (s && gst_structure_has_name (s, "autoexposure")) {
+      gst_structure_get_uint (s, "targets", &last_targets);
+      gst_structure_get_double (s, "metric", &last_metric);
+      gst_structure_get_double (s, "mean", &last_mean);
+      frames_with_targets += last_targets > 0;
+    }
+    gst_message_unref (m);
+  }
+  gst_element_set_state (pipeline, GST_STATE_NULL);
+  std::printf ("detection-focus: targets in %u of 60 frames; last masked mean %.3f, frame "
+      "mean %.3f\n", frames_with_targets, last_metric, last_mean);
+  EXPECT_GE (frames_with_targets, 40u);
+  EXPECT_EQ (last_targets, 1u);
+  /* The tag's neighbourhood is at the target, the frame well above it. */
+  EXPECT_NEAR (last_metric, 0.4, 0.4 * 0.1);
+  EXPECT_GT (last_mean, last_metric);
+  gst_object_unref (bus);
+  gst_object_unref (pipeline);
+}
+
 }  // namespace
 
 /* The pipeline test needs queue, tee, videoconvert and appsrc: the system
