@@ -285,7 +285,7 @@ struct GroundTruthScore {
  * smallest corner error, corners in the order the ground truth gives them
  * (the library's own: counter-clockwise from the tag's (-1, 1) corner). */
 GroundTruthScore
-score_ground_truth (const std::string & dir, double decimate)
+score_ground_truth (const std::string & dir, double decimate, gboolean refine_edges = TRUE)
 {
   GroundTruthScore score;
   for (const std::string &path : files_with_suffix (dir, ".jpg")) {
@@ -294,7 +294,7 @@ score_ground_truth (const std::string & dir, double decimate)
     const auto truth = read_ground_truth (path.substr (0, path.size () - 4) + ".txt");
     EXPECT_FALSE (truth.empty ());
     Detector det (gray_caps (img.cols, img.rows));
-    g_object_set (det.element (), "decimate", decimate, NULL);
+    g_object_set (det.element (), "decimate", decimate, "refine-edges", refine_edges, NULL);
     FrameResult r;
     det.run (gray_buffer (img, GST_ROUND_UP_4 (img.cols), false), &r);
     EXPECT_TRUE (r.have_message);
@@ -322,26 +322,30 @@ score_ground_truth (const std::string & dir, double decimate)
         score.other_order_only++;
     }
   }
-  std::printf ("decimate %g: %d of %d within 2 px (worst %.3f px), %d within 2.5 px, %d only "
-      "in another corner order\n", decimate, score.within_2px, score.total,
+  std::printf ("decimate %g, refine-edges %d: %d of %d within 2 px (worst %.3f px), %d within "
+      "2.5 px, %d only in another corner order\n", decimate, refine_edges, score.within_2px,
+      score.total,
       score.worst_within_2px, score.within_2_5px, score.other_order_only);
   return score;
 }
 
-/* The ground truth comes from a newer AprilTag than Debian's 3.3: with the
- * library defaults (decimate 2) 3.3 finds 34 of the 47 (the small ones are
- * lost in the decimated quad search); at full resolution 45 are within 2 px,
- * one more at 2.3 px, and one 12-px tag is never found. The bounds below are
- * what 3.3 achieves, so a regression shows. */
+/* Issue 4: ≥ 46 of the 47 ground-truth tags with corner error ≤ 2 px. With
+ * Debian's 3.3 at full resolution that takes refine-edges=false: the edge
+ * refinement moves one oblique tag's corner 2.35 px off and loses one 12-px
+ * tag (47 of 47 without it, 45 with it). With the library defaults
+ * (decimate 2) 34 are found: the small ones are lost in the decimated quad
+ * search. The bounds below are what 3.3 achieves, so a regression shows. */
 TEST (ApriltagPhotos, FindsTheGroundTruthTagsFullResolution)
 {
   REQUIRE_DATA (dir, "apriltag/apriltag-test");
   ASSERT_EQ (files_with_suffix (dir, ".jpg").size (), 3u);
-  const GroundTruthScore s = score_ground_truth (dir, 1.0);
+  const GroundTruthScore s = score_ground_truth (dir, 1.0, FALSE);
   EXPECT_EQ (s.total, 47);
-  EXPECT_GE (s.within_2px, 45);
-  EXPECT_GE (s.within_2_5px, 46);
+  EXPECT_GE (s.within_2px, 46);
   EXPECT_EQ (s.other_order_only, 0);
+  const GroundTruthScore refined = score_ground_truth (dir, 1.0, TRUE);
+  EXPECT_GE (refined.within_2px, 45);
+  EXPECT_GE (refined.within_2_5px, 46);
 }
 
 TEST (ApriltagPhotos, FindsTheLargerGroundTruthTagsWithDefaults)
