@@ -1,6 +1,9 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 #include "autoexposure/controller.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "autoexposure/detection_focus_controller.h"
 #include "autoexposure/gamma_controller.h"
 #include "autoexposure/gradient_ascent_controller.h"
@@ -22,6 +25,33 @@ const char *controller_state_name(ControllerState state)
 		return "probing";
 	}
 	return "searching";
+}
+
+ImageView metric_region(const FrameContext &frame, double enlarge, int min_pixels)
+{
+	if (!frame.image)
+		return ImageView();
+	if (!frame.targets || frame.targets->empty())
+		return *frame.image;
+	double x0 = 1.0, y0 = 1.0, x1 = 0.0, y1 = 0.0;
+	for (const TargetQuad &t : *frame.targets) {
+		const NormalizedRect b = t.bounds();
+		x0 = std::min(x0, b.x);
+		y0 = std::min(y0, b.y);
+		x1 = std::max(x1, b.x + b.width);
+		y1 = std::max(y1, b.y + b.height);
+	}
+	if (!(x1 > x0 && y1 > y0))
+		return *frame.image;
+	const double w = frame.image->width, h = frame.image->height;
+	const double cx = (x0 + x1) / 2.0 * w, cy = (y0 + y1) / 2.0 * h;
+	const double half_w = std::max((x1 - x0) * w * enlarge, double(min_pixels)) / 2.0;
+	const double half_h = std::max((y1 - y0) * h * enlarge, double(min_pixels)) / 2.0;
+	const int px = static_cast<int>(std::floor(cx - half_w));
+	const int py = static_cast<int>(std::floor(cy - half_h));
+	const ImageView region = frame.image->crop(px, py, static_cast<int>(std::ceil(cx + half_w)) - px,
+						   static_cast<int>(std::ceil(cy + half_h)) - py);
+	return region.valid() ? region : *frame.image;
 }
 
 const char *algorithm_name(Algorithm algorithm)

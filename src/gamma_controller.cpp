@@ -249,8 +249,9 @@ double GammaController::update_factor(double gamma_hat) const
 ControllerOutput GammaController::process(const FrameContext &frame)
 {
 	ControllerOutput out;
+	const ImageView region = metric_region(frame);
 	if (!frame.image ||
-	    !make_working_image(*frame.image, static_cast<int>(working_width_), &working_))
+	    !make_working_image(region, static_cast<int>(working_width_), &working_))
 		return out; /* nothing to measure: leave the camera alone */
 
 	metric_params_.delta = delta_;

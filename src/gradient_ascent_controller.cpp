@@ -206,8 +206,9 @@ void GradientAscentController::configure(const ExposureLimits &limits,
 ControllerOutput GradientAscentController::process(const FrameContext &frame)
 {
 	ControllerOutput out;
+	const ImageView region = metric_region(frame);
 	if (!frame.image ||
-	    !make_working_image(*frame.image, static_cast<int>(working_width_), &working_))
+	    !make_working_image(region, static_cast<int>(working_width_), &working_))
 		return out;
 
 	const double ev_us = exposure_value_us(frame.taken_with);

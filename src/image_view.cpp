@@ -96,6 +96,28 @@ bool ImageView::valid() const
 	return bit_depth == 8;
 }
 
+ImageView ImageView::crop(int x, int y, int w, int h) const
+{
+	int x1 = x + w, y1 = y + h;
+	if (format == PixelFormat::Bayer8) {
+		x &= ~1;
+		y &= ~1;
+		x1 = (x1 + 1) & ~1;
+		y1 = (y1 + 1) & ~1;
+	}
+	x = x < 0 ? 0 : x;
+	y = y < 0 ? 0 : y;
+	x1 = x1 > width ? width : x1;
+	y1 = y1 > height ? height : y1;
+	if (!data || x1 <= x || y1 <= y)
+		return ImageView();
+	ImageView v = *this;
+	v.data = data + y * stride_bytes + static_cast<std::ptrdiff_t>(x) * bytes_per_pixel(format);
+	v.width = x1 - x;
+	v.height = y1 - y;
+	return v;
+}
+
 int ImageView::luma_width() const
 {
 	return format == PixelFormat::Bayer8 ? width / 2 : width;

@@ -209,8 +209,9 @@ ControllerOutput NoiseAwareController::request_ev(double log_ev, const FrameCont
 ControllerOutput NoiseAwareController::process(const FrameContext &frame)
 {
 	ControllerOutput out;
+	const ImageView region = metric_region(frame);
 	if (!frame.image ||
-	    !make_working_image(*frame.image, static_cast<int>(working_width_), &working_))
+	    !make_working_image(region, static_cast<int>(working_width_), &working_))
 		return out; /* nothing to measure: leave the camera alone */
 	const double ev_us = exposure_value_us(frame.taken_with);
 	if (!(ev_us > 0.0))

@@ -64,6 +64,14 @@ protected:
 	ParameterTable parameters_;
 };
 
+/**
+ * The part of @p frame's image the gradient-domain metrics look at: with
+ * detected targets, the bounds of all of them scaled by @p enlarge about
+ * their centre (at least @p min_pixels on each side); without, the whole
+ * image. Their metric is then the target region's (issue 4).
+ */
+ImageView metric_region(const FrameContext &frame, double enlarge = 1.5, int min_pixels = 32);
+
 /** The algorithm names, as the element's `algorithm` enum spells them. */
 enum class Algorithm {
 	Mean,

@@ -51,6 +51,13 @@ struct ImageView {
 	void luma_row(int y, std::uint16_t *out) const;
 
 	const std::uint8_t *row(int y) const { return data + y * stride_bytes; }
+
+	/**
+	 * The part of the view from pixel (@p x, @p y), @p w × @p h, clipped to
+	 * the view (Bayer: widened to whole 2×2 cells). An empty view when
+	 * nothing is left.
+	 */
+	ImageView crop(int x, int y, int w, int h) const;
 };
 
 } /* namespace autoexposure */

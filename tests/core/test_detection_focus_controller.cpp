@@ -228,6 +228,46 @@ TEST(DetectionFocus, ClosedLoopExposesTheTarget)
 	EXPECT_NEAR(target_mean, 0.4, 0.4 * 0.05);
 }
 
+/* The gradient methods measure the targets' region when there are targets. */
+TEST(MetricRegion, IsTheEnlargedBoundsOfTheTargets)
+{
+	const auto px = scene(1.0);
+	const ImageView view = ImageView::gray8(px.data(), kWidth, kHeight, kWidth);
+	FrameContext ctx;
+	ctx.image = &view;
+	EXPECT_EQ(metric_region(ctx).data, view.data); /* no targets: the whole frame */
+	EXPECT_EQ(metric_region(ctx).width, kWidth);
+	ctx.targets = &kTarget; /* 32×24 px at (64, 48) */
+	const ImageView r = metric_region(ctx, 1.5, 8);
+	/* 48 × 36 about the centre (80, 60), give or take the rounding outwards. */
+	EXPECT_NEAR(r.width, 48, 2);
+	EXPECT_NEAR(r.height, 36, 2);
+	const std::ptrdiff_t offset = r.data - view.data;
+	EXPECT_NEAR(static_cast<double>(offset / kWidth), 42.0, 1.0);
+	EXPECT_NEAR(static_cast<double>(offset % kWidth), 56.0, 1.0);
+	/* Small targets grow to the minimum size. */
+	const TargetList tiny = {square(0.5, 0.5, 0.01)};
+	ctx.targets = &tiny;
+	EXPECT_NEAR(metric_region(ctx, 1.5, 32).width, 32, 1);
+
+	/* gamma-linear's metric: on a target in the flat background, far below the
+	 * frame's (which has the dark square's edges); on one over an edge, far above. */
+	std::string error;
+	auto gamma = create_controller(Algorithm::GammaLinear, &error);
+	ASSERT_TRUE(gamma) << error;
+	gamma->configure(limits(), ExposureSettings{1000.0, 0.0});
+	const double whole = run(*gamma, 0, px, {1000.0, 0.0}, nullptr).metric;
+	gamma->configure(limits(), ExposureSettings{1000.0, 0.0});
+	const TargetList flat = {square(0.05, 0.05, 0.1)};
+	const double on_flat = run(*gamma, 0, px, {1000.0, 0.0}, &flat).metric;
+	gamma->configure(limits(), ExposureSettings{1000.0, 0.0});
+	const TargetList edge = {square(0.42, 0.42, 0.16)}; /* its region spans the square's edges */
+	const double on_edge = run(*gamma, 0, px, {1000.0, 0.0}, &edge).metric;
+	EXPECT_GT(whole, 0.0);
+	EXPECT_LT(on_flat, 0.5 * whole);
+	EXPECT_GT(on_edge, 2.0 * whole);
+}
+
 TEST(DetectionFocus, ParametersAreListedAndChecked)
 {
 	DetectionFocusController c;

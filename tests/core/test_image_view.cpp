@@ -246,3 +246,34 @@ TEST(ImageView, ValidRejectsBadBitDepth)
 	bayer.bit_depth = 12;
 	EXPECT_FALSE(bayer.valid());
 }
+
+TEST(ImageViewCrop, OffsetsClipsAndKeepsBayerCells)
+{
+	std::vector<std::uint8_t> px(20 * 10);
+	for (std::size_t i = 0; i < px.size(); i++)
+		px[i] = static_cast<std::uint8_t>(i);
+	const ImageView v = ImageView::gray8(px.data(), 20, 10, 20);
+	const ImageView c = v.crop(3, 2, 5, 4);
+	ASSERT_TRUE(c.valid());
+	EXPECT_EQ(c.width, 5);
+	EXPECT_EQ(c.height, 4);
+	EXPECT_EQ(c.stride_bytes, 20);
+	EXPECT_EQ(c.row(0)[0], 2 * 20 + 3);
+	EXPECT_EQ(c.row(3)[4], 5 * 20 + 7);
+	/* Clipped to the view. */
+	const ImageView edge = v.crop(-4, 8, 10, 10);
+	EXPECT_EQ(edge.width, 6);
+	EXPECT_EQ(edge.height, 2);
+	EXPECT_EQ(edge.row(0)[0], 8 * 20);
+	EXPECT_FALSE(v.crop(25, 0, 5, 5).valid());
+	EXPECT_FALSE(v.crop(2, 2, 0, 5).valid());
+
+	std::vector<std::uint8_t> rgb(8 * 4 * 3);
+	const ImageView p = ImageView::packed(PixelFormat::Rgb24, rgb.data(), 8, 4, 24);
+	EXPECT_EQ(p.crop(2, 1, 3, 2).data, rgb.data() + 24 + 6);
+	const ImageView b = ImageView::packed(PixelFormat::Bayer8, rgb.data(), 8, 4, 8);
+	const ImageView bc = b.crop(3, 1, 2, 2); /* widened to cells: x 2..6, y 0..4 */
+	EXPECT_EQ(bc.width, 4);
+	EXPECT_EQ(bc.height, 4);
+	EXPECT_EQ(bc.data, rgb.data() + 2);
+}
