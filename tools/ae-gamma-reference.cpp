@@ -33,8 +33,13 @@ namespace sim = autoexposure::sim;
 
 namespace {
 
-/* Full resolution, one pass per γ, a double log per pixel. */
-double reference_metric(const cv::Mat &luma01, double gamma, const GradientInformationParams &p)
+/*
+ * Full resolution, one pass per γ, a double log per pixel; with @p stride > 1
+ * the mean is taken over every stride-th pixel of every stride-th row only
+ * (the Sobel still at full resolution): does sampling keep γ̂?
+ */
+double reference_metric(const cv::Mat &luma01, double gamma, const GradientInformationParams &p,
+			int stride = 1)
 {
 	cv::Mat powered, gx, gy, magnitude;
 	cv::pow(luma01, gamma, powered);
@@ -43,13 +48,15 @@ double reference_metric(const cv::Mat &luma01, double gamma, const GradientInfor
 	cv::magnitude(gx, gy, magnitude);
 	const double norm = std::log(p.lambda * (1.0 - p.delta) + 1.0);
 	double sum = 0.0;
-	for (int y = 0; y < magnitude.rows; y++)
-		for (int x = 0; x < magnitude.cols; x++) {
+	long samples = 0;
+	for (int y = stride / 2; y < magnitude.rows; y += stride)
+		for (int x = stride / 2; x < magnitude.cols; x += stride) {
 			const double m = magnitude.at<float>(y, x) / (4.0 * std::sqrt(2.0));
+			samples++;
 			if (m >= p.delta)
 				sum += std::log(p.lambda * (m - p.delta) + 1.0) / norm;
 		}
-	return sum / static_cast<double>(magnitude.total());
+	return sum / static_cast<double>(samples);
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t0)
@@ -83,7 +90,7 @@ int main(int argc, char **argv)
 	const char *data = argc == 2 ? argv[1] : std::getenv("AE_SHARED_DATA");
 	const GradientInformationParams p;
 	const std::vector<double> &gammas = GammaController::anchors();
-	double fast_s = 0.0, ref_s = 0.0, worst = 0.0;
+	double fast_s = 0.0, ref_s = 0.0, worst = 0.0, worst_sampled = 0.0;
 	int compared = 0;
 	for (const SceneCase &sc : kScenes) {
 		std::string spec = "builtin:default";
@@ -128,14 +135,21 @@ int main(int argc, char **argv)
 			const double reference = GammaController::best_gamma(gammas, m);
 			ref_s += seconds_since(t0);
 
-			std::printf("%-16s %6.0f µs  γ̂ fast %.3f  reference %.3f\n", sc.name, exposure_us,
-				    fast, reference);
+			std::vector<double> sampled_m;
+			for (double g : gammas)
+				sampled_m.push_back(reference_metric(full01, g, p, 4));
+			const double sampled = GammaController::best_gamma(gammas, sampled_m);
+
+			std::printf("%-16s %6.0f µs  γ̂ fast %.3f  reference %.3f  sampled 1/16 %.3f\n",
+				    sc.name, exposure_us, fast, reference, sampled);
 			worst = std::max(worst, std::fabs(fast - reference));
+			worst_sampled = std::max(worst_sampled, std::fabs(sampled - reference));
 			compared++;
 		}
 	}
 	std::printf("per frame: fast %.3f ms, reference %.3f ms, ratio %.3f (side by side, %d frames)\n",
 		    1e3 * fast_s / compared, 1e3 * ref_s / compared, fast_s / ref_s, compared);
 	std::printf("largest |γ̂ fast − γ̂ reference|: %.3f (limit 0.02)\n", worst);
+	std::printf("largest |γ̂ sampled 1/16 − γ̂ reference|: %.3f\n", worst_sampled);
 	return worst <= 0.02 ? 0 : 1;
 }
