@@ -14,7 +14,11 @@
  * `builtin:default`, a procedural room with a bright window and a lamp
  * (more than 14 stops) that needs no files. #GstHdrSimSrc:illumination
  * scripts the light (a sunset, a lamp switched off, mains flicker) and
- * #GstHdrSimSrc:motion pans the view.
+ * #GstHdrSimSrc:motion pans the view. `stack:DIR` replays a folder of real
+ * bracketed images listed in DIR/exposures.txt (`stack-seq:DIR`: a sequence
+ * of such folders, one per frame), as the real image nearest the requested
+ * exposure × gain or, with #GstHdrSimSrc:stack-mode=merge, as a radiance map
+ * merged from them and rendered through the camera model.
  *
  * ## Example launch lines
  * |[
@@ -29,6 +33,10 @@
  * gst-launch-1.0 hdrsimsrc scene=Desk.exr motion="pan,speed=3" exposure=2000 \
  *     ! video/x-raw,format=GRAY16_LE,width=1280,height=720 ! fakesink
  * ]| A real HDR photograph, panned, as 12-bit samples in 16-bit words.
+ * |[
+ * gst-launch-1.0 hdrsimsrc scene=stack:desk-stack stack-mode=nearest ! autoexposure \
+ *     ! videoconvert ! autovideosink
+ * ]| autoexposure choosing among the real images of an exposure stack.
  */
 #ifdef HAVE_CONFIG_H
 #include "config.h"
@@ -74,6 +82,8 @@ GST_DEBUG_CATEGORY_STATIC (gst_hdr_sim_src_debug);
 #define DEFAULT_READ_NOISE 5.0
 #define DEFAULT_RADIANCE_SCALE sim::kDefaultRadianceScale
 #define DEFAULT_IS_LIVE TRUE
+#define DEFAULT_STACK_MODE GST_HDR_SIM_SRC_STACK_MODE_NEAREST
+#define DEFAULT_CRF_FILE ""
 
 #define DEFAULT_WIDTH 640
 #define DEFAULT_HEIGHT 480
@@ -98,6 +108,8 @@ enum
   PROP_RADIANCE_SCALE,
   PROP_IS_LIVE,
   PROP_TARGET,
+  PROP_STACK_MODE,
+  PROP_CRF_FILE,
   N_PROPERTIES
 };
 
@@ -166,6 +178,8 @@ struct _GstHdrSimSrc
   gdouble full_well_e;
   gdouble read_noise_e;
   gdouble radiance_scale;
+  GstHdrSimSrcStackMode stack_mode;
+  gchar *crf_file;
 
   /* Streaming state. */
   GstVideoInfo info;
@@ -209,6 +223,26 @@ gst_hdr_sim_src_response_get_type (void)
 
   if (g_once_init_enter (&type)) {
     GType t = g_enum_register_static ("GstHdrSimSrcResponse", values);
+    g_once_init_leave (&type, t);
+  }
+  return type;
+}
+
+GType
+gst_hdr_sim_src_stack_mode_get_type (void)
+{
+  static GType type = 0;
+  static const GEnumValue values[] = {
+    {GST_HDR_SIM_SRC_STACK_MODE_NEAREST,
+        "The real image nearest the requested exposure x gain", "nearest"},
+    {GST_HDR_SIM_SRC_STACK_MODE_MERGE,
+        "A radiance map merged from the stack, through the camera model",
+        "merge"},
+    {0, NULL, NULL},
+  };
+
+  if (g_once_init_enter (&type)) {
+    GType t = g_enum_register_static ("GstHdrSimSrcStackMode", values);
     g_once_init_leave (&type, t);
   }
   return type;
@@ -347,6 +381,19 @@ gst_hdr_sim_src_set_property (GObject * object, guint prop_id,
       self->response = (GstHdrSimSrcResponse) g_value_get_enum (value);
       GST_OBJECT_UNLOCK (self);
       break;
+    case PROP_STACK_MODE:
+      GST_OBJECT_LOCK (self);
+      changed = self->stack_mode != g_value_get_enum (value);
+      self->stack_mode = (GstHdrSimSrcStackMode) g_value_get_enum (value);
+      GST_OBJECT_UNLOCK (self);
+      break;
+    case PROP_CRF_FILE:
+      GST_OBJECT_LOCK (self);
+      changed = g_strcmp0 (self->crf_file, g_value_get_string (value)) != 0;
+      g_free (self->crf_file);
+      self->crf_file = g_value_dup_string (value);
+      GST_OBJECT_UNLOCK (self);
+      break;
     case PROP_FULL_WELL:
       changed = set_double_locked (self, &self->full_well_e, value);
       break;
@@ -416,6 +463,12 @@ gst_hdr_sim_src_get_property (GObject * object, guint prop_id,
     case PROP_RESPONSE:
       g_value_set_enum (value, self->response);
       break;
+    case PROP_STACK_MODE:
+      g_value_set_enum (value, self->stack_mode);
+      break;
+    case PROP_CRF_FILE:
+      g_value_set_string (value, self->crf_file);
+      break;
     case PROP_FULL_WELL:
       g_value_set_double (value, self->full_well_e);
       break;
@@ -438,6 +491,7 @@ gst_hdr_sim_src_finalize (GObject * object)
   GstHdrSimSrc *self = GST_HDR_SIM_SRC (object);
 
   g_free (self->scene);
+  g_free (self->crf_file);
   g_free (self->illumination);
   g_free (self->motion);
   g_free (self->target);
@@ -585,15 +639,19 @@ gst_hdr_sim_src_start (GstBaseSrc * src)
 {
   GstHdrSimSrc *self = GST_HDR_SIM_SRC (src);
   std::string spec, error;
+  sim::SceneOptions options;
 
   GST_OBJECT_LOCK (self);
   spec = self->scene ? self->scene : "";
+  options.stack_mode = self->stack_mode == GST_HDR_SIM_SRC_STACK_MODE_MERGE ?
+      sim::StackMode::Merge : sim::StackMode::Nearest;
+  options.stack_response = self->crf_file ? self->crf_file : "";
   self->flushing = FALSE;
   GST_OBJECT_UNLOCK (self);
 
   try {
     std::shared_ptr<const sim::SceneSource> scene =
-        sim::SceneSource::open (spec, &error);
+        sim::SceneSource::open (spec, &error, options);
     if (!scene) {
       GST_ELEMENT_ERROR (self, RESOURCE, OPEN_READ,
           ("Could not load scene \"%s\"", spec.c_str ()), ("%s",
@@ -917,9 +975,12 @@ gst_hdr_sim_src_class_init (GstHdrSimSrcClass * klass)
    */
   properties[PROP_SCENE] = g_param_spec_string ("scene", "Scene",
       "Radiance file (.exr, .hdr, .pfm; scaled on load so its median "
-      "luminance is 0.18) or builtin:NAME (builtin:default, a room with a "
-      "window and a lamp, > 14 stops); empty means builtin:default. Read "
-      "when the element starts",
+      "luminance is 0.18), builtin:NAME (builtin:default, a room with a "
+      "window and a lamp, > 14 stops), stack:DIR (real images listed in "
+      "DIR/exposures.txt as 'FILE SECONDS [GAIN_DB]', see stack-mode) or "
+      "stack-seq:DIR (numbered sub-folders of stacks, frame n shows the "
+      "n-th, the last one after the end); empty means builtin:default. "
+      "Read when the element starts",
       DEFAULT_SCENE, ready);
 
   /**
@@ -1034,6 +1095,30 @@ gst_hdr_sim_src_class_init (GstHdrSimSrcClass * klass)
       GST_TYPE_HDR_SIM_SRC_RESPONSE, DEFAULT_RESPONSE, playing);
 
   /**
+   * GstHdrSimSrc:stack-mode:
+   *
+   * How a `stack:` or `stack-seq:` scene becomes frames; read at start.
+   */
+  properties[PROP_STACK_MODE] = g_param_spec_enum ("stack-mode", "Stack mode",
+      "Exposure stack scenes: nearest returns the real image captured "
+      "closest to the requested exposure x gain (no camera model, noise, "
+      "motion or target), merge renders a radiance map merged from the "
+      "stack through the camera model. Read when the element starts",
+      GST_TYPE_HDR_SIM_SRC_STACK_MODE, DEFAULT_STACK_MODE, ready);
+
+  /**
+   * GstHdrSimSrc:crf-file:
+   *
+   * The stack's inverse response for stack-mode=merge.
+   */
+  properties[PROP_CRF_FILE] = g_param_spec_string ("crf-file", "CRF file",
+      "Inverse camera response of the stack's images for stack-mode=merge: "
+      "a response file (docs/camera-response.md) or builtin:NAME (linear, "
+      "gamma, srgb); empty recovers it from the stack. Read when the "
+      "element starts",
+      DEFAULT_CRF_FILE, ready);
+
+  /**
    * GstHdrSimSrc:full-well:
    *
    * Saturation charge; at 0 dB it maps to the largest code.
@@ -1112,6 +1197,8 @@ gst_hdr_sim_src_init (GstHdrSimSrc * self)
   self->full_well_e = DEFAULT_FULL_WELL;
   self->read_noise_e = DEFAULT_READ_NOISE;
   self->radiance_scale = DEFAULT_RADIANCE_SCALE;
+  self->stack_mode = DEFAULT_STACK_MODE;
+  self->crf_file = g_strdup (DEFAULT_CRF_FILE);
   self->first_pts = GST_CLOCK_TIME_NONE;
   gst_video_info_init (&self->info);
 

@@ -26,6 +26,21 @@ typedef enum {
 #define GST_TYPE_HDR_SIM_SRC_RESPONSE (gst_hdr_sim_src_response_get_type ())
 GType gst_hdr_sim_src_response_get_type (void);
 
+/**
+ * GstHdrSimSrcStackMode:
+ * @GST_HDR_SIM_SRC_STACK_MODE_NEAREST: the real image closest to the setting
+ * @GST_HDR_SIM_SRC_STACK_MODE_MERGE: a merged radiance map through the camera model
+ *
+ * How a `stack:` or `stack-seq:` scene becomes frames.
+ */
+typedef enum {
+  GST_HDR_SIM_SRC_STACK_MODE_NEAREST,
+  GST_HDR_SIM_SRC_STACK_MODE_MERGE,
+} GstHdrSimSrcStackMode;
+
+#define GST_TYPE_HDR_SIM_SRC_STACK_MODE (gst_hdr_sim_src_stack_mode_get_type ())
+GType gst_hdr_sim_src_stack_mode_get_type (void);
+
 GST_ELEMENT_REGISTER_DECLARE (hdrsimsrc);
 
 G_END_DECLS

@@ -33,6 +33,7 @@
 
 #include "autoexposure/camera_response.h"
 #include "autoexposure/exposure_settings.h"
+#include "autoexposure/sim/exposure_stack.h"
 #include "autoexposure/sim/frame_renderer.h"
 #include "autoexposure/sim/scene_source.h"
 #include "gst/autoexposure/frame-settings-meta.h"
@@ -57,7 +58,7 @@ void usage(FILE *out)
 		"sweep of a static, constantly lit scene and writes a camera response file.\n"
 		"\n"
 		"Sources:\n"
-		"  --folder DIR        images listed in DIR/exposures.txt, lines 'FILENAME SECONDS'\n"
+		"  --folder DIR        images listed in DIR/exposures.txt, lines 'FILE SECONDS [GAIN_DB]'\n"
 		"                      (8/16-bit grey or colour, any format cv::imread reads)\n"
 		"  --simulate RESPONSE render the sweep with the simulator: linear, gamma, srgb\n"
 		"  --pipeline DESC     record the sweep from a GStreamer pipeline whose source has\n"
@@ -108,15 +109,6 @@ std::string join(const std::string &dir, const std::string &name)
 	return dir + "/" + name;
 }
 
-std::string trim(const std::string &s)
-{
-	const std::size_t a = s.find_first_not_of(" \t\r");
-	if (a == std::string::npos)
-		return std::string();
-	const std::size_t b = s.find_last_not_of(" \t\r");
-	return s.substr(a, b - a + 1);
-}
-
 struct Options {
 	std::string folder, simulate, pipeline, out, compare;
 	int exposures = 12;
@@ -133,165 +125,24 @@ struct Options {
 	ae::CalibrationOptions fit;
 };
 
-/* ---- luma conversion --------------------------------------------------- */
-
-/* 8/16-bit (or float) grey, BGR or BGRA to CV_32FC1 in [0,1]; empty + reason on failure. */
-cv::Mat to_luma(const cv::Mat &image, int bit_depth, std::string *why)
-{
-	double scale;
-	switch (image.depth()) {
-	case CV_8U:
-		scale = 1.0 / 255.0;
-		break;
-	case CV_16U:
-		scale = 1.0 / ((1 << (bit_depth > 0 ? bit_depth : 16)) - 1);
-		break;
-	case CV_32F:
-		scale = 1.0;
-		break;
-	default:
-		*why = "unsupported sample type (8-bit, 16-bit or float only)";
-		return cv::Mat();
-	}
-	cv::Mat f;
-	image.convertTo(f, CV_32F, scale);
-	cv::Mat gray;
-	switch (f.channels()) {
-	case 1:
-		gray = f;
-		break;
-	case 3:
-		cv::cvtColor(f, gray, cv::COLOR_BGR2GRAY);
-		break;
-	case 4:
-		cv::cvtColor(f, gray, cv::COLOR_BGRA2GRAY);
-		break;
-	default:
-		*why = std::to_string(f.channels()) + " channels (1, 3 or 4 only)";
-		return cv::Mat();
-	}
-	cv::min(gray, 1.0, gray);
-	cv::max(gray, 0.0, gray);
-	return gray;
-}
-
 /* ---- --folder ------------------------------------------------------------ */
 
+/* The folder is an exposure stack (the simulator's loader: its format and checks). */
 bool read_folder(const Options &o, std::vector<ae::SweepImage> *sweep, std::string *error)
 {
-	const std::string &dir = o.folder;
-	if (!is_directory(dir)) {
-		*error = dir + ": no such directory";
+	ae::sim::ExposureStack stack;
+	if (!ae::sim::ExposureStack::load(o.folder, &stack, error))
+		return false;
+	if (stack.images.size() < 3) {
+		*error = join(o.folder, ae::sim::ExposureStack::kListName) + ": lists " +
+			 std::to_string(stack.images.size()) + " image(s); a sweep needs at least 3";
 		return false;
 	}
-	const std::string list = join(dir, "exposures.txt");
-	std::ifstream in(list);
-	if (!in) {
-		const int err = errno;
-		cv::String pattern = join(dir, "*");
-		std::vector<cv::String> entries;
-		cv::glob(pattern, entries, false);
-		if (entries.empty())
-			*error = dir + ": empty folder (expected images and an exposures.txt "
-				       "with lines 'FILENAME SECONDS')";
-		else
-			*error = list + ": cannot open (" + std::strerror(err) +
-				 "); expected lines 'FILENAME SECONDS'";
-		return false;
-	}
-
-	struct Entry {
-		std::string file;
-		double seconds;
-		int line;
-	};
-	std::vector<Entry> entries;
-	std::map<std::string, int> seen_file;
-	std::string line;
-	int line_no = 0;
-	while (std::getline(in, line)) {
-		line_no++;
-		const std::string t = trim(line);
-		if (t.empty() || t[0] == '#')
-			continue;
-		const std::size_t sep = t.find_last_of(" \t");
-		const std::string where = list + ":" + std::to_string(line_no) + ": ";
-		if (sep == std::string::npos) {
-			*error = where + "expected 'FILENAME SECONDS', got '" + t + "'";
-			return false;
-		}
-		const std::string file = trim(t.substr(0, sep));
-		const std::string secs = t.substr(sep + 1);
-		double s = 0.0;
-		if (!parse_double(secs, &s)) {
-			*error = where + "exposure '" + secs + "' of " + file +
-				 " is not a number of seconds";
-			return false;
-		}
-		if (!(s > 0.0)) {
-			*error = where + "exposure " + secs + " s of " + file +
-				 " is not positive";
-			return false;
-		}
-		if (seen_file.count(file)) {
-			*error = where + file + " is listed twice (also line " +
-				 std::to_string(seen_file[file]) + ")";
-			return false;
-		}
-		for (const Entry &e : entries) {
-			if (std::fabs(e.seconds - s) <= 1e-9 * s) {
-				*error = where + "exposure " + secs + " s of " + file +
-					 " equals that of " + e.file + " (line " +
-					 std::to_string(e.line) +
-					 "): every image needs its own exposure";
-				return false;
-			}
-		}
-		seen_file[file] = line_no;
-		entries.push_back({ file, s, line_no });
-	}
-	if (entries.empty()) {
-		*error = list + ": lists no images (expected lines 'FILENAME SECONDS')";
-		return false;
-	}
-	if (entries.size() < 3) {
-		*error = list + ": lists " + std::to_string(entries.size()) +
-			 " image(s); a sweep needs at least 3";
-		return false;
-	}
-
-	cv::Size size;
-	std::string first;
-	for (const Entry &e : entries) {
-		const std::string path = join(dir, e.file);
-		if (!std::ifstream(path)) {
-			*error = path + ": missing image (listed on " + list + " line " +
-				 std::to_string(e.line) + ": " + std::strerror(errno) + ")";
-			return false;
-		}
-		cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);
-		if (image.empty()) {
-			*error = path + ": unreadable image (not a format cv::imread knows)";
-			return false;
-		}
-		std::string why;
-		cv::Mat luma = to_luma(image, o.bit_depth, &why);
-		if (luma.empty()) {
-			*error = path + ": " + why;
-			return false;
-		}
-		if (first.empty()) {
-			size = luma.size();
-			first = e.file;
-		} else if (luma.size() != size) {
-			*error = path + " is " + std::to_string(luma.cols) + "x" +
-				 std::to_string(luma.rows) + " but " + first + " is " +
-				 std::to_string(size.width) + "x" + std::to_string(size.height) +
-				 " (a sweep needs one size)";
-			return false;
-		}
-		sweep->push_back({ luma, e.seconds * 1e6 });
-	}
+	if (o.bit_depth > 0)
+		for (ae::sim::StackImage &image : stack.images)
+			if (image.pixels.depth() == CV_16U)
+				image.max_code = std::ldexp(1.0, o.bit_depth) - 1.0;
+	*sweep = stack.sweep();
 	return true;
 }
 

@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <string>
+#include <vector>
 
 namespace autoexposure::cli {
 
@@ -28,6 +29,36 @@ inline bool parse_int(const std::string &s, int *v)
 {
 	auto r = std::from_chars(s.data(), s.data() + s.size(), *v);
 	return r.ec == std::errc() && r.ptr == s.data() + s.size();
+}
+
+/** "a,b,c" as its items (empty items kept, so "a,,b" is caught by the item's parser). */
+inline std::vector<std::string> split_list(const std::string &s)
+{
+	std::vector<std::string> items;
+	std::size_t a = 0;
+	while (a <= s.size()) {
+		std::size_t b = s.find(',', a);
+		if (b == std::string::npos)
+			b = s.size();
+		items.push_back(s.substr(a, b - a));
+		a = b + 1;
+	}
+	return items;
+}
+
+/** A comma-separated list of numbers, each in [min, max]; false (and *out untouched) otherwise. */
+inline bool parse_double_list(const std::string &s, double min, double max,
+			      std::vector<double> *out)
+{
+	std::vector<double> v;
+	for (const std::string &item : split_list(s)) {
+		double d = 0.0;
+		if (!parse_double(item, &d) || d < min || d > max)
+			return false;
+		v.push_back(d);
+	}
+	*out = v;
+	return !v.empty();
 }
 
 } /* namespace autoexposure::cli */

@@ -34,6 +34,11 @@ executable('ae-calibrate', 'ae-calibrate.cpp',
   dependencies : [core_dep, gstae_dep, gst_dep, gstvideo_dep],
   install : true)
 
+# ae-make-stack: an exposure stack rendered from a radiance scene (docs/elements.md).
+ae_make_stack = executable('ae-make-stack', 'ae-make-stack.cpp',
+  dependencies : [core_dep],
+  install : true)
+
 # ae-bench: every controller in closed loop against the oracle, with feature
 # counts (docs/benchmarks.md). The measures live in a library of their own so
 # that tests and later tools can reuse them.

@@ -105,6 +105,13 @@ Oracle find_oracle(SimulatedCamera &camera, Algorithm algorithm, const ExposureL
 			have_best = true;
 		}
 	};
+	const std::vector<ExposureSettings> captured =
+		camera.renderer().scene().captured_settings(frame);
+	if (!captured.empty()) {
+		for (const ExposureSettings &s : captured)
+			probe(s.exposure_us, s.gain_db);
+		return best;
+	}
 	const double step = std::log(sweep.max_us / sweep.min_us) / (sweep.steps - 1);
 	for (double gain_db : sweep.gains_db)
 		for (int i = 0; i < sweep.steps; i++)

@@ -6,9 +6,12 @@
 #include <cstring>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "autoexposure/sim/defocus_blur.h"
+#include "autoexposure/sim/exposure_stack.h"
 #include "autoexposure/sim/illumination_script.h"
+#include "autoexposure/sim/radiance_file_scene.h"
 #include "autoexposure/sim/radiance_statistics.h"
 
 namespace autoexposure::sim {
@@ -37,12 +40,14 @@ void FrameRenderer::set_format(const FrameFormat &format)
 		return;
 	format_ = format;
 	layers_.clear();
+	captures_.clear();
 	set_sensor(sensor_params_);
 }
 
 void FrameRenderer::set_sensor(const SensorParameters &params)
 {
 	sensor_params_ = params;
+	captures_.clear();
 	SensorParameters effective = params;
 	if (format_.format != OutputFormat::Gray16)
 		effective.bit_depth = 8;
@@ -152,7 +157,7 @@ void FrameRenderer::prepare_layers()
 {
 	const int scene_width = std::max(format_.width,
 		static_cast<int>(std::lround(format_.width * motion_.overscan())));
-	for (SceneLayer &layer : scene_->render(scene_width, format_.height)) {
+	for (SceneLayer &layer : scene_->render_instant(instant_, scene_width, format_.height)) {
 		CachedLayer cached;
 		cached.name = layer.name;
 		cached.base = format_.format == OutputFormat::Bgr24 ? layer.bgr
@@ -175,6 +180,15 @@ const cv::Mat &FrameRenderer::layer_at_focus(CachedLayer &layer, double sigma_px
 void FrameRenderer::render(const FrameRequest &request, std::uint8_t *data,
 			   std::ptrdiff_t stride_bytes)
 {
+	if (const StackImage *real = scene_->capture(request.index, request.settings)) {
+		copy_capture(*real, data, stride_bytes);
+		return;
+	}
+	const std::size_t instant = scene_->instant(request.index);
+	if (instant != instant_) {
+		instant_ = instant;
+		layers_.clear();
+	}
 	prepare();
 
 	const double sigma_px = defocus_sigma_px(request.settings.focus, format_.width);
@@ -202,6 +216,36 @@ void FrameRenderer::render(const FrameRequest &request, std::uint8_t *data,
 	cv::parallel_for_(cv::Range(0, format_.height), [&](const cv::Range &rows) {
 		render_rows(rows.start, rows.end, request, mats, factors, crop_x, data, stride_bytes);
 	});
+}
+
+void FrameRenderer::copy_capture(const StackImage &image, std::uint8_t *data,
+				 std::ptrdiff_t stride_bytes)
+{
+	auto it = captures_.find(&image);
+	if (it == captures_.end()) {
+		cv::Mat m = image.pixels;
+		const int channels = channels_of(format_.format);
+		if (m.channels() == 3 && channels == 1)
+			cv::cvtColor(m, m, cv::COLOR_BGR2GRAY);
+		else if (m.channels() == 1 && channels == 3)
+			cv::cvtColor(m, m, cv::COLOR_GRAY2BGR);
+		/* Cropped to the aspect, never stretched, as radiance scenes are. */
+		if (m.cols != format_.width || m.rows != format_.height)
+			m = resample_cover(m, format_.width, format_.height);
+		const bool wide = format_.format == OutputFormat::Gray16;
+		cv::Mat out;
+		m.convertTo(out, wide ? CV_16U : CV_8U, sensor_.max_code() / image.max_code);
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+		if (wide)
+			for (int y = 0; y < out.rows; y++)
+				for (std::uint16_t &v : cv::Mat_<std::uint16_t>(out.row(y)))
+					v = static_cast<std::uint16_t>(v << 8 | v >> 8);
+#endif
+		it = captures_.emplace(&image, out).first;
+	}
+	const cv::Mat &out = it->second;
+	for (int y = 0; y < format_.height; y++)
+		std::memcpy(data + y * stride_bytes, out.ptr(y), row_bytes());
 }
 
 void FrameRenderer::render_rows(int y_begin, int y_end, const FrameRequest &request,

@@ -11,6 +11,7 @@ sim_sources = files(
   'radiance_file_scene.cpp',
   'procedural_room_scene.cpp',
   'scene_source.cpp',
+  'exposure_stack.cpp',
   'defocus_blur.cpp',
   'frame_renderer.cpp',
   'closed_loop.cpp',

@@ -5,6 +5,7 @@ sim_core_tests = [
   'test_sim_scripts',
   'test_sim_scenes',
   'test_sim_frame_renderer',
+  'test_exposure_stack',
 ]
 
 foreach name : sim_core_tests
@@ -13,7 +14,7 @@ foreach name : sim_core_tests
 endforeach
 
 test_hdrsimsrc = executable('test_hdrsimsrc', 'test_hdrsimsrc.cpp',
-  dependencies : [gstae_dep, gst_dep, gstcheck_dep, gtest_dep])
+  dependencies : [core_dep, gstae_dep, gst_dep, gstcheck_dep, gtest_dep])
 test('test_hdrsimsrc', test_hdrsimsrc, env : test_env, suite : 'sim', timeout : 120,
   depends : gst_plugin)
 

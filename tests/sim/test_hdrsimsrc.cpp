@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdlib>
+#include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -13,7 +14,11 @@
 #include <gst/gst.h>
 #include <gtest/gtest.h>
 
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
 #include "gst/autoexposure/frame-settings-meta.h"
+#include "stack_dir.h"
 
 namespace {
 
@@ -411,4 +416,93 @@ TEST(HdrSimSrc, RendersARealExrScene)
 	EXPECT_LT(mean, 200.0);
 	gst_buffer_unref(buf);
 	gst_harness_teardown(h);
+}
+
+namespace {
+
+/* The error an hdrsimsrc posts when it fails to start on @p scene (empty: it started). */
+std::string start_error(const std::string &scene, const char *stack_mode = "nearest")
+{
+	GstElement *e = gst_element_factory_make("hdrsimsrc", nullptr);
+	GstBus *bus = gst_bus_new();
+	gst_element_set_bus(e, bus);
+	gst_util_set_object_arg(G_OBJECT(e), "stack-mode", stack_mode);
+	g_object_set(e, "scene", scene.c_str(), NULL);
+	std::string text;
+	if (gst_element_set_state(e, GST_STATE_PAUSED) == GST_STATE_CHANGE_FAILURE) {
+		text = "(no message)";
+		if (GstMessage *msg = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR)) {
+			GError *err = nullptr;
+			gchar *debug = nullptr;
+			gst_message_parse_error(msg, &err, &debug);
+			text = std::string(err->message) + " | " + (debug ? debug : "");
+			g_error_free(err);
+			g_free(debug);
+			gst_message_unref(msg);
+		}
+	}
+	gst_element_set_state(e, GST_STATE_NULL);
+	gst_element_set_bus(e, nullptr);
+	gst_object_unref(bus);
+	gst_object_unref(e);
+	return text;
+}
+
+} /* namespace */
+
+/* Both stack modes stream; nearest gives the stack's own pixels, merge renders them. */
+TEST(HdrSimSrc, StackScenesInBothModes)
+{
+	stack_test::TempDir dir;
+	const std::vector<double> t = stack_test::wide_exposures_us();
+	std::string error;
+	ASSERT_TRUE(stack_test::render_stack(dir.path(), "builtin:default", t,
+					     autoexposure::sim::OutputFormat::Gray8, 160, 120,
+					     autoexposure::sim::ResponseCurve::Linear, 0, &error))
+		<< error;
+	const std::string scene = "stack:" + dir.path();
+	const cv::Mat real = cv::imread(dir / "image05.png", cv::IMREAD_UNCHANGED); /* 3000 µs */
+	ASSERT_FALSE(real.empty());
+
+	for (const char *mode : {"nearest", "merge"}) {
+		GstHarness *h = new_harness("video/x-raw,format=GRAY8,width=160,height=120,framerate=30/1");
+		gst_util_set_object_arg(G_OBJECT(h->element), "stack-mode", mode);
+		g_object_set(h->element, "scene", scene.c_str(), "exposure", 2900.0, NULL);
+		gst_harness_play(h);
+		for (int i = 0; i < 3; i++) {
+			GstBuffer *buf = gst_harness_pull(h);
+			ASSERT_TRUE(buf) << mode;
+			const std::vector<guint8> px = buffer_bytes(buf);
+			ASSERT_EQ(px.size(), 160u * 120u);
+			const cv::Mat frame(120, 160, CV_8UC1, const_cast<guint8 *>(px.data()));
+			const double diff = cv::norm(frame, real, cv::NORM_L1) / px.size();
+			if (std::string(mode) == "nearest")
+				EXPECT_EQ(diff, 0.0) << "nearest returns the 3000 us image as it is";
+			else
+				EXPECT_LT(diff, 3.0) << "merge renders close to it (noise, merge error)";
+			EXPECT_GT(buffer_mean(buf), 5.0) << mode;
+			gst_buffer_unref(buf);
+		}
+		gst_harness_teardown(h);
+	}
+}
+
+TEST(HdrSimSrc, BadStacksFailToStartWithAMessage)
+{
+	stack_test::TempDir empty;
+	EXPECT_NE(start_error("stack:" + empty.path()).find("empty folder"), std::string::npos);
+
+	stack_test::TempDir dir;
+	ASSERT_TRUE(cv::imwrite(dir / "a.png", cv::Mat(24, 32, CV_8UC1, cv::Scalar(9))));
+	std::ofstream(dir / "exposures.txt") << "a.png 0.001\na.png 0.002 x\n";
+	const std::string error = start_error("stack:" + dir.path());
+	EXPECT_NE(error.find("Could not load scene"), std::string::npos) << error;
+	EXPECT_NE(error.find("exposures.txt:2:"), std::string::npos) << error;
+
+	/* A single image: nearest is fine, merge cannot recover a response. */
+	std::ofstream(dir / "exposures.txt") << "a.png 0.001\n";
+	EXPECT_EQ(start_error("stack:" + dir.path()), "");
+	EXPECT_NE(start_error("stack:" + dir.path(), "merge").find("crf-file"), std::string::npos);
+	EXPECT_NE(start_error("stack-seq:" + dir.path()).find("no numbered sub-folders"),
+		  std::string::npos);
 }

@@ -78,7 +78,9 @@ double controller_metric(Algorithm algorithm, const ExposureLimits &limits,
 /**
  * The setting of frame @p frame (rendered with the same noise at every
  * setting) whose metric, as a fresh controller of @p algorithm reports it,
- * best meets the metric's goal. Settings carry focus 0.5.
+ * best meets the metric's goal. Settings carry focus 0.5. A scene of real
+ * captures (an exposure stack in nearest mode) is searched over exactly the
+ * settings it has images of, not by the sweep.
  */
 Oracle find_oracle(SimulatedCamera &camera, Algorithm algorithm, const ExposureLimits &limits,
 		   const OracleSweep &sweep, std::uint64_t frame = 0);

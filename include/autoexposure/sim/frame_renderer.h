@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -74,6 +75,7 @@ public:
 	bool target_corners(std::uint64_t frame, double out[8]) const;
 
 	const FrameFormat &format() const { return format_; }
+	const SceneSource &scene() const { return *scene_; }
 	const SensorModel &sensor() const { return sensor_; }
 
 	/** Bytes of one row without padding. */
@@ -85,7 +87,12 @@ public:
 	 */
 	void prepare();
 
-	/** Renders @p request into @p data (rows @p stride_bytes apart, ≥ row_bytes()). */
+	/**
+	 * Renders @p request into @p data (rows @p stride_bytes apart, ≥ row_bytes()).
+	 * A scene that replays real captures (SceneSource::capture) gives its
+	 * image instead, only resampled and converted to the format: no noise,
+	 * illumination, motion, focus or target.
+	 */
 	void render(const FrameRequest &request, std::uint8_t *data,
 		    std::ptrdiff_t stride_bytes);
 
@@ -104,6 +111,7 @@ private:
 			 const std::vector<float> &factors, int crop_x,
 			 std::uint8_t *data, std::ptrdiff_t stride_bytes) const;
 	void draw_target(const FrameRequest &request);
+	void copy_capture(const StackImage &image, std::uint8_t *data, std::ptrdiff_t stride_bytes);
 
 	std::shared_ptr<const SceneSource> scene_;
 	FrameFormat format_;
@@ -114,6 +122,9 @@ private:
 	std::uint32_t seed_ = 0;
 
 	std::vector<CachedLayer> layers_; /**< empty until prepared for format_ */
+	std::size_t instant_ = 0;         /**< the scene instant layers_ show */
+	/** Real captures converted to format_ (and the sensor's bit depth). */
+	std::map<const StackImage *, cv::Mat> captures_;
 	TargetScript target_;
 	TargetPattern pattern_;
 	/* This frame's target: coverage and radiance over target_rect_. */
