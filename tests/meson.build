@@ -69,8 +69,9 @@ test('test_gradient_closed_loop', gradient_closed_loop_test, env : test_env,
 if get_option('tools') and opencv_bench_found and apriltag_dep.found()
   ae_bench_test = executable('test_ae_bench', 'tools/test_ae_bench.cpp',
     dependencies : [dependency('gtest')])
-  test('test_ae_bench', ae_bench_test, args : [ae_bench.full_path()], env : test_env,
-    suite : 'tools', timeout : 300, depends : ae_bench)
+  test('test_ae_bench', ae_bench_test,
+    args : [ae_bench.full_path(), ae_make_stack.full_path()], env : test_env,
+    suite : 'tools', timeout : 300, depends : [ae_bench, ae_make_stack])
 endif
 
 # The thesis' drone experiment on the simulator: AprilTag detections fed back (issue 4).

@@ -26,6 +26,7 @@
 
 #include "autoexposure/controller.h"
 #include "autoexposure/sim/closed_loop.h"
+#include "autoexposure/sim/exposure_stack.h"
 #include "autoexposure/sim/illumination_script.h"
 #include "autoexposure/sim/scene_source.h"
 #include "autoexposure/sim/target_script.h"
@@ -46,7 +47,9 @@ using cli::kExitFailure;
 using cli::kExitOk;
 using cli::kExitUsage;
 using cli::parse_double;
+using cli::parse_double_list;
 using cli::parse_int;
+using cli::split_list;
 
 /* Issue 3's criterion, reported per run: within 20 frames, oscillation ≤ 5 %. */
 constexpr double kTolerance = 0.05;
@@ -63,6 +66,7 @@ struct Options {
 	std::vector<std::string> scenes;
 	std::vector<Algorithm> algorithms;
 	std::vector<double> start_ratios{0.01, 100.0};
+	sim::SceneOptions scene_options; /* stack-mode of stack scenes */
 	int frames = 60;
 	unsigned control_delay = 3;
 	std::uint32_t seed = 11;
@@ -85,7 +89,11 @@ void usage(FILE *out)
 		"compares it with the oracle (the best setting of the same frame).\n"
 		"\n"
 		"  --scene SPEC             radiance file (.exr, .hdr, .pfm) or builtin:NAME;\n"
-		"                           repeat for several scenes (default builtin:default)\n"
+		"                           repeat for several scenes (default builtin:default);\n"
+		"                           stack:DIR, stack-seq:DIR: an exposure stack, started\n"
+		"                           from its darkest and its brightest image\n"
+		"  --stack-mode M           nearest (default: the real images, the oracle over\n"
+		"                           them) or merge (their radiance map, camera model)\n"
 		"  --algorithms a,b,...     controllers (default: all the factory provides)\n"
 		"  --start-exposure-ratio R[,R...]\n"
 		"                           start at R x the oracle's exposure value, as shutter\n"
@@ -113,31 +121,6 @@ void usage(FILE *out)
 		"                           (options after it override)\n"
 		"  --help\n"
 		"Exit codes: 0 done, 1 failure, 2 bad usage.\n");
-}
-
-std::vector<std::string> split_list(const std::string &s)
-{
-	std::vector<std::string> items;
-	std::size_t a = 0;
-	while (a <= s.size()) {
-		const std::size_t b = std::min(s.find(',', a), s.size());
-		items.push_back(s.substr(a, b - a));
-		a = b + 1;
-	}
-	return items;
-}
-
-bool parse_double_list(const std::string &s, double min, double max, std::vector<double> *out)
-{
-	std::vector<double> v;
-	for (const std::string &item : split_list(s)) {
-		double d = 0.0;
-		if (!parse_double(item, &d) || d < min || d > max)
-			return false;
-		v.push_back(d);
-	}
-	*out = v;
-	return !v.empty();
 }
 
 bool parse_algorithm(const std::string &name, Algorithm *out)
@@ -210,6 +193,34 @@ struct Scenario {
 	std::string spec;  /**< as given to --scene */
 	std::shared_ptr<const sim::SceneSource> source;
 };
+
+/* Where a run starts: R× the oracle, or an exposure stack's darkest and brightest image. */
+struct Start {
+	std::string label;
+	double ratio; /**< exposure value / the oracle's */
+	ExposureSettings settings;
+};
+
+std::vector<Start> start_settings(const Scenario &scenario, const sim::Oracle &oracle,
+				  const Options &o)
+{
+	const double oracle_ev = exposure_value_us(oracle.settings);
+	std::vector<Start> starts;
+	if (const auto *stack = dynamic_cast<const sim::StackScene *>(scenario.source.get())) {
+		const std::vector<sim::StackImage> &images = stack->stacks().front().images;
+		for (const sim::StackImage *image : {&images.front(), &images.back()})
+			starts.push_back({image == &images.front() ? "darkest" : "brightest",
+					  image->exposure_value_us() / oracle_ev, image->settings()});
+		return starts;
+	}
+	for (double ratio : o.start_ratios) {
+		ExposureSettings start = oracle.settings;
+		start.exposure_us = ratio * oracle_ev;
+		start.gain_db = 0.0;
+		starts.push_back({ratio_label(ratio), ratio, start});
+	}
+	return starts;
+}
 
 /* The columns of every run: what it was, the oracle, convergence, time. */
 std::vector<Column> run_columns()
@@ -347,12 +358,11 @@ void Bench::run_scenario(const Scenario &scenario)
 		for (const auto &m : measures)
 			m->oracle_frame(camera.take(0, oracle.settings));
 
-		for (double ratio : o.start_ratios) {
+		for (const Start &from : start_settings(scenario, oracle, o)) {
+			const double ratio = from.ratio;
+			const ExposureSettings &start = from.settings;
 			std::unique_ptr<Controller> ctrl = create_controller(algorithm, nullptr);
 			const sim::MetricGoal goal = sim::metric_goal(*ctrl);
-			ExposureSettings start = oracle.settings;
-			start.exposure_us = ratio * exposure_value_us(oracle.settings);
-			start.gain_db = 0.0;
 
 			sim::LoopOptions loop;
 			loop.control_delay = o.control_delay;
@@ -388,7 +398,7 @@ void Bench::run_scenario(const Scenario &scenario)
 			table.begin_row();
 			table.set("scene", label);
 			table.set("algorithm", algorithm_name(algorithm));
-			table.set("start_label", ratio_label(ratio));
+			table.set("start_label", from.label);
 			table.set("start_ratio", ratio);
 			table.set("frames", o.frames);
 			table.set("control_delay", o.control_delay);
@@ -415,7 +425,7 @@ void Bench::run_scenario(const Scenario &scenario)
 			table.set("process_cpu_p90_us", percentile(cpu_times, 0.9));
 
 			std::fprintf(stderr, "ae-bench: %s %s from %s: %s, final %.3f of the oracle\n",
-				     label.c_str(), algorithm_name(algorithm), ratio_label(ratio).c_str(),
+				     label.c_str(), algorithm_name(algorithm), from.label.c_str(),
 				     c.converged < 0 ? "never converged"
 						     : ("converged at " + std::to_string(c.converged)).c_str(),
 				     c.final_ratio);
@@ -471,6 +481,10 @@ int main(int argc, char **argv)
 					return bad(error);
 				o.algorithms.push_back(a);
 			}
+		} else if (arg == "--stack-mode") {
+			ok = v == "nearest" || v == "merge";
+			o.scene_options.stack_mode =
+				v == "merge" ? sim::StackMode::Merge : sim::StackMode::Nearest;
 		} else if (arg == "--start-exposure-ratio") {
 			ok = parse_double_list(v, 1e-6, 1e6, &o.start_ratios);
 		} else if (arg == "--frames") {
@@ -519,7 +533,8 @@ int main(int argc, char **argv)
 	std::vector<Scenario> scenarios;
 	for (const std::string &spec : o.scenes) {
 		std::string error;
-		std::shared_ptr<const sim::SceneSource> s = sim::SceneSource::open(spec, &error);
+		std::shared_ptr<const sim::SceneSource> s = sim::SceneSource::open(spec, &error,
+									       o.scene_options);
 		if (!s) {
 			std::fprintf(stderr, "ae-bench: cannot open scene '%s': %s\n", spec.c_str(),
 				     error.c_str());

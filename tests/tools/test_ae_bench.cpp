@@ -6,7 +6,7 @@
  * loop reached, features are found and times measured; two runs with the
  * same seed agree on everything but the times; bad arguments and missing
  * scenes fail with a readable message; a real HDR scene runs when the
- * shared data is there.
+ * shared data is there; an exposure stack runs in nearest mode.
  */
 #include <gtest/gtest.h>
 
@@ -25,6 +25,7 @@
 namespace {
 
 std::string g_ae_bench;
+std::string g_ae_make_stack;
 
 struct Result {
 	int exit_code = -1;
@@ -312,15 +313,62 @@ TEST(AeBench, RealHdrScene)
 	EXPECT_GT(csv.number(0, "sift"), 0.0);
 }
 
+/*
+ * An exposure stack rendered by ae-make-stack (third argument): in nearest
+ * mode the runs start from its darkest and brightest image, the oracle is
+ * one of its images, and, the images being noise-free replays, no run beats
+ * the oracle's gradient metric.
+ */
+TEST(AeBench, ExposureStackInNearestMode)
+{
+	if (g_ae_make_stack.empty())
+		GTEST_SKIP() << "no ae-make-stack given";
+	const std::string dir = temp_dir();
+	ASSERT_FALSE(dir.empty());
+	const std::string exposures = "0.0001,0.0002,0.0004,0.0008,0.0016,0.0032,0.0064,0.0128,"
+				      "0.0256,0.0512,0.1024,0.2048";
+	const std::string make = shell_quoted(g_ae_make_stack) + " --scene builtin:default --out " +
+				 shell_quoted(dir + "/stack") + " --width 320 --height 240" +
+				 " --exposures " + exposures + " 2>/dev/null";
+	ASSERT_EQ(std::system(make.c_str()), 0) << make;
+	const std::string csv_path = dir + "/bench.csv";
+	const Result r = run_bench({"--quick", "--scene", "stack:" + dir + "/stack", "--algorithms",
+				    "gamma-linear,mean", "--csv", csv_path},
+				   dir);
+	ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+	const Csv csv = read_csv(csv_path);
+	ASSERT_EQ(csv.rows.size(), 4u) << "2 algorithms × (darkest, brightest)";
+	for (std::size_t i = 0; i < csv.rows.size(); i++) {
+		SCOPED_TRACE("row " + std::to_string(i + 1));
+		EXPECT_EQ(csv.text(i, "scene"), "stack");
+		EXPECT_EQ(csv.text(i, "start_label"), i % 2 ? "brightest" : "darkest");
+		/* start_ratio: the start image over the oracle's, 100 µs or 204.8 ms. */
+		const double start_us = (i % 2 ? 204800.0 : 100.0);
+		EXPECT_NEAR(csv.number(i, "start_ratio") * csv.number(i, "oracle_exposure_us"),
+			    start_us, 1e-4 * start_us); /* 6 significant digits */
+		const double oracle_us = csv.number(i, "oracle_exposure_us");
+		const double steps = std::log2(oracle_us / 100.0);
+		EXPECT_NEAR(steps, std::round(steps), 1e-9) << oracle_us << " us is no image of the stack";
+		EXPECT_EQ(csv.number(i, "oracle_gain_db"), 0.0);
+		if (csv.text(i, "algorithm") == "gamma-linear") {
+			EXPECT_LE(csv.number(i, "final_ratio"), 1.0 + 1e-9);
+		}
+		EXPECT_GT(csv.number(i, "fast"), 0.0);
+	}
+	std::system(("rm -rf " + shell_quoted(dir)).c_str());
+}
+
 } /* namespace */
 
 int main(int argc, char **argv)
 {
 	::testing::InitGoogleTest(&argc, argv);
-	if (argc != 2) {
-		std::fprintf(stderr, "usage: test_ae_bench PATH_OF_AE_BENCH\n");
+	if (argc != 2 && argc != 3) {
+		std::fprintf(stderr, "usage: test_ae_bench PATH_OF_AE_BENCH [PATH_OF_AE_MAKE_STACK]\n");
 		return 2;
 	}
 	g_ae_bench = argv[1];
+	if (argc == 3)
+		g_ae_make_stack = argv[2];
 	return RUN_ALL_TESTS();
 }
