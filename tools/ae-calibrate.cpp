@@ -96,19 +96,6 @@ void usage(FILE *out)
 		"Exit codes: 0 written, 1 failure, 2 bad usage.\n");
 }
 
-bool is_directory(const std::string &path)
-{
-	struct stat st;
-	return ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
-}
-
-std::string join(const std::string &dir, const std::string &name)
-{
-	if (dir.empty() || dir.back() == '/')
-		return dir + name;
-	return dir + "/" + name;
-}
-
 struct Options {
 	std::string folder, simulate, pipeline, out, compare;
 	int exposures = 12;
@@ -134,7 +121,7 @@ bool read_folder(const Options &o, std::vector<ae::SweepImage> *sweep, std::stri
 	if (!ae::sim::ExposureStack::load(o.folder, &stack, error))
 		return false;
 	if (stack.images.size() < 3) {
-		*error = join(o.folder, ae::sim::ExposureStack::kListName) + ": lists " +
+		*error = o.folder + "/" + ae::sim::ExposureStack::kListName + ": lists " +
 			 std::to_string(stack.images.size()) + " image(s); a sweep needs at least 3";
 		return false;
 	}
@@ -193,27 +180,10 @@ bool simulate(const Options &o, std::vector<ae::SweepImage> *sweep, std::string 
 	r.set_sensor(p);
 	r.set_seed(o.seed);
 
-	if (!o.save_images.empty() && !is_directory(o.save_images)) {
-		*error = o.save_images + ": no such directory";
-		return false;
-	}
-	std::ofstream list;
-	if (!o.save_images.empty()) {
-		list.open(join(o.save_images, "exposures.txt"));
-		if (!list) {
-			*error = join(o.save_images, "exposures.txt") + ": cannot write";
-			return false;
-		}
-		list << "# ae-calibrate --simulate " << o.simulate << ", scene " << o.scene
-		     << ", " << bits << "-bit codes";
-		if (bits > 8)
-			list << " in 16-bit PNGs: read with --bit-depth " << bits;
-		list << "\n";
-	}
-
 	const std::ptrdiff_t stride = static_cast<std::ptrdiff_t>(r.row_bytes());
 	std::vector<std::uint8_t> data(stride * o.height);
 	const std::vector<double> t = sweep_exposures(o);
+	std::vector<sim::StackImage> saved;
 	for (int k = 0; k < o.exposures; k++) {
 		sim::FrameRequest req;
 		req.index = static_cast<std::uint64_t>(k);
@@ -224,20 +194,21 @@ bool simulate(const Options &o, std::vector<ae::SweepImage> *sweep, std::string 
 			? ae::ImageView::gray16(data.data(), o.width, o.height, stride, bits)
 			: ae::ImageView::gray8(data.data(), o.width, o.height, stride);
 		sweep->push_back({ ae::luma_from_view(view), t[k] });
-		if (list.is_open()) {
+		if (!o.save_images.empty()) {
 			char name[64];
 			std::snprintf(name, sizeof name, "sweep_%02d.png", k);
-			cv::Mat m(o.height, o.width, bits > 8 ? CV_16UC1 : CV_8UC1, data.data(),
-				  stride);
-			if (!cv::imwrite(join(o.save_images, name), m)) {
-				*error = join(o.save_images, name) + ": cannot write";
-				return false;
-			}
-			char secs[64];
-			std::snprintf(secs, sizeof secs, "%.9g", t[k] * 1e-6);
-			list << name << " " << secs << "\n";
+			const cv::Mat m(o.height, o.width, bits > 8 ? CV_16UC1 : CV_8UC1, data.data(),
+					stride);
+			saved.push_back({name, k + 1, t[k], 0.0, m.clone(), std::ldexp(1.0, bits) - 1.0});
 		}
 	}
+	/* exposures.txt says the bit depth itself ("bits N"): no --bit-depth to read it back. */
+	if (!o.save_images.empty() &&
+	    !sim::write_stack(o.save_images, saved,
+			      "ae-calibrate --simulate " + o.simulate + ", scene " + o.scene + ", " +
+				      std::to_string(bits) + "-bit codes",
+			      error))
+		return false;
 	return true;
 }
 
