@@ -94,6 +94,8 @@ void usage(FILE *out)
 		"                           from its darkest and its brightest image\n"
 		"  --stack-mode M           nearest (default: the real images, the oracle over\n"
 		"                           them) or merge (their radiance map, camera model)\n"
+		"  --crf-file SPEC          merge mode: the stack's inverse response (file or\n"
+		"                           builtin:NAME; default: recovered from the stack)\n"
 		"  --algorithms a,b,...     controllers (default: all the factory provides)\n"
 		"  --start-exposure-ratio R[,R...]\n"
 		"                           start at R x the oracle's exposure value, as shutter\n"
@@ -485,6 +487,8 @@ int main(int argc, char **argv)
 			ok = v == "nearest" || v == "merge";
 			o.scene_options.stack_mode =
 				v == "merge" ? sim::StackMode::Merge : sim::StackMode::Nearest;
+		} else if (arg == "--crf-file") {
+			o.scene_options.stack_response = v;
 		} else if (arg == "--start-exposure-ratio") {
 			ok = parse_double_list(v, 1e-6, 1e6, &o.start_ratios);
 		} else if (arg == "--frames") {
