@@ -389,7 +389,7 @@ bool merge_stack(const ExposureStack &stack, const CameraResponse &response,
 	/* g and w by code: a table per image depth (max_code + 1 entries). w is
 	 * ∝ the linear signal f⁻¹(I) (ln E's inverse variance under shot noise),
 	 * tapered to 0 at full scale. */
-	const double top = response.g(options.clip_high);
+	const double g_top = response.g(options.clip_high);
 	struct Table {
 		std::vector<float> g, w;
 	};
@@ -405,7 +405,7 @@ bool merge_stack(const ExposureStack &stack, const CameraResponse &response,
 			const double code = c / image.max_code;
 			t.g[c] = static_cast<float>(response.g(code));
 			const bool used = code >= options.clip_low && code <= options.clip_high;
-			t.w[c] = used ? static_cast<float>(std::exp(response.g(code) - top) * (1.0 - code))
+			t.w[c] = used ? static_cast<float>(std::exp(response.g(code) - g_top) * (1.0 - code))
 				      : 0.0f;
 		}
 	}
