@@ -80,6 +80,38 @@ GstStructure *negotiated_structure(GstHarness *h, GstCaps **caps)
 	return *caps ? gst_caps_get_structure(*caps, 0) : nullptr;
 }
 
+/* What an hdrsimsrc posts when it fails to start on @p scene: message and debug text. */
+struct StartError {
+	bool failed = false;
+	std::string message, debug;
+};
+
+StartError start_error(const std::string &scene, const char *stack_mode = "nearest")
+{
+	GstElement *e = gst_element_factory_make("hdrsimsrc", nullptr);
+	GstBus *bus = gst_bus_new();
+	gst_element_set_bus(e, bus);
+	gst_util_set_object_arg(G_OBJECT(e), "stack-mode", stack_mode);
+	g_object_set(e, "scene", scene.c_str(), NULL);
+	StartError r;
+	r.failed = gst_element_set_state(e, GST_STATE_PAUSED) == GST_STATE_CHANGE_FAILURE;
+	if (GstMessage *msg = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR)) {
+		GError *err = nullptr;
+		gchar *debug = nullptr;
+		gst_message_parse_error(msg, &err, &debug);
+		r.message = err->message;
+		r.debug = debug ? debug : "";
+		g_error_free(err);
+		g_free(debug);
+		gst_message_unref(msg);
+	}
+	gst_element_set_state(e, GST_STATE_NULL);
+	gst_element_set_bus(e, nullptr);
+	gst_object_unref(bus);
+	gst_object_unref(e);
+	return r;
+}
+
 } /* namespace */
 
 TEST(HdrSimSrc, FixatesToDefaults)
@@ -343,28 +375,11 @@ TEST(HdrSimSrc, TargetIsDrawnWithItsGroundTruth)
 
 TEST(HdrSimSrc, MissingSceneFileIsAnErrorNamingIt)
 {
-	GstElement *e = gst_element_factory_make("hdrsimsrc", nullptr);
-	GstBus *bus = gst_bus_new();
-	gst_element_set_bus(e, bus);
 	const std::string path = "/nonexistent-dir/no-such-scene.exr";
-	g_object_set(e, "scene", path.c_str(), NULL);
-	EXPECT_EQ(gst_element_set_state(e, GST_STATE_PAUSED), GST_STATE_CHANGE_FAILURE);
-
-	GstMessage *msg = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
-	ASSERT_TRUE(msg);
-	GError *err = nullptr;
-	gchar *debug = nullptr;
-	gst_message_parse_error(msg, &err, &debug);
-	EXPECT_NE(std::string(err->message).find(path), std::string::npos) << err->message;
-	EXPECT_NE(std::string(debug).find(path), std::string::npos) << debug;
-	g_error_free(err);
-	g_free(debug);
-	gst_message_unref(msg);
-
-	gst_element_set_state(e, GST_STATE_NULL);
-	gst_element_set_bus(e, nullptr);
-	gst_object_unref(bus);
-	gst_object_unref(e);
+	const StartError e = start_error(path);
+	EXPECT_TRUE(e.failed);
+	EXPECT_NE(e.message.find(path), std::string::npos) << e.message;
+	EXPECT_NE(e.debug.find(path), std::string::npos) << e.debug;
 }
 
 /* autoexposure writes and reads the settings from its own thread while frames flow. */
@@ -418,38 +433,6 @@ TEST(HdrSimSrc, RendersARealExrScene)
 	gst_harness_teardown(h);
 }
 
-namespace {
-
-/* The error an hdrsimsrc posts when it fails to start on @p scene (empty: it started). */
-std::string start_error(const std::string &scene, const char *stack_mode = "nearest")
-{
-	GstElement *e = gst_element_factory_make("hdrsimsrc", nullptr);
-	GstBus *bus = gst_bus_new();
-	gst_element_set_bus(e, bus);
-	gst_util_set_object_arg(G_OBJECT(e), "stack-mode", stack_mode);
-	g_object_set(e, "scene", scene.c_str(), NULL);
-	std::string text;
-	if (gst_element_set_state(e, GST_STATE_PAUSED) == GST_STATE_CHANGE_FAILURE) {
-		text = "(no message)";
-		if (GstMessage *msg = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR)) {
-			GError *err = nullptr;
-			gchar *debug = nullptr;
-			gst_message_parse_error(msg, &err, &debug);
-			text = std::string(err->message) + " | " + (debug ? debug : "");
-			g_error_free(err);
-			g_free(debug);
-			gst_message_unref(msg);
-		}
-	}
-	gst_element_set_state(e, GST_STATE_NULL);
-	gst_element_set_bus(e, nullptr);
-	gst_object_unref(bus);
-	gst_object_unref(e);
-	return text;
-}
-
-} /* namespace */
-
 /* Both stack modes stream; nearest gives the stack's own pixels, merge renders them. */
 TEST(HdrSimSrc, StackScenesInBothModes)
 {
@@ -489,20 +472,24 @@ TEST(HdrSimSrc, StackScenesInBothModes)
 
 TEST(HdrSimSrc, BadStacksFailToStartWithAMessage)
 {
+	auto reason = [](const std::string &scene, const char *mode = "nearest") {
+		const StartError e = start_error(scene, mode);
+		EXPECT_TRUE(e.failed) << scene;
+		EXPECT_NE(e.message.find("Could not load scene"), std::string::npos) << e.message;
+		return e.debug;
+	};
 	stack_test::TempDir empty;
-	EXPECT_NE(start_error("stack:" + empty.path()).find("empty folder"), std::string::npos);
+	EXPECT_NE(reason("stack:" + empty.path()).find("empty folder"), std::string::npos);
 
 	stack_test::TempDir dir;
 	ASSERT_TRUE(cv::imwrite(dir / "a.png", cv::Mat(24, 32, CV_8UC1, cv::Scalar(9))));
 	std::ofstream(dir / "exposures.txt") << "a.png 0.001\na.png 0.002 x\n";
-	const std::string error = start_error("stack:" + dir.path());
-	EXPECT_NE(error.find("Could not load scene"), std::string::npos) << error;
-	EXPECT_NE(error.find("exposures.txt:2:"), std::string::npos) << error;
+	EXPECT_NE(reason("stack:" + dir.path()).find("exposures.txt:2:"), std::string::npos);
 
 	/* A single image: nearest is fine, merge cannot recover a response. */
 	std::ofstream(dir / "exposures.txt") << "a.png 0.001\n";
-	EXPECT_EQ(start_error("stack:" + dir.path()), "");
-	EXPECT_NE(start_error("stack:" + dir.path(), "merge").find("crf-file"), std::string::npos);
-	EXPECT_NE(start_error("stack-seq:" + dir.path()).find("no numbered sub-folders"),
+	EXPECT_FALSE(start_error("stack:" + dir.path()).failed);
+	EXPECT_NE(reason("stack:" + dir.path(), "merge").find("crf-file"), std::string::npos);
+	EXPECT_NE(reason("stack-seq:" + dir.path()).find("no numbered sub-folders"),
 		  std::string::npos);
 }
