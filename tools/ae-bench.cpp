@@ -27,10 +27,13 @@
 #include "autoexposure/controller.h"
 #include "autoexposure/sim/closed_loop.h"
 #include "autoexposure/sim/illumination_script.h"
+#include "autoexposure/sim/motion_path.h"
 #include "autoexposure/sim/scene_source.h"
 #include "autoexposure/sim/target_script.h"
 #include "autoexposure/tags/apriltag_pattern.h"
 #include "bench/detection_measure.h"
+#include "bench/feature_tracking.h"
+#include "bench/report.h"
 #include "bench/result_table.h"
 #include "bench/run_measure.h"
 #include "command_line.h"
@@ -75,6 +78,8 @@ struct Options {
 	std::string trace;
 	std::string target;       /**< TargetScript spec: an AprilTag in the scene */
 	std::string illumination; /**< IlluminationScript spec */
+	std::vector<std::string> motions; /**< each scene runs under each; empty: none */
+	std::string report;
 };
 
 void usage(FILE *out)
@@ -108,6 +113,10 @@ void usage(FILE *out)
 		"  --md FILE                markdown table (default: standard output)\n"
 		"  --trace FILE             one CSV row per frame of every run (settings,\n"
 		"                           metric, state, mean, process() time)\n"
+		"  --motion SPEC            camera motion, none or pan[,speed=PX][,width=W];\n"
+		"                           repeat to run every scene under each (default none)\n"
+		"  --report DIR             DIR/report.md with figures (PNG, gnuplot from CSV;\n"
+		"                           AE_BENCH_GNUPLOT=none: CSV and scripts only)\n"
 		"  --quick                  small and short, for tests: 320x240, 40 frames,\n"
 		"                           24 sweep steps, gains 0,12, 1 feature frame\n"
 		"                           (options after it override)\n"
@@ -201,14 +210,15 @@ double percentile(std::vector<double> v, double p)
 }
 
 /*
- * What the camera looks at during a run. Today a static scene; scripted
- * illumination, motion or exposure stacks are further fields, applied in
+ * What the camera looks at during a run: a scene, still or panned across.
+ * Exposure stacks are a further field, applied in
  * make_camera().
  */
 struct Scenario {
 	std::string label; /**< the scene column */
 	std::string spec;  /**< as given to --scene */
 	std::shared_ptr<const sim::SceneSource> source;
+	sim::MotionPath motion;
 };
 
 /* The columns of every run: what it was, the oracle, convergence, time. */
@@ -268,6 +278,7 @@ struct Bench {
 	const bench::DetectionMeasure *detection = nullptr; /* with a target */
 	ResultTable table;
 	std::FILE *trace = nullptr; /* per-frame rows, when asked for */
+	bench::Report *report = nullptr; /* figures, when asked for */
 
 	Bench(const Options &options, const sim::TargetScript &target_script,
 	      const sim::TargetPattern &target_pattern, const sim::IlluminationScript &light,
@@ -280,6 +291,7 @@ struct Bench {
 		limits.gain_min_db = 0.0;
 		limits.gain_max_db = *std::max_element(o.sweep.gains_db.begin(), o.sweep.gains_db.end());
 		measures.push_back(std::make_unique<bench::FeatureMeasure>(o.feature_frames));
+		measures.push_back(std::make_unique<bench::TrackingMeasure>());
 		if (detection_measure) {
 			detection = detection_measure.get();
 			measures.push_back(std::move(detection_measure));
@@ -328,6 +340,14 @@ void Bench::write_markdown(std::FILE *out) const
 			     "view), mean over the start ratios:\n\n");
 		table.write_pivot(out, "scene", "algorithm", "detection_ratio");
 	}
+	bool tracked = false; /* only runs with motion track */
+	for (std::size_t r = 0; r < table.rows(); r++)
+		tracked = tracked || !std::isnan(table.number(r, "klt_inliers_mean"));
+	if (!tracked)
+		return;
+	std::fprintf(out, "\nKLT-tracked features passing the RANSAC homography check, per frame "
+		     "pair of the converged part, mean over the start ratios:\n\n");
+	table.write_pivot(out, "scene", "algorithm", "klt_inliers_mean");
 }
 
 sim::SimulatedCamera Bench::make_camera(const Scenario &scenario) const
@@ -335,6 +355,7 @@ sim::SimulatedCamera Bench::make_camera(const Scenario &scenario) const
 	sim::SimulatedCamera camera(scenario.source, o.width, o.height, o.seed);
 	camera.renderer().set_target(target, pattern);
 	camera.renderer().set_illumination(illumination);
+	camera.renderer().set_motion(scenario.motion);
 	return camera;
 }
 
@@ -343,9 +364,15 @@ void Bench::run_scenario(const Scenario &scenario)
 	const std::string &label = scenario.label;
 	sim::SimulatedCamera camera = make_camera(scenario);
 	for (Algorithm algorithm : o.algorithms) {
-		const sim::Oracle oracle = sim::find_oracle(camera, algorithm, limits, o.sweep);
+		std::vector<sim::Oracle> probes;
+		const sim::Oracle oracle = sim::find_oracle(camera, algorithm, limits, o.sweep, 0,
+							    report ? &probes : nullptr);
+		const ImageView &oracle_frame = camera.take(0, oracle.settings);
 		for (const auto &m : measures)
-			m->oracle_frame(camera.take(0, oracle.settings));
+			m->oracle_frame(oracle_frame);
+		if (report)
+			report->add_oracle(label, algorithm_name(algorithm), oracle, probes,
+					   oracle_frame);
 
 		for (double ratio : o.start_ratios) {
 			std::unique_ptr<Controller> ctrl = create_controller(algorithm, nullptr);
@@ -360,7 +387,7 @@ void Bench::run_scenario(const Scenario &scenario)
 			loop.limits = limits;
 			loop.targets = detection ? detection->targets() : nullptr;
 			for (const auto &m : measures)
-				m->begin_run({o.frames});
+				m->begin_run({o.frames, scenario.motion != sim::MotionPath()});
 			const std::vector<sim::LoopFrame> frames = sim::run_closed_loop(
 				camera, *ctrl, start, loop,
 				[&](const FrameContext &f, const ControllerOutput &out) {
@@ -384,6 +411,8 @@ void Bench::run_scenario(const Scenario &scenario)
 			}
 			const bool meets = c.converged >= 0 && c.converged <= kConvergeWithin &&
 					   c.oscillation <= kTolerance;
+			for (const auto &m : measures)
+				m->end_run({o.frames, c.converged, criterion.final_frames});
 
 			table.begin_row();
 			table.set("scene", label);
@@ -413,6 +442,10 @@ void Bench::run_scenario(const Scenario &scenario)
 			table.set("process_p90_us", percentile(times, 0.9));
 			table.set("process_cpu_median_us", median(cpu_times));
 			table.set("process_cpu_p90_us", percentile(cpu_times, 0.9));
+			if (report) /* the last frame again: rendering is deterministic */
+				report->add_run(label, algorithm_name(algorithm), table.rows() - 1,
+						frames, criterion.final_frames,
+						camera.take(frames.size() - 1, frames.back().taken_with));
 
 			std::fprintf(stderr, "ae-bench: %s %s from %s: %s, final %.3f of the oracle\n",
 				     label.c_str(), algorithm_name(algorithm), ratio_label(ratio).c_str(),
@@ -501,6 +534,14 @@ int main(int argc, char **argv)
 			o.target = v;
 		} else if (arg == "--illumination") {
 			o.illumination = v;
+		} else if (arg == "--motion") {
+			sim::MotionPath motion;
+			std::string error;
+			if (!sim::MotionPath::parse(v, &motion, &error))
+				return bad("bad value '" + v + "' for --motion: " + error);
+			o.motions.push_back(v);
+		} else if (arg == "--report") {
+			o.report = v;
 		} else {
 			return bad("unknown option '" + arg + "'");
 		}
@@ -509,6 +550,8 @@ int main(int argc, char **argv)
 	}
 	if (o.scenes.empty())
 		o.scenes.push_back("builtin:default");
+	if (o.motions.empty())
+		o.motions.push_back("none");
 	if (o.algorithms.empty())
 		for (Algorithm a : kAllAlgorithms)
 			if (create_controller(a, nullptr))
@@ -525,7 +568,16 @@ int main(int argc, char **argv)
 				     error.c_str());
 			return kExitFailure;
 		}
-		scenarios.push_back({scene_label(spec), spec, std::move(s)});
+		for (const std::string &m : o.motions) {
+			sim::MotionPath motion;
+			sim::MotionPath::parse(m, &motion, &error); /* checked with the options */
+			/* "Desk pan speed=3": the label says which motion, without commas. */
+			std::string label = scene_label(spec);
+			if (motion != sim::MotionPath())
+				label += " " + m;
+			std::replace(label.begin(), label.end(), ',', ' ');
+			scenarios.push_back({label, spec, s, motion});
+		}
 	}
 
 	sim::TargetScript target;
@@ -549,6 +601,9 @@ int main(int argc, char **argv)
 
 	const auto t0 = std::chrono::steady_clock::now();
 	Bench bench(o, target, pattern, illumination, std::move(detection));
+	bench::Report report;
+	if (!o.report.empty())
+		bench.report = &report;
 	if (!o.trace.empty()) {
 		bench.trace = std::fopen(o.trace.c_str(), "w");
 		if (!bench.trace) {
@@ -561,8 +616,9 @@ int main(int argc, char **argv)
 	}
 	for (const Scenario &scenario : scenarios)
 		bench.run_scenario(scenario);
-	std::fprintf(stderr, "ae-bench: %zu runs in %.1f s\n", bench.table.rows(),
-		     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+	const double seconds =
+		std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+	std::fprintf(stderr, "ae-bench: %zu runs in %.1f s\n", bench.table.rows(), seconds);
 
 	if (bench.trace && std::fclose(bench.trace) != 0) {
 		std::fprintf(stderr, "ae-bench: cannot write %s\n", o.trace.c_str());
@@ -582,6 +638,14 @@ int main(int argc, char **argv)
 	if (md != stdout && std::fclose(md) != 0) {
 		std::fprintf(stderr, "ae-bench: cannot write %s\n", o.md.c_str());
 		return kExitFailure;
+	}
+	if (!o.report.empty()) {
+		const bench::ReportContext context{bench::Report::command_line(argc, argv), seconds,
+						   [&](std::FILE *f) { bench.write_markdown(f); }};
+		if (!report.write(o.report, bench.table, context, bench::Plotter::find(), &error)) {
+			std::fprintf(stderr, "ae-bench: report: %s\n", error.c_str());
+			return kExitFailure;
+		}
 	}
 	return kExitOk;
 }

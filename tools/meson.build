@@ -40,6 +40,8 @@ executable('ae-calibrate', 'ae-calibrate.cpp',
 if opencv_bench_found and apriltag_dep.found()
   bench_lib = static_library('ae_bench',
     'bench/feature_counts.cpp',
+    'bench/feature_tracking.cpp',
+    'bench/report.cpp',
     'bench/result_table.cpp',
     'bench/run_measure.cpp',
     'bench/detection_measure.cpp',

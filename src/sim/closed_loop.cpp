@@ -84,7 +84,7 @@ double controller_metric(Algorithm algorithm, const ExposureLimits &limits,
 }
 
 Oracle find_oracle(SimulatedCamera &camera, Algorithm algorithm, const ExposureLimits &limits,
-		   const OracleSweep &sweep, std::uint64_t frame)
+		   const OracleSweep &sweep, std::uint64_t frame, std::vector<Oracle> *probes)
 {
 	std::unique_ptr<Controller> probe_ctrl = create_controller(algorithm, nullptr);
 	if (!probe_ctrl)
@@ -99,6 +99,8 @@ Oracle find_oracle(SimulatedCamera &camera, Algorithm algorithm, const ExposureL
 		s.gain_db = gain_db;
 		s.focus = kFocus;
 		const double m = controller_metric(algorithm, limits, camera.take(frame, s), s);
+		if (probes)
+			probes->push_back({s, m});
 		/* Strictly better only: ties keep the earlier (lower gain, shorter) setting. */
 		if (!have_best || goal.score(m) > goal.score(best.metric)) {
 			best = {s, m};

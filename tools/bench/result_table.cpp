@@ -6,8 +6,6 @@
 
 namespace autoexposure::bench {
 
-namespace {
-
 std::string csv_quoted(const std::string &s)
 {
 	if (s.find_first_of(",\"\n") == std::string::npos)
@@ -29,8 +27,6 @@ std::string csv_number(double v)
 	std::snprintf(buf, sizeof(buf), "%.6g", v);
 	return buf;
 }
-
-} /* namespace */
 
 std::function<std::string(double)> printf_format(const char *format)
 {
@@ -86,6 +82,24 @@ void ResultTable::set(const std::string &key, const std::string &text)
 	c.set = true;
 	c.is_number = false;
 	c.text = text;
+}
+
+double ResultTable::number(std::size_t row, const std::string &key) const
+{
+	const int i = index_of(key);
+	if (i < 0 || row >= rows_.size())
+		return std::nan("");
+	const Cell &c = rows_[row][static_cast<std::size_t>(i)];
+	return c.set && c.is_number ? c.number : std::nan("");
+}
+
+std::string ResultTable::text(std::size_t row, const std::string &key) const
+{
+	const int i = index_of(key);
+	if (i < 0 || row >= rows_.size())
+		return {};
+	const Cell &c = rows_[row][static_cast<std::size_t>(i)];
+	return c.set && !c.is_number ? c.text : std::string();
 }
 
 bool ResultTable::write_csv(const std::string &path, std::string *error) const

@@ -33,6 +33,10 @@ public:
 	void set(const std::string &key, const std::string &text);
 
 	std::size_t rows() const { return rows_.size(); }
+	/** Row @p row's number under @p key; NaN when unset, text or no such column. */
+	double number(std::size_t row, const std::string &key) const;
+	/** Row @p row's text under @p key; empty when unset, a number or no such column. */
+	std::string text(std::size_t row, const std::string &key) const;
 
 	/** False with a reason in *error when @p path cannot be written. */
 	bool write_csv(const std::string &path, std::string *error) const;
@@ -60,6 +64,11 @@ private:
 	std::vector<Column> columns_;
 	std::vector<std::vector<Cell>> rows_;
 };
+
+/** @p s as one CSV field: quoted when it holds a comma, quote or newline. */
+std::string csv_quoted(const std::string &s);
+/** @p v as the CSV has it: %.6g, empty for NaN, inf / -inf. */
+std::string csv_number(double v);
 
 /** printf-style markdown formatter for Column::format. */
 std::function<std::string(double)> printf_format(const char *format);

@@ -14,14 +14,22 @@ namespace autoexposure::bench {
 /** What a measure knows about the run it observes. */
 struct RunInfo {
 	int frames = 0; /**< frames the run will have */
+	bool camera_moves = false; /**< the view pans (MotionPath other than none) */
+};
+
+/** How a run ended, for measures that summarise its converged part. */
+struct RunEnd {
+	int frames = 0;           /**< frames the run had */
+	int converged_frame = -1; /**< first frame of the converged part; −1 never */
+	int final_frames = 10;    /**< the window of the final metric, when it never converged */
 };
 
 /**
  * Something ae-bench measures per run besides convergence and time
  * (feature counts now; tracked features, detections or lines later). It
  * declares its columns once, sees the oracle frame of each scene and
- * algorithm, every frame of each run while its image is valid, and fills
- * its cells of the run's row.
+ * algorithm, every frame of each run while its image is valid, how the run
+ * ended, and fills its cells of the run's row.
  */
 class RunMeasure
 {
@@ -37,6 +45,8 @@ public:
 		(void)frame;
 		(void)output;
 	}
+	/** After the run's last frame, before fill(). */
+	virtual void end_run(const RunEnd &end) { (void)end; }
 	/** Fills this measure's cells of the current row of @p table. */
 	virtual void fill(ResultTable *table) const = 0;
 };

@@ -78,10 +78,13 @@ double controller_metric(Algorithm algorithm, const ExposureLimits &limits,
 /**
  * The setting of frame @p frame (rendered with the same noise at every
  * setting) whose metric, as a fresh controller of @p algorithm reports it,
- * best meets the metric's goal. Settings carry focus 0.5.
+ * best meets the metric's goal. Settings carry focus 0.5. With @p probes,
+ * every setting tried and its metric, in the order tried (the
+ * metric-against-exposure curve of a report).
  */
 Oracle find_oracle(SimulatedCamera &camera, Algorithm algorithm, const ExposureLimits &limits,
-		   const OracleSweep &sweep, std::uint64_t frame = 0);
+		   const OracleSweep &sweep, std::uint64_t frame = 0,
+		   std::vector<Oracle> *probes = nullptr);
 
 struct LoopOptions {
 	unsigned control_delay = 3; /**< frames until a request takes effect */
