@@ -65,10 +65,11 @@ gradient_closed_loop_test = executable('test_gradient_closed_loop',
 test('test_gradient_closed_loop', gradient_closed_loop_test, env : test_env,
   suite : 'closedloop', timeout : 600)
 
-# ae-bench end to end (tools/ae-bench.cpp): its CSV, determinism, bad arguments.
+# ae-bench end to end (tools/ae-bench.cpp): its CSV, determinism, bad arguments,
+# the KLT columns under pan motion, --report with and without gnuplot.
 if get_option('tools') and opencv_bench_found and apriltag_dep.found()
   ae_bench_test = executable('test_ae_bench', 'tools/test_ae_bench.cpp',
-    dependencies : [dependency('gtest')])
+    dependencies : [opencv_dep, dependency('gtest')])
   test('test_ae_bench', ae_bench_test, args : [ae_bench.full_path()], env : test_env,
     suite : 'tools', timeout : 300, depends : ae_bench)
 endif

@@ -6,21 +6,28 @@
  * loop reached, features are found and times measured; two runs with the
  * same seed agree on everything but the times; bad arguments and missing
  * scenes fail with a readable message; a real HDR scene runs when the
- * shared data is there.
+ * shared data is there. Under pan motion the KLT columns are filled and
+ * consistent; --report writes report.md whose every figure is a PNG OpenCV
+ * decodes, and without gnuplot (AE_BENCH_GNUPLOT naming a program that does
+ * not exist) the CSV, the scripts and how to plot them.
  */
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <opencv2/imgcodecs.hpp>
 
 namespace {
 
@@ -56,10 +63,12 @@ std::string shell_quoted(const std::string &s)
 	return q + "'";
 }
 
-/* Runs ae-bench with @p args (shell-quoted here), stdout discarded. */
-Result run_bench(const std::vector<std::string> &args, const std::string &dir)
+/* Runs ae-bench with @p args (shell-quoted here), stdout discarded; @p env
+ * is prefixed as NAME=value assignments. */
+Result run_bench(const std::vector<std::string> &args, const std::string &dir,
+		 const std::string &env = "")
 {
-	std::string cmd = shell_quoted(g_ae_bench);
+	std::string cmd = env + (env.empty() ? "" : " ") + shell_quoted(g_ae_bench);
 	for (const std::string &a : args)
 		cmd += " " + shell_quoted(a);
 	const std::string err = dir + "/stderr.txt";
@@ -310,6 +319,161 @@ TEST(AeBench, RealHdrScene)
 	EXPECT_EQ(csv.text(0, "scene"), "Desk");
 	EXPECT_GT(csv.number(0, "oracle_metric"), 0.0);
 	EXPECT_GT(csv.number(0, "sift"), 0.0);
+}
+
+/* The quick pan run of the report and KLT tests. */
+std::vector<std::string> pan_args(const std::string &dir)
+{
+	return {"--quick", "--scene", "builtin:default", "--algorithms", "mean,gamma-linear",
+		"--motion", "none", "--motion", "pan,speed=3", "--csv", dir + "/bench.csv",
+		"--report", dir + "/report"};
+}
+
+/* The files report.md shows as images: ![alt](FILE). */
+std::vector<std::string> figures_of(const std::string &md)
+{
+	std::vector<std::string> files;
+	const std::regex image(R"(!\[[^\]]*\]\(([^)]+)\))");
+	for (auto it = std::sregex_iterator(md.begin(), md.end(), image);
+	     it != std::sregex_iterator(); ++it)
+		files.push_back((*it)[1]);
+	return files;
+}
+
+/* A PNG by its signature that OpenCV decodes to a non-empty image. */
+void expect_valid_png(const std::string &path)
+{
+	SCOPED_TRACE(path);
+	const std::string bytes = read_file(path);
+	ASSERT_GT(bytes.size(), 8u) << "missing or empty";
+	EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+	const cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);
+	ASSERT_FALSE(image.empty()) << "OpenCV cannot decode it";
+	EXPECT_GT(image.cols, 0);
+	EXPECT_GT(image.rows, 0);
+}
+
+bool have_gnuplot()
+{
+	return std::system("gnuplot -e 'set terminal png' >/dev/null 2>&1") == 0;
+}
+
+TEST(AeBench, PanRunFillsConsistentKltColumns)
+{
+	const std::string dir = temp_dir();
+	ASSERT_FALSE(dir.empty());
+	const Result r = run_bench(pan_args(dir), dir, "AE_BENCH_GNUPLOT=none");
+	ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+	const Csv csv = read_csv(dir + "/bench.csv");
+	for (const char *key : {"klt_tracked_mean", "klt_tracked_sd", "klt_inliers_mean",
+				"klt_inliers_sd", "klt_pairs", "klt_window"})
+		ASSERT_GE(csv.column(key), 0) << "no column " << key;
+	ASSERT_EQ(csv.rows.size(), 8u) << "2 motions × 2 algorithms × 2 start ratios";
+	int panned = 0;
+	for (std::size_t i = 0; i < csv.rows.size(); i++) {
+		SCOPED_TRACE(csv.text(i, "scene") + " " + csv.text(i, "algorithm") + " " +
+			     csv.text(i, "start_ratio"));
+		const double tracked = csv.number(i, "klt_tracked_mean");
+		const double inliers = csv.number(i, "klt_inliers_mean");
+		if (csv.text(i, "scene") == "builtin") {
+			/* A still camera does not track. */
+			EXPECT_EQ(csv.text(i, "klt_window"), "still");
+			EXPECT_TRUE(std::isnan(tracked));
+			continue;
+		}
+		EXPECT_EQ(csv.text(i, "scene"), "builtin pan speed=3");
+		panned++;
+		const std::string window = csv.text(i, "klt_window");
+		EXPECT_TRUE(window == "converged" || window == "final") << window;
+		const double pairs = csv.number(i, "klt_pairs");
+		EXPECT_GE(pairs, 1.0);
+		EXPECT_LT(pairs, csv.number(i, "frames"));
+		if (window == "converged") {
+			EXPECT_EQ(pairs, csv.number(i, "frames") - 1 - csv.number(i, "converged_frame"));
+		}
+		EXPECT_GE(tracked, 0.0);
+		EXPECT_LE(inliers, tracked);
+		/* The builtin room has corners enough, and a pan is one homography. */
+		EXPECT_GT(inliers, 20.0);
+		EXPECT_GT(inliers, 0.8 * tracked);
+		EXPECT_GE(csv.number(i, "klt_tracked_sd"), 0.0);
+		EXPECT_GE(csv.number(i, "klt_inliers_sd"), 0.0);
+	}
+	EXPECT_EQ(panned, 4);
+}
+
+TEST(AeBench, BadMotionIsABadArgument)
+{
+	const std::string dir = temp_dir();
+	ASSERT_FALSE(dir.empty());
+	const Result r = run_bench({"--quick", "--motion", "zoom"}, dir);
+	EXPECT_EQ(r.exit_code, 2);
+	EXPECT_NE(r.stderr_text.find("bad value 'zoom' for --motion"), std::string::npos)
+		<< r.stderr_text;
+}
+
+TEST(AeBench, ReportFiguresAreValidPngs)
+{
+	if (!have_gnuplot())
+		GTEST_SKIP() << "gnuplot is not installed (scripts/setup.sh installs gnuplot-nox)";
+	const std::string dir = temp_dir();
+	ASSERT_FALSE(dir.empty());
+	const Result r = run_bench(pan_args(dir), dir);
+	ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+	const std::string md = read_file(dir + "/report/report.md");
+	ASSERT_FALSE(md.empty());
+	EXPECT_EQ(md.find("No plots"), std::string::npos) << md;
+	EXPECT_EQ(md.find(dir.substr(dir.find_last_of('/'))), std::string::npos)
+		<< "report.md names the folder's path";
+	EXPECT_FALSE(std::regex_search(md, std::regex(R"((^|\s|\()/\w)")))
+		<< "an absolute path in report.md";
+
+	const std::vector<std::string> figures = figures_of(md);
+	for (const char *expected :
+	     {"klt.png", "builtin-trace.png", "builtin-sweep.png", "builtin-frames.png",
+	      "builtin_pan_speed_3-trace.png", "builtin_pan_speed_3-sweep.png",
+	      "builtin_pan_speed_3-frames.png"})
+		EXPECT_NE(std::find(figures.begin(), figures.end(), expected), figures.end())
+			<< expected << " not in report.md";
+	for (const std::string &f : figures) {
+		EXPECT_EQ(f.find('/'), std::string::npos) << f << ": not beside report.md";
+		expect_valid_png(dir + "/report/" + f);
+	}
+	/* The tables are there: a row per run. */
+	EXPECT_NE(md.find("| builtin pan speed=3 | gamma-linear | 100× |"), std::string::npos) << md;
+}
+
+TEST(AeBench, ReportWithoutGnuplotWritesCsvAndSaysHowToPlot)
+{
+	const std::string dir = temp_dir();
+	ASSERT_FALSE(dir.empty());
+	const Result r =
+		run_bench(pan_args(dir), dir, "AE_BENCH_GNUPLOT=" + shell_quoted(dir + "/no-gnuplot"));
+	ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+	const std::string report = dir + "/report/";
+	const std::string md = read_file(report + "report.md");
+	EXPECT_NE(md.find("**No plots**"), std::string::npos) << md;
+	EXPECT_NE(md.find("run `gnuplot NAME.gp` in this folder"), std::string::npos) << md;
+	for (const char *name : {"builtin-trace", "builtin-sweep", "builtin_pan_speed_3-trace",
+				 "builtin_pan_speed_3-sweep", "klt"}) {
+		SCOPED_TRACE(name);
+		EXPECT_NE(md.find(std::string("`") + name + ".gp`"), std::string::npos) << md;
+		EXPECT_FALSE(read_file(report + name + ".gp").empty());
+		EXPECT_FALSE(std::ifstream(report + name + ".png").good()) << "drawn without gnuplot";
+		const Csv csv = read_csv(report + name + ".csv");
+		EXPECT_FALSE(csv.header.empty());
+		EXPECT_FALSE(csv.rows.empty());
+	}
+	/* 40 frames, then an exposure and a metric column for each of the 4 runs. */
+	const Csv trace = read_csv(report + "builtin_pan_speed_3-trace.csv");
+	EXPECT_EQ(trace.rows.size(), 40u);
+	EXPECT_EQ(trace.header.size(), 1u + 2u * 4u);
+	EXPECT_EQ(read_csv(report + "runs.csv").rows.size(), 8u);
+	/* The contact sheets need no plotter. */
+	const std::vector<std::string> figures = figures_of(md);
+	EXPECT_EQ(figures.size(), 2u) << md;
+	for (const std::string &f : figures)
+		expect_valid_png(report + f);
 }
 
 } /* namespace */
