@@ -608,9 +608,12 @@ bool Report::write(const std::string &dir, const ResultTable &table, const Repor
 						n_sd++;
 					}
 				}
+				/* sd 0 where every run had a single pair (converged one frame
+				 * before its end): gnuplot's histogram drops a row with an
+				 * empty cell, bar and all. */
 				std::fprintf(csv.get(), ",%s,%s",
 					     csv_number(n ? mean / n : std::nan("")).c_str(),
-					     csv_number(n_sd ? sd / n_sd : std::nan("")).c_str());
+					     csv_number(n_sd ? sd / n_sd : 0.0).c_str());
 			}
 			std::fprintf(csv.get(), "\n");
 		}
