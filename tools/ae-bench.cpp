@@ -7,9 +7,10 @@
  * as the controller reports it, is best. Per run: frames to converge,
  * overshoot, oscillation, converged metric / oracle, mean brightness,
  * FAST / Shi-Tomasi / SIFT counts (final frames and oracle frame) and the
- * median time of Controller::process(): a CSV row and a markdown row per
- * run, then the feature counts as scene × algorithm tables. Deterministic by
- * seed except the times (docs/benchmarks.md).
+ * median time of Controller::process(), and under pan motion the KLT
+ * tracks that pass a RANSAC homography check: a CSV row and a markdown row
+ * per run, then the feature counts as scene × algorithm tables; --report
+ * adds figures. Deterministic by seed except the times (docs/benchmarks.md).
  *
  *   ae-bench --scene builtin:default --algorithms mean,gamma-linear --csv out.csv
  *
