@@ -81,9 +81,12 @@ double controller_metric(Algorithm algorithm, const ExposureLimits &limits,
  * best meets the metric's goal. Settings carry focus 0.5. A scene of real
  * captures (an exposure stack in nearest mode) is searched over exactly the
  * settings it has images of, not by the sweep.
+ * With @p probes, every setting tried and its metric, in the order tried
+ * (the metric-against-exposure curve of a report).
  */
 Oracle find_oracle(SimulatedCamera &camera, Algorithm algorithm, const ExposureLimits &limits,
-		   const OracleSweep &sweep, std::uint64_t frame = 0);
+		   const OracleSweep &sweep, std::uint64_t frame = 0,
+		   std::vector<Oracle> *probes = nullptr);
 
 struct LoopOptions {
 	unsigned control_delay = 3; /**< frames until a request takes effect */
