@@ -22,6 +22,15 @@ add_project_arguments(cc.get_supported_arguments(warning_flags + [
   '-Wdeclaration-after-statement']), language : 'c')
 add_project_arguments('-fvisibility=hidden', language : ['c', 'cpp'])
 
+# Sanitizer builds use meson's own b_sanitize (address,undefined or thread;
+# see docs/reliability.md). Frame pointers give whole stacks in the reports.
+sanitize = get_option('b_sanitize')
+if sanitize != 'none'
+  add_project_arguments('-fno-omit-frame-pointer', language : ['c', 'cpp'])
+  # Tests skip their per-frame time bounds: instrumented code is 2-15x slower.
+  add_project_arguments('-DAE_SANITIZED=1', language : ['c', 'cpp'])
+endif
+
 gst_req = '>= 1.22'
 gst_dep = dependency('gstreamer-1.0', version : gst_req)
 gstbase_dep = dependency('gstreamer-base-1.0', version : gst_req)

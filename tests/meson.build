@@ -1,4 +1,17 @@
-gtest_dep = dependency('gtest', main : true)
+gtest_main_dep = dependency('gtest', main : true)
+gtest_nomain_dep = dependency('gtest')
+
+# Sanitized builds (docs/reliability.md). Every test program of a thread
+# build links the GLib lock annotations, which TSan needs to see GMutex,
+# and runs OpenCV's loops on one thread.
+sanitizer_deps = []
+if sanitize == 'thread'
+  tsan_sync = static_library('tsan_glib_sync', 'sanitizers/tsan_glib_sync.c',
+    'sanitizers/tsan_opencv_serial.cpp', dependencies : [dependency('glib-2.0'), opencv_dep])
+  sanitizer_deps += declare_dependency(link_whole : tsan_sync, link_args : ['-ldl'])
+endif
+gtest_dep = declare_dependency(dependencies : [gtest_main_dep] + sanitizer_deps)
+gtest_own_main_dep = declare_dependency(dependencies : [gtest_nomain_dep] + sanitizer_deps)
 
 # An isolated registry: only this build's plugin, unless a test adds the
 # system plugin directory itself (aravissrc tests).
@@ -10,6 +23,24 @@ test_env.set('GST_PLUGIN_SYSTEM_DIR', gst_dep.get_variable('pluginsdir'))
 test_env.set('AE_SHARED_DATA', meson.project_source_root() / '..' / 'shared' / 'data')
 test_env.set('OPENCV_IO_ENABLE_OPENEXR', '1')
 test_env.set('GST_DEBUG', '*:1')
+
+if sanitize != 'none'
+  supp = meson.current_source_dir() / 'sanitizers'
+  # The plugin scanner is a separate program, not instrumented, that cannot
+  # load a sanitized plugin: scan in the test's own process.
+  test_env.set('GST_REGISTRY_FORK', 'no')
+  # Plain malloc for every GLib allocation, pointers cleared on free, so the
+  # sanitizers see each block (GLib 2.74 still has its slice allocator).
+  test_env.set('G_SLICE', 'always-malloc')
+  test_env.set('G_DEBUG', 'gc-friendly')
+  # Any report fails the test: stop at the first one with a non-zero exit.
+  test_env.set('ASAN_OPTIONS', 'halt_on_error=1:abort_on_error=0:exitcode=86:detect_leaks=1:'
+    + 'strict_init_order=1:check_initialization_order=1:detect_stack_use_after_return=0')
+  test_env.set('LSAN_OPTIONS', 'suppressions=' + supp / 'lsan.supp' + ':print_suppressions=0')
+  test_env.set('UBSAN_OPTIONS', 'halt_on_error=1:print_stacktrace=1:exitcode=87')
+  test_env.set('TSAN_OPTIONS', 'halt_on_error=1:exitcode=88:second_deadlock_stack=1:'
+    + 'suppressions=' + supp / 'tsan.supp' + ':print_suppressions=0')
+endif
 
 core_tests = {
   'test_image_view' : files('core/test_image_view.cpp'),
@@ -40,12 +71,12 @@ subdir('aravis')
 
 element_test = executable('test_autoexposure_element',
   'gst/test_autoexposure_element.cpp', 'gst/test_camera_object.c',
-  dependencies : [gstcheck_dep, gst_dep, gstae_dep, dependency('gtest')])
+  dependencies : [gstcheck_dep, gst_dep, gstae_dep, gtest_own_main_dep])
 test('test_autoexposure_element', element_test, env : test_env, suite : 'gst',
   timeout : 120, depends : gst_plugin)
 
 closed_loop_test = executable('test_closed_loop', 'closedloop/test_closed_loop.cpp',
-  dependencies : [gstcheck_dep, gst_dep, dependency('gtest')])
+  dependencies : [gstcheck_dep, gst_dep, gtest_own_main_dep])
 test('test_closed_loop', closed_loop_test, env : test_env, suite : 'closedloop',
   timeout : 600, depends : gst_plugin)
 

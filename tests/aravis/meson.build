@@ -10,7 +10,7 @@ endif
 aravis_loop_lib = static_library('aravis_loop', 'aravis_loop.cpp',
   dependencies : [gst_dep, aravis_dep])
 aravis_loop_dep = declare_dependency(link_with : aravis_loop_lib,
-  dependencies : [gst_dep, aravis_dep])
+  dependencies : [gst_dep, aravis_dep] + sanitizer_deps)
 
 # The plugin must be built before the tests load it.
 aravis_test_deps = [gst_plugin]
