@@ -404,5 +404,8 @@ TEST(GradientAscentCost, PerFrameAt1280x800)
 	}
 	std::printf("gradient-ascent process() at 1280x800 GRAY8: mean %.3f ms, best %.3f ms\n",
 		    total / kRuns, best);
+#ifdef AE_SANITIZED
+	GTEST_SKIP() << "time bound not checked in a sanitizer build";
+#endif
 	EXPECT_LT(best, 5.0);
 }

@@ -398,6 +398,9 @@ TEST(NoiseAwareController, PerFrameCostAt1280x800)
 				  std::chrono::steady_clock::now() - t0).count() / frames;
 	std::printf("noise-aware per-frame cost at 1280x800 GRAY8, working width 320: %.3f ms\n", ms);
 	RecordProperty("per_frame_ms", std::to_string(ms));
+#ifdef AE_SANITIZED
+	GTEST_SKIP() << "time bound not checked in a sanitizer build";
+#endif
 	EXPECT_LT(ms, 10.0); /* loose: shared CI machines; the target is ≤ 1 ms */
 }
 

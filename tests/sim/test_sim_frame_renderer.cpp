@@ -231,7 +231,12 @@ TEST(FrameRenderer, RenderTime)
 		std::printf("render %s: median %.2f ms (one thread)\n",
 			    c.name, median);
 		RecordProperty(std::string("median_ms_") + c.name, std::to_string(median));
+#ifndef AE_SANITIZED
 		EXPECT_LT(median, c.bound_ms) << c.name;
+#endif
 	}
 	cv::setNumThreads(threads);
+#ifdef AE_SANITIZED
+	GTEST_SKIP() << "time bounds not checked in a sanitizer build";
+#endif
 }
