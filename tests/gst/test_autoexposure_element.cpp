@@ -32,6 +32,9 @@ protected:
   void TearDown () override
   {
     unref_all (queued_);
+    /* Messages left on the bus hold the element, which holds the bus: drop
+     * them, or neither is ever freed. */
+    gst_bus_set_flushing (bus_, TRUE);
     gst_harness_teardown (h_);
     gst_object_unref (bus_);
   }
