@@ -436,6 +436,34 @@ TEST_F (ElementTest, TruncatedBufferDoesNotCrash)
   gst_buffer_unref (gst_harness_pull (h_));
 }
 
+/* The camera's fields, read under its lock: the worker writes them. */
+static gint
+cam_exposure (TestCamera * cam)
+{
+  GST_OBJECT_LOCK (cam);
+  gint v = cam->exposure_us;
+  GST_OBJECT_UNLOCK (cam);
+  return v;
+}
+
+static gboolean
+cam_auto (TestCamera * cam)
+{
+  GST_OBJECT_LOCK (cam);
+  gboolean v = cam->exposure_auto;
+  GST_OBJECT_UNLOCK (cam);
+  return v;
+}
+
+static guint
+cam_writes (TestCamera * cam)
+{
+  GST_OBJECT_LOCK (cam);
+  guint v = cam->writes;
+  GST_OBJECT_UNLOCK (cam);
+  return v;
+}
+
 /* Waits (bounded) until the worker has written @want to the camera. */
 static gboolean
 wait_for_exposure (TestCamera * cam, gint want)
@@ -481,7 +509,7 @@ TEST_F (ElementTest, DrivesABoundCameraObjectToTheTarget)
     }
     if (i == 0) {
       /* The worker prepares the camera after the first frame. */
-      for (int k = 0; k < 500 && cam->exposure_auto; k++)
+      for (int k = 0; k < 500 && cam_auto (cam); k++)
         g_usleep (1000);
       g_usleep (20000);
     }
@@ -489,9 +517,9 @@ TEST_F (ElementTest, DrivesABoundCameraObjectToTheTarget)
   EXPECT_GE (converged_at, 0);
   EXPECT_LE (converged_at, 15);
   EXPECT_NEAR (mean, 0.4, 0.02);
-  EXPECT_FALSE (cam->exposure_auto);  /* the camera's own AE was turned off */
-  EXPECT_GT (cam->writes, 1u);
-  EXPECT_NEAR (cam->exposure_us, 16000, 800);
+  EXPECT_FALSE (cam_auto (cam));  /* the camera's own AE was turned off */
+  EXPECT_GT (cam_writes (cam), 1u);
+  EXPECT_NEAR (cam_exposure (cam), 16000, 800);
   gst_object_unref (cam);
 }
 
@@ -543,9 +571,9 @@ TEST_F (ElementTest, ABlockingCameraNeverStallsTheStreamingThread)
   const gint64 elapsed_us = g_get_monotonic_time () - t0;
   EXPECT_LT (elapsed_us, 150000) << "the streaming thread waited for the camera";
   /* The worker did get through, with the latest value. */
-  for (int k = 0; k < 2000 && cam->writes == 0; k++)
+  for (int k = 0; k < 2000 && cam_writes (cam) == 0; k++)
     g_usleep (1000);
-  EXPECT_GT (cam->writes, 0u);
+  EXPECT_GT (cam_writes (cam), 0u);
   gst_harness_teardown (h_);  /* joins the worker: must not hang */
   h_ = gst_harness_new ("autoexposure");
   gst_element_set_bus (h_->element, bus_);
@@ -564,14 +592,14 @@ TEST_F (ElementTest, DrivesAChildOfAChildProxy)
   gst_harness_set_src_caps_str (h_, kGray8Caps);
   gst_harness_push (h_, uniform_frame (0));
   gst_buffer_unref (gst_harness_pull (h_));
-  for (int k = 0; k < 500 && cam->exposure_auto; k++)
+  for (int k = 0; k < 500 && cam_auto (cam); k++)
     g_usleep (1000);
   g_usleep (20000);
   /* A black frame steps up by max-step (4): 1000 → 4000 µs. */
   gst_harness_push (h_, uniform_frame (0));
   gst_buffer_unref (gst_harness_pull (h_));
   EXPECT_TRUE (wait_for_exposure (cam, 4000));
-  EXPECT_FALSE (cam->exposure_auto);  /* turned off on the child */
+  EXPECT_FALSE (cam_auto (cam));  /* turned off on the child */
   gst_object_unref (bin);
 }
 
@@ -620,7 +648,7 @@ TEST_F (ElementTest, ManualSettingsReachTheCameraWithAlgorithmOff)
    * writes the start value. */
   gst_harness_push (h_, uniform_frame (0));
   gst_buffer_unref (gst_harness_pull (h_));
-  for (int k = 0; k < 500 && cam->exposure_auto; k++)
+  for (int k = 0; k < 500 && cam_auto (cam); k++)
     g_usleep (1000);
   g_usleep (20000);
   gst_harness_push (h_, uniform_frame (0));
@@ -635,7 +663,7 @@ TEST_F (ElementTest, ManualSettingsReachTheCameraWithAlgorithmOff)
     gst_buffer_unref (gst_harness_pull (h_));
   }
   g_usleep (20000);
-  EXPECT_EQ (cam->exposure_us, 700);
+  EXPECT_EQ (cam_exposure (cam), 700);
   gst_object_unref (cam);
 }
 
