@@ -1,8 +1,10 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* GstHarness tests of the autoexposure element: properties, caps, messages,
  * binding to a camera object, and bad input. */
+#include <atomic>
 #include <cmath>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gst/check/gstharness.h>
@@ -664,6 +666,81 @@ TEST_F (ElementTest, ManualSettingsReachTheCameraWithAlgorithmOff)
   }
   g_usleep (20000);
   EXPECT_EQ (cam_exposure (cam), 700);
+  gst_object_unref (cam);
+}
+
+TEST_F (ElementTest, PropertiesAndUpstreamEventsFromOtherThreadsWhileStreaming)
+{
+  /* An application retunes the element and a downstream element sends
+   * events upstream, each from its own thread, while frames flow and the
+   * worker drives the camera: nothing may crash, stall or race (this test
+   * also runs under ThreadSanitizer). */
+  TestCamera *cam = TEST_CAMERA (g_object_new (TEST_TYPE_CAMERA, NULL));
+  gst_object_ref_sink (cam);
+  g_object_set (h_->element, "source", cam, "control-delay", 1u, NULL);
+  gst_harness_set_src_caps_str (h_, kGray8Caps);
+  std::atomic<bool> stop{ false };
+  std::atomic<int> rounds{ 0 }, events{ 0 };
+
+  std::thread tuner ([&] {
+    for (int i = 0; !stop; i++) {
+      g_object_set (h_->element, "target", 0.3 + 0.01 * (i % 20),
+          "message-interval", (guint) (1 + i % 3), "roi", (i % 2) ? "0.25,0.25,0.5,0.5" : "",
+          "exposure-max", 20000.0 + 1000.0 * (i % 7), "metering", i % 2,
+          "control-delay", (guint) (1 + i % 3), NULL);
+      if (i % 10 == 0) {
+        GstStructure *p = gst_structure_new ("mean", "damping", G_TYPE_DOUBLE,
+            0.3 + 0.05 * (i % 5), NULL);
+        g_object_set (h_->element, "parameters", p, NULL);
+        gst_structure_free (p);
+      }
+      if (i % 25 == 0)
+        g_object_set (h_->element, "crf-file", (i % 50) ? "builtin:gamma" : "builtin:linear",
+            NULL);
+      if (i % 40 == 0)
+        g_object_set (h_->element, "algorithm", (i % 80) ? 8 /* off */ : 0 /* mean */, NULL);
+      gdouble target = 0, exposure = 0;
+      gchar *roi = nullptr;
+      GstStructure *params = nullptr;
+      g_object_get (h_->element, "target", &target, "exposure", &exposure, "roi", &roi,
+          "parameters", &params, NULL);
+      g_free (roi);
+      if (params)
+        gst_structure_free (params);
+      rounds++;
+      g_usleep (100);
+    }
+  });
+  std::thread upstream ([&] {
+    while (!stop) {
+      gst_harness_push_upstream_event (h_, gst_event_new_custom (GST_EVENT_CUSTOM_UPSTREAM,
+              gst_structure_new_empty ("ae-test-upstream")));
+      events++;
+      g_usleep (200);
+    }
+  });
+
+  int pushed = 0;
+  for (int i = 0; i < 300; i++) {
+    GST_OBJECT_LOCK (cam);
+    const double e = cam->exposure_us, g = cam->gain_db;
+    GST_OBJECT_UNLOCK (cam);
+    if (gst_harness_push (h_, camera_frame (e, g)) != GST_FLOW_OK)
+      break;
+    gst_buffer_unref (gst_harness_pull (h_));
+    pushed++;
+    g_usleep (100);
+  }
+  stop = true;
+  tuner.join ();
+  upstream.join ();
+  EXPECT_EQ (pushed, 300);
+  EXPECT_GT (rounds.load (), 0);
+  EXPECT_GT (events.load (), 0);
+  EXPECT_GT (cam_writes (cam), 0u);
+  auto msgs = ae_messages ();
+  EXPECT_GT (msgs.size (), 50u);
+  free_all (msgs);
   gst_object_unref (cam);
 }
 
