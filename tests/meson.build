@@ -15,32 +15,38 @@ gtest_own_main_dep = declare_dependency(dependencies : [gtest_nomain_dep] + sani
 
 # An isolated registry: only this build's plugin, unless a test adds the
 # system plugin directory itself (aravissrc tests).
-test_env = environment()
-test_env.set('GST_PLUGIN_SYSTEM_PATH_1_0', '')
-test_env.set('GST_PLUGIN_PATH_1_0', meson.project_build_root() / 'gst')
-test_env.set('GST_REGISTRY_1_0', meson.current_build_dir() / 'registry.bin')
-test_env.set('GST_PLUGIN_SYSTEM_DIR', gst_dep.get_variable('pluginsdir'))
-test_env.set('AE_SHARED_DATA', meson.project_source_root() / '..' / 'shared' / 'data')
-test_env.set('OPENCV_IO_ENABLE_OPENEXR', '1')
-test_env.set('GST_DEBUG', '*:1')
+test_env_vars = {
+  'GST_PLUGIN_SYSTEM_PATH_1_0' : '',
+  'GST_PLUGIN_PATH_1_0' : meson.project_build_root() / 'gst',
+  'GST_REGISTRY_1_0' : meson.current_build_dir() / 'registry.bin',
+  'GST_PLUGIN_SYSTEM_DIR' : gst_dep.get_variable('pluginsdir'),
+  'AE_SHARED_DATA' : meson.project_source_root() / '..' / 'shared' / 'data',
+  'OPENCV_IO_ENABLE_OPENEXR' : '1',
+  'GST_DEBUG' : '*:1',
+}
 
+asan_options = ''
 if sanitize != 'none'
   supp = meson.current_source_dir() / 'sanitizers'
-  # The plugin scanner is a separate program, not instrumented, that cannot
-  # load a sanitized plugin: scan in the test's own process.
-  test_env.set('GST_REGISTRY_FORK', 'no')
-  # Plain malloc for every GLib allocation, pointers cleared on free, so the
-  # sanitizers see each block (GLib 2.74 still has its slice allocator).
-  test_env.set('G_SLICE', 'always-malloc')
-  test_env.set('G_DEBUG', 'gc-friendly')
   # Any report fails the test: stop at the first one with a non-zero exit.
-  test_env.set('ASAN_OPTIONS', 'halt_on_error=1:abort_on_error=0:exitcode=86:detect_leaks=1:'
-    + 'strict_init_order=1:check_initialization_order=1:detect_stack_use_after_return=0')
-  test_env.set('LSAN_OPTIONS', 'suppressions=' + supp / 'lsan.supp' + ':print_suppressions=0')
-  test_env.set('UBSAN_OPTIONS', 'halt_on_error=1:print_stacktrace=1:exitcode=87')
-  test_env.set('TSAN_OPTIONS', 'halt_on_error=1:exitcode=88:second_deadlock_stack=1:'
-    + 'suppressions=' + supp / 'tsan.supp' + ':print_suppressions=0')
+  asan_options = 'halt_on_error=1:abort_on_error=0:exitcode=86:detect_leaks=1:' + \
+    'strict_init_order=1:check_initialization_order=1:detect_stack_use_after_return=0'
+  test_env_vars += {
+    # The plugin scanner is a separate program, not instrumented, that
+    # cannot load a sanitized plugin: scan in the test's own process.
+    'GST_REGISTRY_FORK' : 'no',
+    # Plain malloc for every GLib allocation, pointers cleared on free, so
+    # the sanitizers see each block (GLib 2.74 still has its slice allocator).
+    'G_SLICE' : 'always-malloc',
+    'G_DEBUG' : 'gc-friendly',
+    'ASAN_OPTIONS' : asan_options,
+    'LSAN_OPTIONS' : 'suppressions=' + supp / 'lsan.supp' + ':print_suppressions=0',
+    'UBSAN_OPTIONS' : 'halt_on_error=1:print_stacktrace=1:exitcode=87',
+    'TSAN_OPTIONS' : 'halt_on_error=1:exitcode=88:second_deadlock_stack=1:' + \
+      'suppressions=' + supp / 'tsan.supp' + ':print_suppressions=0',
+  }
 endif
+test_env = environment(test_env_vars)
 
 core_tests = {
   'test_image_view' : files('core/test_image_view.cpp'),

@@ -15,11 +15,20 @@ aravis_loop_dep = declare_dependency(link_with : aravis_loop_lib,
 # The plugin must be built before the tests load it.
 aravis_test_deps = [gst_plugin]
 
+# Under ASan these scan every system plugin in their own process, and GLib
+# then leaks its first quark table on purpose (lsan.supp): the full malloc
+# stacks, through GLib's frames, let the suppression see where it comes from.
+aravis_env = test_env
+if asan_options != ''
+  aravis_env = environment(test_env_vars +
+    {'ASAN_OPTIONS' : asan_options + ':fast_unwind_on_malloc=0'})
+endif
+
 test_aravis_fake_camera = executable('test_aravis_fake_camera',
   'test_aravis_fake_camera.cpp',
   dependencies : [aravis_loop_dep, gtest_dep])
 test('test_aravis_fake_camera', test_aravis_fake_camera,
-  env : test_env, suite : 'aravis', timeout : 180, is_parallel : false,
+  env : aravis_env, suite : 'aravis', timeout : 180, is_parallel : false,
   depends : aravis_test_deps)
 
 ae_gige_client = executable('ae_gige_client', 'ae_gige_client.cpp',
@@ -28,6 +37,6 @@ gige_script = find_program('test_gige_fake_camera.sh')
 foreach start : ['1000', '1000000']
   test('test_gige_fake_camera_' + start, gige_script,
     args : [ae_gige_client, start],
-    env : test_env, suite : 'aravis', timeout : 150, is_parallel : false,
+    env : aravis_env, suite : 'aravis', timeout : 150, is_parallel : false,
     depends : aravis_test_deps)
 endforeach
