@@ -1,8 +1,10 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* GstHarness tests of the autoexposure element: properties, caps, messages,
  * binding to a camera object, and bad input. */
+#include <atomic>
 #include <cmath>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gst/check/gstharness.h>
@@ -32,6 +34,9 @@ protected:
   void TearDown () override
   {
     unref_all (queued_);
+    /* Messages left on the bus hold the element, which holds the bus: drop
+     * them, or neither is ever freed. */
+    gst_bus_set_flushing (bus_, TRUE);
     gst_harness_teardown (h_);
     gst_object_unref (bus_);
   }
@@ -433,6 +438,34 @@ TEST_F (ElementTest, TruncatedBufferDoesNotCrash)
   gst_buffer_unref (gst_harness_pull (h_));
 }
 
+/* The camera's fields, read under its lock: the worker writes them. */
+static gint
+cam_exposure (TestCamera * cam)
+{
+  GST_OBJECT_LOCK (cam);
+  gint v = cam->exposure_us;
+  GST_OBJECT_UNLOCK (cam);
+  return v;
+}
+
+static gboolean
+cam_auto (TestCamera * cam)
+{
+  GST_OBJECT_LOCK (cam);
+  gboolean v = cam->exposure_auto;
+  GST_OBJECT_UNLOCK (cam);
+  return v;
+}
+
+static guint
+cam_writes (TestCamera * cam)
+{
+  GST_OBJECT_LOCK (cam);
+  guint v = cam->writes;
+  GST_OBJECT_UNLOCK (cam);
+  return v;
+}
+
 /* Waits (bounded) until the worker has written @want to the camera. */
 static gboolean
 wait_for_exposure (TestCamera * cam, gint want)
@@ -478,7 +511,7 @@ TEST_F (ElementTest, DrivesABoundCameraObjectToTheTarget)
     }
     if (i == 0) {
       /* The worker prepares the camera after the first frame. */
-      for (int k = 0; k < 500 && cam->exposure_auto; k++)
+      for (int k = 0; k < 500 && cam_auto (cam); k++)
         g_usleep (1000);
       g_usleep (20000);
     }
@@ -486,9 +519,9 @@ TEST_F (ElementTest, DrivesABoundCameraObjectToTheTarget)
   EXPECT_GE (converged_at, 0);
   EXPECT_LE (converged_at, 15);
   EXPECT_NEAR (mean, 0.4, 0.02);
-  EXPECT_FALSE (cam->exposure_auto);  /* the camera's own AE was turned off */
-  EXPECT_GT (cam->writes, 1u);
-  EXPECT_NEAR (cam->exposure_us, 16000, 800);
+  EXPECT_FALSE (cam_auto (cam));  /* the camera's own AE was turned off */
+  EXPECT_GT (cam_writes (cam), 1u);
+  EXPECT_NEAR (cam_exposure (cam), 16000, 800);
   gst_object_unref (cam);
 }
 
@@ -540,9 +573,9 @@ TEST_F (ElementTest, ABlockingCameraNeverStallsTheStreamingThread)
   const gint64 elapsed_us = g_get_monotonic_time () - t0;
   EXPECT_LT (elapsed_us, 150000) << "the streaming thread waited for the camera";
   /* The worker did get through, with the latest value. */
-  for (int k = 0; k < 2000 && cam->writes == 0; k++)
+  for (int k = 0; k < 2000 && cam_writes (cam) == 0; k++)
     g_usleep (1000);
-  EXPECT_GT (cam->writes, 0u);
+  EXPECT_GT (cam_writes (cam), 0u);
   gst_harness_teardown (h_);  /* joins the worker: must not hang */
   h_ = gst_harness_new ("autoexposure");
   gst_element_set_bus (h_->element, bus_);
@@ -561,14 +594,14 @@ TEST_F (ElementTest, DrivesAChildOfAChildProxy)
   gst_harness_set_src_caps_str (h_, kGray8Caps);
   gst_harness_push (h_, uniform_frame (0));
   gst_buffer_unref (gst_harness_pull (h_));
-  for (int k = 0; k < 500 && cam->exposure_auto; k++)
+  for (int k = 0; k < 500 && cam_auto (cam); k++)
     g_usleep (1000);
   g_usleep (20000);
   /* A black frame steps up by max-step (4): 1000 → 4000 µs. */
   gst_harness_push (h_, uniform_frame (0));
   gst_buffer_unref (gst_harness_pull (h_));
   EXPECT_TRUE (wait_for_exposure (cam, 4000));
-  EXPECT_FALSE (cam->exposure_auto);  /* turned off on the child */
+  EXPECT_FALSE (cam_auto (cam));  /* turned off on the child */
   gst_object_unref (bin);
 }
 
@@ -617,7 +650,7 @@ TEST_F (ElementTest, ManualSettingsReachTheCameraWithAlgorithmOff)
    * writes the start value. */
   gst_harness_push (h_, uniform_frame (0));
   gst_buffer_unref (gst_harness_pull (h_));
-  for (int k = 0; k < 500 && cam->exposure_auto; k++)
+  for (int k = 0; k < 500 && cam_auto (cam); k++)
     g_usleep (1000);
   g_usleep (20000);
   gst_harness_push (h_, uniform_frame (0));
@@ -632,7 +665,82 @@ TEST_F (ElementTest, ManualSettingsReachTheCameraWithAlgorithmOff)
     gst_buffer_unref (gst_harness_pull (h_));
   }
   g_usleep (20000);
-  EXPECT_EQ (cam->exposure_us, 700);
+  EXPECT_EQ (cam_exposure (cam), 700);
+  gst_object_unref (cam);
+}
+
+TEST_F (ElementTest, PropertiesAndUpstreamEventsFromOtherThreadsWhileStreaming)
+{
+  /* An application retunes the element and a downstream element sends
+   * events upstream, each from its own thread, while frames flow and the
+   * worker drives the camera: nothing may crash, stall or race (this test
+   * also runs under ThreadSanitizer). */
+  TestCamera *cam = TEST_CAMERA (g_object_new (TEST_TYPE_CAMERA, NULL));
+  gst_object_ref_sink (cam);
+  g_object_set (h_->element, "source", cam, "control-delay", 1u, NULL);
+  gst_harness_set_src_caps_str (h_, kGray8Caps);
+  std::atomic<bool> stop{ false };
+  std::atomic<int> rounds{ 0 }, events{ 0 };
+
+  std::thread tuner ([&] {
+    for (int i = 0; !stop; i++) {
+      g_object_set (h_->element, "target", 0.3 + 0.01 * (i % 20),
+          "message-interval", (guint) (1 + i % 3), "roi", (i % 2) ? "0.25,0.25,0.5,0.5" : "",
+          "exposure-max", 20000.0 + 1000.0 * (i % 7), "metering", i % 2,
+          "control-delay", (guint) (1 + i % 3), NULL);
+      if (i % 10 == 0) {
+        GstStructure *p = gst_structure_new ("mean", "damping", G_TYPE_DOUBLE,
+            0.3 + 0.05 * (i % 5), NULL);
+        g_object_set (h_->element, "parameters", p, NULL);
+        gst_structure_free (p);
+      }
+      if (i % 25 == 0)
+        g_object_set (h_->element, "crf-file", (i % 50) ? "builtin:gamma" : "builtin:linear",
+            NULL);
+      if (i % 40 == 0)
+        g_object_set (h_->element, "algorithm", (i % 80) ? 8 /* off */ : 0 /* mean */, NULL);
+      gdouble target = 0, exposure = 0;
+      gchar *roi = nullptr;
+      GstStructure *params = nullptr;
+      g_object_get (h_->element, "target", &target, "exposure", &exposure, "roi", &roi,
+          "parameters", &params, NULL);
+      g_free (roi);
+      if (params)
+        gst_structure_free (params);
+      rounds++;
+      g_usleep (100);
+    }
+  });
+  std::thread upstream ([&] {
+    while (!stop) {
+      gst_harness_push_upstream_event (h_, gst_event_new_custom (GST_EVENT_CUSTOM_UPSTREAM,
+              gst_structure_new_empty ("ae-test-upstream")));
+      events++;
+      g_usleep (200);
+    }
+  });
+
+  int pushed = 0;
+  for (int i = 0; i < 300; i++) {
+    GST_OBJECT_LOCK (cam);
+    const double e = cam->exposure_us, g = cam->gain_db;
+    GST_OBJECT_UNLOCK (cam);
+    if (gst_harness_push (h_, camera_frame (e, g)) != GST_FLOW_OK)
+      break;
+    gst_buffer_unref (gst_harness_pull (h_));
+    pushed++;
+    g_usleep (100);
+  }
+  stop = true;
+  tuner.join ();
+  upstream.join ();
+  EXPECT_EQ (pushed, 300);
+  EXPECT_GT (rounds.load (), 0);
+  EXPECT_GT (events.load (), 0);
+  EXPECT_GT (cam_writes (cam), 0u);
+  auto msgs = ae_messages ();
+  EXPECT_GT (msgs.size (), 50u);
+  free_all (msgs);
   gst_object_unref (cam);
 }
 
