@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Builds (installing what is missing first) and runs every test, then the
-# sanitizer runs (docs/reliability.md): the unit, element, simulator, Aravis
-# and closed-loop tests under ASan+UBSan (build-asan/), the threading tests
-# under TSan (build-tsan/). The last line is the count of test cases of all
+# sanitizer runs (docs/reliability.md): the unit, element, simulator and
+# Aravis tests under ASan+UBSan (build-asan/), the threading tests under TSan
+# (build-tsan/). The last line is the count of test cases of all
 # runs: "N passed, N failed".
 #
 #   scripts/test.sh [meson test arguments]
@@ -48,7 +48,11 @@ count_args=("$top/build/meson-logs/testlog.json" "$top/build/test-results")
 jobs=${AE_BUILD_JOBS:-2}
 for s in $sanitizers; do
   case $s in
-    address) dir=build-asan; option=address,undefined; suffix=" [asan]"; targets=(); tests=() ;;
+    # The unit, element, simulator and Aravis tests; the closed loops (minutes
+    # of simulated frames, slow under ASan, no code they alone reach) run once,
+    # in the plain build.
+    address) dir=build-asan; option=address,undefined; suffix=" [asan]"; targets=()
+      tests=(--no-suite closedloop) ;;
     thread) dir=build-tsan; option=thread; suffix=" [tsan]"; targets=("${tsan_targets[@]}")
       tests=("${tsan_tests[@]}") ;;
     *) echo "test.sh: unknown sanitizer '$s' (address, thread)"; count_args+=(--failed "sanitizer $s"); continue ;;
