@@ -75,6 +75,7 @@ endforeach
 
 subdir('sim')
 subdir('aravis')
+subdir('faults')
 
 element_test = executable('test_autoexposure_element',
   'gst/test_autoexposure_element.cpp', 'gst/test_camera_object.c',

@@ -17,12 +17,23 @@ test_camera_set_property (GObject * object, guint id, const GValue * value, GPar
       if (delay_ms)
         g_usleep (delay_ms * 1000);
       GST_OBJECT_LOCK (self);
-      self->exposure_us = g_value_get_int (value);
       self->writes++;
+      if (self->write_mode == TEST_CAMERA_WRITES_IGNORED) {
+        self->ignored++;
+      } else if (self->write_mode == TEST_CAMERA_WRITES_CLAMPED
+          && g_value_get_int (value) > self->real_max_us) {
+        self->exposure_us = self->real_max_us;
+        self->ignored++;
+      } else {
+        self->exposure_us = g_value_get_int (value);
+      }
       break;
     }
     case PROP_GAIN:
-      self->gain_db = g_value_get_float (value);
+      if (self->write_mode == TEST_CAMERA_WRITES_IGNORED)
+        self->ignored++;
+      else
+        self->gain_db = g_value_get_float (value);
       break;
     case PROP_EXPOSURE_AUTO:
       self->exposure_auto = g_value_get_boolean (value);

@@ -10,6 +10,14 @@ G_BEGIN_DECLS
 #define TEST_TYPE_CAMERA (test_camera_get_type ())
 G_DECLARE_FINAL_TYPE (TestCamera, test_camera, TEST, CAMERA, GstElement)
 
+/* What the camera does with an exposure or gain write (fault tests). */
+typedef enum {
+  TEST_CAMERA_WRITES_APPLY = 0,  /* stored as asked */
+  TEST_CAMERA_WRITES_IGNORED,    /* dropped silently: the old value stays */
+  TEST_CAMERA_WRITES_CLAMPED,    /* the camera's real range is narrower than its
+                                  * property says: stored clamped to real_max_us */
+} TestCameraWriteMode;
+
 struct _TestCamera {
   GstElement parent;
   gint exposure_us;      /* "exposure", 1 .. 1000000 */
@@ -17,6 +25,9 @@ struct _TestCamera {
   gboolean exposure_auto;/* "exposure-auto" */
   guint writes;          /* exposure writes seen */
   guint write_delay_ms;  /* each exposure write blocks this long, like aravissrc's lock */
+  TestCameraWriteMode write_mode;  /* guarded by the object lock */
+  gint real_max_us;      /* TEST_CAMERA_WRITES_CLAMPED: longest exposure it really takes */
+  guint ignored;         /* exposure and gain writes dropped or clamped */
 };
 
 /* A type named like v4l2src's, with its extra-controls property: the

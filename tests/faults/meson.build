@@ -1,0 +1,10 @@
+# Faults and soak (issue 6, items 3 and 4): what a camera pipeline meets in
+# the field — a source that ignores writes, is unlinked or replaced, caps and
+# sizes that change, degenerate frames, state cycles, property storms — and
+# a long run that must neither leak nor slow down.
+
+faults_element_test = executable('test_faults_element', 'test_faults_element.cpp',
+  '../gst/test_camera_object.c', include_directories : include_directories('../gst'),
+  dependencies : [gstcheck_dep, gst_dep, gstvideo_dep, gtest_dep])
+test('test_faults_element', faults_element_test, env : test_env, suite : 'faults',
+  timeout : 240, depends : gst_plugin)
