@@ -1052,7 +1052,8 @@ gst_autoexposure_transform_ip (GstBaseTransform * trans, GstBuffer * buf)
   if (out.has_request) {
     const ae::ExposureSettings req = st->limits.clamp (out.request);
     st->history.push (st->frame, req);
-    if (!st->submitted_any || req != st->last_submitted) {
+    /* A request the camera did not keep is made again, even unchanged. */
+    if (!st->submitted_any || req != st->last_submitted || self->actuator->take_unconfirmed ()) {
       self->actuator->submit (req);
       st->last_submitted = req;
       st->submitted_any = TRUE;

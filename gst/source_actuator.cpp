@@ -26,6 +26,7 @@ struct SourceActuator::Axis {
   /* aravissrc exposure/gain: written to its ArvCamera, not its property. */
   gulong camera_handler = 0;
   GObject *source = nullptr;            /* the aravissrc, for its camera */
+  gint camera_write_failed = 0;         /* atomic: the camera refused the last write */
 };
 
 namespace {
@@ -167,6 +168,8 @@ write_to_arv_camera (GObject * self, GParamSpec * pspec, gpointer data)
         err->message);
     g_error_free (err);
   }
+  /* Seen by the worker once its write returns: the write is retried. */
+  g_atomic_int_set (&axis->camera_write_failed, err != NULL);
   g_object_unref (camera);
 }
 #endif
@@ -398,6 +401,8 @@ SourceActuator::attach (GstElement * self, GstElement * source, const AeDriveNam
   has_pending_ = FALSE;
   prepared_ = FALSE;
   prepared_taken_ = FALSE;
+  unconfirmed_ = FALSE;
+  warned_unconfirmed_ = FALSE;
   g_mutex_unlock (&lock_);
   thread_ = g_thread_new ("ae-actuator", worker_main, this);
   return TRUE;
@@ -579,6 +584,65 @@ SourceActuator::prepare ()
 }
 
 gboolean
+SourceActuator::take_unconfirmed ()
+{
+  g_mutex_lock (&lock_);
+  gboolean was = unconfirmed_;
+  unconfirmed_ = FALSE;
+  g_mutex_unlock (&lock_);
+  return was;
+}
+
+/*
+ * Runs on the worker after a write: does the source hold what was written?
+ * A camera may drop a write (busy, not answering) or keep a narrower range
+ * than its property claims; the element repeats a standing request only
+ * when this says it did not stick, so a dropped write at the limit would
+ * otherwise never be made again.
+ */
+gboolean
+SourceActuator::confirm (const ExposureSettings & s)
+{
+  const double wanted[N_AXES] = { s.exposure_us, s.gain_db, s.focus };
+  gboolean ok = TRUE;
+  for (int i = 0; i < N_AXES; i++) {
+    Axis &a = axes_[i];
+    if (a.camera_handler && g_atomic_int_get (&a.camera_write_failed)) {
+      ok = FALSE;
+      continue;
+    }
+    if (a.binding == NULL || a.v4l2_control || !(a.pspec->flags & G_PARAM_READABLE))
+      continue;
+    /* The value as the source's type holds it (clamped, rounded), against
+     * what it reads back. */
+    GValue want = G_VALUE_INIT, want_d = G_VALUE_INIT;
+    g_value_init (&want, a.pspec->value_type);
+    g_value_init (&want_d, G_TYPE_DOUBLE);
+    set_numeric (&want, a.pspec, wanted[i] * a.scale);
+    g_value_transform (&want, &want_d);
+    const double w = g_value_get_double (&want_d);
+    g_value_unset (&want);
+    g_value_unset (&want_d);
+    double got = 0.0;
+    if (!get_numeric (a.target, a.pspec, &got))
+      continue;
+    if (std::fabs (got - w) <= 1e-3 * std::fmax (std::fabs (w), 1.0))
+      continue;
+    ok = FALSE;
+    g_mutex_lock (&lock_);
+    const gboolean warn = !warned_unconfirmed_;
+    warned_unconfirmed_ = TRUE;
+    g_mutex_unlock (&lock_);
+    if (warn)
+      GST_ELEMENT_WARNING (self_, RESOURCE, SETTINGS,
+          ("%s does not keep the %s written: %s was set to %g and reads back %g. The "
+              "request is written again with every frame until it holds.",
+              GST_OBJECT_NAME (source_), a.self_property, a.pspec->name, w, got), (NULL));
+  }
+  return ok;
+}
+
+gboolean
 SourceActuator::in_worker ()
 {
   return worker_writing;
@@ -619,7 +683,11 @@ SourceActuator::worker_main (gpointer data)
     self->has_pending_ = FALSE;
     g_mutex_unlock (&self->lock_);
     self->write (s);
+    const gboolean held = self->confirm (s);
     g_mutex_lock (&self->lock_);
+    /* A newer request supersedes this one; otherwise ask to write it again. */
+    if (!held && !self->has_pending_)
+      self->unconfirmed_ = TRUE;
   }
   g_mutex_unlock (&self->lock_);
   return NULL;

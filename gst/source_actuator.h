@@ -67,12 +67,18 @@ public:
   /* TRUE once, when the worker has prepared the source; fills *state then. */
   gboolean take_prepared (AeSourceState * state);
 
+  /* TRUE once after a write the source did not keep (it reads back another
+   * value, or the camera refused it): the caller submits its request again
+   * even if it has not changed. */
+  gboolean take_unconfirmed ();
+
   struct Axis;  /* one driven property; public for the binding transform */
 
 private:
   static gpointer worker_main (gpointer data);
   void prepare ();
   void write (const autoexposure::ExposureSettings & s);
+  gboolean confirm (const autoexposure::ExposureSettings & s);
 
   GstElement *self_ = nullptr;
   GstElement *source_ = nullptr;
@@ -89,5 +95,7 @@ private:
   autoexposure::ExposureSettings pending_;
   gboolean prepared_ = FALSE;
   gboolean prepared_taken_ = FALSE;
+  gboolean unconfirmed_ = FALSE;
+  gboolean warned_unconfirmed_ = FALSE;
   AeSourceState state_;
 };
