@@ -8,3 +8,8 @@ faults_element_test = executable('test_faults_element', 'test_faults_element.cpp
   dependencies : [gstcheck_dep, gst_dep, gstvideo_dep, gtest_dep])
 test('test_faults_element', faults_element_test, env : test_env, suite : 'faults',
   timeout : 240, depends : gst_plugin)
+
+faults_pipeline_test = executable('test_faults_pipeline', 'test_faults_pipeline.cpp',
+  dependencies : [gst_dep, gtest_dep, thread_dep])
+test('test_faults_pipeline', faults_pipeline_test, env : test_env, suite : 'faults',
+  timeout : 180, depends : gst_plugin)
