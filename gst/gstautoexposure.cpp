@@ -776,6 +776,35 @@ gst_autoexposure_stop (GstBaseTransform * trans)
   return TRUE;
 }
 
+/*
+ * A new stream may come from a new camera: a source replaced while PLAYING
+ * sends its own stream-start. The one found upstream (neither 'source' nor
+ * 'source-name' set) is then looked for again with the next buffer, rather
+ * than the removed camera driven (and kept alive) for the rest of the run.
+ */
+static gboolean
+gst_autoexposure_sink_event (GstBaseTransform * trans, GstEvent * event)
+{
+  GstAutoexposure *self = GST_AUTOEXPOSURE (trans);
+  if (GST_EVENT_TYPE (event) == GST_EVENT_STREAM_START && self->stream->attach_tried) {
+    GST_OBJECT_LOCK (self);
+    const gboolean found_upstream = self->config->source == NULL
+        && self->config->source_name.empty ();
+    const std::string exposure_name = self->config->drive.exposure;
+    GST_OBJECT_UNLOCK (self);
+    if (found_upstream && self->actuator->source_replaced (GST_ELEMENT (self), exposure_name)) {
+      GST_INFO_OBJECT (self, "the camera upstream changed; driving the new one");
+      self->actuator->detach ();
+      AeStream *st = self->stream;
+      st->attach_tried = FALSE;
+      st->prepared = FALSE;
+      st->have_camera_bounds = FALSE;
+      update_limits (self);
+    }
+  }
+  return GST_BASE_TRANSFORM_CLASS (gst_autoexposure_parent_class)->sink_event (trans, event);
+}
+
 /* Detections from a downstream detector; called in the sender's thread. */
 static gboolean
 gst_autoexposure_src_event (GstBaseTransform * trans, GstEvent * event)
@@ -1229,6 +1258,7 @@ gst_autoexposure_class_init (GstAutoexposureClass * klass)
   trans_class->accept_caps = GST_DEBUG_FUNCPTR (gst_autoexposure_accept_caps);
   trans_class->transform_ip = GST_DEBUG_FUNCPTR (gst_autoexposure_transform_ip);
   trans_class->src_event = GST_DEBUG_FUNCPTR (gst_autoexposure_src_event);
+  trans_class->sink_event = GST_DEBUG_FUNCPTR (gst_autoexposure_sink_event);
 
   gst_type_mark_as_plugin_api (GST_TYPE_AUTOEXPOSURE_ALGORITHM, (GstPluginAPIFlags) 0);
   gst_type_mark_as_plugin_api (GST_TYPE_AUTOEXPOSURE_METERING, (GstPluginAPIFlags) 0);

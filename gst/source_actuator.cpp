@@ -438,6 +438,18 @@ SourceActuator::detach ()
   description_.clear ();
 }
 
+gboolean
+SourceActuator::source_replaced (GstElement * self, const std::string & exposure_name)
+{
+  if (source_ == NULL)
+    return FALSE;
+  GstElement *now = find_upstream_source (self, exposure_name);
+  const gboolean replaced = now != source_;
+  if (now)
+    gst_object_unref (now);
+  return replaced;
+}
+
 void
 SourceActuator::submit (const ExposureSettings & settings)
 {

@@ -54,6 +54,10 @@ public:
   /* Stops the worker and removes the bindings. */
   void detach ();
 
+  /* TRUE when attached to a source that is no longer the nearest upstream
+   * element of @self with the @exposure_name property (it was replaced). */
+  gboolean source_replaced (GstElement * self, const std::string & exposure_name);
+
   GstElement *source () const { return source_; }
   /* "exposure=ExposureTime gain=…": what is bound to what, for logs. */
   const std::string & description () const { return description_; }
