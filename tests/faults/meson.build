@@ -13,3 +13,13 @@ faults_pipeline_test = executable('test_faults_pipeline', 'test_faults_pipeline.
   dependencies : [gst_dep, gtest_dep, thread_dep])
 test('test_faults_pipeline', faults_pipeline_test, env : test_env, suite : 'faults',
   timeout : 180, depends : gst_plugin)
+
+# The soak program; scripts/soak.sh runs it for 100 000 frames, the test
+# below for 2 000 with looser limits (the resident set after warm-up still
+# under 1 MiB of growth).
+if apriltag_dep.found()
+  ae_soak = executable('ae_soak', 'ae_soak.cpp', dependencies : [gst_dep])
+  test('test_soak_short', ae_soak,
+    args : ['--frames', '2000', '--width', '320', '--height', '240', '--max-drift', '2.0'],
+    env : test_env, suite : 'faults', timeout : 240, depends : gst_plugin)
+endif
