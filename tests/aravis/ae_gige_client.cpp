@@ -30,55 +30,6 @@ namespace {
 
 constexpr double kTarget = 0.4;
 
-/* Names of this network namespace's interfaces (not /sys/class/net, which
- * shows the namespace sysfs was mounted from). */
-bool only_loopback(std::string *others)
-{
-	FILE *f = std::fopen("/proc/self/net/dev", "r");
-	if (f == nullptr) {
-		*others = "(cannot read /proc/self/net/dev)";
-		return false;
-	}
-	char line[512];
-	bool ok = true;
-	int n = 0;
-	while (std::fgets(line, sizeof line, f)) {
-		if (n++ < 2)
-			continue; /* two header lines */
-		char *colon = std::strchr(line, ':');
-		if (colon == nullptr)
-			continue;
-		*colon = '\0';
-		char *name = line;
-		while (*name == ' ')
-			name++;
-		if (std::strcmp(name, "lo") != 0) {
-			ok = false;
-			*others += std::string(others->empty() ? "" : " ") + name;
-		}
-	}
-	std::fclose(f);
-	return ok;
-}
-
-bool wait_for_camera(const char *name, double seconds)
-{
-	const gint64 until = g_get_monotonic_time() + (gint64)(seconds * 1e6);
-	GError *last = nullptr;
-	while (g_get_monotonic_time() < until) {
-		g_clear_error(&last);
-		ArvCamera *cam = arv_camera_new(name, &last);
-		if (cam != nullptr) {
-			g_object_unref(cam);
-			return true;
-		}
-		g_usleep(100000);
-	}
-	std::fprintf(stderr, "camera %s does not answer: %s\n", name, last ? last->message : "?");
-	g_clear_error(&last);
-	return false;
-}
-
 } /* namespace */
 
 int main(int argc, char **argv)
@@ -96,7 +47,7 @@ int main(int argc, char **argv)
 		return 2;
 	}
 	std::string others;
-	if (!only_loopback(&others)) {
+	if (!aravis_loop::only_loopback(&others)) {
 		std::fprintf(stderr, "refusing to run outside a private network namespace "
 				     "(interfaces besides lo: %s)\n", others.c_str());
 		return 2;
@@ -112,7 +63,7 @@ int main(int argc, char **argv)
 	}
 	gst_object_unref(f);
 
-	if (!wait_for_camera(camera, 15.0))
+	if (!aravis_loop::wait_for_camera(camera, 15.0))
 		return 1;
 
 	aravis_loop::Options o;

@@ -26,6 +26,15 @@ void add_system_plugins_to_environment();
  * broadcasts on every network interface). */
 void enable_only_aravis_interface(const char *interface_id);
 
+/* TRUE when this network namespace has no interface but lo; the others'
+ * names in *others. The GigE Vision clients refuse to run anywhere else:
+ * opening a camera that does not answer makes Aravis fall back to
+ * discovery, which broadcasts on every interface. */
+bool only_loopback(std::string *others);
+
+/* Opens and closes @name until it answers, for at most @seconds. */
+bool wait_for_camera(const char *name, double seconds);
+
 struct Options {
 	std::string camera_name = "Fake_1";
 	double start_exposure_us = 1000.0;
