@@ -23,3 +23,9 @@ if apriltag_dep.found()
     args : ['--frames', '2000', '--width', '320', '--height', '240', '--max-drift', '2.0'],
     env : test_env, suite : 'faults', timeout : 240, depends : gst_plugin)
 endif
+
+# 200 NULL↔PLAYING cycles under valgrind memcheck: no leak, no invalid access.
+ae_state_cycles = executable('ae_state_cycles', 'ae_state_cycles.cpp', dependencies : [gst_dep])
+test('test_state_cycles_valgrind', find_program('test_state_cycles_valgrind.sh'),
+  args : [ae_state_cycles, '200'], env : test_env, suite : 'faults', timeout : 300,
+  depends : gst_plugin)
