@@ -184,6 +184,7 @@ main (int argc, char **argv)
 
   Probe probe;
   probe.warmup = std::max (1L, o.frames / 10);
+  /* Touched now, not during the run (see ae_time_us). */
   probe.interval_us.assign (o.frames, 0.0f);
   probe.cpu_us.assign (o.frames, 0.0f);
   GstElement *sink = gst_bin_get_by_name (GST_BIN (pipeline), "sink");
@@ -194,8 +195,10 @@ main (int argc, char **argv)
   gst_object_unref (pad);
 
   /* autoexposure's process-time per frame, from its messages. */
-  std::vector<float> ae_time_us;
-  ae_time_us.reserve (o.frames);
+  /* Filled in (every page touched) before the run: a vector growing as the
+   * frames come would show as a slow growth of the resident set. */
+  std::vector<float> ae_time_us (o.frames, 0.0f);
+  size_t ae_times = 0;
   long frames_with_tag = 0, ae_messages = 0;
   std::string error;
 
@@ -229,8 +232,8 @@ main (int argc, char **argv)
         const GstStructure *s = gst_message_get_structure (m);
         if (GST_MESSAGE_SRC (m) == GST_OBJECT (ae)) {
           guint64 ns = 0;
-          if (gst_structure_get_uint64 (s, "process-time", &ns))
-            ae_time_us.push_back ((float) (ns / 1000.0));
+          if (gst_structure_get_uint64 (s, "process-time", &ns) && ae_times < ae_time_us.size ())
+            ae_time_us[ae_times++] = (float) (ns / 1000.0);
           ae_messages++;
         } else if (GST_MESSAGE_SRC (m) == GST_OBJECT (tags)) {
           const GValue *d = gst_structure_get_value (s, "detections");
@@ -246,6 +249,7 @@ main (int argc, char **argv)
   }
   const double wall_s = (g_get_monotonic_time () - t0) / 1e6;
   const long rss_end = rss_kib ();
+  ae_time_us.resize (ae_times);
   gst_element_set_state (pipeline, GST_STATE_NULL);
 
   const long n = probe.frames;
