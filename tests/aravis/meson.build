@@ -45,5 +45,5 @@ endforeach
 ae_gige_fault_client = executable('ae_gige_fault_client', 'ae_gige_fault_client.cpp',
   dependencies : [aravis_loop_dep, thread_dep])
 test('test_gige_camera_killed', find_program('test_gige_camera_killed.sh'),
-  args : [ae_gige_fault_client], env : test_env, suite : ['faults', 'aravis'],
+  args : [ae_gige_fault_client], env : aravis_env, suite : ['faults', 'aravis'],
   timeout : 180, is_parallel : false, depends : aravis_test_deps)
