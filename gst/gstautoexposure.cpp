@@ -42,6 +42,7 @@
 #include "detection_store.h"
 #include "gst/autoexposure/detection-event.h"
 #include "image_view_from_buffer.h"
+#include "parameter_structure.h"
 #include "source_actuator.h"
 
 GST_DEBUG_CATEGORY (gst_autoexposure_debug);
@@ -239,45 +240,6 @@ to_core_algorithm (GstAutoexposureAlgorithm a)
   return static_cast<ae::Algorithm> (a);
 }
 
-/* Numeric fields of @s as a parameter list; FALSE (reason in *error) for any other type. */
-static gboolean
-structure_to_parameters (const GstStructure * s, ae::ParameterList * out, std::string * error)
-{
-  out->clear ();
-  const int n = gst_structure_n_fields (s);
-  for (int i = 0; i < n; i++) {
-    const gchar *name = gst_structure_nth_field_name (s, i);
-    const GValue *v = gst_structure_get_value (s, name);
-    GValue d = G_VALUE_INIT;
-    g_value_init (&d, G_TYPE_DOUBLE);
-    gboolean ok = FALSE;
-    if (G_VALUE_HOLDS_STRING (v)) {
-      const gchar *str = g_value_get_string (v);
-      gchar *end = NULL;
-      double x = str ? g_ascii_strtod (str, &end) : 0.0;
-      ok = str && end != str && *end == '\0';
-      if (ok)
-        g_value_set_double (&d, x);
-    } else if (G_VALUE_HOLDS_BOOLEAN (v)) {
-      g_value_set_double (&d, g_value_get_boolean (v) ? 1.0 : 0.0);
-      ok = TRUE;
-    } else if (g_value_type_transformable (G_VALUE_TYPE (v), G_TYPE_DOUBLE)
-        && (G_VALUE_HOLDS_INT (v) || G_VALUE_HOLDS_UINT (v) || G_VALUE_HOLDS_DOUBLE (v)
-            || G_VALUE_HOLDS_FLOAT (v) || G_VALUE_HOLDS_INT64 (v)
-            || G_VALUE_HOLDS_UINT64 (v))) {
-      ok = g_value_transform (v, &d);
-    }
-    if (!ok) {
-      *error = std::string ("parameter \"") + name + "\" is not a number";
-      g_value_unset (&d);
-      return FALSE;
-    }
-    out->emplace_back (name, g_value_get_double (&d));
-    g_value_unset (&d);
-  }
-  return TRUE;
-}
-
 /*
  * Checks @s against a fresh controller of @algorithm. TRUE when it fits or
  * when there is no controller to check against yet (it is checked again
@@ -287,7 +249,7 @@ static gboolean
 parameters_fit (GstAutoexposureAlgorithm algorithm, const GstStructure * s, std::string * error)
 {
   ae::ParameterList list;
-  if (!structure_to_parameters (s, &list, error))
+  if (!ae_structure_to_parameters (s, &list, error))
     return FALSE;
   std::string ignored;
   auto c = ae::create_controller (to_core_algorithm (algorithm), &ignored);
@@ -669,7 +631,7 @@ make_controller (GstAutoexposure * self, GstAutoexposureAlgorithm algorithm,
   st->applied_parameters = params ? gst_structure_copy (params) : NULL;
   if (st->controller && params) {
     ae::ParameterList list;
-    if (!structure_to_parameters (params, &list, &why)
+    if (!ae_structure_to_parameters (params, &list, &why)
         || !st->controller->parameters ().set (list, &why))
       GST_ELEMENT_WARNING (self, LIBRARY, SETTINGS,
           ("parameters do not fit algorithm '%s': %s. Its defaults are used.",

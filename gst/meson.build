@@ -26,8 +26,11 @@ if apriltag_dep.found()
   plugin_cpp_args += ['-DHAVE_APRILTAG=1']
 endif
 
+# The `parameters` structure reader, also built into its fuzz target (tests/fuzz).
+parameter_structure_src = files('parameter_structure.cpp')
 plugin_sources = files('plugin.cpp', 'gstautoexposure.cpp', 'source_actuator.cpp',
   'detection_store.cpp', 'image_view_from_buffer.cpp', 'gsthdrsimsrc.cpp')
+plugin_sources += parameter_structure_src
 if apriltag_dep.found()
   plugin_sources += files('gstapriltag.cpp')
 endif
