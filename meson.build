@@ -31,6 +31,23 @@ if sanitize != 'none'
   add_project_arguments('-DAE_SANITIZED=1', language : ['c', 'cpp'])
 endif
 
+# libFuzzer targets (tests/fuzz, scripts/fuzz.sh): everything is built with
+# coverage instrumentation and ASan+UBSan, so the fuzzer is guided by the
+# core's and the event helpers' branches, not only the target's; only the
+# targets link libFuzzer's main(). Shared libraries leave the sanitizer
+# runtime to the executable, hence b_lundef=false.
+if get_option('fuzzing')
+  if cxx.get_id() != 'clang' or cc.get_id() != 'clang'
+    error('-Dfuzzing=true needs clang: CC=clang CXX=clang++ meson setup -Dfuzzing=true -Db_lundef=false …')
+  endif
+  if get_option('b_lundef')
+    error('-Dfuzzing=true needs -Db_lundef=false (the sanitizer runtime is linked into executables only)')
+  endif
+  add_project_arguments('-fsanitize=fuzzer-no-link,address,undefined',
+    '-fno-sanitize-recover=undefined', '-fno-omit-frame-pointer', language : ['c', 'cpp'])
+  add_project_link_arguments('-fsanitize=address,undefined', language : ['c', 'cpp'])
+endif
+
 gst_req = '>= 1.22'
 gst_dep = dependency('gstreamer-1.0', version : gst_req)
 gstbase_dep = dependency('gstreamer-base-1.0', version : gst_req)

@@ -128,3 +128,6 @@ if apriltag_dep.found()
   test('test_apriltag_element', apriltag_test, env : test_env, suite : 'gst',
     timeout : 300, depends : gst_plugin)
 endif
+
+# Fuzz targets (issue 6): their saved corpus replayed, also in builds without clang.
+subdir('fuzz')
