@@ -118,6 +118,18 @@ int check_samples(const std::vector<double> &codes, const std::vector<double> &g
 			       " (a camera response must increase strictly)";
 			return j;
 		}
+		/*
+		 * g′ is built from these slopes (central differences are means of
+		 * two): beyond 1e±300 it would overflow to infinity or vanish, and
+		 * g′ must stay finite and > 0 for every code.
+		 */
+		const double slope = j > 0 ? (g[j] - g[j - 1]) / (codes[j] - codes[j - 1]) : 1.0;
+		if (!(slope >= 1e-300 && slope <= 1e300)) {
+			*why = "slope of g from I = " + format_double(codes[j - 1]) + " to I = " +
+			       format_double(codes[j]) + " is " + short_double(slope) +
+			       " (at most 1e300 and at least 1e-300, or g′ overflows or vanishes)";
+			return j;
+		}
 	}
 	return -1;
 }

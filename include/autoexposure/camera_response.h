@@ -52,7 +52,8 @@ namespace autoexposure {
  *
  * The first line must be exactly the header. N ≥ kMinSamples, then exactly N
  * lines of two finite numbers, I ascending strictly inside [0,1], g strictly
- * increasing.
+ * increasing with slopes between neighbours within 1e-300..1e300 (so g′ is
+ * finite and > 0).
  */
 class CameraResponse
 {

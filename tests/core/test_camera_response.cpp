@@ -324,6 +324,11 @@ TEST(CameraResponse, LoaderErrors)
 	fails(with_line(3, "0.4 -0.1"), "test.crf:7: g not increasing");
 	fails(with_line(9, "1.5 0"), "test.crf:12: code I = 1.5 outside [0, 1]");
 	fails(with_line(0, "-0.1 -3"), "outside [0, 1]");
+	/* Slopes that would make g′ infinite or 0 (found by fuzz_camera_response:
+	 * corpus/camera_response/regress-extreme-slopes). */
+	fails(with_line(3, "0.4 1e300"), "test.crf:6: slope of g");
+	fails(kHeader + "samples 8\n0 -1e308\n0.25 1\n0.5 2\n0.6 3\n0.7 4\n0.8 5\n0.9 6\n1 1e308\n",
+	      "test.crf:4: slope of g");
 
 	/* The same checks guard from_samples(). */
 	EXPECT_FALSE(CameraResponse::from_samples({ 0.1, 0.2 }, { -2, -1 }, &r, &error));
@@ -331,6 +336,10 @@ TEST(CameraResponse, LoaderErrors)
 	EXPECT_FALSE(CameraResponse::from_samples({ 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8 },
 						  { 1, 2, 3, 4, 4, 6, 7, 8 }, &r, &error));
 	EXPECT_NE(error.find("sample 4: g not increasing"), std::string::npos) << error;
+	EXPECT_FALSE(CameraResponse::from_samples({ 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8 },
+						  { 0, 1e-310, 2e-310, 3e-310, 4e-310, 5e-310, 6e-310, 7e-310 },
+						  &r, &error));
+	EXPECT_NE(error.find("sample 1: slope of g"), std::string::npos) << error;
 
 	/* A failed load leaves the output alone. */
 	CameraResponse keep = CameraResponse::gamma();
