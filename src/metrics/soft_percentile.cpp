@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 namespace autoexposure {
 
@@ -98,8 +99,14 @@ bool rank_by_histogram(const std::vector<float> &values, double p, double k, int
 	if (!(max > 0.0f))
 		return false;
 
-	/* Bins of width max / bins; max itself goes to the last one. */
-	const float to_bin = static_cast<float>(bins) / max;
+	/*
+	 * Bins of width max / bins; max itself goes to the last one. Below
+	 * max ≈ bins / FLT_MAX the scale would overflow to inf (and 0 · inf
+	 * to NaN, cast to an index out of the histogram): such tiny values
+	 * share wider bins instead.
+	 */
+	const float to_bin = static_cast<float>(std::min(
+		static_cast<double>(bins) / max, static_cast<double>(std::numeric_limits<float>::max())));
 	bin_of->resize(count);
 	for (i = 0; i < count; i++)
 		(*bin_of)[i] = std::min(static_cast<std::int32_t>(std::max(values[i], 0.0f) * to_bin),

@@ -114,6 +114,26 @@ TEST(SoftPercentile, EdgeCasesStayFinite)
 	EXPECT_TRUE(std::isfinite(soft_percentile(g, 1.0, 7.0)));
 }
 
+/*
+ * Values so small that bins / max overflows a float (found by
+ * fuzz_soft_percentile: corpus/soft_percentile/regress-tiny-values): the
+ * bin index was inf or NaN cast to int, a histogram write out of bounds.
+ */
+TEST(SoftPercentile, TinyValuesStayInTheHistogram)
+{
+	const std::vector<float> tiny = {1e-40f, 0.0f, 5e-41f, 1e-45f, 2e-39f, 0.0f, 1e-38f};
+	for (int bins : {1, 4096, 65536}) {
+		/* A weighted mean of the values: within them. */
+		const double ranked = soft_percentile(tiny, 0.7, 5.0, bins);
+		EXPECT_TRUE(ranked >= 0.0 && ranked <= 1e-38) << bins << ": " << ranked;
+		std::vector<float> w;
+		soft_percentile_value_weights(tiny, 0.7, 5.0, bins, &w);
+		ASSERT_EQ(w.size(), tiny.size());
+		for (float x : w)
+			EXPECT_TRUE(std::isfinite(x) && x >= 0.0f);
+	}
+}
+
 TEST(SoftPercentile, HistogramMatchesExactSort)
 {
 	const std::vector<float> g = gradient_values(2);
