@@ -10,13 +10,12 @@
 #include <vector>
 
 #include "fuzz_input.h"
+#include "gst_fuzz.h"
 #include "detections_compare.h"
 
-extern "C" int LLVMFuzzerInitialize(int *, char ***)
+extern "C" int LLVMFuzzerInitialize(int *argc, char ***argv)
 {
-	/* No elements are needed: skip the registry (and its plugin scan). */
-	g_setenv("GST_REGISTRY_DISABLE", "yes", TRUE);
-	gst_init(nullptr, nullptr);
+	gst_fuzz_init(argc, argv);
 	return 0;
 }
 

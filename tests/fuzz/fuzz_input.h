@@ -17,6 +17,10 @@
 #include <limits>
 #include <string>
 
+/* What every target defines (and the replay driver calls). */
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size);
+extern "C" int LLVMFuzzerInitialize(int *argc, char ***argv);
+
 /* A broken property is a crash: libFuzzer saves the input, the replay fails. */
 #define FUZZ_CHECK(cond)                                                                  \
 	do {                                                                              \

@@ -5,7 +5,7 @@
  * its luma (or on raw floats in [0,1]) gradient_information() and its
  * gamma and cell forms, image_entropy() and noise_estimate(). The first
  * bytes describe the frame and the parameters, the rest are its pixels
- * (repeated to fill it). Frames stay within kMaxBytes.
+ * (repeated to fill it). Frames stay within kMaxBytes (1 MiB).
  */
 #include <algorithm>
 #include <cmath>
@@ -25,7 +25,8 @@ namespace ae = autoexposure;
 
 namespace {
 
-constexpr std::size_t kMaxBytes = 4u << 20;
+/* 1 MiB: room for 2048-wide rows and 257-row blocks, fast enough to explore. */
+constexpr std::size_t kMaxBytes = 1u << 20;
 /* Float sums and their scaling may land a rounding step outside [0, 1]. */
 constexpr double kSlack = 1e-5;
 
@@ -104,9 +105,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size
 	FuzzInput in(data, size);
 	const auto format = static_cast<ae::PixelFormat>(in.range(0, 8));
 	const int bpp = bytes_per_pixel(format);
-	/* Mostly small frames: a 2048² one costs hundreds of small ones. */
-	int width = static_cast<int>(in.boolean() ? in.range(0, 2048) : in.range(0, 40));
-	int height = static_cast<int>(in.boolean() ? in.range(0, 2048) : in.range(0, 40));
+	/* Mostly small frames: a 2048² one costs thousands of small ones. */
+	int width = static_cast<int>(in.range(0, 7) == 0 ? in.range(0, 2048) : in.range(0, 64));
+	int height = static_cast<int>(in.range(0, 7) == 0 ? in.range(0, 2048) : in.range(0, 64));
 	/* Mostly a stride that fits, sometimes one a pixel too short. */
 	const std::ptrdiff_t stride = static_cast<std::ptrdiff_t>(width) * bpp +
 				      static_cast<int>(in.range(0, 64)) - (in.range(0, 15) == 0);

@@ -14,6 +14,7 @@
 
 #include "autoexposure/controller.h"
 #include "fuzz_input.h"
+#include "gst_fuzz.h"
 #include "parameter_structure.h"
 
 namespace ae = autoexposure;
@@ -34,11 +35,9 @@ std::vector<Table> &tables()
 
 } /* namespace */
 
-extern "C" int LLVMFuzzerInitialize(int *, char ***)
+extern "C" int LLVMFuzzerInitialize(int *argc, char ***argv)
 {
-	/* No elements are needed: skip the registry (and its plugin scan). */
-	g_setenv("GST_REGISTRY_DISABLE", "yes", TRUE);
-	gst_init(nullptr, nullptr);
+	gst_fuzz_init(argc, argv);
 	/* Made once: the tables are put back to their defaults after each input. */
 	for (int a = 0; a < static_cast<int>(ae::Algorithm::Off); a++) {
 		std::string why;
