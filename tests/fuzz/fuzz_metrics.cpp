@@ -1,7 +1,8 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 /*
  * Every metric on frames of any size, stride, alignment, bit depth and
- * PixelFormat: meter() (each metering mode), make_working_image(), and on
+ * PixelFormat: meter() (each metering mode), ImageView::crop() and
+ * metric_region() (targets of any size), make_working_image(), and on
  * its luma (or on raw floats in [0,1]) gradient_information() and its
  * gamma and cell forms, image_entropy() and noise_estimate(). The first
  * bytes describe the frame and the parameters, the rest are its pixels
@@ -13,6 +14,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "autoexposure/controller.h"
 #include "autoexposure/image_view.h"
 #include "autoexposure/metering.h"
 #include "autoexposure/metrics/gradient_information.h"
@@ -163,6 +165,39 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size
 	if (m.weight > 0.0) {
 		FUZZ_CHECK(unit(m.mean) && unit(m.saturated_fraction) && unit(m.dark_fraction));
 	}
+
+	/* A crop anywhere (also past the edges, at the int limits), and the
+	 * gradient methods' region around detected targets of any size. */
+	const auto inside = [&](const ae::ImageView &part) {
+		if (!part.valid())
+			return;
+		const std::uint8_t *last = part.row(part.height - 1) +
+					   static_cast<std::ptrdiff_t>(part.width) * bpp;
+		FUZZ_CHECK(part.data >= frame && last <= frame + frame_bytes);
+		const ae::MeteringResult r = ae::meter(part, ae::MeteringSpec());
+		FUZZ_CHECK(unit(r.mean));
+	};
+	const auto coordinate = [&]() {
+		return params.boolean() ? params.take<std::int32_t>()
+					: static_cast<std::int32_t>(params.range(0, 80)) - 8;
+	};
+	const int cx = coordinate(), cy = coordinate(), cw = coordinate(), ch = coordinate();
+	inside(view.crop(cx, cy, cw, ch));
+
+	/* Corners as the detections event lets them through: finite, of any
+	 * size (a box need only overlap the frame); enlarge in its parameter range. */
+	ae::TargetList targets(params.range(0, 3));
+	for (ae::TargetQuad &t : targets)
+		for (double &c : t.corners) {
+			c = params.boolean() ? params.number() : params.range(0, 100) / 80.0 - 0.1;
+			c = std::isfinite(c) ? c : 0.0;
+		}
+	ae::FrameContext context;
+	context.image = &view;
+	context.targets = &targets;
+	const double enlarge = 1.0 + params.range(0, 300) / 100.0;
+	const int min_pixels = static_cast<int>(params.range(0, 4096));
+	inside(ae::metric_region(context, enlarge, min_pixels));
 
 	ae::WorkingImage working;
 	const int target_width = static_cast<int>(params.take<std::int16_t>());
