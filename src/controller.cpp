@@ -47,10 +47,15 @@ ImageView metric_region(const FrameContext &frame, double enlarge, int min_pixel
 	const double cx = (x0 + x1) / 2.0 * w, cy = (y0 + y1) / 2.0 * h;
 	const double half_w = std::max((x1 - x0) * w * enlarge, double(min_pixels)) / 2.0;
 	const double half_h = std::max((y1 - y0) * h * enlarge, double(min_pixels)) / 2.0;
-	const int px = static_cast<int>(std::floor(cx - half_w));
-	const int py = static_cast<int>(std::floor(cy - half_h));
-	const ImageView region = frame.image->crop(px, py, static_cast<int>(std::ceil(cx + half_w)) - px,
-						   static_cast<int>(std::ceil(cy + half_h)) - py);
+	/* A detector's box need only overlap the frame: it may reach 1e300 px
+	 * past it, its span even overflow to inf. Clipped to the frame before
+	 * the int conversion (crop() would clip there anyway); NaN gives 0. */
+	auto clip = [](double v, double size) { return v > 0.0 ? std::min(v, size) : 0.0; };
+	const int px = static_cast<int>(std::floor(clip(cx - half_w, w)));
+	const int py = static_cast<int>(std::floor(clip(cy - half_h, h)));
+	const int px1 = static_cast<int>(std::ceil(clip(cx + half_w, w)));
+	const int py1 = static_cast<int>(std::ceil(clip(cy + half_h, h)));
+	const ImageView region = frame.image->crop(px, py, px1 - px, py1 - py);
 	return region.valid() ? region : *frame.image;
 }
 

@@ -7,6 +7,7 @@
  */
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -249,6 +250,19 @@ TEST(MetricRegion, IsTheEnlargedBoundsOfTheTargets)
 	const TargetList tiny = {square(0.5, 0.5, 0.01)};
 	ctx.targets = &tiny;
 	EXPECT_NEAR(metric_region(ctx, 1.5, 32).width, 32, 1);
+	/* A box far larger than the frame (the detections event lets any finite
+	 * box through that overlaps the frame): the whole frame, no int overflow
+	 * (found by fuzz_metrics: corpus/metrics/regress-metric-region-huge-targets). */
+	TargetQuad huge;
+	const double c[8] = {-1e300, -1e300, 1e300, -1e300, 1e300, 1e300, -1e300, 1e300};
+	std::copy(c, c + 8, huge.corners);
+	const TargetList huge_list = {huge};
+	ctx.targets = &huge_list;
+	const ImageView all = metric_region(ctx, 4.0, 32);
+	EXPECT_EQ(all.data, view.data);
+	EXPECT_EQ(all.width, kWidth);
+	EXPECT_EQ(all.height, kHeight);
+	ctx.targets = &tiny;
 
 	/* gamma-linear's metric: on a target in the flat background, far below the
 	 * frame's (which has the dark square's edges); on one over an edge, far above. */
