@@ -98,23 +98,24 @@ bool ImageView::valid() const
 
 ImageView ImageView::crop(int x, int y, int w, int h) const
 {
-	int x1 = x + w, y1 = y + h;
+	/* 64-bit, so x + w cannot overflow for any ints. */
+	std::int64_t x0 = x, y0 = y, x1 = x0 + w, y1 = y0 + h;
 	if (format == PixelFormat::Bayer8) {
-		x &= ~1;
-		y &= ~1;
-		x1 = (x1 + 1) & ~1;
-		y1 = (y1 + 1) & ~1;
+		x0 &= ~std::int64_t{1};
+		y0 &= ~std::int64_t{1};
+		x1 = (x1 + 1) & ~std::int64_t{1};
+		y1 = (y1 + 1) & ~std::int64_t{1};
 	}
-	x = x < 0 ? 0 : x;
-	y = y < 0 ? 0 : y;
+	x0 = x0 < 0 ? 0 : x0;
+	y0 = y0 < 0 ? 0 : y0;
 	x1 = x1 > width ? width : x1;
 	y1 = y1 > height ? height : y1;
-	if (!data || x1 <= x || y1 <= y)
+	if (!data || x1 <= x0 || y1 <= y0)
 		return ImageView();
 	ImageView v = *this;
-	v.data = data + y * stride_bytes + static_cast<std::ptrdiff_t>(x) * bytes_per_pixel(format);
-	v.width = x1 - x;
-	v.height = y1 - y;
+	v.data = data + y0 * stride_bytes + static_cast<std::ptrdiff_t>(x0) * bytes_per_pixel(format);
+	v.width = static_cast<int>(x1 - x0);
+	v.height = static_cast<int>(y1 - y0);
 	return v;
 }
 

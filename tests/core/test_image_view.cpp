@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "autoexposure/image_view.h"
@@ -267,6 +268,11 @@ TEST(ImageViewCrop, OffsetsClipsAndKeepsBayerCells)
 	EXPECT_EQ(edge.row(0)[0], 8 * 20);
 	EXPECT_FALSE(v.crop(25, 0, 5, 5).valid());
 	EXPECT_FALSE(v.crop(2, 2, 0, 5).valid());
+	/* x + w past INT_MAX (found by fuzz_metrics on its seed corpus/metrics/bayer8-ramp). */
+	const int big = std::numeric_limits<int>::max();
+	EXPECT_EQ(v.crop(3, 2, big, big).width, v.width - 3);
+	EXPECT_EQ(v.crop(-big, -big, big, big).height, 0);
+	EXPECT_EQ(v.crop(big - 1, 0, big, 5).width, 0);
 
 	std::vector<std::uint8_t> rgb(8 * 4 * 3);
 	const ImageView p = ImageView::packed(PixelFormat::Rgb24, rgb.data(), 8, 4, 24);
