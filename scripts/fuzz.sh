@@ -21,7 +21,7 @@ all_targets=(
 	sim_scripts
 	metrics
 	soft_percentile
-	# TODO(issue 7): exposure_stack — the exposure-stack loader's target, added with the loader.
+	exposure_stack
 )
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=("${all_targets[@]}")

@@ -70,6 +70,10 @@ std::vector<std::string> tokens(const std::string &line)
 }
 
 /* A whole token as a finite number, whatever the locale. */
+/* The element's property ranges (exposure ≤ 1e8 µs, gain ±100 dB), widened. */
+constexpr double kMaxSeconds = 1e6;
+constexpr double kMaxGainDb = 200.0;
+
 bool to_number(const std::string &token, double *v)
 {
 	std::istringstream in(token);
@@ -218,10 +222,21 @@ bool ExposureStack::parse(const std::string &dir, const std::string &text, Expos
 				 " is not positive";
 			return false;
 		}
+		/* Beyond these the exposure value overflows (found by fuzz_exposure_stack). */
+		if (seconds > kMaxSeconds) {
+			*error = where + "exposure " + t[1] + " s of " + image.file +
+				 " is longer than " + number(kMaxSeconds) + " s";
+			return false;
+		}
 		image.exposure_us = seconds * 1e6;
 		if (t.size() == 3 && !to_number(t[2], &image.gain_db)) {
 			*error = where + "gain '" + t[2] + "' of " + image.file +
 				 " is not a number of dB";
+			return false;
+		}
+		if (std::fabs(image.gain_db) > kMaxGainDb) {
+			*error = where + "gain " + t[2] + " dB of " + image.file + " is outside ±" +
+				 number(kMaxGainDb) + " dB";
 			return false;
 		}
 		if (seen_file.count(image.file)) {

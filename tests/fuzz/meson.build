@@ -29,6 +29,10 @@ fuzz_targets = {
     'sources' : files('fuzz_metrics.cpp'),
     'deps' : [core_dep],
   },
+  'exposure_stack' : {
+    'sources' : files('fuzz_exposure_stack.cpp'),
+    'deps' : [core_dep],
+  },
   'soft_percentile' : {
     'sources' : files('fuzz_soft_percentile.cpp'),
     'deps' : [core_dep],

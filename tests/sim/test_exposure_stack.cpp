@@ -406,6 +406,9 @@ TEST(ExposureStack, BadStacksSayWhatIsWrong)
 		{"a.png\n", ":1: expected 'FILE SECONDS [GAIN_DB]', got 'a.png'"},
 		{"a.png 1ms\n", ":1: exposure '1ms' of a.png is not a number of seconds"},
 		{"a.png 0.001 loud\n", ":1: gain 'loud' of a.png is not a number of dB"},
+		/* Found by fuzz_exposure_stack: the exposure value overflowed to infinity. */
+		{"a.png 1e308\n", ":1: exposure 1e308 s of a.png is longer than"},
+		{"a.png 0.001 300\n", ":1: gain 300 dB of a.png is outside"},
 		{"a.png 0.001 0 extra\n", ":1: expected 'FILE SECONDS [GAIN_DB]'"},
 		{"a.png nan\n", "is not a number of seconds"},
 		{"bayer RGBG\na.png 0.001\n", ":1: unknown Bayer pattern 'RGBG'"},
