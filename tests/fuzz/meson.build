@@ -51,5 +51,6 @@ foreach name, t : fuzz_targets
       include_directories : fuzz_inc, dependencies : t['deps'])
     args = [corpus]
   endif
-  test('fuzz_' + name, exe, args : args, suite : 'fuzz', timeout : 30)
+  test('fuzz_' + name, exe, args : args, env : test_env_no_leak_check, suite : 'fuzz',
+    timeout : 30)
 endforeach

@@ -284,6 +284,8 @@ TEST (DetectionsPipeline, EventTravelsThroughQueueVideoconvertTee)
   EXPECT_EQ (push_and_report (1), 1u);
 
   gst_element_set_state (pipeline, GST_STATE_NULL);
+  /* Messages left on the bus hold the pipeline, which holds the bus. */
+  gst_bus_set_flushing (bus, TRUE);
   gst_object_unref (bus);
   gst_object_unref (src);
   gst_object_unref (sink);

@@ -130,8 +130,10 @@ TEST_F(DetectionEvent, NewRefusesInvalidDetections)
 	boxes[0] = square(10, 10, 20, 1.5); /* confidence beyond 1 */
 	EXPECT_EQ(gst_ae_detections_event_new(&in), nullptr);
 	boxes[0] = square(-10, -10, 15); /* partly outside is fine: clipped by the receiver */
-	EXPECT_NE(gst_ae_detections_event_new(&in), nullptr);
-	gst_event_unref(gst_ae_detections_event_new(&in));
+	GstEvent *partly = gst_ae_detections_event_new(&in);
+	EXPECT_NE(partly, nullptr);
+	if (partly)
+		gst_event_unref(partly);
 
 	std::vector<GstAeDetectionBox> many(GST_AE_DETECTIONS_MAX_BOXES + 1, square(1, 1, 2));
 	GstAeDetections too_many = detections(many);
