@@ -55,9 +55,15 @@ test_env = environment(test_env_vars)
 # some malformed strings; docs/reliability.md). The element's own frees are
 # covered by the other tests under LSan and the 200-cycle valgrind test.
 test_env_no_leak_check = test_env
+# Full malloc stacks for tests that scan the system plugins in process, so
+# GLib's deliberately leaked quark table is matched by lsan.supp.
+test_env_full_stacks = test_env
 if sanitize != 'none'
   test_env_no_leak_check = environment(test_env_vars + {
     'ASAN_OPTIONS' : asan_options.replace('detect_leaks=1', 'detect_leaks=0'),
+  })
+  test_env_full_stacks = environment(test_env_vars + {
+    'ASAN_OPTIONS' : asan_options + ':fast_unwind_on_malloc=0',
   })
 endif
 
@@ -103,7 +109,7 @@ test('test_detection_event', detection_event_test, env : test_env, suite : 'gst'
 detections_test = executable('test_autoexposure_detections',
   'gst/test_autoexposure_detections.cpp', 'gst/test_camera_object.c',
   dependencies : [gstcheck_dep, gst_dep, gstvideo_dep, gstae_dep, dependency('gtest')])
-test('test_autoexposure_detections', detections_test, env : test_env, suite : 'gst',
+test('test_autoexposure_detections', detections_test, env : test_env_full_stacks, suite : 'gst',
   timeout : 120, depends : gst_plugin)
 
 closed_loop_test = executable('test_closed_loop', 'closedloop/test_closed_loop.cpp',
