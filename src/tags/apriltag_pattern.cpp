@@ -5,40 +5,14 @@
 
 #include <opencv2/core.hpp>
 
-extern "C" {
-#include <apriltag/apriltag.h>
-#include <apriltag/tag16h5.h>
-#include <apriltag/tag25h9.h>
-#include <apriltag/tag36h11.h>
-#include <apriltag/tagStandard41h12.h>
-}
+#include "tag_families.h"
 
 namespace autoexposure::tags {
-
-namespace {
-
-struct Family {
-	const char *name;
-	apriltag_family_t *(*create)();
-	void (*destroy)(apriltag_family_t *);
-};
-
-const Family kFamilies[] = {
-	{"tag36h11", tag36h11_create, tag36h11_destroy},
-	{"tag25h9", tag25h9_create, tag25h9_destroy},
-	{"tag16h5", tag16h5_create, tag16h5_destroy},
-	{"tagStandard41h12", tagStandard41h12_create, tagStandard41h12_destroy},
-};
-
-} /* namespace */
 
 bool apriltag_pattern(const std::string &family, int id, sim::TargetPattern *out,
 		      std::string *error)
 {
-	const Family *f = nullptr;
-	for (const Family &candidate : kFamilies)
-		if (family == candidate.name)
-			f = &candidate;
+	const TagFamily *f = find_tag_family(family);
 	if (!f) {
 		*error = "unknown tag family \"" + family +
 			 "\" (tag36h11, tag25h9, tag16h5, tagStandard41h12)";

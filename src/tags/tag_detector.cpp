@@ -5,13 +5,7 @@
 
 #include <opencv2/core.hpp>
 
-extern "C" {
-#include <apriltag/apriltag.h>
-#include <apriltag/tag16h5.h>
-#include <apriltag/tag25h9.h>
-#include <apriltag/tag36h11.h>
-#include <apriltag/tagStandard41h12.h>
-}
+#include "tag_families.h"
 
 namespace autoexposure::tags {
 
@@ -23,6 +17,18 @@ double TagDetection::area_px2() const
 		twice += corners[2 * i] * corners[2 * j + 1] - corners[2 * j] * corners[2 * i + 1];
 	}
 	return std::fabs(twice) / 2.0;
+}
+
+TargetQuad TagDetection::to_target(int width, int height) const
+{
+	TargetQuad q;
+	for (int c = 0; c < 4; c++) {
+		q.corners[2 * c] = corners[2 * c] / width;
+		q.corners[2 * c + 1] = corners[2 * c + 1] / height;
+	}
+	q.id = id;
+	q.confidence = decision_margin / (1.0 + decision_margin);
+	return q;
 }
 
 struct TagDetector::Impl {
@@ -46,22 +52,13 @@ std::unique_ptr<TagDetector> TagDetector::create(const TagDetectorOptions &optio
 	d->options_ = options;
 	d->impl_ = std::make_unique<Impl>();
 	Impl &i = *d->impl_;
-	if (options.family == "tag36h11") {
-		i.family = tag36h11_create();
-		i.destroy = tag36h11_destroy;
-	} else if (options.family == "tag25h9") {
-		i.family = tag25h9_create();
-		i.destroy = tag25h9_destroy;
-	} else if (options.family == "tag16h5") {
-		i.family = tag16h5_create();
-		i.destroy = tag16h5_destroy;
-	} else if (options.family == "tagStandard41h12") {
-		i.family = tagStandard41h12_create();
-		i.destroy = tagStandard41h12_destroy;
-	} else {
+	const TagFamily *f = find_tag_family(options.family);
+	if (!f) {
 		*error = "unknown tag family \"" + options.family + "\"";
 		return nullptr;
 	}
+	i.family = f->create();
+	i.destroy = f->destroy;
 	i.detector = apriltag_detector_create();
 	apriltag_detector_add_family_bits(i.detector, i.family, options.max_hamming);
 	i.detector->quad_decimate = static_cast<float>(options.decimate);

@@ -134,13 +134,7 @@ LoopResult run(const Scenario &scenario, Algorithm algorithm)
 		for (const tags::TagDetection &d : detector->detect(frame)) {
 			if (d.id != kTagId)
 				continue;
-			TargetQuad q;
-			for (int c = 0; c < 4; c++) {
-				q.corners[2 * c] = d.corners[2 * c] / kWidth;
-				q.corners[2 * c + 1] = d.corners[2 * c + 1] / kHeight;
-			}
-			q.id = d.id;
-			targets.push_back(q);
+			targets.push_back(d.to_target(kWidth, kHeight));
 			if (r.detected == 0 || d.area_px2() < r.smallest_area_px2)
 				r.smallest_area_px2 = d.area_px2();
 		}

@@ -62,14 +62,7 @@ void DetectionMeasure::observe(const FrameContext &frame, const ControllerOutput
 	for (const tags::TagDetection &d : detector_->detect(gray)) {
 		if (d.id != target_.id())
 			continue;
-		TargetQuad q;
-		for (int c = 0; c < 4; c++) {
-			q.corners[2 * c] = d.corners[2 * c] / w;
-			q.corners[2 * c + 1] = d.corners[2 * c + 1] / h;
-		}
-		q.id = d.id;
-		q.confidence = d.decision_margin / (1.0 + d.decision_margin);
-		targets_.push_back(q);
+		targets_.push_back(d.to_target(w, h));
 		if (!in_view)
 			continue;
 		if (!found && (detected_ == 0 || d.area_px2() < smallest_area_px2_))

@@ -7,6 +7,8 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "autoexposure/target_quad.h"
+
 namespace autoexposure::tags {
 
 /** One tag the detector found, corners in pixels of the image it saw. */
@@ -18,6 +20,9 @@ struct TagDetection {
 
 	/** Area of the quadrilateral, px² (the thesis' smallest-detected-tag measure). */
 	double area_px2() const;
+	/** As a controller's target: corners in fractions of a @p width × @p height frame,
+	 * confidence m / (1 + m) of the decision margin m, as the apriltag element sends. */
+	TargetQuad to_target(int width, int height) const;
 };
 
 struct TagDetectorOptions {
