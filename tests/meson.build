@@ -48,20 +48,12 @@ if sanitize != 'none'
 endif
 test_env = environment(test_env_vars)
 
-# Leak checking off, the rest of ASan and UBSan on, for the tests whose
-# pipelines are not yet torn down leak-free at exit (messages left on a
-# pipeline's bus hold the pipeline, which holds the bus) and for the fuzz
-# replays of GStreamer's own gst_structure_from_string() leak (208 bytes on
-# some malformed strings; docs/reliability.md). The element's own frees are
-# covered by the other tests under LSan and the 200-cycle valgrind test.
-test_env_no_leak_check = test_env
-# Full malloc stacks for tests that scan the system plugins in process, so
-# GLib's deliberately leaked quark table is matched by lsan.supp.
+# Full malloc stacks, through GLib's frames (no frame pointers), so that
+# lsan.supp can match where a block comes from: for tests that scan the system
+# plugins in process (GLib's deliberately leaked quark table) and for the fuzz
+# replays (GStreamer's own structure-parser leak on malformed strings).
 test_env_full_stacks = test_env
 if sanitize != 'none'
-  test_env_no_leak_check = environment(test_env_vars + {
-    'ASAN_OPTIONS' : asan_options.replace('detect_leaks=1', 'detect_leaks=0'),
-  })
   test_env_full_stacks = environment(test_env_vars + {
     'ASAN_OPTIONS' : asan_options + ':fast_unwind_on_malloc=0',
   })
@@ -145,7 +137,7 @@ if apriltag_dep.found()
   apriltag_test = executable('test_apriltag_element', 'gst/test_apriltag_element.cpp',
     dependencies : [gstcheck_dep, gst_dep, gstvideo_dep, gstae_dep, opencv_dep,
       dependency('gtest')])
-  test('test_apriltag_element', apriltag_test, env : test_env_no_leak_check, suite : 'gst',
+  test('test_apriltag_element', apriltag_test, env : test_env, suite : 'gst',
     timeout : 300, depends : gst_plugin)
 endif
 

@@ -66,6 +66,8 @@ GstBusSyncReply on_bus(GstBus *, GstMessage *m, gpointer data)
 		g_error_free(err);
 		g_free(dbg);
 	}
+	/* A sync handler that drops a message owns it. */
+	gst_message_unref(m);
 	return GST_BUS_DROP;
 }
 

@@ -19,14 +19,9 @@ aravis_test_deps = [gst_plugin]
 # then leaks its first quark table on purpose (lsan.supp): the full malloc
 # stacks, through GLib's frames, let the suppression see where it comes from.
 aravis_env = test_env
-# The killed-camera client's pipeline is not torn down leak-free at exit yet
-# (see test_env_no_leak_check): leak checking off for it alone.
-aravis_fault_env = test_env
 if asan_options != ''
   aravis_env = environment(test_env_vars +
     {'ASAN_OPTIONS' : asan_options + ':fast_unwind_on_malloc=0'})
-  aravis_fault_env = environment(test_env_vars +
-    {'ASAN_OPTIONS' : asan_options.replace('detect_leaks=1', 'detect_leaks=0')})
 endif
 
 test_aravis_fake_camera = executable('test_aravis_fake_camera',
@@ -50,5 +45,5 @@ endforeach
 ae_gige_fault_client = executable('ae_gige_fault_client', 'ae_gige_fault_client.cpp',
   dependencies : [aravis_loop_dep, thread_dep])
 test('test_gige_camera_killed', find_program('test_gige_camera_killed.sh'),
-  args : [ae_gige_fault_client], env : aravis_fault_env, suite : ['faults', 'aravis'],
+  args : [ae_gige_fault_client], env : aravis_env, suite : ['faults', 'aravis'],
   timeout : 180, is_parallel : false, depends : aravis_test_deps)

@@ -11,7 +11,7 @@ test('test_faults_element', faults_element_test, env : test_env, suite : 'faults
 
 faults_pipeline_test = executable('test_faults_pipeline', 'test_faults_pipeline.cpp',
   dependencies : [gst_dep, gtest_own_main_dep, thread_dep])
-test('test_faults_pipeline', faults_pipeline_test, env : test_env_no_leak_check, suite : 'faults',
+test('test_faults_pipeline', faults_pipeline_test, env : test_env, suite : 'faults',
   timeout : 180, depends : gst_plugin)
 
 # The soak program; scripts/soak.sh runs it for 100 000 frames, the test

@@ -115,6 +115,8 @@ on_bus (GstBus *, GstMessage * m, gpointer data)
     default:
       break;
   }
+  /* A sync handler that drops a message owns it. */
+  gst_message_unref (m);
   return GST_BUS_DROP;
 }
 
@@ -168,6 +170,8 @@ struct Pipeline {
     }
     GstBus *bus = gst_element_get_bus (pipeline);
     gst_bus_set_sync_handler (bus, NULL, NULL, NULL);
+    /* Queued messages hold their sources, which hold the bus: drop them. */
+    gst_bus_set_flushing (bus, TRUE);
     gst_object_unref (bus);
     gst_object_unref (pipeline);
   }

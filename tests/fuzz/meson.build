@@ -51,6 +51,6 @@ foreach name, t : fuzz_targets
       include_directories : fuzz_inc, dependencies : t['deps'])
     args = [corpus]
   endif
-  test('fuzz_' + name, exe, args : args, env : test_env_no_leak_check, suite : 'fuzz',
+  test('fuzz_' + name, exe, args : args, env : test_env_full_stacks, suite : 'fuzz',
     timeout : 30)
 endforeach

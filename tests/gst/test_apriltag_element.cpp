@@ -312,9 +312,10 @@ score_ground_truth (const std::string & dir, double decimate, gboolean refine_ed
         score.within_2px++;
         score.worst_within_2px = std::max (score.worst_within_2px, best);
       } else {
+        gchar *name = g_path_get_basename (path.c_str ());
         std::printf ("  decimate %g: %s tag %d at (%.1f, %.1f): nearest corner error %.2f px\n",
-            decimate, g_path_get_basename (path.c_str ()), g.id, g.corners[0], g.corners[1],
-            best);
+            decimate, name, g.id, g.corners[0], g.corners[1], best);
+        g_free (name);
       }
       if (best <= 2.5)
         score.within_2_5px++;
