@@ -9,18 +9,31 @@ namespace autoexposure::sim {
 
 namespace {
 
-/* σ at |focus − in-focus| = 0.5, as a fraction of the frame width. */
-constexpr double kSigmaAtEndsOfRange = 0.02;
-/* Below this σ the blur is invisible; above the Gaussian kernel gets expensive. */
-constexpr double kSharpSigmaPx = 0.25;
+/* Above this σ the Gaussian kernel gets expensive. */
 constexpr double kMaxGaussianSigmaPx = 3.0;
 
 } /* namespace */
 
+double focused_dioptres(double focus)
+{
+	return focus * kNearFocusDioptres;
+}
+
+double focus_for_depth(double depth_m)
+{
+	return 1.0 / (depth_m * kNearFocusDioptres);
+}
+
+double defocus_sigma_px(double dioptres, double focus, int width_px)
+{
+	const double sigma = kBlurWidthPerDioptre * width_px *
+			     std::fabs(dioptres - focused_dioptres(focus));
+	return std::round(sigma * 8.0) / 8.0;
+}
+
 double defocus_sigma_px(double focus, int width_px)
 {
-	double sigma = 2.0 * kSigmaAtEndsOfRange * width_px * std::fabs(focus - kInFocusPosition);
-	return std::round(sigma * 8.0) / 8.0;
+	return defocus_sigma_px(1.0 / kDefaultDepthM, focus, width_px);
 }
 
 void defocus_blur(const cv::Mat &src, cv::Mat *dst, double sigma_px)

@@ -2,7 +2,9 @@
 #include "autoexposure/sim/frame_renderer.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 #include <opencv2/core.hpp>
@@ -20,6 +22,23 @@ namespace {
 
 /* Frames with more samples than this are rendered in parallel stripes. */
 constexpr std::size_t kParallelSamples = std::size_t(1) << 20;
+/* Depth planes are this far apart: σ is then within 0.02 % of the width of exact. */
+constexpr double kPlaneStepDioptres = 1.0 / 64.0;
+/* Memory for the defocused layers of recent focus values, and how many at most. */
+constexpr std::size_t kFocusCacheBytes = std::size_t(64) << 20;
+constexpr std::size_t kMaxFocusEntries = 16;
+
+/* How far a blur of σ reaches (the Gaussian's 4σ, the three boxes' ≈ 3σ). */
+int blur_reach_px(double sigma_px)
+{
+	return sigma_px < kSharpSigmaPx ? 0 : static_cast<int>(std::ceil(4.0 * sigma_px)) + 2;
+}
+
+/* Length of [a0, a1] ∩ [b0, b1]. */
+double overlap(double a0, double a1, double b0, double b1)
+{
+	return std::max(0.0, std::min(a1, b1) - std::max(a0, b0));
+}
 
 int channels_of(OutputFormat f)
 {
@@ -153,28 +172,237 @@ void FrameRenderer::prepare()
 		prepare_layers();
 }
 
+int FrameRenderer::scene_width() const
+{
+	return std::max(format_.width,
+			static_cast<int>(std::lround(format_.width * motion_.overscan())));
+}
+
 void FrameRenderer::prepare_layers()
 {
-	const int scene_width = std::max(format_.width,
-		static_cast<int>(std::lround(format_.width * motion_.overscan())));
-	for (SceneLayer &layer : scene_->render_instant(instant_, scene_width, format_.height)) {
+	layers_.clear();
+	focus_cache_.clear();
+	std::size_t bytes = 0;
+	for (SceneLayer &layer : scene_->render_instant(instant_, scene_width(), format_.height)) {
 		CachedLayer cached;
 		cached.name = layer.name;
 		cached.base = format_.format == OutputFormat::Bgr24 ? layer.bgr
 								    : luminance_rec709(layer.bgr);
+		bytes += cached.base.total() * cached.base.elemSize();
 		layers_.push_back(std::move(cached));
+	}
+	focus_cache_capacity_ = std::clamp<std::size_t>(kFocusCacheBytes / std::max<std::size_t>(bytes, 1),
+							1, kMaxFocusEntries);
+	prepare_planes();
+}
+
+/* Bins the view's 1/z into planes kPlaneStepDioptres apart. */
+void FrameRenderer::prepare_planes()
+{
+	planes_.clear();
+	const int width = scene_width(), height = format_.height;
+	const cv::Mat depth = scene_->depth(width, height);
+	if (depth.empty()) {
+		DepthPlane all;
+		all.dioptres = 1.0 / kDefaultDepthM;
+		all.roi = cv::Rect(0, 0, width, height);
+		planes_.push_back(all);
+		return;
+	}
+	CV_Assert(depth.type() == CV_32FC1 && depth.cols == width && depth.rows == height);
+
+	struct Bin {
+		double sum = 0.0;
+		std::size_t n = 0;
+		int x0 = INT32_MAX, y0 = INT32_MAX, x1 = -1, y1 = -1;
+	};
+	std::map<int, Bin> bins;
+	cv::Mat index(height, width, CV_32SC1);
+	for (int y = 0; y < height; y++) {
+		const float *z = depth.ptr<float>(y);
+		int *idx = index.ptr<int>(y);
+		for (int x = 0; x < width; x++) {
+			/* Bad depths (≤ 0, NaN) are taken as far away rather than crash. */
+			const double d = z[x] > 0.0f ? std::min(1.0 / z[x], 1e3) : 0.0;
+			idx[x] = static_cast<int>(std::lround(d / kPlaneStepDioptres));
+			Bin &b = bins[idx[x]];
+			b.sum += d;
+			b.n++;
+			b.x0 = std::min(b.x0, x), b.x1 = std::max(b.x1, x);
+			b.y0 = std::min(b.y0, y), b.y1 = std::max(b.y1, y);
+		}
+	}
+	for (const auto &[i, b] : bins) {
+		DepthPlane p;
+		p.dioptres = b.sum / b.n;
+		p.roi = cv::Rect(b.x0, b.y0, b.x1 - b.x0 + 1, b.y1 - b.y0 + 1);
+		if (bins.size() > 1) {
+			cv::compare(index(p.roi), cv::Scalar(i), p.mask, cv::CMP_EQ);
+		}
+		planes_.push_back(std::move(p));
 	}
 }
 
-const cv::Mat &FrameRenderer::layer_at_focus(CachedLayer &layer, double sigma_px)
+/*
+ * Σ over planes of blur_σ(base · plane mask): planes of equal σ are blurred
+ * together, sharp ones copied. Energy is kept; at a depth step the far side
+ * leaks a little over the near one, as with a real lens' partial occlusion
+ * only roughly.
+ */
+void FrameRenderer::defocus_layer(const cv::Mat &base, const std::vector<double> &sigmas_px,
+				  cv::Mat *out) const
 {
-	if (sigma_px <= 0.0)
-		return layer.base;
-	if (layer.blurred_sigma_px != sigma_px) {
-		defocus_blur(layer.base, &layer.blurred, sigma_px);
-		layer.blurred_sigma_px = sigma_px;
+	if (planes_.size() == 1 && planes_[0].mask.empty()) {
+		if (sigmas_px[0] < kSharpSigmaPx)
+			*out = base;
+		else
+			defocus_blur(base, out, sigmas_px[0]);
+		return;
 	}
-	return layer.blurred;
+	out->create(base.size(), base.type());
+	out->setTo(cv::Scalar::all(0));
+	const cv::Rect all(0, 0, base.cols, base.rows);
+	std::vector<std::size_t> order(planes_.size());
+	for (std::size_t i = 0; i < order.size(); i++)
+		order[i] = i;
+	std::sort(order.begin(), order.end(),
+		  [&](std::size_t a, std::size_t b) { return sigmas_px[a] < sigmas_px[b]; });
+
+	cv::Mat tmp, blurred;
+	for (std::size_t g = 0; g < order.size();) {
+		std::size_t end = g;
+		const double sigma = sigmas_px[order[g]];
+		cv::Rect roi;
+		while (end < order.size() && sigmas_px[order[end]] == sigma)
+			roi |= planes_[order[end++]].roi;
+		if (sigma < kSharpSigmaPx) {
+			/* Planes are disjoint and sharp ones come first: a copy is the sum. */
+			for (; g < end; g++) {
+				const DepthPlane &p = planes_[order[g]];
+				base(p.roi).copyTo((*out)(p.roi), p.mask);
+			}
+			continue;
+		}
+		const int reach = blur_reach_px(sigma);
+		const cv::Rect r = cv::Rect(roi.x - reach, roi.y - reach, roi.width + 2 * reach,
+					    roi.height + 2 * reach) & all;
+		tmp.create(r.size(), base.type());
+		tmp.setTo(cv::Scalar::all(0));
+		for (; g < end; g++) {
+			const DepthPlane &p = planes_[order[g]];
+			base(p.roi).copyTo(tmp(p.roi - r.tl()), p.mask);
+		}
+		defocus_blur(tmp, &blurred, sigma);
+		cv::Mat dst = (*out)(r);
+		dst += blurred;
+	}
+}
+
+const FrameRenderer::FocusEntry &FrameRenderer::layers_at_focus(double focus)
+{
+	std::vector<double> sigmas(planes_.size());
+	for (std::size_t i = 0; i < planes_.size(); i++)
+		sigmas[i] = defocus_sigma_px(planes_[i].dioptres, focus, format_.width);
+
+	for (std::size_t i = 0; i < focus_cache_.size(); i++) {
+		if (focus_cache_[i].sigmas_px == sigmas) {
+			std::rotate(focus_cache_.begin(), focus_cache_.begin() + i,
+				    focus_cache_.begin() + i + 1);
+			return focus_cache_.front();
+		}
+	}
+	FocusEntry entry;
+	entry.sigmas_px = sigmas;
+	for (const CachedLayer &layer : layers_) {
+		cv::Mat out;
+		defocus_layer(layer.base, sigmas, &out);
+		entry.layers.push_back(out);
+	}
+	if (focus_cache_.size() >= focus_cache_capacity_)
+		focus_cache_.pop_back();
+	focus_cache_.insert(focus_cache_.begin(), std::move(entry));
+	return focus_cache_.front();
+}
+
+/*
+ * The box's coverage and coverage × radiance, exact for its axis-aligned
+ * squares, then defocused by its own depth.
+ */
+void FrameRenderer::draw_box(const FrameRequest &request)
+{
+	box_rect_ = cv::Rect();
+	if (!box_.active())
+		return;
+	const BoxPose p = box_.pose(request.index, format_.width, format_.height);
+	const double sigma = defocus_sigma_px(1.0 / p.depth_m, request.settings.focus, format_.width);
+	const int reach = blur_reach_px(sigma);
+	const double h = p.side_px / 2, hi = h * BoxScript::kInnerFraction;
+	const cv::Rect all(0, 0, format_.width, format_.height);
+	const int x0 = static_cast<int>(std::floor(p.centre_x - h)) - reach;
+	const int y0 = static_cast<int>(std::floor(p.centre_y - h)) - reach;
+	const int x1 = static_cast<int>(std::ceil(p.centre_x + h)) + reach;
+	const int y1 = static_cast<int>(std::ceil(p.centre_y + h)) + reach;
+	const cv::Rect r = cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1) & all;
+	if (r.empty() || p.side_px <= 0.0)
+		return;
+
+	const double exposure_s = request.settings.exposure_us * 1e-6;
+	const double light =
+		box_.irradiance() * illumination_.factor(kLayerDaylight, request.index, request.time_s, exposure_s) +
+		box_.lamp_irradiance() * illumination_.factor(kLayerLamp, request.index, request.time_s, exposure_s);
+	box_alpha_.create(r.height, r.width, CV_32FC1);
+	box_premultiplied_.create(r.height, r.width, CV_32FC1);
+	for (int y = 0; y < r.height; y++) {
+		/* Pixel (x, y) covers [x − ½, x + ½]: centres at integers. */
+		const double py = r.y + y;
+		const double oy = overlap(py - 0.5, py + 0.5, p.centre_y - h, p.centre_y + h);
+		const double iy = overlap(py - 0.5, py + 0.5, p.centre_y - hi, p.centre_y + hi);
+		float *alpha = box_alpha_.ptr<float>(y);
+		float *pre = box_premultiplied_.ptr<float>(y);
+		for (int x = 0; x < r.width; x++) {
+			const double px = r.x + x;
+			const double outer = oy * overlap(px - 0.5, px + 0.5, p.centre_x - h, p.centre_x + h);
+			const double inner = iy * overlap(px - 0.5, px + 0.5, p.centre_x - hi, p.centre_x + hi);
+			alpha[x] = static_cast<float>(outer);
+			pre[x] = static_cast<float>(light * (box_.white() * (outer - inner) + box_.black() * inner));
+		}
+	}
+	if (sigma >= kSharpSigmaPx) {
+		defocus_blur(box_alpha_, &box_alpha_, sigma);
+		defocus_blur(box_premultiplied_, &box_premultiplied_, sigma);
+	}
+	box_rect_ = r;
+}
+
+LineSegments FrameRenderer::ground_truth_lines(std::uint64_t frame) const
+{
+	LineSegments out;
+	if (scene_->capture(frame, ExposureSettings()))
+		return out;
+	const int sw = scene_width();
+	const double crop_x = motion_.crop_x(frame, sw - format_.width, format_.height);
+	const double w = format_.width - 0.5, h = format_.height - 0.5;
+	LineSegments visible;
+	for (const LineSegment &s : scene_->lines(sw, format_.height)) {
+		const LineSegment shifted{ s.x0_px - crop_x, s.y0_px, s.x1_px - crop_x, s.y1_px };
+		LineSegment clipped;
+		if (clip_segment(shifted, -0.5, -0.5, w, h, &clipped))
+			visible.push_back(clipped);
+	}
+	if (!box_.active())
+		return visible;
+
+	const BoxPose p = box_.pose(frame, format_.width, format_.height);
+	const double half = p.side_px / 2;
+	for (const LineSegment &s : visible)
+		subtract_rect(s, p.centre_x - half, p.centre_y - half, p.centre_x + half,
+			      p.centre_y + half, &out);
+	for (const LineSegment &s : box_.edges(frame, format_.width, format_.height)) {
+		LineSegment clipped;
+		if (clip_segment(s, -0.5, -0.5, w, h, &clipped))
+			out.push_back(clipped);
+	}
+	return out;
 }
 
 void FrameRenderer::render(const FrameRequest &request, std::uint8_t *data,
@@ -191,22 +419,25 @@ void FrameRenderer::render(const FrameRequest &request, std::uint8_t *data,
 	}
 	prepare();
 
-	const double sigma_px = defocus_sigma_px(request.settings.focus, format_.width);
 	const double exposure_s = request.settings.exposure_us * 1e-6;
 	std::vector<const cv::Mat *> mats;
 	std::vector<float> factors;
-	for (CachedLayer &layer : layers_) {
-		const double f = illumination_.factor(layer.name, request.index,
+	const FocusEntry *focused = nullptr;
+	for (std::size_t l = 0; l < layers_.size(); l++) {
+		const double f = illumination_.factor(layers_[l].name, request.index,
 						      request.time_s, exposure_s);
 		if (f <= 0.0)
 			continue;
-		mats.push_back(&layer_at_focus(layer, sigma_px));
+		if (!focused)
+			focused = &layers_at_focus(request.settings.focus);
+		mats.push_back(&focused->layers[l]);
 		factors.push_back(static_cast<float>(f));
 	}
 
+	draw_box(request);
 	draw_target(request);
 	const int range = layers_.empty() ? 0 : layers_[0].base.cols - format_.width;
-	const int crop_x = motion_.crop_x(request.index, range);
+	const int crop_x = motion_.crop_x(request.index, range, format_.height);
 
 	const std::size_t samples = row_bytes() * format_.height;
 	if (samples < kParallelSamples) {
@@ -266,6 +497,16 @@ void FrameRenderer::render_rows(int y_begin, int y_end, const FrameRequest &requ
 			const float f = factors[l];
 			for (int i = 0; i < n; i++)
 				row[i] += f * src[i];
+		}
+
+		if (y >= box_rect_.y && y < box_rect_.y + box_rect_.height) {
+			const float *alpha = box_alpha_.ptr<float>(y - box_rect_.y);
+			const float *pre = box_premultiplied_.ptr<float>(y - box_rect_.y);
+			for (int x = 0; x < box_rect_.width; x++) {
+				float *px = row.data() + (box_rect_.x + x) * channels;
+				for (int ch = 0; ch < channels; ch++)
+					px[ch] = px[ch] * (1.0f - alpha[x]) + pre[x];
+			}
 		}
 
 		if (y >= target_rect_.y && y < target_rect_.y + target_rect_.height) {

@@ -79,6 +79,13 @@ bool IlluminationScript::parse_term(const SpecTerm &spec, Term *term, std::strin
 		ok = r.number("frames", &t.frames, 1.0, kMaxFrame, true, error) &&
 		     r.number("stops", &t.b, 0.0, 40.0, false, error) &&
 		     r.number("start", &t.start, 0.0, kMaxFrame, false, error);
+	} else if (spec.name == "square") {
+		t.kind = Kind::Square;
+		t.b = 0.0;
+		ok = r.number("period", &t.frames, 2.0, kMaxFrame, true, error) &&
+		     r.number("on", &t.a, 0.0, kMaxFactor, false, error) &&
+		     r.number("off", &t.b, 0.0, kMaxFactor, false, error) &&
+		     r.number("start", &t.start, 0.0, kMaxFrame, false, error);
 	} else if (spec.name == "flicker") {
 		t.kind = Kind::Flicker;
 		double phase_deg = 0.0;
@@ -88,7 +95,7 @@ bool IlluminationScript::parse_term(const SpecTerm &spec, Term *term, std::strin
 		t.start = phase_deg * kPi / 180.0;
 	} else {
 		*error = "unknown illumination term \"" + spec.name +
-			 "\" (constant, ramp, step, sunset, sunrise, flicker)";
+			 "\" (constant, ramp, step, sunset, sunrise, square, flicker)";
 		return false;
 	}
 
@@ -119,6 +126,10 @@ double IlluminationScript::evaluate(const Term &t, std::uint64_t frame,
 		double p = clamp01((n - t.start) / t.frames);
 		return std::exp2(-t.b * (1.0 - p * p * (3.0 - 2.0 * p)));
 	}
+	case Kind::Square:
+		if (n < t.start)
+			return t.b;
+		return std::fmod(n - t.start, t.frames) < t.frames / 2.0 ? t.a : t.b;
 	case Kind::Flicker: {
 		/* Mean of 1 + D·sin(ωt + φ) over [t, t + E]; the instantaneous value for E → 0. */
 		const double w = 2.0 * kPi * t.b;

@@ -4,6 +4,8 @@ sim_sources = files(
   'illumination_script.cpp',
   'motion_path.cpp',
   'target_script.cpp',
+  'box_script.cpp',
+  'scene_lines.cpp',
   'gaussian_noise.cpp',
   'response_curve.cpp',
   'sensor_model.cpp',
@@ -14,5 +16,6 @@ sim_sources = files(
   'exposure_stack.cpp',
   'defocus_blur.cpp',
   'frame_renderer.cpp',
+  'paper_cases.cpp',
   'closed_loop.cpp',
 )

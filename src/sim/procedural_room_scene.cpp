@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <utility>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -268,6 +270,145 @@ void shade_point(double X, double Y, Rgb *day, Rgb *lamp)
 	*lamp = kWarm * (a * e_lamp * shadow * shadow);
 }
 
+/* Distances from the camera, metres: the back wall is where focus 0.5 is sharp. */
+constexpr float kWallDepthM = 2.0f;
+constexpr float kLampDepthM = 1.85f;
+constexpr float kTableDepthM = 1.8f;
+constexpr float kCorridorDepthM = 3.5f;
+constexpr float kOutsideDepthM = 30.0f;
+constexpr float kFloorNearDepthM = 1.7f; /* at the bottom of the view */
+
+/* The depth of the point (X, Y), in the front-to-back order of shade_point. */
+float depth_point(double X, double Y)
+{
+	if (in_bulb(X, Y) || in_shade(X, Y) || kLampBase.contains(X, Y) || kLampStem.contains(X, Y))
+		return kLampDepthM;
+	if (kTableTop.contains(X, Y) || kLegLeft.contains(X, Y) || kLegRight.contains(X, Y))
+		return kTableDepthM;
+	if (kWindow.contains(X, Y)) {
+		const bool glass = X >= kWindow.x0 + kWindowFrame && X < kWindow.x1 - kWindowFrame &&
+				   Y >= kWindow.y0 + kWindowFrame && Y < kWindow.y1 - kWindowFrame &&
+				   std::fabs(X - (kWindow.x0 + kWindow.x1) / 2) >= kMullion &&
+				   std::fabs(Y - 0.30) >= kMullion;
+		return glass ? kOutsideDepthM : kWallDepthM;
+	}
+	if (kDoor.contains(X, Y)) {
+		const bool frame = X < kDoor.x0 + kDoorFrame || X >= kDoor.x1 - kDoorFrame ||
+				   Y < kDoor.y0 + kDoorFrame;
+		return frame ? kWallDepthM : kCorridorDepthM;
+	}
+	if (Y < kFloorY)
+		return kWallDepthM;
+	/* A ground plane: 1/z grows linearly down the image. */
+	const double t = (Y - kFloorY) / (1.0 - kFloorY);
+	return static_cast<float>(1.0 / (1.0 / kWallDepthM + t * (1.0 / kFloorNearDepthM - 1.0 / kWallDepthM)));
+}
+
+/* The straight edges of the room, in room units (X centred, Y down, frame heights). */
+struct RoomLine {
+	double x0, y0, x1, y1;
+};
+
+void add_box(const Box &b, std::vector<RoomLine> *out)
+{
+	out->push_back({ b.x0, b.y0, b.x1, b.y0 });
+	out->push_back({ b.x1, b.y0, b.x1, b.y1 });
+	out->push_back({ b.x1, b.y1, b.x0, b.y1 });
+	out->push_back({ b.x0, b.y1, b.x0, b.y0 });
+}
+
+/* A horizontal line at @p y from @p x0 to @p x1 except where [a, b) interrupts it. */
+void add_horizontal_around(double y, double x0, double x1, double a, double b,
+			   std::vector<RoomLine> *out)
+{
+	if (a > x0)
+		out->push_back({ x0, y, std::min(a, x1), y });
+	if (b < x1)
+		out->push_back({ std::max(b, x0), y, x1, y });
+}
+
+std::vector<RoomLine> room_lines(double x_min, double x_max)
+{
+	std::vector<RoomLine> l;
+	/* Window: outer frame, glass edges, mullion and transom. */
+	add_box(kWindow, &l);
+	const Box glass{ kWindow.x0 + kWindowFrame, kWindow.y0 + kWindowFrame,
+			 kWindow.x1 - kWindowFrame, kWindow.y1 - kWindowFrame };
+	add_box(glass, &l);
+	const double mx = (kWindow.x0 + kWindow.x1) / 2;
+	for (double dx : { -kMullion, kMullion })
+		l.push_back({ mx + dx, glass.y0, mx + dx, glass.y1 });
+	for (double dy : { -kMullion, kMullion })
+		l.push_back({ glass.x0, 0.30 + dy, glass.x1, 0.30 + dy });
+
+	/* Door: frame outside and in, the threshold. */
+	l.push_back({ kDoor.x0, kDoor.y1, kDoor.x0, kDoor.y0 });
+	l.push_back({ kDoor.x0, kDoor.y0, kDoor.x1, kDoor.y0 });
+	l.push_back({ kDoor.x1, kDoor.y0, kDoor.x1, kDoor.y1 });
+	l.push_back({ kDoor.x0 + kDoorFrame, kDoor.y1, kDoor.x0 + kDoorFrame, kDoor.y0 + kDoorFrame });
+	l.push_back({ kDoor.x0 + kDoorFrame, kDoor.y0 + kDoorFrame, kDoor.x1 - kDoorFrame, kDoor.y0 + kDoorFrame });
+	l.push_back({ kDoor.x1 - kDoorFrame, kDoor.y0 + kDoorFrame, kDoor.x1 - kDoorFrame, kDoor.y1 });
+
+	/* Picture: the frame, the grid lines, and the inner border where a light cell meets it. */
+	add_box(kPicture, &l);
+	const double border = 0.01;
+	const Box cells{ kPicture.x0 + border, kPicture.y0 + border, kPicture.x1 - border, kPicture.y1 - border };
+	const double cw = (cells.x1 - cells.x0) / 6, ch = (cells.y1 - cells.y0) / 6;
+	for (int i = 1; i < 6; i++) {
+		l.push_back({ cells.x0 + i * cw, cells.y0, cells.x0 + i * cw, cells.y1 });
+		l.push_back({ cells.x0, cells.y0 + i * ch, cells.x1, cells.y0 + i * ch });
+	}
+	for (int i = 0; i < 6; i++) {
+		/* Cell (cx, cy) is light when cx + cy is even. */
+		if (i % 2 == 0) {
+			l.push_back({ cells.x0, cells.y0 + i * ch, cells.x0, cells.y0 + (i + 1) * ch });
+			l.push_back({ cells.x0 + i * cw, cells.y0, cells.x0 + (i + 1) * cw, cells.y0 });
+		} else {
+			l.push_back({ cells.x1, cells.y0 + i * ch, cells.x1, cells.y0 + (i + 1) * ch });
+			l.push_back({ cells.x0 + i * cw, cells.y1, cells.x0 + (i + 1) * cw, cells.y1 });
+		}
+	}
+
+	/* Table top, legs, and the shadow under the table. */
+	add_box(kTableTop, &l);
+	for (const Box &leg : { kLegLeft, kLegRight }) {
+		l.push_back({ leg.x0, leg.y0, leg.x0, leg.y1 });
+		l.push_back({ leg.x1, leg.y0, leg.x1, leg.y1 });
+		l.push_back({ leg.x0, leg.y1, leg.x1, leg.y1 });
+	}
+	l.push_back({ kUnderTable.x0, kUnderTable.y0, kUnderTable.x0, kUnderTable.y1 });
+	l.push_back({ kUnderTable.x1, kUnderTable.y0, kUnderTable.x1, kUnderTable.y1 });
+	l.push_back({ kUnderTable.x0, kUnderTable.y1, kUnderTable.x1, kUnderTable.y1 });
+
+	/* Lamp: base, stem and shade. */
+	add_box(kLampBase, &l);
+	l.push_back({ kLampStem.x0, kLampStem.y0, kLampStem.x0, kLampStem.y1 });
+	l.push_back({ kLampStem.x1, kLampStem.y0, kLampStem.x1, kLampStem.y1 });
+	const double top = 0.035, bottom = 0.055;
+	l.push_back({ kLampX - top, kShadeTop, kLampX + top, kShadeTop });
+	l.push_back({ kLampX - bottom, kShadeBottom, kLampX + bottom, kShadeBottom });
+	l.push_back({ kLampX - top, kShadeTop, kLampX - bottom, kShadeBottom });
+	l.push_back({ kLampX + top, kShadeTop, kLampX + bottom, kShadeBottom });
+
+	/* Baseboard and floor line across the room, interrupted by the door and the table's shadow. */
+	for (double y : { kBaseboardY, kFloorY }) {
+		std::vector<RoomLine> pieces;
+		add_horizontal_around(y, x_min, x_max, kDoor.x0, kDoor.x1, &pieces);
+		for (const RoomLine &p : pieces)
+			add_horizontal_around(y, p.x0, p.x1, kUnderTable.x0, kUnderTable.x1, &l);
+	}
+
+	/* The sun patch, split by the mullion's shadow: x' = X − (Y − 0.76)·0.9. */
+	const double shear = (0.93 - 0.76) * 0.9;
+	for (const auto &[a, b] : { std::pair<double, double>{ -0.50, -0.358 }, { -0.342, -0.20 } }) {
+		l.push_back({ a, 0.76, b, 0.76 });
+		l.push_back({ a + shear, 0.93, b + shear, 0.93 });
+		l.push_back({ a, 0.76, a + shear, 0.93 });
+		l.push_back({ b, 0.76, b + shear, 0.93 });
+	}
+	return l;
+}
+
 } /* namespace */
 
 SceneLayers ProceduralRoomScene::render(int width, int height) const
@@ -290,6 +431,40 @@ SceneLayers ProceduralRoomScene::render(int width, int height) const
 	});
 
 	return { { kLayerDaylight, day }, { kLayerLamp, lamp } };
+}
+
+} /* namespace autoexposure::sim */
+
+namespace autoexposure::sim {
+
+cv::Mat ProceduralRoomScene::depth(int width, int height) const
+{
+	CV_Assert(width > 0 && height > 0);
+	cv::Mat z(height, width, CV_32FC1);
+	cv::parallel_for_(cv::Range(0, height), [&](const cv::Range &rows) {
+		for (int y = rows.start; y < rows.end; y++) {
+			float *p = z.ptr<float>(y);
+			const double Y = (y + 0.5) / height;
+			for (int x = 0; x < width; x++)
+				p[x] = depth_point((x + 0.5 - width / 2.0) / height, Y);
+		}
+	});
+	return z;
+}
+
+LineSegments ProceduralRoomScene::lines(int width, int height) const
+{
+	/* Pixel centres at integers: X = (x + 0.5 − width/2) / height. */
+	const double half = width / 2.0 / height;
+	LineSegments out;
+	for (const RoomLine &r : room_lines(-half, half)) {
+		LineSegment s{ r.x0 * height + width / 2.0 - 0.5, r.y0 * height - 0.5,
+			       r.x1 * height + width / 2.0 - 0.5, r.y1 * height - 0.5 };
+		LineSegment clipped;
+		if (clip_segment(s, -0.5, -0.5, width - 0.5, height - 0.5, &clipped))
+			out.push_back(clipped);
+	}
+	return out;
 }
 
 } /* namespace autoexposure::sim */

@@ -147,6 +147,93 @@ SceneLayers RadianceFileScene::render(int width, int height) const
 	return { { kLayerDaylight, resample_cover(bgr_, width, height) } };
 }
 
+bool RadianceFileScene::set_depth(const std::string &spec, std::string *error)
+{
+	/* A number is a distance; anything else is a file. */
+	char *end = nullptr;
+	errno = 0;
+	const double metres = std::strtod(spec.c_str(), &end);
+	if (!spec.empty() && end && *end == '\0') {
+		if (errno != 0 || !std::isfinite(metres) || metres <= 0.0) {
+			*error = "scene depth \"" + spec + "\" must be a distance in metres > 0 or a depth image";
+			return false;
+		}
+		depth_m_ = metres;
+		dioptres_.release();
+		return true;
+	}
+
+	const std::string what = "depth image \"" + spec + "\"";
+	struct stat st;
+	if (stat(spec.c_str(), &st) != 0) {
+		*error = what + ": " + std::strerror(errno);
+		return false;
+	}
+	enable_openexr();
+	cv::Mat raw;
+	try {
+		raw = cv::imread(spec, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
+	} catch (const cv::Exception &e) {
+		*error = what + ": " + e.what();
+		return false;
+	}
+	if (raw.empty()) {
+		*error = what + " could not be decoded (.exr, .pfm, .tiff in metres; 16-bit .png in mm)";
+		return false;
+	}
+	if (raw.cols != bgr_.cols || raw.rows != bgr_.rows) {
+		*error = what + " is " + std::to_string(raw.cols) + "x" + std::to_string(raw.rows) +
+			 " but the scene is " + std::to_string(bgr_.cols) + "x" + std::to_string(bgr_.rows);
+		return false;
+	}
+	double to_metres = 1.0;
+	if (raw.depth() == CV_16U)
+		to_metres = 1e-3;
+	else if (raw.depth() != CV_32F && raw.depth() != CV_64F) {
+		*error = what + ": 8-bit depth is ambiguous; give metres as float or millimetres as 16-bit";
+		return false;
+	}
+	cv::Mat metres_map;
+	raw.convertTo(metres_map, CV_32F, to_metres);
+	cv::Mat dioptres(metres_map.size(), CV_32FC1);
+	std::size_t bad = 0;
+	for (int y = 0; y < metres_map.rows; y++) {
+		const float *z = metres_map.ptr<float>(y);
+		float *d = dioptres.ptr<float>(y);
+		for (int x = 0; x < metres_map.cols; x++) {
+			if (std::isnan(z[x]) || z[x] <= 0.0f)
+				bad++;
+			d[x] = z[x] > 0.0f ? 1.0f / z[x] : 0.0f; /* +Inf → 0 dioptres */
+		}
+	}
+	if (bad) {
+		*error = what + " has " + std::to_string(bad) +
+			 " pixels that are not a distance > 0 (zero, negative or NaN)";
+		return false;
+	}
+	depth_m_ = 0.0;
+	dioptres_ = dioptres;
+	return true;
+}
+
+cv::Mat RadianceFileScene::depth(int width, int height) const
+{
+	if (depth_m_ > 0.0)
+		return cv::Mat(height, width, CV_32FC1, cv::Scalar(depth_m_));
+	if (dioptres_.empty())
+		return cv::Mat();
+	/* Resampled in dioptres, the quantity the blur is linear in. */
+	cv::Mat d = resample_cover(dioptres_, width, height);
+	cv::Mat z(d.size(), CV_32FC1);
+	for (int y = 0; y < d.rows; y++) {
+		const float *dp = d.ptr<float>(y);
+		float *zp = z.ptr<float>(y);
+		for (int x = 0; x < d.cols; x++)
+			zp[x] = dp[x] > 0.0f ? 1.0f / dp[x] : std::numeric_limits<float>::infinity();
+	}
+	return z;
+}
+
 cv::Mat resample_cover(const cv::Mat &src, int width, int height)
 {
 	CV_Assert(width > 0 && height > 0 && !src.empty());

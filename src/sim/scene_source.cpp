@@ -14,6 +14,14 @@ std::unique_ptr<SceneSource> SceneSource::open(const std::string &spec, std::str
 	static const std::string stack = "stack:";
 	static const std::string stack_seq = "stack-seq:";
 
+	const bool file = !spec.empty() && spec.compare(0, builtin.size(), builtin) != 0 &&
+			  spec.compare(0, stack.size(), stack) != 0 &&
+			  spec.compare(0, stack_seq.size(), stack_seq) != 0;
+	if (!options.depth.empty() && !file) {
+		*error = "a scene depth (\"" + options.depth +
+			 "\") applies only to radiance-file scenes; builtin scenes carry their own";
+		return nullptr;
+	}
 	if (spec.empty() || spec == builtin + "default")
 		return std::make_unique<ProceduralRoomScene>();
 	if (spec.compare(0, builtin.size(), builtin) == 0) {
@@ -24,7 +32,10 @@ std::unique_ptr<SceneSource> SceneSource::open(const std::string &spec, std::str
 		return StackScene::open(spec.substr(stack.size()), false, options, error);
 	if (spec.compare(0, stack_seq.size(), stack_seq) == 0)
 		return StackScene::open(spec.substr(stack_seq.size()), true, options, error);
-	return RadianceFileScene::load(spec, error);
+	std::unique_ptr<RadianceFileScene> scene = RadianceFileScene::load(spec, error);
+	if (scene && !options.depth.empty() && !scene->set_depth(options.depth, error))
+		return nullptr;
+	return scene;
 }
 
 } /* namespace autoexposure::sim */

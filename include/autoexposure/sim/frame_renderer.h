@@ -11,8 +11,10 @@
 #include <opencv2/core/mat.hpp>
 
 #include "autoexposure/exposure_settings.h"
+#include "autoexposure/sim/box_script.h"
 #include "autoexposure/sim/illumination_script.h"
 #include "autoexposure/sim/motion_path.h"
+#include "autoexposure/sim/scene_lines.h"
 #include "autoexposure/sim/scene_source.h"
 #include "autoexposure/sim/sensor_model.h"
 #include "autoexposure/sim/target_script.h"
@@ -47,8 +49,14 @@ struct FrameRequest {
 /**
  * Renders frames of a scene through the camera model. The scene is resampled
  * to the frame height (and the motion's overscan width) once per format, and
- * defocused once per focus value, so a frame costs only the illumination
- * sum, the crop, the noise and the quantisation.
+ * defocused once per focus value (the last few are kept), so a frame costs
+ * only the illumination sum, the crop, the moving objects, the noise and
+ * the quantisation.
+ *
+ * Defocus follows the scene's depth (SceneSource::depth; a scene without
+ * one is at kDefaultDepthM, sharp at focus 0.5) through the thin lens of
+ * defocus_blur.h: the view is cut into depth planes 1/64 dioptre apart,
+ * each blurred by its own σ and the results summed.
  */
 class FrameRenderer
 {
@@ -73,6 +81,23 @@ public:
 	 * when there is no target.
 	 */
 	bool target_corners(std::uint64_t frame, double out[8]) const;
+
+	/**
+	 * A box in front of the scene with its own depth (the paper's
+	 * test-focus object), drawn under the target; an inactive script
+	 * removes it.
+	 */
+	void set_box(const BoxScript &script) { box_ = script; }
+	const BoxScript &box() const { return box_; }
+
+	/**
+	 * Ground truth for line detection: the straight edges visible in frame
+	 * @p frame, in pixels of the current format (scene_lines.h), after the
+	 * motion's crop, clipped to the frame; the box's eight edges included
+	 * and the scene's edges behind it removed. Empty for scenes without
+	 * known lines (radiance files, exposure stacks) and no box.
+	 */
+	LineSegments ground_truth_lines(std::uint64_t frame) const;
 
 	const FrameFormat &format() const { return format_; }
 	const SceneSource &scene() const { return *scene_; }
@@ -99,13 +124,27 @@ public:
 private:
 	struct CachedLayer {
 		std::string name;
-		cv::Mat base;    /**< resampled radiance, CV_32F (gray) or CV_32FC3 */
-		cv::Mat blurred; /**< base defocused by blurred_sigma_px */
-		double blurred_sigma_px = -1.0;
+		cv::Mat base; /**< resampled radiance, CV_32F (gray) or CV_32FC3 */
+	};
+	/** The pixels of the view within one depth bin. */
+	struct DepthPlane {
+		double dioptres = 0.0; /**< their mean 1/z */
+		cv::Rect roi;          /**< their bounding box */
+		cv::Mat mask;          /**< CV_8UC1 over roi, 255 inside */
+	};
+	/** The layers defocused for one focus: one σ per plane. */
+	struct FocusEntry {
+		std::vector<double> sigmas_px;
+		std::vector<cv::Mat> layers;
 	};
 
+	int scene_width() const;
 	void prepare_layers();
-	const cv::Mat &layer_at_focus(CachedLayer &layer, double sigma_px);
+	void prepare_planes();
+	const FocusEntry &layers_at_focus(double focus);
+	void defocus_layer(const cv::Mat &base, const std::vector<double> &sigmas_px,
+			   cv::Mat *out) const;
+	void draw_box(const FrameRequest &request);
 	void render_rows(int y_begin, int y_end, const FrameRequest &request,
 			 const std::vector<const cv::Mat *> &layers,
 			 const std::vector<float> &factors, int crop_x,
@@ -122,6 +161,9 @@ private:
 	std::uint32_t seed_ = 0;
 
 	std::vector<CachedLayer> layers_; /**< empty until prepared for format_ */
+	std::vector<DepthPlane> planes_;  /**< prepared with layers_ */
+	std::vector<FocusEntry> focus_cache_; /**< most recently used first */
+	std::size_t focus_cache_capacity_ = 1;
 	std::size_t instant_ = 0;         /**< the scene instant layers_ show */
 	/** Real captures converted to format_ (and the sensor's bit depth). */
 	std::map<const StackImage *, cv::Mat> captures_;
@@ -131,6 +173,11 @@ private:
 	cv::Rect target_rect_;
 	cv::Mat target_alpha_;
 	cv::Mat target_radiance_;
+	BoxScript box_;
+	/* This frame's box, defocused: coverage and coverage × radiance over box_rect_. */
+	cv::Rect box_rect_;
+	cv::Mat box_alpha_;
+	cv::Mat box_premultiplied_;
 };
 
 } /* namespace autoexposure::sim */

@@ -32,6 +32,12 @@ extern const char *const kLayerTarget;
  *                                            over N frames from frame K
  *   sunrise,frames=N[,stops=S][,start=K]     the reverse: daylight S stops down
  *                                            until K, smoothly up to 1 over N frames
+ *   square,period=N[,on=A][,off=B][,start=K]
+ *                                            a light switched on and off: A
+ *                                            (default 1) for the first half
+ *                                            of every N frames from frame K
+ *                                            (default 0), B (default 0) for
+ *                                            the second half and before K
  *   flicker,hz=F[,depth=D][,phase=P]         light ∝ 1 + D·sin(2πF·t + P°)
  *                                            (D default 1, P default 0),
  *                                            averaged over the shutter so the
@@ -58,14 +64,14 @@ public:
 	bool is_constant() const { return terms_.empty(); }
 
 private:
-	enum class Kind { Constant, Ramp, Step, Sunset, Sunrise, Flicker };
+	enum class Kind { Constant, Ramp, Step, Sunset, Sunrise, Square, Flicker };
 	struct Term {
 		Kind kind;
 		std::string layer;
-		double a;      /**< factor, from, before; flicker: depth */
-		double b;      /**< to, after; sunset: stops; flicker: Hz */
+		double a;      /**< factor, from, before, on; flicker: depth */
+		double b;      /**< to, after, off; sunset: stops; flicker: Hz */
 		double start;  /**< first frame; flicker: phase, radians */
-		double frames; /**< duration in frames */
+		double frames; /**< duration in frames; square: period */
 	};
 
 	static bool parse_term(const SpecTerm &spec, Term *term,

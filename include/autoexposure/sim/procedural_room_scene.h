@@ -15,6 +15,14 @@ namespace autoexposure::sim {
  * glowing shade and the pool of light it casts (layer "lamp"). Over 14 stops
  * between the 1st and 99th percentile of luminance; median ≈ mid grey.
  *
+ * Depth (metres): the back wall, window frame, door frame and picture at
+ * 2 m (sharp at focus 0.5), the lamp at 1.85 m, the table at 1.8 m, the
+ * floor from 2 m at the wall to 1.7 m at the bottom of the view, the
+ * corridor at 3.5 m and the view through the window at 30 m. lines() gives
+ * the straight edges: window and door frames, the picture's frame and
+ * grid, table, legs and the shadow under it, lamp, baseboard and floor
+ * line, and the sun patch.
+ *
  * Coordinates are in units of the frame height, centred horizontally, so a
  * wider frame shows more of the room instead of stretching it, and every
  * size shows the same room.
@@ -24,6 +32,8 @@ class ProceduralRoomScene : public SceneSource
 public:
 	std::string description() const override { return "builtin:default"; }
 	SceneLayers render(int width, int height) const override;
+	cv::Mat depth(int width, int height) const override;
+	LineSegments lines(int width, int height) const override;
 };
 
 } /* namespace autoexposure::sim */

@@ -24,8 +24,19 @@ public:
 	static std::unique_ptr<RadianceFileScene> load(const std::string &path,
 						       std::string *error);
 
+	/**
+	 * Gives the scene a depth: @p spec is a distance in metres (> 0) for the
+	 * whole scene, or the path of a depth image of the radiance file's size:
+	 * floating point in metres (+Inf: far away), or 16-bit in millimetres.
+	 * False and *error (saying what is wrong) otherwise; the depth is then
+	 * unchanged.
+	 */
+	bool set_depth(const std::string &spec, std::string *error);
+
 	std::string description() const override;
 	SceneLayers render(int width, int height) const override;
+	/** Empty until set_depth(). */
+	cv::Mat depth(int width, int height) const override;
 
 	/** The cleaned, normalised radiance at its own resolution (CV_32FC3). */
 	const cv::Mat &radiance() const { return bgr_; }
@@ -38,6 +49,8 @@ private:
 	std::string path_;
 	cv::Mat bgr_;
 	double normalisation_;
+	double depth_m_ = 0.0; /**< > 0: one depth for the whole scene */
+	cv::Mat dioptres_;     /**< or 1/depth per pixel of bgr_, CV_32FC1 */
 };
 
 /**

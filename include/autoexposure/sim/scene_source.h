@@ -9,6 +9,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "autoexposure/exposure_settings.h"
+#include "autoexposure/sim/scene_lines.h"
 
 namespace autoexposure::sim {
 
@@ -38,6 +39,12 @@ struct SceneOptions {
 	StackMode stack_mode = StackMode::Nearest;
 	/** Merge mode's inverse response: "" recovers it from each stack, else as CameraResponse::open. */
 	std::string stack_response;
+	/**
+	 * Radiance files only: "" (no depth: the scene is at kDefaultDepthM),
+	 * a distance in metres for the whole scene, or the path of a depth
+	 * image of the file's size (float values in metres, 16-bit in mm).
+	 */
+	std::string depth;
 };
 
 /** Where the radiance of a simulated view comes from. */
@@ -63,6 +70,19 @@ public:
 	 * stretched.
 	 */
 	virtual SceneLayers render(int width, int height) const = 0;
+
+	/**
+	 * Distance from the camera in metres (CV_32FC1, +Inf allowed) of each
+	 * pixel of render(@p width, @p height), or an empty Mat: no depth
+	 * information, the whole view is at kDefaultDepthM (defocus_blur.h).
+	 */
+	virtual cv::Mat depth(int /* width */, int /* height */) const { return cv::Mat(); }
+
+	/**
+	 * The straight edges of render(@p width, @p height) in its pixels
+	 * (scene_lines.h), for line-detection ground truth; none by default.
+	 */
+	virtual LineSegments lines(int /* width */, int /* height */) const { return {}; }
 
 	/* Scenes that change over time or replay real captures (exposure stacks). */
 
