@@ -32,6 +32,12 @@ struct ControllerOutput {
 	ExposureSettings request;   /**< within the limits given to configure() */
 	double metric = 0.0;        /**< the value the algorithm optimises */
 	ControllerState state = ControllerState::Searching;
+	/**
+	 * The frame just processed was taken at a probe setting (one a search
+	 * tried, not the controller's current best estimate): consumers may
+	 * skip it. Counted per decision by the benchmarks.
+	 */
+	bool probe = false;
 };
 
 /**
