@@ -9,6 +9,8 @@
 #include "autoexposure/gradient_ascent_controller.h"
 #include "autoexposure/mean_controller.h"
 #include "autoexposure/noise_aware_controller.h"
+#include "autoexposure/particle_filter_controller.h"
+#include "autoexposure/sweep_controller.h"
 
 namespace autoexposure {
 
@@ -99,6 +101,10 @@ std::unique_ptr<Controller> create_controller(Algorithm algorithm, std::string *
 		return std::make_unique<GradientAscentController>();
 	case Algorithm::NoiseAware:
 		return std::make_unique<NoiseAwareController>();
+	case Algorithm::ParticleFilter:
+		return std::make_unique<ParticleFilterController>();
+	case Algorithm::Sweep:
+		return std::make_unique<SweepController>();
 	case Algorithm::Off:
 		if (error)
 			*error = "algorithm \"off\" drives nothing";
@@ -106,8 +112,9 @@ std::unique_ptr<Controller> create_controller(Algorithm algorithm, std::string *
 	default:
 		if (error)
 			*error = std::string("algorithm \"") + algorithm_name(algorithm) +
-				 "\" is not implemented yet; available: mean, gamma-linear, "
-				 "gamma-nonlinear, gradient-ascent, noise-aware, off";
+				 "\" is not implemented; available: mean, detection-focus, "
+				 "gamma-linear, gamma-nonlinear, gradient-ascent, noise-aware, "
+				 "particle-filter, sweep, off";
 		return nullptr;
 	}
 }

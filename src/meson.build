@@ -16,6 +16,13 @@ core_sources = files(
   'gradient_ascent_controller.cpp',
   'nelder_mead.cpp',
   'noise_aware_controller.cpp',
+  'setting_grid.cpp',
+  'probe_schedule.cpp',
+  'grid_search_controller.cpp',
+  'sweep_controller.cpp',
+  'particle_filter.cpp',
+  'particle_filter_controller.cpp',
+  'contrast_autofocus.cpp',
 )
 
 # The float metric loops want FMA contraction and the vectoriser at any -O
@@ -26,6 +33,7 @@ metrics_lib = static_library('ae_metrics',
   'metrics/soft_percentile.cpp',
   'metrics/image_entropy.cpp',
   'metrics/noise_estimate.cpp',
+  'metrics/sobel_entropy.cpp',
   include_directories : core_inc,
   cpp_args : cxx.get_supported_arguments(['-ffp-contract=fast', '-fvect-cost-model=dynamic']),
   dependencies : [opencv_dep],

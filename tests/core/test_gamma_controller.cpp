@@ -243,7 +243,8 @@ TEST(GammaParameters, TheFactoryMakesBoth)
 	auto nonlinear = create_controller(Algorithm::GammaNonlinear, &error);
 	ASSERT_TRUE(nonlinear) << error;
 	EXPECT_STREQ(nonlinear->name(), "gamma-nonlinear");
-	EXPECT_FALSE(create_controller(Algorithm::Sweep, &error));
+	/* A value outside the enum is refused with the list of names. */
+	EXPECT_FALSE(create_controller(static_cast<Algorithm>(99), &error));
 	EXPECT_NE(error.find("gamma-linear, gamma-nonlinear"), std::string::npos) << error;
 }
 

@@ -17,9 +17,9 @@ constexpr double kSobelMagnitudeBound = 5.656854249492380;
  * land on the same scale). Bin k of @p bins holds magnitudes in
  * [k, k+1) · @p full_scale / bins; @p full_scale and above go to the last
  * bin. The default full scale is the magnitude's bound, so nothing is
- * clipped. Border pixels replicate their neighbour (OpenCV's default
- * border). Sums to 1; empty when @p luma01 is empty, not CV_32FC1 or
- * @p bins < 1.
+ * clipped. Borders reflect without repeating the edge pixel
+ * (OpenCV's default), so an edge-free border adds no gradient. Sums to 1; empty when @p luma01 is empty, not CV_32FC1,
+ * @p bins < 1 or @p full_scale ≤ 0.
  */
 std::vector<double> sobel_gradient_histogram(const cv::Mat &luma01, int bins = 256,
 					     double full_scale = kSobelMagnitudeBound);

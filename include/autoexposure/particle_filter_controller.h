@@ -1,0 +1,76 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#pragma once
+
+#include <vector>
+
+#include "autoexposure/grid_search_controller.h"
+#include "autoexposure/particle_filter.h"
+
+namespace autoexposure {
+
+/**
+ * Joint auto-exposure and auto-focus with a particle filter (Nguyen &
+ * Jeon, paper 000; ALGORITHMS.md §7).
+ *
+ * Initial step: a full scan of the exposure × focus grid (as `sweep`); the
+ * cell with the highest entropy of Sobel gradient h seeds the filter (all
+ * N particles there, zero velocity) and the appearance model q (its
+ * gradient histogram). Each later decision:
+ *  1. predict (eq. 5): particles move by their velocity plus N(0, σ_e²),
+ *     N(0, σ_f²) levels, clamped to the grid;
+ *  2. probe: each particle is rounded to its nearest cell and only the
+ *     DISTINCT cells get a frame (probe frames);
+ *  3. weigh (eq. 6–7, blended): particle i of cell c gets
+ *     α · a_i / Σa + (1 − α) · b_i / Σb, a_i = eq. 6 of the Bhattacharyya
+ *     coefficient between c's histogram and q (σ = bc-sigma), b_i =
+ *     exp(−(h_max − h_c)/τ) the quality (τ = quality-temperature bits);
+ *  4. estimate (eq. 9), the weighted mean of the particles' (continuous)
+ *     levels, which the camera then holds for hold-frames frames;
+ *  5. velocities (eq. 8) from the change of the estimate, appearance model
+ *     ← the histogram of the max-weight particle's cell, resample.
+ * Re-scan: a full scan again when a frame held at the estimate has
+ * 1 − BC(its histogram, q) above rescan-threshold for rescan-frames frames
+ * in a row, or when no particle's cell reaches BC ≥ 1 − rescan-threshold
+ * (the scene changed beyond what the particles can follow).
+ * Deterministic given `seed`.
+ */
+class ParticleFilterController : public GridSearchController
+{
+public:
+	ParticleFilterController();
+
+	const char *name() const override { return "particle-filter"; }
+
+	const ParticleFilter &filter() const { return filter_; }
+	/** Full scans so far (the initial one included). */
+	int scans() const { return scans_; }
+	const std::vector<double> &appearance() const { return appearance_; }
+
+protected:
+	std::vector<int> next_round() override;
+	void finish_round(const ProbeSchedule &round) override;
+	bool held_frame(const CellMeasure &m) override;
+	void reset() override;
+
+private:
+	int particle_cell(const Particle &p) const;
+
+	ParticleFilter filter_;
+	std::vector<double> appearance_; /**< q */
+	bool scanning_ = true;
+	bool rescan_ = false;
+	int scans_ = 0;
+	int off_frames_ = 0;
+	int decision_ = 0;
+
+	double count_ = 40.0;
+	double sigma_e_ = 2.0;
+	double sigma_f_ = 1.0;
+	double bc_sigma_ = 0.2;
+	double alpha_ = 0.5;
+	double quality_temperature_ = 0.05;
+	double rescan_threshold_ = 0.3;
+	double rescan_frames_ = 2.0;
+};
+
+} /* namespace autoexposure */

@@ -1,0 +1,175 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#include "autoexposure/grid_search_controller.h"
+
+#include <cmath>
+
+#include "autoexposure/metrics/sobel_entropy.h"
+
+namespace autoexposure {
+
+namespace {
+
+/* Frames a probe's answer is waited for before it is asked again. */
+constexpr std::uint64_t kProbeTimeoutFrames = 20;
+/* |ln| exposure-value difference within which a frame counts as taken at the estimate. */
+constexpr double kSameExposure = 0.01;
+
+} /* namespace */
+
+GridSearchController::GridSearchController()
+{
+	parameters_.add({"exposure-levels", 1.0, 256.0, 15.0,
+			 "exposure levels, log-spaced over the exposure values the limits reach "
+			 "(shutter first, then gain)"},
+			&exposure_levels_);
+	parameters_.add({"focus-levels", 1.0, 256.0, 14.0,
+			 "focus levels, evenly spaced over focus-min..focus-max (one when focus is "
+			 "not driven)"},
+			&focus_levels_);
+	parameters_.add({"working-width", 0.0, 8192.0, 320.0,
+			 "luma width the entropy of Sobel gradient runs at after area downsampling "
+			 "(0: full size)"},
+			&working_width_);
+	parameters_.add({"bins", 2.0, 4096.0, 256.0,
+			 "histogram bins of the Sobel magnitude over 0..4√2 (the bound on a 0..1 "
+			 "image)"},
+			&bins_);
+	parameters_.add({"hold-frames", 0.0, 10000.0, 5.0,
+			 "frames taken at the estimate between two rounds of probe frames"},
+			&hold_frames_);
+	parameters_.add({"match-tolerance", 0.01, 0.5, 0.25,
+			 "a frame counts as taken at a grid cell when its levels are within this "
+			 "fraction of a level step of the cell's"},
+			&match_tolerance_);
+	parameters_.add({"seed", 0.0, 4294967295.0, 1.0,
+			 "seed of the random draws (particle filter), so runs repeat"},
+			&seed_);
+}
+
+CellMeasure GridSearchController::measure(const cv::Mat &luma01) const
+{
+	CellMeasure m;
+	m.histogram = sobel_gradient_histogram(luma01, static_cast<int>(bins_));
+	m.entropy = histogram_entropy(m.histogram);
+	m.valid = !m.histogram.empty();
+	return m;
+}
+
+void GridSearchController::configure(const ExposureLimits &limits, const ExposureSettings &start)
+{
+	grid_.configure(limits, static_cast<int>(exposure_levels_), static_cast<int>(focus_levels_));
+	estimate_ = limits.clamp(start);
+	log_.clear();
+	round_.clear();
+	mode_ = Mode::Round;
+	held_ = 0;
+	decisions_ = 0;
+	probe_frames_ = 0;
+	has_last_request_ = false;
+	configured_ = true;
+	reset();
+}
+
+int GridSearchController::best_cell(const ProbeSchedule &round)
+{
+	int best = -1;
+	double best_h = -1.0;
+	for (int c : round.cells()) {
+		const CellMeasure *m = round.measure(c);
+		if (m && m->entropy > best_h) {
+			best_h = m->entropy;
+			best = c;
+		}
+	}
+	return best;
+}
+
+ControllerOutput GridSearchController::request(const ExposureSettings &s, bool probe,
+					       std::uint64_t frame, ControllerState state)
+{
+	ControllerOutput out;
+	out.has_request = true;
+	out.request = s;
+	out.state = state;
+	log_.push(frame, s, probe);
+	last_request_ = s;
+	last_probe_ = probe;
+	has_last_request_ = true;
+	return out;
+}
+
+void GridSearchController::begin_round(std::uint64_t frame)
+{
+	round_.start(next_round(), kProbeTimeoutFrames);
+	round_start_ = frame;
+	mode_ = Mode::Round;
+}
+
+bool GridSearchController::taken_at_estimate(const ExposureSettings &taken_with) const
+{
+	const double ev = exposure_value_us(taken_with), est = exposure_value_us(estimate_);
+	const double focus_tol = 1e-3 * std::fabs(grid_.focus(grid_.focus_levels() - 1) - grid_.focus(0));
+	return ev > 0.0 && est > 0.0 && std::fabs(std::log(ev / est)) <= kSameExposure &&
+	       std::fabs(taken_with.focus - estimate_.focus) <= focus_tol + 1e-12;
+}
+
+ControllerOutput GridSearchController::process(const FrameContext &frame)
+{
+	ControllerOutput out;
+	if (!configured_ || !frame.image ||
+	    !make_working_image(metric_region(frame), static_cast<int>(working_width_), &working_))
+		return out; /* nothing to measure: leave the camera alone */
+	last_measure_ = measure(working_.luma);
+
+	const double focus_step = grid_.focus_levels() > 1 ? grid_.focus(1) - grid_.focus(0) : 0.0;
+	const bool probe = log_.probe_at(frame.taken_with, frame.frame,
+					 match_tolerance_ * std::fabs(focus_step) + 1e-12);
+	if (probe)
+		probe_frames_++;
+	const int cell = grid_.cell_of(frame.taken_with, match_tolerance_);
+
+	if (!round_.started())
+		begin_round(frame.frame);
+
+	if (mode_ == Mode::Hold) {
+		if (taken_at_estimate(frame.taken_with) && !probe) {
+			held_++;
+			if (held_frame(last_measure_))
+				held_ = static_cast<int>(hold_frames_);
+		}
+		if (held_ < static_cast<int>(hold_frames_)) {
+			out = request(estimate_, false, frame.frame, ControllerState::Converged);
+			out.metric = last_measure_.entropy;
+			out.probe = probe;
+			return out;
+		}
+		begin_round(frame.frame);
+	}
+
+	if (cell >= 0)
+		round_.offer(cell, last_measure_);
+	if (round_.done()) {
+		finish_round(round_);
+		decisions_++;
+		last_round_frames_ = static_cast<int>(frame.frame - round_start_) + 1;
+		last_round_cells_ = static_cast<int>(round_.cells().size());
+		mode_ = Mode::Hold;
+		held_ = 0;
+		if (hold_frames_ < 1.0)
+			begin_round(frame.frame + 1);
+		out = request(estimate_, false, frame.frame, ControllerState::Converged);
+	} else {
+		const int next = round_.next(frame.frame);
+		if (next >= 0)
+			out = request(grid_.cell_settings(next), true, frame.frame, ControllerState::Probing);
+		else if (has_last_request_)
+			out = request(last_request_, last_probe_, frame.frame, ControllerState::Probing);
+		else
+			out = request(estimate_, false, frame.frame, ControllerState::Probing);
+	}
+	out.metric = last_measure_.entropy;
+	out.probe = probe;
+	return out;
+}
+
+} /* namespace autoexposure */

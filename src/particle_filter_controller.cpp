@@ -1,0 +1,149 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#include "autoexposure/particle_filter_controller.h"
+
+#include <cmath>
+
+#include "autoexposure/metrics/sobel_entropy.h"
+#include "autoexposure/sweep_controller.h"
+
+namespace autoexposure {
+
+ParticleFilterController::ParticleFilterController()
+{
+	parameters_.add({"particles", 1.0, 10000.0, 40.0, "N, the number of particles"}, &count_);
+	parameters_.add({"sigma-exposure", 0.0, 100.0, 2.0,
+			 "σ_x of eq. 5: the exposure noise of a particle's move, in levels"},
+			&sigma_e_);
+	parameters_.add({"sigma-focus", 0.0, 100.0, 1.0,
+			 "σ_y of eq. 5: the focus noise of a particle's move, in levels"},
+			&sigma_f_);
+	parameters_.add({"bc-sigma", 0.01, 10.0, 0.2,
+			 "σ of eq. 6: exp(−(1 − BC)/(2σ²)) weighs a particle by how alike its gradient "
+			 "histogram is to the appearance model's"},
+			&bc_sigma_);
+	parameters_.add({"alpha", 0.0, 1.0, 0.5,
+			 "alpha blending: share of the appearance weight (eq. 6); the rest is the "
+			 "quality weight exp(−(h_max − h)/quality-temperature)"},
+			&alpha_);
+	parameters_.add({"quality-temperature", 1e-4, 100.0, 0.05,
+			 "τ of the quality weight, bits of entropy of Sobel gradient"},
+			&quality_temperature_);
+	parameters_.add({"rescan-threshold", 0.0, 1.0, 0.3,
+			 "a full scan again when 1 − BC to the appearance model exceeds this (held "
+			 "frames, or every particle)"},
+			&rescan_threshold_);
+	parameters_.add({"rescan-frames", 1.0, 1000.0, 2.0,
+			 "held frames in a row beyond rescan-threshold that start a full scan"},
+			&rescan_frames_);
+}
+
+void ParticleFilterController::reset()
+{
+	scanning_ = true;
+	rescan_ = false;
+	scans_ = 0;
+	off_frames_ = 0;
+	decision_ = 0;
+	appearance_.clear();
+}
+
+int ParticleFilterController::particle_cell(const Particle &p) const
+{
+	const int e = static_cast<int>(std::lround(p.e));
+	const int f = static_cast<int>(std::lround(p.f));
+	return grid_.cell(std::min(std::max(e, 0), grid_.exposure_levels() - 1),
+			  std::min(std::max(f, 0), grid_.focus_levels() - 1));
+}
+
+std::vector<int> ParticleFilterController::next_round()
+{
+	if (scanning_ || rescan_ || appearance_.empty()) {
+		scanning_ = true;
+		rescan_ = false;
+		return full_scan_cells(grid_);
+	}
+	filter_.predict();
+	std::vector<int> cells;
+	cells.reserve(filter_.particles().size());
+	for (const Particle &p : filter_.particles())
+		cells.push_back(particle_cell(p)); /* ProbeSchedule keeps the distinct ones */
+	return cells;
+}
+
+void ParticleFilterController::finish_round(const ProbeSchedule &round)
+{
+	off_frames_ = 0;
+	if (scanning_) {
+		const int best = best_cell(round);
+		if (best < 0)
+			return; /* nothing measured: keep the estimate, scan again */
+		scans_++;
+		scanning_ = false;
+		ParticleFilterParams p;
+		p.count = static_cast<int>(count_);
+		p.sigma_e = sigma_e_;
+		p.sigma_f = sigma_f_;
+		/* A new stream per scan from the seed: runs repeat decision by decision. */
+		filter_.init(grid_.exposure_of(best), grid_.focus_of(best), grid_.exposure_levels(),
+			     grid_.focus_levels(), p,
+			     static_cast<std::uint64_t>(seed_) * 1000003u + static_cast<std::uint64_t>(scans_));
+		appearance_ = round.measure(best)->histogram;
+		estimate_ = grid_.cell_settings(best);
+		return;
+	}
+
+	std::vector<Particle> &ps = filter_.particles();
+	std::vector<double> bc(ps.size(), 0.0), h(ps.size(), 0.0);
+	std::vector<bool> seen(ps.size(), false);
+	double best_bc = 0.0;
+	bool any = false;
+	for (std::size_t i = 0; i < ps.size(); i++) {
+		const CellMeasure *m = round.measure(particle_cell(ps[i]));
+		if (!m)
+			continue;
+		seen[i] = true;
+		any = true;
+		bc[i] = bhattacharyya_coefficient(m->histogram, appearance_);
+		h[i] = m->entropy;
+		best_bc = std::max(best_bc, bc[i]);
+	}
+	if (!any)
+		return;
+	/* Unmeasured particles (frames lost) get neither weight term. */
+	for (std::size_t i = 0; i < ps.size(); i++)
+		if (!seen[i]) {
+			bc[i] = -HUGE_VAL;
+			h[i] = -HUGE_VAL;
+		}
+	filter_.set_weights(ParticleFilter::blend_weights(bc, h, bc_sigma_, alpha_,
+							  quality_temperature_));
+	double e = 0.0, f = 0.0;
+	filter_.estimate(&e, &f);
+	filter_.update_velocities();
+	const CellMeasure *top = round.measure(particle_cell(ps[static_cast<std::size_t>(filter_.max_weight_index())]));
+	if (top)
+		appearance_ = top->histogram;
+	filter_.resample();
+	estimate_ = grid_.settings(e, f);
+	decision_++;
+	if (1.0 - best_bc > rescan_threshold_)
+		rescan_ = true;
+}
+
+bool ParticleFilterController::held_frame(const CellMeasure &m)
+{
+	if (appearance_.empty())
+		return false;
+	if (1.0 - bhattacharyya_coefficient(m.histogram, appearance_) > rescan_threshold_)
+		off_frames_++;
+	else
+		off_frames_ = 0;
+	if (off_frames_ >= static_cast<int>(rescan_frames_)) {
+		rescan_ = true;
+		off_frames_ = 0;
+		return true;
+	}
+	return false;
+}
+
+} /* namespace autoexposure */

@@ -1,0 +1,28 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#include "autoexposure/sweep_controller.h"
+
+namespace autoexposure {
+
+std::vector<int> full_scan_cells(const SettingGrid &grid)
+{
+	std::vector<int> cells;
+	cells.reserve(static_cast<std::size_t>(grid.size()));
+	for (int f = 0; f < grid.focus_levels(); f++)
+		for (int i = 0; i < grid.exposure_levels(); i++)
+			cells.push_back(grid.cell(f % 2 ? grid.exposure_levels() - 1 - i : i, f));
+	return cells;
+}
+
+std::vector<int> SweepController::next_round()
+{
+	return full_scan_cells(grid_);
+}
+
+void SweepController::finish_round(const ProbeSchedule &round)
+{
+	const int best = best_cell(round);
+	if (best >= 0)
+		estimate_ = grid_.cell_settings(best);
+}
+
+} /* namespace autoexposure */
