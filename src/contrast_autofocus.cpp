@@ -162,6 +162,10 @@ ControllerOutput ContrastAutofocus::process(const FrameContext &frame)
 		}
 	}
 	if (mode_ == Mode::Start) {
+		/* As a camera's AF waits for its AE: frames of a moving exposure
+		 * differ in noise more than in focus (the measure is relative). */
+		if (out.state == ControllerState::Searching || out.state == ControllerState::Probing)
+			return request(taken, out.state);
 		start_climb(taken, measure);
 		return request(best_focus_ + step_, ControllerState::Searching);
 	}

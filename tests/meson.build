@@ -85,6 +85,11 @@ core_tests = {
   'test_soft_percentile' : files('metrics/test_soft_percentile.cpp'),
   'test_image_entropy' : files('metrics/test_image_entropy.cpp'),
   'test_noise_estimate' : files('metrics/test_noise_estimate.cpp'),
+  'test_sobel_entropy' : files('metrics/test_sobel_entropy.cpp'),
+  'test_particle_filter' : files('core/test_particle_filter.cpp'),
+  'test_setting_grid' : files('core/test_setting_grid.cpp'),
+  'test_grid_search_controllers' : files('core/test_grid_search_controllers.cpp'),
+  'test_contrast_autofocus' : files('core/test_contrast_autofocus.cpp'),
 }
 
 foreach name, src : core_tests

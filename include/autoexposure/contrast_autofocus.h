@@ -21,7 +21,9 @@ namespace autoexposure {
  * exposure change of the inner controller does not read as a focus change
  * (for a linear sensor both scale with the exposure squared).
  *
- * Climb: from the frame's focus, steps of initial-step × (focus range)
+ * Climb: once the inner controller has settled (Converged or Locked: the
+ * measure is relative, and frames of a moving exposure differ more in noise
+ * than in focus), from the frame's focus, steps of initial-step × (focus range)
  * towards the upper end first; a step that lowers the measure reverses the
  * direction and halves the step; the search ends when the step is below
  * min-step × range, and the best focus seen is held (Converged). Each step

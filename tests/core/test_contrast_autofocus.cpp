@@ -1,0 +1,98 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+/*
+ * Contrast autofocus around `mean` on the simulated camera (lens sharp at
+ * focus 0.5): the focus climbs to the sharp position while `mean` keeps
+ * the brightness at its target; the focus measure; bad input.
+ */
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include <opencv2/imgproc.hpp>
+
+#include "autoexposure/contrast_autofocus.h"
+#include "autoexposure/sim/closed_loop.h"
+#include "autoexposure/sim/defocus_blur.h"
+
+using namespace autoexposure;
+
+namespace {
+
+ExposureLimits loop_limits()
+{
+	ExposureLimits l;
+	l.exposure_min_us = 20.0;
+	l.exposure_max_us = 33000.0;
+	l.gain_min_db = 0.0;
+	l.gain_max_db = 12.0;
+	l.focus_min = 0.0;
+	l.focus_max = 1.0;
+	return l;
+}
+
+} /* namespace */
+
+TEST(ContrastAutofocus, FocusMeasureFallsWithBlurNotWithExposure)
+{
+	std::mt19937 rng(3);
+	std::uniform_real_distribution<float> u(0.2f, 0.6f);
+	cv::Mat t(120, 160, CV_32F);
+	for (int y = 0; y < t.rows; y++)
+		for (int x = 0; x < t.cols; x++)
+			t.at<float>(y, x) = u(rng);
+	cv::Mat blurred;
+	cv::GaussianBlur(t, blurred, cv::Size(0, 0), 1.5);
+	const double sharp = ContrastAutofocus::focus_measure(t);
+	EXPECT_GT(sharp, 2.0 * ContrastAutofocus::focus_measure(blurred));
+	/* Half the exposure (a linear sensor): the same measure. */
+	EXPECT_NEAR(ContrastAutofocus::focus_measure(t * 0.5), sharp, 1e-6 * sharp);
+	EXPECT_EQ(ContrastAutofocus::focus_measure(cv::Mat(8, 8, CV_32F, cv::Scalar(0.0))), 0.0);
+	EXPECT_EQ(ContrastAutofocus::focus_measure(cv::Mat()), 0.0);
+}
+
+TEST(ContrastAutofocus, MeanPlusAutofocusReachesSharpFocusAndTarget)
+{
+	std::string error;
+	std::unique_ptr<Controller> c = with_contrast_autofocus(create_controller(Algorithm::Mean, &error));
+	ASSERT_TRUE(c) << error;
+	EXPECT_STREQ(c->name(), "mean+contrast-af");
+	/* The inner controller's tunables and the af- ones in one table. */
+	ASSERT_TRUE(c->parameters().set({{"damping", 0.6}, {"af-min-step", 0.005}}, &error)) << error;
+	c->set_target(0.4);
+
+	std::shared_ptr<const sim::SceneSource> scene = sim::SceneSource::open("builtin:default", &error);
+	ASSERT_TRUE(scene) << error;
+	sim::SimulatedCamera cam(scene, 320, 240, 5);
+	sim::LoopOptions o;
+	o.control_delay = 3;
+	o.frames = 200;
+	o.limits = loop_limits();
+	ExposureSettings start;
+	start.exposure_us = 300.0;
+	start.focus = 0.05;
+	const std::vector<sim::LoopFrame> frames = sim::run_closed_loop(cam, *c, start, o);
+	const sim::LoopFrame &last = frames.back();
+	EXPECT_NEAR(last.taken_with.focus, sim::kInFocusPosition, 0.03);
+	EXPECT_NEAR(last.mean, 0.4, 0.06);
+	const auto *af = dynamic_cast<const ContrastAutofocus *>(c.get());
+	ASSERT_NE(af, nullptr);
+	EXPECT_FALSE(af->climbing());
+	EXPECT_EQ(af->searches(), 1) << "a still scene needs one climb";
+	for (const sim::LoopFrame &f : frames)
+		EXPECT_FALSE(f.output.probe);
+}
+
+TEST(ContrastAutofocus, FocusNotDrivenPassesTheInnerThrough)
+{
+	std::string error;
+	auto c = with_contrast_autofocus(create_controller(Algorithm::Mean, &error));
+	ExposureLimits l = loop_limits();
+	l.focus_min = l.focus_max = 0.3;
+	ExposureSettings start;
+	start.focus = 0.3;
+	c->configure(l, start);
+	FrameContext f;
+	EXPECT_FALSE(c->process(f).has_request); /* no image: the inner's answer */
+	EXPECT_EQ(with_contrast_autofocus(nullptr), nullptr);
+}
