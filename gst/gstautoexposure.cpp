@@ -35,6 +35,7 @@
 
 #include <gst/video/video.h>
 
+#include "autoexposure/contrast_autofocus.h"
 #include "autoexposure/controller.h"
 #include "autoexposure/delayed_settings.h"
 #include "autoexposure/metering.h"
@@ -78,6 +79,8 @@ enum {
   PROP_BIT_DEPTH,
   PROP_CRF_FILE,
   PROP_DETECTION_TIMEOUT,
+  PROP_PROBE_FRAMES,
+  PROP_AUTOFOCUS,
   N_PROPERTIES
 };
 
@@ -97,6 +100,8 @@ static void reset_stream (AeStream * st);
 #define DEFAULT_CONTROL_DELAY 2
 #define DEFAULT_MESSAGE_INTERVAL 1
 #define DEFAULT_DETECTION_TIMEOUT (500 * GST_MSECOND)
+#define DEFAULT_PROBE_FRAMES GST_AUTOEXPOSURE_PROBE_FRAMES_MARK
+#define DEFAULT_AUTOFOCUS GST_AUTOEXPOSURE_AUTOFOCUS_NONE
 
 /* User-visible configuration, guarded by the object lock. */
 struct AeConfig {
@@ -125,6 +130,8 @@ struct AeConfig {
   guint command_generation = 0;   /* bumped when the application sets exposure/gain/focus */
   guint crf_generation = 0;       /* bumped when a new camera response is loaded */
   guint64 detection_timeout = DEFAULT_DETECTION_TIMEOUT;
+  GstAutoexposureProbeFrames probe_frames = DEFAULT_PROBE_FRAMES;
+  GstAutoexposureAutofocus autofocus = DEFAULT_AUTOFOCUS;
 };
 
 /* State of the streaming thread only. */
@@ -134,6 +141,8 @@ struct AeStream {
   guint seen_generation = G_MAXUINT;
   std::unique_ptr<ae::Controller> controller;
   GstAutoexposureAlgorithm controller_algorithm = GST_AUTOEXPOSURE_ALGORITHM_OFF;
+  GstAutoexposureAutofocus controller_autofocus = DEFAULT_AUTOFOCUS;
+  GstAutoexposureProbeFrames probe_frames = DEFAULT_PROBE_FRAMES;
   ae::MeteringSpec metering;
   double target = DEFAULT_TARGET;
   guint message_interval = DEFAULT_MESSAGE_INTERVAL;
@@ -204,9 +213,11 @@ gst_autoexposure_algorithm_get_type (void)
         "Shin 2019 gradient, entropy and noise with Nelder-Mead",
         "noise-aware"},
     {GST_AUTOEXPOSURE_ALGORITHM_PARTICLE_FILTER,
-        "Nguyen & Jeon particle filter over exposure and focus (not implemented yet)",
-        "particle-filter"},
-    {GST_AUTOEXPOSURE_ALGORITHM_SWEEP, "Sweep all settings (not implemented yet)", "sweep"},
+        "Nguyen & Jeon particle filter over exposure and focus levels, entropy of Sobel "
+        "gradient (drives focus itself; probe frames)", "particle-filter"},
+    {GST_AUTOEXPOSURE_ALGORITHM_SWEEP,
+        "Scan every exposure x focus level, hold the best by entropy of Sobel gradient "
+        "(drives focus itself; probe frames)", "sweep"},
     {GST_AUTOEXPOSURE_ALGORITHM_OFF, "Meter only, drive nothing", "off"},
     {0, NULL, NULL}
   };
@@ -234,10 +245,66 @@ gst_autoexposure_metering_get_type (void)
   return type;
 }
 
+GType
+gst_autoexposure_probe_frames_get_type (void)
+{
+  static GType type = 0;
+  static const GEnumValue values[] = {
+    {GST_AUTOEXPOSURE_PROBE_FRAMES_PASS, "Pass probe frames unmarked", "pass"},
+    {GST_AUTOEXPOSURE_PROBE_FRAMES_MARK,
+        "Pass probe frames with the PROBE flag in their frame-settings meta", "mark"},
+    {GST_AUTOEXPOSURE_PROBE_FRAMES_DROP, "Drop probe frames", "drop"},
+    {0, NULL, NULL}
+  };
+  if (g_once_init_enter (&type)) {
+    GType t = g_enum_register_static ("GstAutoexposureProbeFrames", values);
+    g_once_init_leave (&type, t);
+  }
+  return type;
+}
+
+GType
+gst_autoexposure_autofocus_get_type (void)
+{
+  static GType type = 0;
+  static const GEnumValue values[] = {
+    {GST_AUTOEXPOSURE_AUTOFOCUS_NONE, "The algorithm alone (focus only if it drives it)",
+        "none"},
+    {GST_AUTOEXPOSURE_AUTOFOCUS_CONTRAST,
+        "Contrast autofocus (hill climbing on Tenengrad / mean^2) next to an exposure-only "
+        "algorithm", "contrast"},
+    {0, NULL, NULL}
+  };
+  if (g_once_init_enter (&type)) {
+    GType t = g_enum_register_static ("GstAutoexposureAutofocus", values);
+    g_once_init_leave (&type, t);
+  }
+  return type;
+}
+
 static ae::Algorithm
 to_core_algorithm (GstAutoexposureAlgorithm a)
 {
   return static_cast<ae::Algorithm> (a);
+}
+
+/* The algorithms that search focus themselves; autofocus=contrast is ignored for them. */
+static gboolean
+drives_focus_itself (GstAutoexposureAlgorithm algorithm)
+{
+  return algorithm == GST_AUTOEXPOSURE_ALGORITHM_PARTICLE_FILTER
+      || algorithm == GST_AUTOEXPOSURE_ALGORITHM_SWEEP;
+}
+
+/* A controller of @algorithm, wrapped in contrast autofocus when asked and it makes sense. */
+static std::unique_ptr<ae::Controller>
+new_controller (GstAutoexposureAlgorithm algorithm, GstAutoexposureAutofocus autofocus,
+    std::string * error)
+{
+  auto c = ae::create_controller (to_core_algorithm (algorithm), error);
+  if (c && autofocus == GST_AUTOEXPOSURE_AUTOFOCUS_CONTRAST && !drives_focus_itself (algorithm))
+    c = ae::with_contrast_autofocus (std::move (c));
+  return c;
 }
 
 /*
@@ -246,13 +313,14 @@ to_core_algorithm (GstAutoexposureAlgorithm a)
  * when one is made).
  */
 static gboolean
-parameters_fit (GstAutoexposureAlgorithm algorithm, const GstStructure * s, std::string * error)
+parameters_fit (GstAutoexposureAlgorithm algorithm, GstAutoexposureAutofocus autofocus,
+    const GstStructure * s, std::string * error)
 {
   ae::ParameterList list;
   if (!ae_structure_to_parameters (s, &list, error))
     return FALSE;
   std::string ignored;
-  auto c = ae::create_controller (to_core_algorithm (algorithm), &ignored);
+  auto c = new_controller (algorithm, autofocus, &ignored);
   if (!c)
     return TRUE;
   return c->parameters ().set (list, error);
@@ -427,7 +495,7 @@ gst_autoexposure_set_property (GObject * object, guint prop_id, const GValue * v
           gst_structure_free (c->parameters);
         c->parameters = NULL;
         notify = TRUE;
-      } else if (parameters_fit (c->algorithm, s, &why)) {
+      } else if (parameters_fit (c->algorithm, c->autofocus, s, &why)) {
         if (c->parameters)
           gst_structure_free (c->parameters);
         c->parameters = gst_structure_copy (s);
@@ -443,6 +511,14 @@ gst_autoexposure_set_property (GObject * object, guint prop_id, const GValue * v
       break;
     case PROP_DETECTION_TIMEOUT:
       c->detection_timeout = g_value_get_uint64 (value);
+      notify = TRUE;
+      break;
+    case PROP_PROBE_FRAMES:
+      c->probe_frames = (GstAutoexposureProbeFrames) g_value_get_enum (value);
+      notify = TRUE;
+      break;
+    case PROP_AUTOFOCUS:
+      c->autofocus = (GstAutoexposureAutofocus) g_value_get_enum (value);
       notify = TRUE;
       break;
     case PROP_CRF_FILE:{
@@ -559,6 +635,12 @@ gst_autoexposure_get_property (GObject * object, guint prop_id, GValue * value,
     case PROP_DETECTION_TIMEOUT:
       g_value_set_uint64 (value, self->config->detection_timeout);
       break;
+    case PROP_PROBE_FRAMES:
+      g_value_set_enum (value, c->probe_frames);
+      break;
+    case PROP_AUTOFOCUS:
+      g_value_set_enum (value, c->autofocus);
+      break;
     case PROP_CRF_FILE:
       g_value_set_string (value, c->crf_spec.c_str ());
       break;
@@ -616,16 +698,24 @@ same_parameters (const GstStructure * a, const GstStructure * b)
 /* (Re)creates the controller of @algorithm with @params on top of its defaults. */
 static void
 make_controller (GstAutoexposure * self, GstAutoexposureAlgorithm algorithm,
-    const GstStructure * params)
+    GstAutoexposureAutofocus autofocus, const GstStructure * params)
 {
   AeStream *st = self->stream;
   std::string why;
   st->controller = algorithm == GST_AUTOEXPOSURE_ALGORITHM_OFF ? nullptr :
-      ae::create_controller (to_core_algorithm (algorithm), &why);
+      new_controller (algorithm, autofocus, &why);
   if (!st->controller && algorithm != GST_AUTOEXPOSURE_ALGORITHM_OFF)
     GST_ELEMENT_WARNING (self, LIBRARY, SETTINGS,
         ("Algorithm unavailable: %s. Frames pass through unchanged.", why.c_str ()), (NULL));
+  if (autofocus == GST_AUTOEXPOSURE_AUTOFOCUS_CONTRAST
+      && (drives_focus_itself (algorithm) || algorithm == GST_AUTOEXPOSURE_ALGORITHM_OFF))
+    GST_ELEMENT_WARNING (self, LIBRARY, SETTINGS,
+        ("autofocus=contrast is ignored with algorithm=%s, which %s.",
+            ae::algorithm_name (to_core_algorithm (algorithm)),
+            algorithm == GST_AUTOEXPOSURE_ALGORITHM_OFF ? "drives nothing" :
+            "searches focus itself"), (NULL));
   st->controller_algorithm = algorithm;
+  st->controller_autofocus = autofocus;
   if (st->applied_parameters)
     gst_structure_free (st->applied_parameters);
   st->applied_parameters = params ? gst_structure_copy (params) : NULL;
@@ -657,6 +747,8 @@ sync_config (GstAutoexposure * self)
   }
   st->seen_generation = c->generation;
   const GstAutoexposureAlgorithm algorithm = c->algorithm;
+  const GstAutoexposureAutofocus autofocus = c->autofocus;
+  st->probe_frames = c->probe_frames;
   GstStructure *params = c->parameters ? gst_structure_copy (c->parameters) : NULL;
   const gboolean limits_changed = st->user_limits != c->limits
       || st->limit_to_frame_period != c->limit_to_frame_period;
@@ -682,10 +774,11 @@ sync_config (GstAutoexposure * self)
   GST_OBJECT_UNLOCK (self);
 
   const gboolean rebuild = !st->configured || algorithm != st->controller_algorithm
+      || autofocus != st->controller_autofocus
       || !same_parameters (params, st->applied_parameters)
       || crf_generation != st->applied_crf_generation;
   if (rebuild) {
-    make_controller (self, algorithm, params);
+    make_controller (self, algorithm, autofocus, params);
     if (st->controller)
       st->controller->set_response (response);
     st->applied_crf_generation = crf_generation;
@@ -714,7 +807,7 @@ gst_autoexposure_start (GstBaseTransform * trans)
 
   if (algorithm != GST_AUTOEXPOSURE_ALGORITHM_OFF) {
     std::string why;
-    if (!ae::create_controller (to_core_algorithm (algorithm), &why)) {
+    if (!new_controller (algorithm, GST_AUTOEXPOSURE_AUTOFOCUS_NONE, &why)) {
       GST_ELEMENT_ERROR (self, LIBRARY, SETTINGS, ("Cannot start: %s", why.c_str ()),
           ("algorithm=%s", ae::algorithm_name (to_core_algorithm (algorithm))));
       return FALSE;
@@ -957,6 +1050,7 @@ post_message (GstAutoexposure * self, GstBuffer * buf, const ae::ExposureSetting
       "saturated", G_TYPE_DOUBLE, m.saturated_fraction,
       "state", G_TYPE_STRING, ae::controller_state_name (out.state),
       "targets", G_TYPE_UINT, n_targets,
+      "probe", G_TYPE_BOOLEAN, (gboolean) out.probe,
       "process-time", G_TYPE_UINT64, process_ns, NULL);
   gst_element_post_message (GST_ELEMENT (self),
       gst_message_new_element (GST_OBJECT (self), s));
@@ -1052,11 +1146,14 @@ gst_autoexposure_transform_ip (GstBaseTransform * trans, GstBuffer * buf)
   }
 
   if (meta == NULL) {
-    GstAeFrameSettingsMeta *added = gst_buffer_add_ae_frame_settings_meta (buf,
+    meta = gst_buffer_add_ae_frame_settings_meta (buf,
         taken.exposure_us, taken.gain_db, taken.focus, GST_AE_FRAME_SETTINGS_FLAG_NONE);
-    if (added && st->layout.format == ae::PixelFormat::Gray16)
-      added->bit_depth = bit_depth;
+    if (meta && st->layout.format == ae::PixelFormat::Gray16)
+      meta->bit_depth = bit_depth;
   }
+  /* Taken at a probe setting: downstream may skip it (probe-frames). */
+  if (meta && out.probe && st->probe_frames == GST_AUTOEXPOSURE_PROBE_FRAMES_MARK)
+    meta->flags |= GST_AE_FRAME_SETTINGS_FLAG_PROBE;
 
   if (st->message_interval && st->frame % st->message_interval == 0) {
     struct timespec ts1;
@@ -1066,6 +1163,8 @@ gst_autoexposure_transform_ip (GstBaseTransform * trans, GstBuffer * buf)
     post_message (self, buf, taken, out, m, (guint) targets.size (), ns);
   }
   st->frame++;
+  if (out.probe && st->probe_frames == GST_AUTOEXPOSURE_PROBE_FRAMES_DROP)
+    return GST_BASE_TRANSFORM_FLOW_DROPPED;
   return GST_FLOW_OK;
 }
 
@@ -1118,7 +1217,8 @@ gst_autoexposure_class_init (GstAutoexposureClass * klass)
   gobject_class->finalize = gst_autoexposure_finalize;
 
   properties[PROP_ALGORITHM] = g_param_spec_enum ("algorithm", "Algorithm",
-      "Exposure control method. Methods not implemented yet fail at start with an error",
+      "Exposure control method; particle-filter and sweep also drive focus (set "
+      "focus-property) and take probe frames (see probe-frames)",
       GST_TYPE_AUTOEXPOSURE_ALGORITHM, DEFAULT_ALGORITHM, rw_playing);
   properties[PROP_SOURCE] = g_param_spec_object ("source", "Source",
       "Element to drive; NULL: the nearest upstream element with the exposure property",
@@ -1205,6 +1305,16 @@ gst_autoexposure_class_init (GstAutoexposureClass * klass)
       "Targets reported by a downstream detector (autoexposure-detections events) are "
       "dropped when older than this, ns of running time", 0, G_MAXUINT64,
       DEFAULT_DETECTION_TIMEOUT, rw_playing);
+  properties[PROP_PROBE_FRAMES] = g_param_spec_enum ("probe-frames", "Probe frames",
+      "Frames taken at a setting a search tries rather than its current estimate "
+      "(particle-filter, sweep): pass them as they are, mark them with the PROBE flag of "
+      "their frame-settings meta, or drop them. The message's 'probe' field says it "
+      "in every mode", GST_TYPE_AUTOEXPOSURE_PROBE_FRAMES, DEFAULT_PROBE_FRAMES, rw_playing);
+  properties[PROP_AUTOFOCUS] = g_param_spec_enum ("autofocus", "Autofocus",
+      "contrast: hill-climb the focus (focus-property) on the frames' contrast while the "
+      "algorithm drives exposure and gain; ignored with a warning for algorithms that "
+      "search focus themselves (particle-filter, sweep). Its tunables (af-*) go into "
+      "'parameters'", GST_TYPE_AUTOEXPOSURE_AUTOFOCUS, DEFAULT_AUTOFOCUS, rw_playing);
   g_object_class_install_properties (gobject_class, N_PROPERTIES, properties);
 
   gst_element_class_set_static_metadata (element_class, "Auto exposure",
@@ -1224,4 +1334,6 @@ gst_autoexposure_class_init (GstAutoexposureClass * klass)
 
   gst_type_mark_as_plugin_api (GST_TYPE_AUTOEXPOSURE_ALGORITHM, (GstPluginAPIFlags) 0);
   gst_type_mark_as_plugin_api (GST_TYPE_AUTOEXPOSURE_METERING, (GstPluginAPIFlags) 0);
+  gst_type_mark_as_plugin_api (GST_TYPE_AUTOEXPOSURE_PROBE_FRAMES, (GstPluginAPIFlags) 0);
+  gst_type_mark_as_plugin_api (GST_TYPE_AUTOEXPOSURE_AUTOFOCUS, (GstPluginAPIFlags) 0);
 }

@@ -27,10 +27,27 @@ typedef enum {
   GST_AUTOEXPOSURE_METERING_CENTRE_WEIGHTED,
 } GstAutoexposureMetering;
 
+/* Values of the `probe-frames` property: what happens to a frame taken at a probe setting. */
+typedef enum {
+  GST_AUTOEXPOSURE_PROBE_FRAMES_PASS,
+  GST_AUTOEXPOSURE_PROBE_FRAMES_MARK,
+  GST_AUTOEXPOSURE_PROBE_FRAMES_DROP,
+} GstAutoexposureProbeFrames;
+
+/* Values of the `autofocus` property. */
+typedef enum {
+  GST_AUTOEXPOSURE_AUTOFOCUS_NONE,
+  GST_AUTOEXPOSURE_AUTOFOCUS_CONTRAST,
+} GstAutoexposureAutofocus;
+
 #define GST_TYPE_AUTOEXPOSURE_ALGORITHM (gst_autoexposure_algorithm_get_type ())
 GType gst_autoexposure_algorithm_get_type (void);
 #define GST_TYPE_AUTOEXPOSURE_METERING (gst_autoexposure_metering_get_type ())
 GType gst_autoexposure_metering_get_type (void);
+#define GST_TYPE_AUTOEXPOSURE_PROBE_FRAMES (gst_autoexposure_probe_frames_get_type ())
+GType gst_autoexposure_probe_frames_get_type (void);
+#define GST_TYPE_AUTOEXPOSURE_AUTOFOCUS (gst_autoexposure_autofocus_get_type ())
+GType gst_autoexposure_autofocus_get_type (void);
 
 GST_ELEMENT_REGISTER_DECLARE (autoexposure);
 

@@ -107,6 +107,12 @@ element_test = executable('test_autoexposure_element',
 test('test_autoexposure_element', element_test, env : test_env, suite : 'gst',
   timeout : 120, depends : gst_plugin)
 
+focus_element_test = executable('test_autoexposure_focus',
+  'gst/test_autoexposure_focus.cpp',
+  dependencies : [gstcheck_dep, gst_dep, gstae_dep, gtest_own_main_dep])
+test('test_autoexposure_focus', focus_element_test, env : test_env, suite : 'gst',
+  timeout : 300, depends : gst_plugin)
+
 detection_event_test = executable('test_detection_event',
   'gst/test_detection_event.cpp', dependencies : [gst_dep, gstae_dep, gtest_dep])
 test('test_detection_event', detection_event_test, env : test_env, suite : 'gst', timeout : 60)

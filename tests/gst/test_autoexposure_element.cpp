@@ -389,26 +389,45 @@ TEST_F (ElementTest, EveryOutputBufferHasTheSettingsMeta)
   gst_buffer_unref (out);
 }
 
-TEST_F (ElementTest, NotImplementedAlgorithmFailsAtStartWithAClearError)
+/* Every algorithm is implemented: particle-filter and sweep start like the others. */
+TEST_F (ElementTest, FocusDrivingAlgorithmsStart)
 {
-  GstElement *e = gst_element_factory_make ("autoexposure", NULL);
-  ASSERT_NE (e, nullptr);
-  g_object_set (e, "algorithm", 7 /* sweep */ , NULL);
-  GstBus *bus = gst_bus_new ();
-  gst_element_set_bus (e, bus);
-  EXPECT_EQ (gst_element_set_state (e, GST_STATE_PAUSED), GST_STATE_CHANGE_FAILURE);
-  GstMessage *m = gst_bus_pop_filtered (bus, GST_MESSAGE_ERROR);
-  ASSERT_NE (m, nullptr);
-  GError *err = nullptr;
-  gst_message_parse_error (m, &err, NULL);
-  EXPECT_NE (std::string (err->message).find ("sweep"), std::string::npos) << err->message;
-  EXPECT_NE (std::string (err->message).find ("not implemented"), std::string::npos);
-  g_error_free (err);
-  gst_message_unref (m);
-  gst_element_set_state (e, GST_STATE_NULL);
-  gst_element_set_bus (e, NULL);
-  gst_object_unref (bus);
-  gst_object_unref (e);
+  for (const char *name : {"particle-filter", "sweep"}) {
+    GstElement *e = gst_element_factory_make ("autoexposure", NULL);
+    ASSERT_NE (e, nullptr);
+    gst_util_set_object_arg (G_OBJECT (e), "algorithm", name);
+    GstBus *bus = gst_bus_new ();
+    gst_element_set_bus (e, bus);
+    EXPECT_NE (gst_element_set_state (e, GST_STATE_PAUSED), GST_STATE_CHANGE_FAILURE) << name;
+    EXPECT_EQ (gst_bus_pop_filtered (bus, GST_MESSAGE_ERROR), nullptr) << name;
+    gst_element_set_state (e, GST_STATE_NULL);
+    gst_element_set_bus (e, NULL);
+    gst_object_unref (bus);
+    gst_object_unref (e);
+  }
+}
+
+TEST_F (ElementTest, ProbeFramesAndAutofocusDefaults)
+{
+  gint probe_frames = -1, autofocus = -1;
+  g_object_get (h_->element, "probe-frames", &probe_frames, "autofocus", &autofocus, NULL);
+  GEnumClass *pk = G_ENUM_CLASS (g_type_class_ref (G_PARAM_SPEC_VALUE_TYPE (
+              g_object_class_find_property (G_OBJECT_GET_CLASS (h_->element), "probe-frames"))));
+  EXPECT_STREQ (g_enum_get_value (pk, probe_frames)->value_nick, "mark");
+  g_type_class_unref (pk);
+  GEnumClass *ak = G_ENUM_CLASS (g_type_class_ref (G_PARAM_SPEC_VALUE_TYPE (
+              g_object_class_find_property (G_OBJECT_GET_CLASS (h_->element), "autofocus"))));
+  EXPECT_STREQ (g_enum_get_value (ak, autofocus)->value_nick, "none");
+  g_type_class_unref (ak);
+  /* The contrast AF's tunables are accepted next to the inner algorithm's. */
+  gst_util_set_object_arg (G_OBJECT (h_->element), "autofocus", "contrast");
+  gst_util_set_object_arg (G_OBJECT (h_->element), "parameters",
+      "p,damping=0.5,af-min-step=0.02");
+  GstStructure *params = nullptr;
+  g_object_get (h_->element, "parameters", &params, NULL);
+  ASSERT_NE (params, nullptr) << "rejected: " << warnings_text ();
+  EXPECT_TRUE (gst_structure_has_field (params, "af-min-step"));
+  gst_structure_free (params);
 }
 
 TEST_F (ElementTest, SourceWithoutExposureWarnsOnceAndPassesThrough)
