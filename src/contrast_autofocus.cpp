@@ -6,7 +6,6 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "autoexposure/metrics/working_image.h"
 
 namespace autoexposure {
 
@@ -79,7 +78,7 @@ double ContrastAutofocus::focus_measure(const cv::Mat &luma01)
 	const double mean = cv::mean(luma01)[0];
 	if (!(mean > kDarkMean))
 		return 0.0;
-	cv::Mat gx, gy;
+	thread_local cv::Mat gx, gy; /* kept: fresh buffers per frame cost page faults */
 	cv::Sobel(luma01, gx, CV_32F, 1, 0, 3);
 	cv::Sobel(luma01, gy, CV_32F, 0, 1, 3);
 	const double tenengrad = (gx.dot(gx) + gy.dot(gy)) / static_cast<double>(luma01.total());
@@ -117,11 +116,10 @@ ControllerOutput ContrastAutofocus::process(const FrameContext &frame)
 		return o;
 	};
 
-	WorkingImage working;
 	if (!frame.image ||
-	    !make_working_image(metric_region(frame), static_cast<int>(working_width_), &working))
+	    !make_working_image(metric_region(frame), static_cast<int>(working_width_), &working_))
 		return answer(pending_ ? requested_focus_ : best_focus_, out.state);
-	const double measure = focus_measure(working.luma);
+	const double measure = focus_measure(working_.luma);
 	const double tol = match_tolerance_ * range;
 	const double taken = frame.taken_with.focus;
 

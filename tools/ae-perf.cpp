@@ -7,7 +7,10 @@
  *    the frame sizes, pixel formats and metering modes the element meets;
  *  - BM_Element/…: the whole element in a GstHarness, one buffer pushed per
  *    iteration, driving a small in-process camera so the controller really
- *    runs and the actuator really writes.
+ *    runs and the actuator really writes;
+ *  - BM_Controller/…: one controller's process() per frame at 1280×800;
+ *  - BM_Decision/…: one decision of the methods that spend several frames on
+ *    it (particle-filter, sweep; mean side by side), in ae-perf-decision.cpp.
  *
  * The plugin is loaded from the build tree unless GST_PLUGIN_PATH_1_0 (or
  * GST_PLUGIN_PATH) says otherwise; the system plugins are left out unless

@@ -8,6 +8,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "autoexposure/controller.h"
+#include "autoexposure/metrics/working_image.h"
 
 namespace autoexposure {
 
@@ -67,6 +68,7 @@ private:
 
 	std::unique_ptr<Controller> inner_;
 	std::string name_;
+	WorkingImage working_;
 	ExposureLimits limits_;
 	Mode mode_ = Mode::Start;
 	int searches_ = 0;

@@ -13,27 +13,40 @@ std::vector<double> sobel_gradient_histogram(const cv::Mat &luma01, int bins, do
 {
 	if (luma01.empty() || luma01.type() != CV_32FC1 || bins < 1 || !(full_scale > 0.0))
 		return {};
-	cv::Mat gx, gy;
+	/* Kept between calls: fresh 300 kB buffers per frame cost more in page
+	 * faults than the whole measure (measured 10× at 320×240 under load). */
+	thread_local cv::Mat gx, gy, mag;
 	cv::Sobel(luma01, gx, CV_32F, 1, 0, 3);
 	cv::Sobel(luma01, gy, CV_32F, 0, 1, 3);
+	cv::magnitude(gx, gy, mag);
 
-	std::vector<std::uint32_t> counts(static_cast<std::size_t>(bins), 0);
+	/* Four interleaved histograms: consecutive pixels of a smooth region hit
+	 * the same bin, and one counter would serialise on its increments. */
+	const std::size_t nb = static_cast<std::size_t>(bins);
+	std::vector<std::uint32_t> counts(4 * nb, 0);
 	const float scale = static_cast<float>(bins / full_scale);
-	const int last = bins - 1;
-	for (int y = 0; y < luma01.rows; y++) {
-		const float *px = gx.ptr<float>(y);
-		const float *py = gy.ptr<float>(y);
-		for (int x = 0; x < luma01.cols; x++) {
-			const float m = std::sqrt(px[x] * px[x] + py[x] * py[x]) * scale;
-			/* NaN and negatives (none from a magnitude) go to bin 0. */
-			const int b = m > 0.0f ? static_cast<int>(std::min(m, static_cast<float>(last))) : 0;
-			counts[static_cast<std::size_t>(b)]++;
+	const float last = static_cast<float>(bins - 1);
+	auto bin = [&](float m) {
+		const float v = m * scale;
+		/* NaN (and negatives, none from a magnitude) go to bin 0. */
+		return static_cast<std::size_t>(v > 0.0f ? std::min(v, last) : 0.0f);
+	};
+	for (int y = 0; y < mag.rows; y++) {
+		const float *m = mag.ptr<float>(y);
+		int x = 0;
+		for (; x + 4 <= mag.cols; x += 4) {
+			counts[bin(m[x])]++;
+			counts[nb + bin(m[x + 1])]++;
+			counts[2 * nb + bin(m[x + 2])]++;
+			counts[3 * nb + bin(m[x + 3])]++;
 		}
+		for (; x < mag.cols; x++)
+			counts[bin(m[x])]++;
 	}
 	const double n = static_cast<double>(luma01.total());
-	std::vector<double> hist(counts.size());
-	for (std::size_t k = 0; k < counts.size(); k++)
-		hist[k] = counts[k] / n;
+	std::vector<double> hist(nb);
+	for (std::size_t k = 0; k < nb; k++)
+		hist[k] = (counts[k] + counts[nb + k] + counts[2 * nb + k] + counts[3 * nb + k]) / n;
 	return hist;
 }
 
