@@ -28,7 +28,7 @@ ParticleFilterController::ParticleFilterController()
 	parameters_.add({"quality-temperature", 1e-4, 100.0, 0.05,
 			 "τ of the quality weight, bits of entropy of Sobel gradient"},
 			&quality_temperature_);
-	parameters_.add({"rescan-threshold", 0.0, 1.0, 0.3,
+	parameters_.add({"rescan-threshold", 0.0, 1.0, 0.1,
 			 "a full scan again when 1 − BC to the appearance model exceeds this (held "
 			 "frames, or every particle)"},
 			&rescan_threshold_);

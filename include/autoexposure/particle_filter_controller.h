@@ -69,7 +69,7 @@ private:
 	double bc_sigma_ = 0.2;
 	double alpha_ = 0.5;
 	double quality_temperature_ = 0.05;
-	double rescan_threshold_ = 0.3;
+	double rescan_threshold_ = 0.1;
 	double rescan_frames_ = 2.0;
 };
 

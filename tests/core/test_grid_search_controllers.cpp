@@ -201,3 +201,34 @@ TEST(ParticleFilterController, NoImageNoRequest)
 	SweepController fresh;
 	EXPECT_FALSE(fresh.process(f).has_request);
 }
+
+/* The light drops 16× at frame 300: held frames no longer look like the
+ * appearance model, a full scan follows and the exposure value rises. */
+TEST(ParticleFilterController, RescansWhenTheLightChanges)
+{
+	auto cam = camera();
+	sim::IlluminationScript light;
+	std::string error;
+	ASSERT_TRUE(sim::IlluminationScript::parse("step,frame=300,factor=0.0625", &light, &error))
+		<< error;
+	cam->renderer().set_illumination(light);
+	ParticleFilterController pf;
+	sim::LoopOptions o;
+	o.control_delay = 3;
+	o.frames = 700;
+	o.limits = loop_limits();
+	double ev_before = 0.0;
+	int rescan_frame = -1;
+	const std::vector<sim::LoopFrame> frames = sim::run_closed_loop(
+		*cam, pf, start_settings(), o,
+		[&](const FrameContext &f, const ControllerOutput &) {
+			if (f.frame == 299)
+				ev_before = exposure_value_us(pf.estimate());
+			if (rescan_frame < 0 && f.frame >= 300 && pf.scans() >= 2)
+				rescan_frame = static_cast<int>(f.frame);
+		});
+	ASSERT_GE(pf.scans(), 2) << "no re-scan after the light changed";
+	EXPECT_LT(rescan_frame, 300 + 260) << "the re-scan came late";
+	const double ev_after = exposure_value_us(pf.estimate());
+	EXPECT_GT(ev_after, 4.0 * ev_before) << ev_before << " -> " << ev_after;
+}
