@@ -14,24 +14,9 @@
 #include "autoexposure/contrast_autofocus.h"
 #include "autoexposure/sim/closed_loop.h"
 #include "autoexposure/sim/defocus_blur.h"
+#include "focus_loop_limits.h"
 
 using namespace autoexposure;
-
-namespace {
-
-ExposureLimits loop_limits()
-{
-	ExposureLimits l;
-	l.exposure_min_us = 20.0;
-	l.exposure_max_us = 33000.0;
-	l.gain_min_db = 0.0;
-	l.gain_max_db = 12.0;
-	l.focus_min = 0.0;
-	l.focus_max = 1.0;
-	return l;
-}
-
-} /* namespace */
 
 TEST(ContrastAutofocus, FocusMeasureFallsWithBlurNotWithExposure)
 {
@@ -67,7 +52,7 @@ TEST(ContrastAutofocus, MeanPlusAutofocusReachesSharpFocusAndTarget)
 	sim::LoopOptions o;
 	o.control_delay = 3;
 	o.frames = 200;
-	o.limits = loop_limits();
+	o.limits = focus_loop_limits();
 	ExposureSettings start;
 	start.exposure_us = 300.0;
 	start.focus = 0.05;
@@ -87,7 +72,7 @@ TEST(ContrastAutofocus, FocusNotDrivenPassesTheInnerThrough)
 {
 	std::string error;
 	auto c = with_contrast_autofocus(create_controller(Algorithm::Mean, &error));
-	ExposureLimits l = loop_limits();
+	ExposureLimits l = focus_loop_limits();
 	l.focus_min = l.focus_max = 0.3;
 	ExposureSettings start;
 	start.focus = 0.3;

@@ -17,6 +17,7 @@
 #include "autoexposure/particle_filter_controller.h"
 #include "autoexposure/sim/closed_loop.h"
 #include "autoexposure/sim/defocus_blur.h"
+#include "focus_loop_limits.h"
 #include "autoexposure/sweep_controller.h"
 
 using namespace autoexposure;
@@ -26,17 +27,6 @@ namespace {
 constexpr int kWidth = 320;
 constexpr int kHeight = 240;
 
-ExposureLimits loop_limits()
-{
-	ExposureLimits l;
-	l.exposure_min_us = 20.0;
-	l.exposure_max_us = 33000.0;
-	l.gain_min_db = 0.0;
-	l.gain_max_db = 12.0;
-	l.focus_min = 0.0;
-	l.focus_max = 1.0;
-	return l;
-}
 
 ExposureSettings start_settings()
 {
@@ -60,7 +50,7 @@ std::vector<sim::LoopFrame> run(Controller &c, int frames)
 	sim::LoopOptions o;
 	o.control_delay = 3;
 	o.frames = frames;
-	o.limits = loop_limits();
+	o.limits = focus_loop_limits();
 	return sim::run_closed_loop(*cam, c, start_settings(), o);
 }
 
@@ -119,7 +109,7 @@ TEST(ParticleFilterController, TracksExposureAndFocusWithFewProbes)
 	EXPECT_LE(pf.last_round_cells() * 5, 15 * 14);
 	EXPECT_NEAR(pf.estimate().focus, sim::kInFocusPosition, 1.5 / 13);
 	SweepController sweep;
-	sweep.configure(loop_limits(), start_settings());
+	sweep.configure(focus_loop_limits(), start_settings());
 	const double best = best_grid_entropy(sweep);
 	/* The frames held at the estimates (not probes) score near the grid's best, on average. */
 	int held = 0;
@@ -190,7 +180,7 @@ TEST(ParticleFilterController, LevelsAreParameters)
 TEST(ParticleFilterController, NoImageNoRequest)
 {
 	ParticleFilterController pf;
-	pf.configure(loop_limits(), start_settings());
+	pf.configure(focus_loop_limits(), start_settings());
 	FrameContext f;
 	const ControllerOutput out = pf.process(f);
 	EXPECT_FALSE(out.has_request);
@@ -216,7 +206,7 @@ TEST(ParticleFilterController, RescansWhenTheLightChanges)
 	sim::LoopOptions o;
 	o.control_delay = 3;
 	o.frames = 700;
-	o.limits = loop_limits();
+	o.limits = focus_loop_limits();
 	double ev_before = 0.0;
 	int rescan_frame = -1;
 	const std::vector<sim::LoopFrame> frames = sim::run_closed_loop(
