@@ -14,7 +14,7 @@ std::vector<double> sobel_gradient_histogram(const cv::Mat &luma01, int bins, do
 	if (luma01.empty() || luma01.type() != CV_32FC1 || bins < 1 || !(full_scale > 0.0))
 		return {};
 	/* Kept between calls: fresh 300 kB buffers per frame cost more in page
-	 * faults than the whole measure (measured 10× at 320×240 under load). */
+	 * faults than the whole measure (seen under load at 320×240). */
 	thread_local cv::Mat gx, gy, mag;
 	cv::Sobel(luma01, gx, CV_32F, 1, 0, 3);
 	cv::Sobel(luma01, gy, CV_32F, 0, 1, 3);
