@@ -77,6 +77,11 @@ core_tests = {
   'test_soft_percentile' : files('metrics/test_soft_percentile.cpp'),
   'test_image_entropy' : files('metrics/test_image_entropy.cpp'),
   'test_noise_estimate' : files('metrics/test_noise_estimate.cpp'),
+  'test_sobel_entropy' : files('metrics/test_sobel_entropy.cpp'),
+  'test_particle_filter' : files('core/test_particle_filter.cpp'),
+  'test_setting_grid' : files('core/test_setting_grid.cpp'),
+  'test_grid_search_controllers' : files('core/test_grid_search_controllers.cpp'),
+  'test_contrast_autofocus' : files('core/test_contrast_autofocus.cpp'),
 }
 
 foreach name, src : core_tests
@@ -93,6 +98,12 @@ element_test = executable('test_autoexposure_element',
   dependencies : [gstcheck_dep, gst_dep, gstae_dep, gtest_own_main_dep])
 test('test_autoexposure_element', element_test, env : test_env, suite : 'gst',
   timeout : 120, depends : gst_plugin)
+
+focus_element_test = executable('test_autoexposure_focus',
+  'gst/test_autoexposure_focus.cpp',
+  dependencies : [gstcheck_dep, gst_dep, gstae_dep, gtest_own_main_dep])
+test('test_autoexposure_focus', focus_element_test, env : test_env, suite : 'gst',
+  timeout : 300, depends : gst_plugin)
 
 detection_event_test = executable('test_detection_event',
   'gst/test_detection_event.cpp', dependencies : [gst_dep, gstae_dep, gtest_dep])
