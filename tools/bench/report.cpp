@@ -341,6 +341,132 @@ bool write_text(const fs::path &path, const std::string &text, std::string *erro
 
 } /* namespace */
 
+BarChart BarChart::from_table(const ResultTable &table, const std::string &case_key,
+			      const std::string &method_key, const std::string &value_key,
+			      const std::string &error_key)
+{
+	BarChart c;
+	struct Sum {
+		double value = 0.0, error = 0.0;
+		int values = 0, errors = 0;
+	};
+	std::vector<std::vector<Sum>> sums; /* [case][method] */
+	auto position = [](std::vector<std::string> *names, const std::string &name) {
+		const auto at = std::find(names->begin(), names->end(), name);
+		if (at != names->end())
+			return static_cast<std::size_t>(at - names->begin());
+		names->push_back(name);
+		return names->size() - 1;
+	};
+	for (std::size_t r = 0; r < table.rows(); r++) {
+		const double v = table.number(r, value_key);
+		if (std::isnan(v))
+			continue;
+		const std::size_t i = position(&c.cases, table.text(r, case_key));
+		const std::size_t j = position(&c.methods, table.text(r, method_key));
+		sums.resize(c.cases.size());
+		for (std::vector<Sum> &row : sums)
+			row.resize(c.methods.size());
+		Sum &s = sums[i][j];
+		s.value += v;
+		s.values++;
+		const double e = error_key.empty() ? std::nan("") : table.number(r, error_key);
+		if (!std::isnan(e)) {
+			s.error += e;
+			s.errors++;
+		}
+	}
+	for (const std::vector<Sum> &row : sums) {
+		std::vector<double> values, errors;
+		for (const Sum &s : row) {
+			values.push_back(s.values ? s.value / s.values : std::nan(""));
+			errors.push_back(s.errors ? s.error / s.errors : std::nan(""));
+		}
+		c.values.push_back(values);
+		if (!error_key.empty())
+			c.errors.push_back(errors);
+	}
+	return c;
+}
+
+bool write_bar_chart(const std::string &dir, const BarChart &chart, const Plotter &plotter,
+		     const std::vector<std::string> &colours, std::string *error)
+{
+	const bool with_errors = !chart.errors.empty();
+	bool shaped = !chart.name.empty() && chart.values.size() == chart.cases.size() &&
+		      (!with_errors || chart.errors.size() == chart.cases.size());
+	for (std::size_t i = 0; shaped && i < chart.cases.size(); i++)
+		shaped = chart.values[i].size() == chart.methods.size() &&
+			 (!with_errors || chart.errors[i].size() == chart.methods.size());
+	if (!shaped) {
+		*error = "bar chart '" + chart.name + "': no name, or values (and errors) not " +
+			 std::to_string(chart.cases.size()) + " cases × " +
+			 std::to_string(chart.methods.size()) + " methods";
+		return false;
+	}
+	const fs::path root(dir);
+	{
+		TextFile csv(root / (chart.name + ".csv"));
+		if (!csv.get())
+			return csv.close(error);
+		std::fprintf(csv.get(), "case");
+		for (const std::string &m : chart.methods) {
+			std::fprintf(csv.get(), ",%s", csv_quoted(m).c_str());
+			if (with_errors)
+				std::fprintf(csv.get(), ",%s", csv_quoted(m + " error").c_str());
+		}
+		std::fprintf(csv.get(), "\n");
+		for (std::size_t i = 0; i < chart.cases.size(); i++) {
+			std::fprintf(csv.get(), "%s", csv_quoted(chart.cases[i]).c_str());
+			for (std::size_t j = 0; j < chart.methods.size(); j++) {
+				std::fprintf(csv.get(), ",%s", csv_number(chart.values[i][j]).c_str());
+				if (with_errors) {
+					const double e = chart.errors[i][j];
+					std::fprintf(csv.get(), ",%s",
+						     csv_number(std::isnan(e) ? 0.0 : e).c_str());
+				}
+			}
+			std::fprintf(csv.get(), "\n");
+		}
+		if (!csv.close(error))
+			return false;
+	}
+
+	std::string gp = gp_preamble(plotter, chart.name + ".png", 1000, 600);
+	gp += "set title " + gp_quoted(chart.title) + "\n";
+	gp += "set ylabel " + gp_quoted(chart.y_label) + "\n";
+	gp += "set yrange [" + format("%g", chart.y_min) + ":" +
+	      (std::isnan(chart.y_max) ? std::string("*") : format("%g", chart.y_max)) + "]\n";
+	gp += "set style data histogram\n";
+	gp += with_errors ? "set style histogram errorbars gap 2 lw 1\n"
+			  : "set style histogram clustered gap 2\n";
+	gp += "set style fill solid 0.8 border -1\nset xtics rotate by -25\n";
+	gp += "set key outside right top\nset rmargin at screen 0.82\n";
+	const std::size_t per_method = with_errors ? 2 : 1;
+	std::string plot;
+	for (std::size_t j = 0; j < chart.methods.size(); j++) {
+		const std::size_t column = 2 + per_method * j;
+		std::string using_ = std::to_string(column);
+		if (with_errors)
+			using_ += ":" + std::to_string(column + 1);
+		const std::string c = j < colours.size() && !colours[j].empty()
+					      ? colours[j]
+					      : std::string(cycle(kColours, j));
+		plot += (j ? ", \\\n     ''" : "plot " + gp_quoted(chart.name + ".csv")) +
+			std::string(" using ") + using_ + (j ? "" : ":xtic(1)") + " lc rgb " +
+			gp_quoted(c) + " title " + gp_quoted(chart.methods[j]);
+	}
+	if (plot.empty()) /* no methods: the cases alone, on an empty plot */
+		plot = "plot " + gp_quoted(chart.name + ".csv") + " using (NaN):xtic(1) notitle";
+	gp += plot + "\n";
+	return write_text(root / (chart.name + ".gp"), gp, error);
+}
+
+void Report::add_chart(const BarChart &chart, const std::string &heading, const std::string &text)
+{
+	charts_.push_back({chart, heading, text});
+}
+
 bool Report::write(const std::string &dir, const ResultTable &table, const ReportContext &context,
 		   const Plotter &plotter, std::string *error) const
 {
@@ -573,70 +699,41 @@ bool Report::write(const std::string &dir, const ResultTable &table, const Repor
 		}
 	}
 
-	/* Paper 002's Fig. 11a: RANSAC survivors per scene and method. */
-	std::vector<const Scene *> tracked; /* scenes with motion */
-	for (const Scene &s : scenes_)
-		for (const RunEntry &r : s.runs)
-			if (!std::isnan(table.number(r.row, "klt_inliers_mean"))) {
-				tracked.push_back(&s);
-				break;
-			}
-	const bool have_klt = !tracked.empty();
-	if (have_klt) {
-		TextFile csv(root / "klt.csv");
-		if (!csv.get())
-			return csv.close(error);
-		std::fprintf(csv.get(), "scene");
-		for (const std::string &m : methods)
-			std::fprintf(csv.get(), ",%s,%s", csv_quoted(m + " inliers_mean").c_str(),
-				     csv_quoted(m + " inliers_sd").c_str());
-		std::fprintf(csv.get(), "\n");
-		for (const Scene *s : tracked) {
-			std::fprintf(csv.get(), "%s", csv_quoted(s->label).c_str());
-			for (const std::string &m : methods) {
-				double mean = 0.0, sd = 0.0;
-				int n = 0, n_sd = 0;
-				for (const RunEntry &r : s->runs) {
-					const double v = table.number(r.row, "klt_inliers_mean");
-					const double d = table.number(r.row, "klt_inliers_sd");
-					if (r.algorithm != m || std::isnan(v))
-						continue;
-					mean += v;
-					n++;
-					if (!std::isnan(d)) {
-						sd += d;
-						n_sd++;
-					}
-				}
-				/* sd 0 where every run had a single pair (converged one frame
-				 * before its end): gnuplot's histogram drops a row with an
-				 * empty cell, bar and all. */
-				std::fprintf(csv.get(), ",%s,%s",
-					     csv_number(n ? mean / n : std::nan("")).c_str(),
-					     csv_number(n_sd ? sd / n_sd : 0.0).c_str());
-			}
-			std::fprintf(csv.get(), "\n");
-		}
-		if (!csv.close(error))
+	/* Bar charts: paper 002's Fig. 11a (RANSAC survivors) where the camera
+	 * moved, the detection ratio where there was a tag, then those added. */
+	std::vector<ChartEntry> charts;
+	{
+		BarChart klt = BarChart::from_table(table, "scene", "algorithm", "klt_inliers_mean",
+						    "klt_inliers_sd");
+		klt.name = "klt";
+		klt.title = "KLT tracks that pass the RANSAC homography check (mean ± sd per frame "
+			    "pair of the converged part, mean of the starts)";
+		klt.y_label = "RANSAC inliers per frame pair";
+		if (!klt.cases.empty())
+			charts.push_back({klt, "Features tracked frame to frame",
+					  "RANSAC inliers per moving scene and method (paper 002 Fig. 11a)."});
+		BarChart detection =
+			BarChart::from_table(table, "scene", "algorithm", "detection_ratio");
+		detection.name = "detection";
+		detection.title = "AprilTag detection ratio (mean of the starts)";
+		detection.y_label = "frames with the tag found / frames with it in view";
+		detection.y_max = 1.0;
+		if (!detection.cases.empty())
+			charts.push_back({detection, "Detection ratio",
+					  "Per scene and method, the share of the frames with the tag "
+					  "wholly in view in which the detector found it."});
+	}
+	charts.insert(charts.end(), charts_.begin(), charts_.end());
+	for (const ChartEntry &c : charts) {
+		std::vector<std::string> chart_colours;
+		for (const std::string &m : c.chart.methods)
+			chart_colours.push_back(std::find(methods.begin(), methods.end(), m) !=
+							methods.end()
+						? colour(m)
+						: std::string());
+		if (!write_bar_chart(dir, c.chart, plotter, chart_colours, error))
 			return false;
-
-		std::string gp = gp_preamble(plotter, "klt.png", 1000, 600);
-		gp += "set title 'KLT tracks that pass the RANSAC homography check (mean ± sd per "
-		      "frame pair, converged part)'\n";
-		gp += "set ylabel 'RANSAC inliers per frame pair'\nset yrange [0:*]\n";
-		gp += "set style data histogram\nset style histogram errorbars gap 2 lw 1\n";
-		gp += "set style fill solid 0.8 border -1\nset xtics rotate by -25\n";
-		gp += "set key outside right top\nset rmargin at screen 0.82\n";
-		std::string plot;
-		for (std::size_t i = 0; i < methods.size(); i++)
-			plot += (i ? ", \\\n     ''" : "plot 'klt.csv'") + std::string(" using ") +
-				std::to_string(2 + 2 * i) + ":" + std::to_string(3 + 2 * i) +
-				(i ? "" : ":xtic(1)") + " lc rgb " + gp_quoted(colour(methods[i])) +
-				" title " + gp_quoted(methods[i]);
-		gp += plot + "\n";
-		if (!write_text(root / "klt.gp", gp, error))
-			return false;
-		scripts.push_back("klt");
+		scripts.push_back(c.chart.name);
 	}
 
 	/* Draw; a script that fails is reported, the rest still drawn. */
@@ -688,9 +785,11 @@ bool Report::write(const std::string &dir, const ResultTable &table, const Repor
 	std::fprintf(out, "## Runs\n\n");
 	if (context.tables)
 		context.tables(out);
-	if (have_klt) {
-		std::fprintf(out, "\n## Features tracked frame to frame\n\n");
-		figure(out, "klt", "RANSAC inliers per scene and method (paper 002 Fig. 11a)");
+	for (const ChartEntry &c : charts) {
+		std::fprintf(out, "\n## %s\n\n", c.heading.c_str());
+		if (!c.text.empty())
+			std::fprintf(out, "%s\n\n", c.text.c_str());
+		figure(out, c.chart.name, c.chart.title);
 	}
 	for (std::size_t i = 0; i < scenes_.size(); i++) {
 		const Scene &s = scenes_[i];
