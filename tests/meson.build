@@ -130,6 +130,12 @@ if get_option('tools') and opencv_bench_found and apriltag_dep.found()
   test('test_ae_bench', ae_bench_test,
     args : [ae_bench.full_path(), ae_make_stack.full_path()], env : test_env,
     suite : 'tools', timeout : 300, depends : [ae_bench, ae_make_stack])
+  # The report's bar-chart helper (tools/bench/report.h).
+  bench_report_test = executable('test_bench_report', 'tools/test_bench_report.cpp',
+    include_directories : include_directories('../tools'),
+    link_with : bench_lib,
+    dependencies : [core_dep, opencv_bench_dep, gtest_dep])
+  test('test_bench_report', bench_report_test, suite : 'tools')
 endif
 
 # The thesis' drone experiment on the simulator: AprilTag detections fed back (issue 4).

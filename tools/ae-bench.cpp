@@ -66,11 +66,19 @@ const Algorithm kAllAlgorithms[] = {
 	Algorithm::ParticleFilter, Algorithm::Sweep,
 };
 
+/* A --scene with the --target and --illumination in force for it. */
+struct SceneArg {
+	std::string spec;
+	std::string target;       /**< TargetScript spec: an AprilTag in the scene */
+	std::string illumination; /**< IlluminationScript spec */
+	std::string stack_mode;   /**< "", nearest or merge */
+};
+
 struct Options {
-	std::vector<std::string> scenes;
+	std::vector<SceneArg> scenes;
 	std::vector<Algorithm> algorithms;
 	std::vector<double> start_ratios{0.01, 100.0};
-	sim::SceneOptions scene_options; /* stack-mode of stack scenes */
+	std::string crf_file; /* merge mode's inverse response */
 	int frames = 60;
 	unsigned control_delay = 3;
 	std::uint32_t seed = 11;
@@ -81,8 +89,6 @@ struct Options {
 	std::string csv;
 	std::string md;
 	std::string trace;
-	std::string target;       /**< TargetScript spec: an AprilTag in the scene */
-	std::string illumination; /**< IlluminationScript spec */
 	std::vector<std::string> motions; /**< each scene runs under each; empty: none */
 	std::string report;
 };
@@ -97,9 +103,11 @@ void usage(FILE *out)
 		"  --scene SPEC             radiance file (.exr, .hdr, .pfm) or builtin:NAME;\n"
 		"                           repeat for several scenes (default builtin:default);\n"
 		"                           stack:DIR, stack-seq:DIR: an exposure stack, started\n"
-		"                           from its darkest and its brightest image\n"
+		"                           from its darkest and its brightest image, run still\n"
+		"                           (a stack-seq's own motion is tracked by KLT)\n"
 		"  --stack-mode M           nearest (default: the real images, the oracle over\n"
 		"                           them) or merge (their radiance map, camera model)\n"
+		"                           for the stack scenes after it (as --target)\n"
 		"  --crf-file SPEC          merge mode: the stack's inverse response (file or\n"
 		"                           builtin:NAME; default: recovered from the stack)\n"
 		"  --algorithms a,b,...     controllers (default: all the factory provides)\n"
@@ -118,8 +126,13 @@ void usage(FILE *out)
 		"  --target SPEC            an AprilTag in front of the scene (hdrsimsrc's\n"
 		"                           target syntax, e.g. tag,from=0.04,size=0.2,frames=200);\n"
 		"                           adds the detection ratio and the smallest detected\n"
-		"                           tag, the detections fed back to the controller\n"
-		"  --illumination SPEC      light over time (hdrsimsrc's illumination syntax)\n"
+		"                           tag, the detections fed back to the controller;\n"
+		"                           'none': no tag\n"
+		"  --illumination SPEC      light over time (hdrsimsrc's illumination syntax);\n"
+		"                           'none': constant\n"
+		"                           --target and --illumination apply to the --scene\n"
+		"                           options after them; given after the last --scene,\n"
+		"                           to every scene that has none\n"
 		"  --csv FILE               one row per run, every column\n"
 		"  --md FILE                markdown table (default: standard output)\n"
 		"  --trace FILE             one CSV row per frame of every run (settings,\n"
@@ -196,15 +209,26 @@ double percentile(std::vector<double> v, double p)
 }
 
 /*
- * What the camera looks at during a run: a scene, still or panned across.
- * Exposure stacks are a further field, applied in
- * make_camera().
+ * What the camera looks at during a run: a scene, still or panned across,
+ * with its tag and its light; applied in make_camera().
  */
 struct Scenario {
 	std::string label; /**< the scene column */
 	std::string spec;  /**< as given to --scene */
 	std::shared_ptr<const sim::SceneSource> source;
 	sim::MotionPath motion;
+	sim::TargetScript target;
+	sim::TargetPattern pattern;
+	sim::IlluminationScript illumination;
+	/** With a tag: the detector, whose boxes go back to the controller. */
+	std::shared_ptr<bench::DetectionMeasure> detection;
+
+	/** The view changes during a run: a pan, or a stack-seq's next instant. */
+	bool camera_moves(int frames) const
+	{
+		return motion != sim::MotionPath() ||
+		       (frames > 0 && source->instant(static_cast<std::uint64_t>(frames - 1)) != 0);
+	}
 };
 
 /* Where a run starts: R× the oracle, or an exposure stack's darkest and brightest image. */
@@ -285,19 +309,13 @@ std::vector<Column> time_columns()
 struct Bench {
 	const Options &o;
 	ExposureLimits limits;
-	std::vector<std::unique_ptr<RunMeasure>> measures;
-	sim::TargetScript target;
-	sim::TargetPattern pattern;
-	sim::IlluminationScript illumination;
-	const bench::DetectionMeasure *detection = nullptr; /* with a target */
+	std::vector<std::unique_ptr<RunMeasure>> measures; /* of every run */
+	bool detection = false; /* some scenario has a tag */
 	ResultTable table;
 	std::FILE *trace = nullptr; /* per-frame rows, when asked for */
 	bench::Report *report = nullptr; /* figures, when asked for */
 
-	Bench(const Options &options, const sim::TargetScript &target_script,
-	      const sim::TargetPattern &target_pattern, const sim::IlluminationScript &light,
-	      std::unique_ptr<bench::DetectionMeasure> detection_measure)
-		: o(options), target(target_script), pattern(target_pattern), illumination(light)
+	Bench(const Options &options, const std::vector<Scenario> &scenarios) : o(options)
 	{
 		/* A shutter wide enough for 100× of any oracle; gain up to the sweep's. */
 		limits.exposure_min_us = 0.1;
@@ -306,13 +324,14 @@ struct Bench {
 		limits.gain_max_db = *std::max_element(o.sweep.gains_db.begin(), o.sweep.gains_db.end());
 		measures.push_back(std::make_unique<bench::FeatureMeasure>(o.feature_frames));
 		measures.push_back(std::make_unique<bench::TrackingMeasure>());
-		if (detection_measure) {
-			detection = detection_measure.get();
-			measures.push_back(std::move(detection_measure));
-		}
 		table.add_columns(run_columns());
 		for (const auto &m : measures)
 			table.add_columns(m->columns());
+		for (const Scenario &s : scenarios)
+			if (s.detection && !detection) {
+				detection = true;
+				table.add_columns(s.detection->columns());
+			}
 		table.add_columns(time_columns());
 	}
 
@@ -367,8 +386,8 @@ void Bench::write_markdown(std::FILE *out) const
 sim::SimulatedCamera Bench::make_camera(const Scenario &scenario) const
 {
 	sim::SimulatedCamera camera(scenario.source, o.width, o.height, o.seed);
-	camera.renderer().set_target(target, pattern);
-	camera.renderer().set_illumination(illumination);
+	camera.renderer().set_target(scenario.target, scenario.pattern);
+	camera.renderer().set_illumination(scenario.illumination);
 	camera.renderer().set_motion(scenario.motion);
 	return camera;
 }
@@ -377,12 +396,25 @@ void Bench::run_scenario(const Scenario &scenario)
 {
 	const std::string &label = scenario.label;
 	sim::SimulatedCamera camera = make_camera(scenario);
+	std::vector<RunMeasure *> run_measures; /* this scenario's */
+	for (const auto &m : measures)
+		run_measures.push_back(m.get());
+	if (scenario.detection)
+		run_measures.push_back(scenario.detection.get());
+	const bool moves = scenario.camera_moves(o.frames);
 	for (Algorithm algorithm : o.algorithms) {
+		/* Without a tag detection-focus is its fallback, mean metering:
+		 * its runs would repeat mean's. */
+		if (algorithm == Algorithm::DetectionFocus && !scenario.detection) {
+			std::fprintf(stderr, "ae-bench: %s: no tag, detection-focus not run\n",
+				     label.c_str());
+			continue;
+		}
 		std::vector<sim::Oracle> probes;
 		const sim::Oracle oracle = sim::find_oracle(camera, algorithm, limits, o.sweep, 0,
 							    report ? &probes : nullptr);
 		const ImageView &oracle_frame = camera.take(0, oracle.settings);
-		for (const auto &m : measures)
+		for (RunMeasure *m : run_measures)
 			m->oracle_frame(oracle_frame);
 		if (report)
 			report->add_oracle(label, algorithm_name(algorithm), oracle, probes,
@@ -398,13 +430,13 @@ void Bench::run_scenario(const Scenario &scenario)
 			loop.control_delay = o.control_delay;
 			loop.frames = o.frames;
 			loop.limits = limits;
-			loop.targets = detection ? detection->targets() : nullptr;
-			for (const auto &m : measures)
-				m->begin_run({o.frames, scenario.motion != sim::MotionPath()});
+			loop.targets = scenario.detection ? scenario.detection->targets() : nullptr;
+			for (RunMeasure *m : run_measures)
+				m->begin_run({o.frames, moves});
 			const std::vector<sim::LoopFrame> frames = sim::run_closed_loop(
 				camera, *ctrl, start, loop,
 				[&](const FrameContext &f, const ControllerOutput &out) {
-					for (const auto &m : measures)
+					for (RunMeasure *m : run_measures)
 						m->observe(f, out);
 				});
 
@@ -424,7 +456,7 @@ void Bench::run_scenario(const Scenario &scenario)
 			}
 			const bool meets = c.converged >= 0 && c.converged <= kConvergeWithin &&
 					   c.oscillation <= kTolerance;
-			for (const auto &m : measures)
+			for (RunMeasure *m : run_measures)
 				m->end_run({o.frames, c.converged, criterion.final_frames});
 
 			table.begin_row();
@@ -449,7 +481,7 @@ void Bench::run_scenario(const Scenario &scenario)
 			table.set("final_exposure_us", frames.back().taken_with.exposure_us);
 			table.set("final_gain_db", frames.back().taken_with.gain_db);
 			table.set("mean_brightness", mean);
-			for (const auto &m : measures)
+			for (RunMeasure *m : run_measures)
 				m->fill(&table);
 			table.set("process_median_us", median(times));
 			table.set("process_p90_us", percentile(times, 0.9));
@@ -479,6 +511,10 @@ int main(int argc, char **argv)
 		usage(stderr);
 		return kExitUsage;
 	};
+	/* The --target and --illumination for the next --scene, and how many
+	 * scenes there were when they were given (trailing ones: every scene). */
+	std::string target_now, illumination_now, stack_mode_now;
+	std::size_t target_at = 0, illumination_at = 0, stack_mode_at = 0;
 	/* --quick first, so that options given with it override its values. */
 	for (int i = 1; i < argc; i++)
 		if (std::string(argv[i]) == "--quick")
@@ -505,7 +541,7 @@ int main(int argc, char **argv)
 		};
 		bool ok = true;
 		if (arg == "--scene") {
-			o.scenes.push_back(v);
+			o.scenes.push_back({v, target_now, illumination_now, stack_mode_now});
 		} else if (arg == "--algorithms") {
 			o.algorithms.clear();
 			for (const std::string &name : split_list(v)) {
@@ -519,10 +555,10 @@ int main(int argc, char **argv)
 			}
 		} else if (arg == "--stack-mode") {
 			ok = v == "nearest" || v == "merge";
-			o.scene_options.stack_mode =
-				v == "merge" ? sim::StackMode::Merge : sim::StackMode::Nearest;
+			stack_mode_now = v;
+			stack_mode_at = o.scenes.size();
 		} else if (arg == "--crf-file") {
-			o.scene_options.stack_response = v;
+			o.crf_file = v;
 		} else if (arg == "--start-exposure-ratio") {
 			ok = parse_double_list(v, 1e-6, 1e6, &o.start_ratios);
 		} else if (arg == "--frames") {
@@ -550,9 +586,24 @@ int main(int argc, char **argv)
 		} else if (arg == "--trace") {
 			o.trace = v;
 		} else if (arg == "--target") {
-			o.target = v;
+			sim::TargetScript target;
+			sim::TargetPattern pattern;
+			std::string error;
+			target_now = v == "none" ? "" : v;
+			target_at = o.scenes.size();
+			if (!target_now.empty() &&
+			    (!sim::TargetScript::parse(target_now, &target, &error) ||
+			     (target.active() &&
+			      !tags::apriltag_pattern(target.family(), target.id(), &pattern, &error))))
+				return bad("bad --target: " + error);
 		} else if (arg == "--illumination") {
-			o.illumination = v;
+			sim::IlluminationScript light;
+			std::string error;
+			illumination_now = v == "none" ? "" : v;
+			illumination_at = o.scenes.size();
+			if (!illumination_now.empty() &&
+			    !sim::IlluminationScript::parse(illumination_now, &light, &error))
+				return bad("bad --illumination: " + error);
 		} else if (arg == "--motion") {
 			sim::MotionPath motion;
 			std::string error;
@@ -567,8 +618,17 @@ int main(int argc, char **argv)
 		if (!ok)
 			return bad("bad value '" + v + "' for " + arg);
 	}
+	const std::size_t scenes_given = o.scenes.size();
 	if (o.scenes.empty())
-		o.scenes.push_back("builtin:default");
+		o.scenes.push_back({"builtin:default", "", "", ""});
+	for (SceneArg &scene : o.scenes) {
+		if (scene.target.empty() && target_at == scenes_given)
+			scene.target = target_now;
+		if (scene.illumination.empty() && illumination_at == scenes_given)
+			scene.illumination = illumination_now;
+		if (scene.stack_mode.empty() && stack_mode_at == scenes_given)
+			scene.stack_mode = stack_mode_now;
+	}
 	if (o.motions.empty())
 		o.motions.push_back("none");
 	if (o.algorithms.empty())
@@ -579,48 +639,67 @@ int main(int argc, char **argv)
 
 	/* Every scene opens before any run, so a typo costs no benchmark time. */
 	std::vector<Scenario> scenarios;
-	for (const std::string &spec : o.scenes) {
+	for (const SceneArg &arg : o.scenes) {
 		std::string error;
-		std::shared_ptr<const sim::SceneSource> s = sim::SceneSource::open(spec, &error,
-									       o.scene_options);
+		sim::SceneOptions scene_options;
+		scene_options.stack_mode =
+			arg.stack_mode == "merge" ? sim::StackMode::Merge : sim::StackMode::Nearest;
+		scene_options.stack_response = o.crf_file;
+		std::shared_ptr<const sim::SceneSource> s =
+			sim::SceneSource::open(arg.spec, &error, scene_options);
 		if (!s) {
-			std::fprintf(stderr, "ae-bench: cannot open scene '%s': %s\n", spec.c_str(),
+			std::fprintf(stderr, "ae-bench: cannot open scene '%s': %s\n", arg.spec.c_str(),
 				     error.c_str());
 			return kExitFailure;
 		}
+		Scenario base{scene_label(arg.spec), arg.spec, s, {}, {}, {}, {}, nullptr};
+		const bool stack = arg.spec.rfind("stack", 0) == 0 &&
+				   dynamic_cast<const sim::StackScene *>(s.get());
+		if (stack) /* one run can have both modes of one stack */
+			base.label += arg.stack_mode == "merge" ? " merge" : " nearest";
+		/* Parsed with the options already. */
+		if (!arg.target.empty()) {
+			sim::TargetScript::parse(arg.target, &base.target, &error);
+			if (base.target.active()) {
+				tags::apriltag_pattern(base.target.family(), base.target.id(),
+						       &base.pattern, &error);
+				base.detection = bench::DetectionMeasure::create(base.target,
+										 base.pattern, &error);
+				if (!base.detection)
+					return bad("bad --target: " + error);
+				base.label += " tag";
+			}
+		}
+		if (!arg.illumination.empty()) {
+			sim::IlluminationScript::parse(arg.illumination, &base.illumination, &error);
+			base.label += " " + arg.illumination.substr(0, arg.illumination.find(','));
+		}
+		/* Real images do not pan, and a stack-seq moves by itself. */
+		const bool real_images = !s->captured_settings(0).empty();
+		const bool still_only = arg.spec.rfind("stack-seq:", 0) == 0 || real_images;
+		if (real_images && base.detection)
+			return bad("--target on " + arg.spec + ": its images are real (nearest "
+				   "mode), no tag is drawn in them");
 		for (const std::string &m : o.motions) {
 			sim::MotionPath motion;
 			sim::MotionPath::parse(m, &motion, &error); /* checked with the options */
+			if (still_only && motion != sim::MotionPath()) {
+				std::fprintf(stderr, "ae-bench: %s: real images, run still only (not %s)\n",
+					     arg.spec.c_str(), m.c_str());
+				continue;
+			}
 			/* "Desk pan speed=3": the label says which motion, without commas. */
-			std::string label = scene_label(spec);
+			Scenario scenario = base;
 			if (motion != sim::MotionPath())
-				label += " " + m;
-			std::replace(label.begin(), label.end(), ',', ' ');
-			scenarios.push_back({label, spec, s, motion});
-		}
-	}
-
-	sim::TargetScript target;
-	sim::TargetPattern pattern;
-	sim::IlluminationScript illumination;
-	std::unique_ptr<bench::DetectionMeasure> detection;
-	{
-		std::string error;
-		if (!o.illumination.empty() &&
-		    !sim::IlluminationScript::parse(o.illumination, &illumination, &error))
-			return bad("bad --illumination: " + error);
-		if (!o.target.empty()) {
-			if (!sim::TargetScript::parse(o.target, &target, &error))
-				return bad("bad --target: " + error);
-			if (target.active() &&
-			    (!tags::apriltag_pattern(target.family(), target.id(), &pattern, &error) ||
-			     !(detection = bench::DetectionMeasure::create(target, pattern, &error))))
-				return bad("bad --target: " + error);
+				scenario.label += " " + m;
+			std::replace(scenario.label.begin(), scenario.label.end(), ',', ' ');
+			scenario.motion = motion;
+			scenarios.push_back(scenario);
 		}
 	}
 
 	const auto t0 = std::chrono::steady_clock::now();
-	Bench bench(o, target, pattern, illumination, std::move(detection));
+	Bench bench(o, scenarios);
 	bench::Report report;
 	if (!o.report.empty())
 		bench.report = &report;

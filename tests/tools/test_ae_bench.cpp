@@ -6,9 +6,11 @@
  * loop reached, features are found and times measured; two runs with the
  * same seed agree on everything but the times; bad arguments and missing
  * scenes fail with a readable message; a real HDR scene runs when the
- * shared data is there; an exposure stack runs in nearest mode. Under pan
- * motion the KLT columns are filled and consistent; --report writes
- * report.md whose every figure is a PNG OpenCV decodes, and without gnuplot
+ * shared data is there; an exposure stack runs in nearest mode, a bad one
+ * fails with the loader's reason. Under pan motion and on a stack-seq the
+ * KLT columns are filled and consistent; --report (quick: under 60 s)
+ * writes report.md whose every figure, the KLT and detection-ratio bars
+ * among them, is a PNG OpenCV decodes, and without gnuplot
  * (AE_BENCH_GNUPLOT naming a program that does not exist) the CSV, the
  * scripts and how to plot them.
  */
@@ -18,9 +20,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <regex>
@@ -350,7 +354,7 @@ TEST(AeBench, ExposureStackInNearestMode)
 	ASSERT_EQ(csv.rows.size(), 4u) << "2 algorithms × (darkest, brightest)";
 	for (std::size_t i = 0; i < csv.rows.size(); i++) {
 		SCOPED_TRACE("row " + std::to_string(i + 1));
-		EXPECT_EQ(csv.text(i, "scene"), "stack");
+		EXPECT_EQ(csv.text(i, "scene"), "stack nearest");
 		EXPECT_EQ(csv.text(i, "start_label"), i % 2 ? "brightest" : "darkest");
 		/* start_ratio: the start image over the oracle's, 100 µs or 204.8 ms. */
 		const double start_us = (i % 2 ? 204800.0 : 100.0);
@@ -398,6 +402,21 @@ void expect_valid_png(const std::string &path)
 	ASSERT_FALSE(image.empty()) << "OpenCV cannot decode it";
 	EXPECT_GT(image.cols, 0);
 	EXPECT_GT(image.rows, 0);
+}
+
+/* Every gnuplot script of a report drew its PNG, and that PNG is valid. */
+void expect_every_script_drawn(const std::string &report)
+{
+	int scripts = 0;
+	for (const auto &entry : std::filesystem::directory_iterator(report)) {
+		if (entry.path().extension() != ".gp")
+			continue;
+		scripts++;
+		std::filesystem::path png = entry.path();
+		png.replace_extension(".png");
+		expect_valid_png(png.string());
+	}
+	EXPECT_GT(scripts, 0) << "no gnuplot scripts in " << report;
 }
 
 bool have_gnuplot()
@@ -465,8 +484,13 @@ TEST(AeBench, ReportFiguresAreValidPngs)
 		GTEST_SKIP() << "gnuplot is not installed (scripts/setup.sh installs gnuplot-nox)";
 	const std::string dir = temp_dir();
 	ASSERT_FALSE(dir.empty());
+	const auto t0 = std::chrono::steady_clock::now();
 	const Result r = run_bench(pan_args(dir), dir);
+	const double seconds =
+		std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 	ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+	/* Issue 7: quick mode, report and all, under 60 s on 2 cores (5–10 s loaded). */
+	EXPECT_LT(seconds, 60.0);
 	const std::string md = read_file(dir + "/report/report.md");
 	ASSERT_FALSE(md.empty());
 	EXPECT_EQ(md.find("No plots"), std::string::npos) << md;
@@ -486,6 +510,7 @@ TEST(AeBench, ReportFiguresAreValidPngs)
 		EXPECT_EQ(f.find('/'), std::string::npos) << f << ": not beside report.md";
 		expect_valid_png(dir + "/report/" + f);
 	}
+	expect_every_script_drawn(dir + "/report");
 	/* The tables are there: a row per run. */
 	EXPECT_NE(md.find("| builtin pan speed=3 | gamma-linear | 100× |"), std::string::npos) << md;
 }
@@ -521,6 +546,158 @@ TEST(AeBench, ReportWithoutGnuplotWritesCsvAndSaysHowToPlot)
 	EXPECT_EQ(figures.size(), 2u) << md;
 	for (const std::string &f : figures)
 		expect_valid_png(report + f);
+}
+
+/* Renders a stack with ae-make-stack (--sequence N: a stack-seq) into @p out. */
+bool make_stack(const std::string &out, const std::string &extra)
+{
+	const std::string make = shell_quoted(g_ae_make_stack) + " --scene builtin:default --out " +
+				 shell_quoted(out) + " --width 320 --height 240" + extra +
+				 " >/dev/null 2>&1";
+	return std::system(make.c_str()) == 0;
+}
+
+/*
+ * KLT on a stack-seq: a bracketed pan rendered by ae-make-stack, replayed in
+ * nearest mode, is tracked frame to frame like a panned radiance scene
+ * (paper 002's Fig. 11a on real-image sequences); it runs still only (its
+ * sub-folders are the motion), and the report draws its KLT bars.
+ */
+TEST(AeBench, StackSequenceIsTrackedFrameToFrame)
+{
+	if (g_ae_make_stack.empty())
+		GTEST_SKIP() << "no ae-make-stack given";
+	const std::string dir = temp_dir();
+	ASSERT_FALSE(dir.empty());
+	ASSERT_TRUE(make_stack(dir + "/seq", " --exposures 0.0005,0.001,0.002,0.004,0.008,0.016,"
+					     "0.032,0.064 --sequence 12 --motion pan,speed=4"));
+	const Result r = run_bench({"--quick", "--scene", "stack-seq:" + dir + "/seq", "--frames",
+				    "12", "--algorithms", "mean,gamma-linear", "--motion", "none",
+				    "--motion", "pan,speed=3", "--csv", dir + "/bench.csv",
+				    "--report", dir + "/report"},
+				   dir, "AE_BENCH_GNUPLOT=none");
+	ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+	EXPECT_NE(r.stderr_text.find("run still only (not pan,speed=3)"), std::string::npos)
+		<< r.stderr_text;
+	const Csv csv = read_csv(dir + "/bench.csv");
+	ASSERT_EQ(csv.rows.size(), 4u) << "2 algorithms × (darkest, brightest), no pan";
+	for (std::size_t i = 0; i < csv.rows.size(); i++) {
+		SCOPED_TRACE(csv.text(i, "algorithm") + " from " + csv.text(i, "start_label"));
+		EXPECT_EQ(csv.text(i, "scene"), "seq nearest");
+		const std::string window = csv.text(i, "klt_window");
+		EXPECT_TRUE(window == "converged" || window == "final") << window;
+		const double tracked = csv.number(i, "klt_tracked_mean");
+		const double inliers = csv.number(i, "klt_inliers_mean");
+		EXPECT_GE(csv.number(i, "klt_pairs"), 1.0);
+		EXPECT_LE(csv.number(i, "klt_pairs"), 11.0) << "12 frames, 11 pairs";
+		EXPECT_GT(inliers, 10.0) << "the room's corners, followed across the sub-folders";
+		EXPECT_LE(inliers, tracked);
+	}
+	/* The bars, from the same numbers: the mean of the two starts per method. */
+	const Csv klt = read_csv(dir + "/report/klt.csv");
+	ASSERT_EQ(klt.rows.size(), 1u);
+	EXPECT_EQ(klt.text(0, "case"), "seq nearest");
+	for (const char *method : {"mean", "gamma-linear"}) {
+		double sum = 0.0;
+		for (std::size_t i = 0; i < csv.rows.size(); i++)
+			if (csv.text(i, "algorithm") == method)
+				sum += csv.number(i, "klt_inliers_mean");
+		EXPECT_NEAR(klt.number(0, method), sum / 2.0, 1e-4 * sum) << method;
+	}
+	std::system(("rm -rf " + shell_quoted(dir)).c_str());
+}
+
+/*
+ * A stack the loader refuses stops ae-bench before any run with the
+ * loader's reason (the cases themselves are test_exposure_stack's).
+ */
+TEST(AeBench, BadStackFailsWithTheLoadersReason)
+{
+	if (g_ae_make_stack.empty())
+		GTEST_SKIP() << "no ae-make-stack given";
+	const std::string dir = temp_dir();
+	ASSERT_FALSE(dir.empty());
+	ASSERT_TRUE(make_stack(dir + "/stack", " --exposures 0.001,0.004"));
+	{
+		std::ofstream list(dir + "/stack/exposures.txt");
+		list << "image00.png 0.001\nimage01.png 0.001\n";
+	}
+	const Result dup = run_bench({"--quick", "--scene", "stack:" + dir + "/stack"}, dir);
+	EXPECT_EQ(dup.exit_code, 1);
+	EXPECT_NE(dup.stderr_text.find("cannot open scene 'stack:" + dir + "/stack'"),
+		  std::string::npos)
+		<< dup.stderr_text;
+	EXPECT_NE(dup.stderr_text.find("equals that of image00.png"), std::string::npos)
+		<< dup.stderr_text;
+	EXPECT_EQ(dup.stderr_text.find("converged"), std::string::npos) << "a run started";
+
+	const Result empty = run_bench({"--quick", "--scene", "stack-seq:" + dir + "/stack"}, dir);
+	EXPECT_EQ(empty.exit_code, 1);
+	EXPECT_NE(empty.stderr_text.find("no numbered sub-folders"), std::string::npos)
+		<< empty.stderr_text;
+
+	/* A tag cannot be drawn into real images. */
+	{
+		std::ofstream list(dir + "/stack/exposures.txt");
+		list << "image00.png 0.001\nimage01.png 0.004\n";
+	}
+	const Result tag = run_bench({"--quick", "--target", "tag,size=0.4", "--scene",
+				      "stack:" + dir + "/stack"},
+				     dir);
+	EXPECT_EQ(tag.exit_code, 2);
+	EXPECT_NE(tag.stderr_text.find("no tag is drawn"), std::string::npos) << tag.stderr_text;
+	std::system(("rm -rf " + shell_quoted(dir)).c_str());
+}
+
+/*
+ * --target applies to the scenes after it: the tagged scene is a case of
+ * its own, detection-focus runs only there, and the report draws the
+ * detection ratio per case and method from the runs' own column.
+ */
+TEST(AeBench, ReportDrawsTheDetectionRatio)
+{
+	if (!have_gnuplot())
+		GTEST_SKIP() << "gnuplot is not installed (scripts/setup.sh installs gnuplot-nox)";
+	const std::string dir = temp_dir();
+	ASSERT_FALSE(dir.empty());
+	const Result r = run_bench({"--quick", "--frames", "20", "--algorithms",
+				    "mean,detection-focus", "--scene", "builtin:default",
+				    "--target", "tag,size=0.4", "--scene", "builtin:default",
+				    "--csv", dir + "/bench.csv", "--report", dir + "/report"},
+				   dir);
+	ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+	const Csv csv = read_csv(dir + "/bench.csv");
+	ASSERT_EQ(csv.rows.size(), 6u) << "builtin: mean; builtin tag: both; 2 starts each";
+	std::map<std::string, double> sum;
+	for (std::size_t i = 0; i < csv.rows.size(); i++) {
+		SCOPED_TRACE(csv.text(i, "scene") + " " + csv.text(i, "algorithm"));
+		const bool tagged = csv.text(i, "scene") == "builtin tag";
+		EXPECT_TRUE(tagged || csv.text(i, "scene") == "builtin");
+		EXPECT_TRUE(tagged || csv.text(i, "algorithm") == "mean");
+		EXPECT_EQ(std::isnan(csv.number(i, "detection_ratio")), !tagged);
+		if (tagged)
+			sum[csv.text(i, "algorithm")] += csv.number(i, "detection_ratio");
+	}
+	const Csv chart = read_csv(dir + "/report/detection.csv");
+	ASSERT_EQ(chart.rows.size(), 1u) << "only the tagged scene is a case";
+	EXPECT_EQ(chart.text(0, "case"), "builtin tag");
+	for (const char *method : {"mean", "detection-focus"})
+		EXPECT_NEAR(chart.number(0, method), sum[method] / 2.0, 1e-5) << method;
+
+	const std::string md = read_file(dir + "/report/report.md");
+	const std::vector<std::string> figures = figures_of(md);
+	for (const char *expected : {"detection.png", "builtin_tag-trace.png", "builtin-trace.png"})
+		EXPECT_NE(std::find(figures.begin(), figures.end(), expected), figures.end())
+			<< expected << " not in report.md";
+	for (const std::string &f : figures)
+		expect_valid_png(dir + "/report/" + f);
+	expect_every_script_drawn(dir + "/report");
+	const std::string gp = read_file(dir + "/report/detection.gp");
+	EXPECT_NE(gp.find("set ylabel 'frames with the tag found / frames with it in view'"),
+		  std::string::npos)
+		<< gp;
+	EXPECT_NE(gp.find("set yrange [0:1]"), std::string::npos) << gp;
+	EXPECT_NE(gp.find("title 'detection-focus'"), std::string::npos) << gp;
 }
 
 } /* namespace */
