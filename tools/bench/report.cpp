@@ -37,6 +37,7 @@ const char *const kColours[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7",
 				"#E69F00", "#56B4E9", "#000000", "#F0E442"};
 /* gnuplot dash types and point types per start ratio, in order of first use. */
 const int kDashTypes[] = {1, 2, 3, 4, 5};
+const char *const kDashNames[] = {"solid", "dashed", "dotted", "dash-dot", "dash-dot-dot"};
 const int kSettledPoints[] = {9, 11, 5, 13, 3};
 
 template <typename T, std::size_t N> const T &cycle(const T (&a)[N], std::size_t i)
@@ -485,32 +486,30 @@ bool Report::write(const std::string &dir, const ResultTable &table, const Repor
 		const auto at = std::find(methods.begin(), methods.end(), algorithm);
 		return std::string(cycle(kColours, static_cast<std::size_t>(at - methods.begin())));
 	};
-	/* Start labels in order of first use, for dash and point types. */
-	std::vector<std::string> starts;
-	for (const Scene &s : scenes_)
-		for (const RunEntry &r : s.runs) {
-			const std::string label = table.text(r.row, "start_label");
-			if (std::find(starts.begin(), starts.end(), label) == starts.end())
-				starts.push_back(label);
-		}
-	auto start_index = [&](const RunEntry &r) {
-		const std::string label = table.text(r.row, "start_label");
-		return static_cast<std::size_t>(std::find(starts.begin(), starts.end(), label) -
-						starts.begin());
-	};
-	std::string start_styles;
-	for (std::size_t i = 0; i < starts.size(); i++)
-		start_styles += (i ? ", " : "") + std::string(cycle(kDashTypes, i) == 1 ? "solid"
-							      : cycle(kDashTypes, i) == 2 ? "dashed"
-											 : "dotted") +
-				": from " + starts[i];
-
 	std::vector<std::string> scripts; /* gnuplot scripts, in drawing order */
 	std::vector<SceneFiles> files;
 	std::set<std::string> used;
 	for (const Scene &s : scenes_) {
 		const SceneFiles f{file_stem(s.label, &used)};
 		files.push_back(f);
+
+		/* This scene's start labels in order of first use, for dash and
+		 * point types and the sheet's rows (a stack's differ from R×'s). */
+		std::vector<std::string> starts;
+		for (const RunEntry &r : s.runs) {
+			const std::string label = table.text(r.row, "start_label");
+			if (std::find(starts.begin(), starts.end(), label) == starts.end())
+				starts.push_back(label);
+		}
+		auto start_index = [&](const RunEntry &r) {
+			const std::string label = table.text(r.row, "start_label");
+			return static_cast<std::size_t>(
+				std::find(starts.begin(), starts.end(), label) - starts.begin());
+		};
+		std::string start_styles;
+		for (std::size_t i = 0; i < starts.size(); i++)
+			start_styles += (i ? ", " : "") + std::string(cycle(kDashNames, i)) + ": from " +
+					starts[i];
 
 		/* Exposure and metric / oracle per frame: frame, then two columns a run. */
 		{
@@ -677,7 +676,7 @@ bool Report::write(const std::string &dir, const ResultTable &table, const Repor
 			for (int c = 0; c < cols; c++) {
 				const OracleEntry &o = s.oracles[static_cast<std::size_t>(c)];
 				place(o.tile, 0, c, o.algorithm,
-				      "oracle " + format("%.0f us", o.oracle.settings.exposure_us) +
+				      "oracle " + format("%.3g ms", o.oracle.settings.exposure_us / 1000.0) +
 					      format(" %.0f dB", o.oracle.settings.gain_db));
 			}
 			for (const RunEntry &r : s.runs) {
@@ -689,7 +688,7 @@ bool Report::write(const std::string &dir, const ResultTable &table, const Repor
 					continue;
 				place(r.tile, 1 + static_cast<int>(start_index(r)), c, r.algorithm,
 				      "from " + table.text(r.row, "start_label") + ": " +
-					      format("%.0f us", r.settled_exposure_us));
+					      format("%.3g ms", r.settled_exposure_us / 1000.0));
 			}
 			if (!cv::imwrite((root / f.frames()).string(), sheet,
 					 {cv::IMWRITE_PNG_COMPRESSION, 9})) {
