@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "autoexposure/metrics/soft_percentile.h"
+#include "vector_clones.h"
 
 namespace autoexposure {
 
@@ -49,6 +50,74 @@ void squared_magnitude(const cv::Mat &gx, const cv::Mat &gy, std::vector<float> 
 	}
 }
 
+/* The counting loops want the vectoriser (see vector_clones.h): about 60 µs
+ * for a 1280×800 GRAY8 frame instead of 480 µs. */
+#if defined(__GNUC__) && !defined(__clang__)
+#define AE_VECTORISE AE_VECTOR_CLONES __attribute__((optimize("tree-vectorize", "vect-cost-model=dynamic")))
+#else
+#define AE_VECTORISE AE_VECTOR_CLONES
+#endif
+
+/* count[x] += (p[x] ≥ top) for one row. */
+AE_VECTORISE
+void count_top(const std::uint8_t *p, int n, std::uint8_t top, std::uint8_t *count)
+{
+	for (int x = 0; x < n; x++)
+		count[x] = static_cast<std::uint8_t>(count[x] + (p[x] >= top));
+}
+
+AE_VECTORISE
+void count_top(const std::uint16_t *p, int n, std::uint16_t top, std::uint8_t *count)
+{
+	for (int x = 0; x < n; x++)
+		count[x] = static_cast<std::uint8_t>(count[x] + (p[x] >= top));
+}
+
+/*
+ * Per working pixel, the share of its factor × factor source samples at the
+ * top code (clipped) into @p share (rows × cols, CV_32FC1): the blocks
+ * make_working_image() averages. Factors above 255 are not counted (false).
+ */
+bool clipped_shares(const ImageView &image, int factor, int rows, int cols, cv::Mat *share)
+{
+	if (factor > 255)
+		return false;
+	share->create(rows, cols, CV_32FC1);
+	const int n = cols * factor;
+	const int top = image.luma_max();
+	const bool aligned16 = image.format == PixelFormat::Gray16 && image.stride_bytes % 2 == 0 &&
+			       reinterpret_cast<std::uintptr_t>(image.data) % 2 == 0;
+	thread_local std::vector<std::uint16_t> row;
+	thread_local std::vector<std::uint8_t> count;
+	row.resize(static_cast<std::size_t>(image.luma_width()));
+	count.resize(static_cast<std::size_t>(n));
+	const float scale = 1.0f / static_cast<float>(factor * factor);
+	for (int oy = 0; oy < rows; oy++) {
+		std::fill(count.begin(), count.end(), std::uint8_t{0});
+		for (int k = 0; k < factor; k++) {
+			const int y = oy * factor + k;
+			if (image.format == PixelFormat::Gray8) {
+				count_top(image.row(y), n, static_cast<std::uint8_t>(top), count.data());
+			} else if (aligned16) {
+				/* Samples above the bit depth count as the top code too. */
+				count_top(reinterpret_cast<const std::uint16_t *>(image.row(y)), n,
+					  static_cast<std::uint16_t>(top), count.data());
+			} else {
+				image.luma_row(y, row.data());
+				count_top(row.data(), n, static_cast<std::uint16_t>(top), count.data());
+			}
+		}
+		float *o = share->ptr<float>(oy);
+		for (int x = 0; x < cols; x++) {
+			unsigned s = 0;
+			for (int j = 0; j < factor; j++)
+				s += count[static_cast<std::size_t>(x) * factor + j];
+			o[x] = static_cast<float>(s) * scale;
+		}
+	}
+	return true;
+}
+
 } /* namespace */
 
 GradientAscentController::GradientAscentController()
@@ -74,10 +143,15 @@ GradientAscentController::GradientAscentController()
 	parameters_.add({"working-width", 0.0, 8192.0, 320.0,
 			 "luma width the metric runs at after area downsampling (0: full size)"},
 			&working_width_);
-	parameters_.add({"clip-knee", 0.5, 1.0, 0.9,
-			 "working level from which ∂I/∂Δt falls linearly to 0 at full scale "
-			 "(clipped samples do not respond; 1: no taper, as the official code)"},
+	parameters_.add({"clip-knee", 0.5, 1.0, 1.0,
+			 "level from which ∂I/∂Δt falls linearly to 0 at full scale (1: no taper, as "
+			 "the official code; 0.9 was the default before clipped-samples)"},
 			&clip_knee_);
+	parameters_.add({"clipped-samples", 0.0, 1.0, 1.0,
+			 "1: J of a working pixel is (1 − c) J(L_u), c its share of full-resolution "
+			 "samples at the top code, L_u the mean of the others (clipped samples do not "
+			 "respond); 0: J(L) of the working level alone"},
+			&clipped_samples_);
 	parameters_.add({"saturation-term", 0.0, 100.0, 2.0,
 			 "the thesis' ∓2 for saturated/black pixels with G = 0, in units of M"},
 			&saturation_term_);
@@ -93,6 +167,11 @@ GradientAscentController::GradientAscentController()
 			 "search-max-step, doubling while the sign stays, bisecting the bracket of "
 			 "exposures seen too dark and too bright, until it is narrow or converged"},
 			&fast_start_);
+	parameters_.add({"search-secant", 0.0, 1.0, 1.0,
+			 "1: once the search has seen the slope positive at one exposure and negative "
+			 "at another, it steps to the secant's zero of the slope (in ln exposure) "
+			 "between them; 0: it halves the bracket"},
+			&search_secant_);
 	parameters_.add({"saturated-share", 0.0, 1.0, 0.5,
 			 "full-resolution share of clipped samples above which the frame steps down "
 			 "by search-max-step"},
@@ -141,18 +220,13 @@ double GradientAscentController::metric(const cv::Mat &luma01, double p, double 
 
 GradientAscentController::Analysis GradientAscentController::analyse(const cv::Mat &luma01)
 {
-	Analysis a;
 	if (luma01.empty() || luma01.type() != CV_32FC1)
-		return a;
+		return Analysis{};
 	if (table_knee_ != clip_knee_)
 		build_table();
 
-	const int w = luma01.cols, h = luma01.rows;
-	gradients(luma01, &gx_, &gy_);
-	squared_magnitude(gx_, gy_, &g_);
-	soft_percentile_value_weights(g_, p_, k_, static_cast<int>(bins_), &w_);
-
 	/* J = Δt ∂I/∂Δt = 1/g′(I), tapered to 0 at full scale. */
+	const int w = luma01.cols, h = luma01.rows;
 	jimg_.create(h, w, CV_32FC1);
 	const float *table = j_table_.data();
 	for (int y = 0; y < h; y++) {
@@ -163,6 +237,56 @@ GradientAscentController::Analysis GradientAscentController::analyse(const cv::M
 			o[x] = table[static_cast<int>(v * kTableSize + 0.5f)];
 		}
 	}
+	return analyse_with_j(luma01);
+}
+
+GradientAscentController::Analysis GradientAscentController::analyse(const WorkingImage &working,
+								     const ImageView &source)
+{
+	const cv::Mat &luma01 = working.luma;
+	if (luma01.empty() || luma01.type() != CV_32FC1)
+		return Analysis{};
+	const int w = luma01.cols, h = luma01.rows;
+	const int factor = working.source_width / w;
+	/* No sample at 98 % of range or more: none at the top code either. */
+	if (clipped_samples_ < 0.5 || working.saturated_fraction <= 0.0 || !source.valid() ||
+	    factor < 1 || source.luma_width() != working.source_width ||
+	    source.luma_height() != working.source_height || working.source_height / factor != h)
+		return analyse(luma01);
+	if (table_knee_ != clip_knee_)
+		build_table();
+
+	/* A block with a share c of clipped samples: those do not respond, the
+	 * others (mean L_u = (L − c)/(1 − c)) respond by J(L_u) each. */
+	if (!clipped_shares(source, factor, h, w, &clipped_))
+		return analyse(luma01);
+	jimg_.create(h, w, CV_32FC1);
+	const float *table = j_table_.data();
+	for (int y = 0; y < h; y++) {
+		const float *l = luma01.ptr<float>(y);
+		const float *c = clipped_.ptr<float>(y);
+		float *o = jimg_.ptr<float>(y);
+		for (int x = 0; x < w; x++) {
+			if (c[x] == 0.0f) {
+				const float v = std::clamp(l[x], 0.0f, 1.0f);
+				o[x] = table[static_cast<int>(v * kTableSize + 0.5f)];
+				continue;
+			}
+			const float open = 1.0f - c[x];
+			const float v = open > 0.0f ? std::clamp((l[x] - c[x]) / open, 0.0f, 1.0f) : 0.0f;
+			o[x] = open * table[static_cast<int>(v * kTableSize + 0.5f)];
+		}
+	}
+	return analyse_with_j(luma01);
+}
+
+GradientAscentController::Analysis GradientAscentController::analyse_with_j(const cv::Mat &luma01)
+{
+	Analysis a;
+	const int w = luma01.cols, h = luma01.rows;
+	gradients(luma01, &gx_, &gy_);
+	squared_magnitude(gx_, gy_, &g_);
+	soft_percentile_value_weights(g_, p_, k_, static_cast<int>(bins_), &w_);
 	gradients(jimg_, &jx_, &jy_);
 
 	double m = 0.0, d = 0.0, w_over = 0.0, w_under = 0.0;
@@ -220,7 +344,7 @@ ControllerOutput GradientAscentController::process(const FrameContext &frame)
 		return out;
 	}
 
-	last_ = analyse(working_.luma);
+	last_ = analyse(working_, region);
 	out.metric = last_.metric;
 
 	const double search_log_cap = std::log(search_max_step_);
@@ -271,7 +395,8 @@ ControllerOutput GradientAscentController::process(const FrameContext &frame)
 	log_step = std::clamp(log_step, -search_log_cap, search_log_cap);
 	if (search_.active() && log_step != 0.0)
 		log_step = search_.step(ev_us, log_step > 0.0 ? 1.0 : -1.0, log_step,
-					search_log_cap, std::log(max_step_));
+					search_log_cap, std::log(max_step_),
+					fallback || search_secant_ < 0.5 ? 0.0 : last_.slope);
 	if (!search_.active() && !fallback)
 		log_step = std::clamp(log_step, -update_log_cap, update_log_cap);
 

@@ -29,11 +29,14 @@ namespace autoexposure {
  *
  * Derivative: with J(I) = Δt ∂I/∂Δt = 1/g′(I) from the camera response,
  * D = Δt ∂M/∂Δt = Σ W(i) · 2 ∇L(i)·∇J(i) (weights held at their ranks, as
- * the paper does). A clipped sample no longer responds to exposure, so J
- * falls linearly to 0 from `clip-knee` to full scale (a working pixel there
- * is a block mean with some clipped samples): at the edge of a clipped
- * area ∇J opposes ∇L and the derivative turns negative, which the official
- * code's J (non-zero at full scale) never does. Samples with G = 0 that
+ * the paper does). A clipped sample no longer responds to exposure: with
+ * `clipped-samples`, a working pixel whose block has a share c of its
+ * full-resolution samples at the top code has J = (1 − c) J(L_u), L_u =
+ * (L − c)/(1 − c) the mean of the others, so at the edge of a clipped area
+ * ∇J opposes ∇L and the derivative turns negative, which the official
+ * code's J (non-zero at full scale) never does. (The earlier taper of J
+ * from a working level of 0.9, `clip-knee`, also damped bright texture that
+ * was not clipped and biased D negative against finite differences.) Samples with G = 0 that
  * are saturated (L ≥ 0.98) or black (L ≤ 0.02) get the thesis' −2 / +2,
  * here in units of M (−2M / +2M: a linear, unclipped pixel has
  * Δt ∂G/∂Δt = 2G), so the term does not depend on the gradient scale.
@@ -78,8 +81,13 @@ public:
 		double slope = 0.0;      /**< D / M = ∂ln M/∂ln Δt (0 when M = 0) */
 	};
 
-	/** Analysis of @p luma01 (CV_32FC1, [0,1]) with the current parameters and response. */
+	/** Analysis of @p luma01 (CV_32FC1, [0,1]) with the current parameters and
+	 * response, J from the working level alone. */
 	Analysis analyse(const cv::Mat &luma01);
+
+	/** Analysis of @p working made from @p source: with `clipped-samples`, J
+	 * counts the source samples at the top code of each working pixel. */
+	Analysis analyse(const WorkingImage &working, const ImageView &source);
 
 	/** M alone (no response needed): the closed-loop oracle's metric. */
 	static double metric(const cv::Mat &luma01, double p = 0.7, double k = 5.0);
@@ -89,6 +97,8 @@ public:
 
 private:
 	void build_table();
+	/* M and D from working_ luma @p luma01 and J in jimg_. */
+	Analysis analyse_with_j(const cv::Mat &luma01);
 
 	ExposureAllocator allocator_{ExposureLimits{}};
 	CameraResponse response_;
@@ -97,7 +107,7 @@ private:
 	std::vector<float> j_table_;
 	double table_knee_ = -1.0;
 	/* Scratch images. */
-	cv::Mat gx_, gy_, jimg_, jx_, jy_;
+	cv::Mat gx_, gy_, jimg_, jx_, jy_, clipped_;
 	std::vector<float> g_, w_;
 	Analysis last_;
 
@@ -115,11 +125,13 @@ private:
 	double max_step_ = 1.1;
 	double search_max_step_ = 4.0;
 	double working_width_ = 320.0;
-	double clip_knee_ = 0.9;
+	double clip_knee_ = 1.0;
+	double clipped_samples_ = 1.0;
 	double saturation_term_ = 2.0;
 	double converged_band_ = 0.05;
 	double min_metric_ = 1e-6;
 	double fast_start_ = 1.0;
+	double search_secant_ = 1.0;
 	double saturated_share_ = 0.5;
 	double dark_share_ = 0.5;
 	double bins_ = 4096.0;

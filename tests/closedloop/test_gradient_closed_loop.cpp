@@ -89,11 +89,18 @@ struct KnownGap {
 	const char *reason;
 };
 
-/* Zhang: the computed ∂M/∂Δt is biased negative against finite differences
- * of the sweep, so the slope crosses zero at about 0.75× the best exposure. */
-const char *const kZhangSlopeGap =
-	"the computed soft-percentile derivative is biased negative, so the loop settles below "
-	"the oracle (docs/benchmarks.md)";
+/* Zhang: a local ascent on a metric with several peaks; the global one has
+ * more than half the frame clipped (58–69 %), where the clipped fallback
+ * steps down, and a valley lies between it and the peak the ascent climbs. */
+const char *const kZhangPeakGap =
+	"the soft-percentile M has several local maxima and the oracle's has more than half the "
+	"frame clipped; the ascent settles on a lower peak (docs/benchmarks.md)";
+/* Zhang from 100× on StillLife: a second local maximum (0.74 of the
+ * oracle's M) at the start, the bracket closes around a slope sign change
+ * near it before the clipped fallback sends the search down. */
+const char *const kZhangSlowGap =
+	"from 100× the start lies near a second local maximum (0.74 of the oracle); the search "
+	"spends 20 frames there before it goes down (converges at frame 30, docs/benchmarks.md)";
 /* Shin: every Nelder-Mead vertex costs a frame plus the latency, and the
  * texture-dominated noise term makes the score bumpy near the optimum. */
 const char *const kShinSearchGap =
@@ -101,12 +108,10 @@ const char *const kShinSearchGap =
 	"and its probes near the optimum swing the score (docs/benchmarks.md)";
 
 const KnownGap kKnownGaps[] = {
-	{"builtin", Algorithm::GradientAscent, kZhangSlopeGap},
-	{"Desk", Algorithm::GradientAscent, kZhangSlopeGap},
-	{"StillLife", Algorithm::GradientAscent, kZhangSlopeGap},
-	{"MtTamWest", Algorithm::GradientAscent, kZhangSlopeGap},
-	{"StageEnvLatLong", Algorithm::GradientAscent, kZhangSlopeGap},
-	{"studio", Algorithm::GradientAscent, kZhangSlopeGap},
+	{"builtin", Algorithm::GradientAscent, kZhangPeakGap},
+	{"StillLife", Algorithm::GradientAscent, kZhangSlowGap},
+	{"MtTamWest", Algorithm::GradientAscent, kZhangPeakGap},
+	{"studio", Algorithm::GradientAscent, kZhangPeakGap},
 	{"builtin", Algorithm::NoiseAware, kShinSearchGap},
 	{"Desk", Algorithm::NoiseAware, kShinSearchGap},
 	{"StillLife", Algorithm::NoiseAware, kShinSearchGap},

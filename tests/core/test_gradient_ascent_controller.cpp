@@ -22,6 +22,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "autoexposure/bracket_search.h"
 #include "autoexposure/camera_response.h"
 #include "autoexposure/controller.h"
 #include "autoexposure/delayed_settings.h"
@@ -145,6 +146,8 @@ TEST(GradientAscentParameters, DefaultsAndFactory)
 	EXPECT_EQ(d.at("saturated-share"), 0.5);
 	EXPECT_EQ(d.at("dark-share"), 0.5);
 	EXPECT_EQ(d.at("fast-start"), 1.0);
+	EXPECT_EQ(d.at("clip-knee"), 1.0);
+	EXPECT_EQ(d.at("clipped-samples"), 1.0);
 	EXPECT_TRUE(d.count("converged-band"));
 	EXPECT_TRUE(d.count("search-max-step"));
 	EXPECT_EQ(c.response().name(), CameraResponse().name());
@@ -220,7 +223,45 @@ TEST(GradientAscentDerivative, TinyImageByHand)
 }
 
 /*
+ * clipped-samples: an 8×2 GRAY8 source area-downsampled by 2 (working width
+ * 4) to L = [0.2 0.2 0.9 0.9]. The two right blocks hold two samples at the
+ * top code (255) and two at 204 (0.8): c = 0.5, L = (2 · 1 + 2 · 0.8)/4 =
+ * 0.9, L_u = (0.9 − 0.5)/0.5 = 0.8, J = (1 − c) · L_u = 0.4 (linear
+ * response): brightening by dt/t raises only the unclipped samples, the
+ * block mean by 0.4 dt/t. The left blocks: J = L = 0.2.
+ * gx = 0.7 at x = 1, 2 (G = 0.49), Jx = 0.4 − 0.2 = 0.2, d = 2 · 0.7 · 0.2
+ * = 0.28: D/M = 0.28/0.49 = 0.5714 (no pixel with G = 0 is black or
+ * saturated: L 0.2 and 0.9). From the working level alone, J(0.9) = 0.9
+ * and D/M = 2 (the same edge as if nothing clipped).
+ */
+TEST(GradientAscentDerivative, ClippedSamplesByHand)
+{
+	std::vector<std::uint8_t> px(16);
+	for (int y = 0; y < 2; y++)
+		for (int x = 0; x < 8; x++)
+			px[y * 8 + x] = x < 4 ? 51 : (y == 0 ? 255 : 204);
+	const ImageView view = ImageView::gray8(px.data(), 8, 2, 8);
+	const WorkingImage w = working_of(view, 4);
+	ASSERT_EQ(w.luma.cols, 4);
+	ASSERT_EQ(w.luma.rows, 1);
+	EXPECT_NEAR(w.luma.at<float>(0, 2), 0.9, 1e-6);
+
+	GradientAscentController c;
+	c.set_response(CameraResponse::linear());
+	const auto a = c.analyse(w, view);
+	EXPECT_NEAR(a.slope, 0.28 / 0.49, 3e-3);
+	EXPECT_NEAR(a.slope, 0.5714, 3e-3);
+	EXPECT_NEAR(a.metric, GradientAscentController::metric(w.luma), 1e-7);
+
+	std::string error;
+	ASSERT_TRUE(c.parameters().set({{"clipped-samples", 0.0}}, &error)) << error;
+	EXPECT_NEAR(c.analyse(w, view).slope, 2.0, 3e-3);
+}
+
+/*
  * The procedural room (builtin:default) at 640×480: mid-grey near 10 ms.
+ * (Not 300 µs: the lamp starts to clip there and M measurably falls, by
+ * finite differences of the rendered frames d ln M/d ln Δt ≈ −0.4.)
  * Under-exposed frames have ∂M/∂Δt > 0, over-exposed ones < 0, with the
  * fallbacks off so the derivative alone decides the step's sign.
  */
@@ -228,7 +269,7 @@ TEST(GradientAscentDerivative, UnderExposedPositiveOverExposedNegative)
 {
 	Camera cam("builtin:default", 640, 480);
 	ASSERT_TRUE(cam.ok()) << cam.error();
-	for (double us : {300.0, 1000.0, 2000.0, 100000.0, 200000.0}) {
+	for (double us : {600.0, 1000.0, 2000.0, 100000.0, 200000.0}) {
 		GradientAscentController c;
 		std::string error;
 		ASSERT_TRUE(c.parameters().set({{"saturated-share", 1.0}, {"dark-share", 1.0},
@@ -253,8 +294,8 @@ TEST(GradientAscentDerivative, UnderExposedPositiveOverExposedNegative)
 
 /*
  * The official code's trap: on a frame 53 % clipped (at full resolution) its
- * derivative stays positive. Here it is negative (the taper of J at full
- * scale), and the step is down both with the clipped fallback off and with
+ * derivative stays positive. Here it is negative (clipped samples, counted
+ * at full resolution, do not respond), and the step is down both with the clipped fallback off and with
  * the defaults. The exposure giving 53 % clipping is found by bisection.
  */
 TEST(GradientAscentDerivative, FiftyThreePercentClippedStepsDown)
@@ -285,11 +326,39 @@ TEST(GradientAscentDerivative, FiftyThreePercentClippedStepsDown)
 		}
 		EXPECT_LT(exposure_value_us(out.request), us) << "saturated-share " << share;
 	}
-	/* The official code's response (no taper): report its sign, for the record. */
+	/* The official code's J (working level only, no taper): its sign, for the record. */
 	GradientAscentController official;
 	std::string error;
-	ASSERT_TRUE(official.parameters().set({{"clip-knee", 1.0}}, &error)) << error;
+	ASSERT_TRUE(official.parameters().set({{"clip-knee", 1.0}, {"clipped-samples", 0.0}}, &error))
+		<< error;
 	std::printf("without the taper (official J) D = %.3g\n", official.analyse(w.luma).derivative);
+}
+
+/*
+ * The search's secant: too dark at 100 µs (strength 1), too bright at 400 µs
+ * (strength 3): the strength falls linearly in ln EV to 0 at a share
+ * 1/(1 + 3) = 0.25 of the bracket, 100 · 4^0.25 = 141.42 µs, a log step of
+ * ln(141.42/400) = −1.0397 from 400 µs. Strengths 1 and 99 put it at 0.01,
+ * kept at 15 % inside: 100 · 4^0.15 = 123.11 µs.
+ */
+TEST(BracketSearchSecant, StepsToTheInterpolatedZero)
+{
+	BracketSearch s;
+	s.start(true);
+	EXPECT_NEAR(s.step(100.0, 1.0, 0.5, 2.0, 0.0, 1.0), 0.5, 1e-12); /* one end only */
+	EXPECT_NEAR(s.step(400.0, -1.0, -0.5, 2.0, 0.0, 3.0), -1.0397, 1e-4);
+	EXPECT_TRUE(s.active());
+
+	BracketSearch skewed;
+	skewed.start(true);
+	skewed.step(100.0, 1.0, 0.5, 2.0, 0.0, 1.0);
+	EXPECT_NEAR(400.0 * std::exp(skewed.step(400.0, -1.0, -0.5, 2.0, 0.0, 99.0)), 123.11, 0.01);
+
+	/* Without strengths: the bracket is halved, as before. */
+	BracketSearch plain;
+	plain.start(true);
+	plain.step(100.0, 1.0, 0.5, 2.0);
+	EXPECT_NEAR(plain.step(400.0, -1.0, -2.0, 2.0), 0.5 * std::log(100.0 / 400.0), 1e-12);
 }
 
 /* In flight: the frames after a decision, taken with the old setting, repeat it. */
