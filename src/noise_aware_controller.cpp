@@ -101,6 +101,23 @@ NoiseAwareController::NoiseAwareController()
 	parameters_.add({"fallback-target", 0.05, 0.95, 0.5,
 			 "mean brightness a dark or flat frame's fallback step aims at"},
 			&fallback_target_);
+	parameters_.add({"sweep", 0.0, 1.0, 1.0,
+			 "1: a search starts with a sweep, one new exposure value per frame without "
+			 "waiting for the control delay (x0 · r^±1, ±2, … alternately), each side "
+			 "stopping when its score falls; Nelder-Mead then starts at the parabola's "
+			 "vertex through the best probe and its neighbours with a step of refine-step. "
+			 "0: Nelder-Mead from the frame at hand with the Appendix B step"},
+			&sweep_);
+	parameters_.add({"sweep-ratio", 1.05, 16.0, 2.0,
+			 "exposure-value ratio r between neighbouring probes of the sweep"},
+			&sweep_ratio_);
+	parameters_.add({"sweep-probes", 1.0, 32.0, 6.0,
+			 "probes per side of the sweep at most (6 at ratio 2: ×64 each way)"},
+			&sweep_probes_);
+	parameters_.add({"refine-step", 1.01, 4.0, 1.1,
+			 "ratio of Nelder-Mead's second vertex to the sweep's estimate; its points "
+			 "stay within refine-step² of the best vertex"},
+			&refine_step_);
 	parameters_.add({"start-band", 1.0, 100.0, 1.6,
 			 "a search starts only from a frame whose mean is within this ratio of "
 			 "fallback-target; farther, the frame steps towards it first (1: off). Not "
@@ -185,6 +202,92 @@ void NoiseAwareController::start_search(double log_ev, double score, double mean
 	searches_++;
 }
 
+void NoiseAwareController::start_sweep(double log_ev, double score)
+{
+	nm_.stop();
+	mode_ = Mode::Sweep;
+	searches_++;
+	sweep_centre_ = log_ev;
+	probes_.assign(1, Probe{0, score, true});
+	next_up_ = next_down_ = 1;
+	up_done_ = down_done_ = false;
+	next_is_up_ = true;
+	refining_ = false;
+}
+
+double NoiseAwareController::sweep_estimate() const
+{
+	const double step = std::log(sweep_ratio_);
+	const Probe *best = nullptr;
+	for (const Probe &p : probes_)
+		if (p.scored && (!best || p.score > best->score))
+			best = &p;
+	const Probe *lo = nullptr, *hi = nullptr;
+	for (const Probe &p : probes_) {
+		if (p.scored && p.offset == best->offset - 1)
+			lo = &p;
+		if (p.scored && p.offset == best->offset + 1)
+			hi = &p;
+	}
+	double offset = best->offset;
+	if (lo && hi)
+		offset += parabola_vertex(lo->score, best->score, hi->score);
+	return sweep_centre_ + offset * step;
+}
+
+double NoiseAwareController::parabola_vertex(double s_lo, double s_mid, double s_hi)
+{
+	/* s(t) = a t² + b t + c through t = −1, 0, 1: the vertex is at −b/2a. */
+	const double a = 0.5 * (s_lo + s_hi) - s_mid;
+	const double b = 0.5 * (s_hi - s_lo);
+	if (!(a < 0.0))
+		return 0.0;
+	return std::clamp(-b / (2.0 * a), -0.5, 0.5);
+}
+
+ControllerOutput NoiseAwareController::sweep_step(const FrameContext &frame, double score)
+{
+	const double step = std::log(sweep_ratio_);
+	const double x = std::log(exposure_value_us(frame.taken_with));
+	/* Score the frame if it was taken with a probe not scored yet. */
+	for (Probe &p : probes_) {
+		if (p.scored || std::fabs(x - (sweep_centre_ + p.offset * step)) > match_tolerance_)
+			continue;
+		p.scored = true;
+		p.score = score;
+		/* A side stops once its score falls from the probe nearer the centre. */
+		const int inner = p.offset > 0 ? p.offset - 1 : p.offset + 1;
+		for (const Probe &q : probes_)
+			if (q.scored && q.offset == inner && q.score > p.score)
+				(p.offset > 0 ? up_done_ : down_done_) = true;
+		break;
+	}
+	const double lower = std::log(allocator_.min_exposure_value_us());
+	const double upper = std::log(allocator_.max_exposure_value_us());
+	const int max_probes = static_cast<int>(sweep_probes_);
+	/* No probe past the limits: the camera could not take it as asked. */
+	if (next_up_ > max_probes || sweep_centre_ + next_up_ * step > upper)
+		up_done_ = true;
+	if (next_down_ > max_probes || sweep_centre_ - next_down_ * step < lower)
+		down_done_ = true;
+	/* Both sides closed: probes still in flight lie beyond a fall. */
+	if (up_done_ && down_done_) {
+		mode_ = Mode::Search;
+		refining_ = true;
+		ControllerOutput o = request_ev(sweep_estimate(), frame, ControllerState::Searching, score);
+		refine_log_ev_ = pending_log_ev_;
+		return o;
+	}
+	const bool up = next_is_up_ ? !up_done_ : down_done_;
+	const int offset = up ? next_up_++ : -(next_down_++);
+	next_is_up_ = !up;
+	probes_.push_back(Probe{offset, 0.0, false});
+	ControllerOutput o = request_ev(sweep_centre_ + offset * step, frame,
+					ControllerState::Searching, score);
+	pending_ = false; /* the next frame asks for the next probe, not for this one */
+	return o;
+}
+
 bool NoiseAwareController::matches(const ExposureSettings &taken_with, double log_ev) const
 {
 	const double ev = exposure_value_us(taken_with);
@@ -245,7 +348,7 @@ ControllerOutput NoiseAwareController::process(const FrameContext &frame)
 
 	const double mean = frame.meter.weight > 0.0 ? frame.meter.mean : cv::mean(working_.luma)[0];
 
-	if (mode_ != Mode::Search) {
+	if (mode_ != Mode::Search && mode_ != Mode::Sweep) {
 		const double fb = std::log(fallback_step_);
 		double step = 0.0;
 		bool fallback = true;
@@ -306,7 +409,22 @@ ControllerOutput NoiseAwareController::process(const FrameContext &frame)
 		mode_ = Mode::Start; /* the scene changed: search again from here */
 	}
 
-	if (mode_ == Mode::Start) {
+	if (mode_ == Mode::Sweep)
+		return sweep_step(frame, s);
+	if (mode_ == Mode::Start && sweep_ >= 0.5) {
+		start_sweep(x, s);
+		return sweep_step(frame, s);
+	}
+	if (mode_ == Mode::Search && refining_) {
+		/* The sweep's estimate came back: Nelder-Mead from it, with a small step. */
+		refining_ = false;
+		NelderMeadOptions o;
+		o.lower = {std::log(allocator_.min_exposure_value_us())};
+		o.upper = {std::log(allocator_.max_exposure_value_us())};
+		/* Near the estimate: no point farther than two steps from the best. */
+		o.max_step = {2.0 * std::log(refine_step_)};
+		nm_.start({x}, -s, {std::log(refine_step_)}, o);
+	} else if (mode_ == Mode::Start) {
 		start_search(x, s, mean);
 	} else {
 		nm_.tell(-s);

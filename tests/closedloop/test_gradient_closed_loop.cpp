@@ -10,7 +10,7 @@
  * of the oracle's and stays there, varying by at most 5 % of it.
  *
  * Prints a markdown table (frames to converge, final metric / oracle,
- * oscillation) to stdout. The loop, the oracle and the measures are the
+ * oscillation) to stdout, and every run's frames with AE_CLOSED_LOOP_TRACE set. The loop, the oracle and the measures are the
  * simulator's (sim/closed_loop.h), shared with tools/ae-bench.
  */
 #include <gtest/gtest.h>
@@ -101,24 +101,25 @@ const char *const kZhangPeakGap =
 const char *const kZhangSlowGap =
 	"from 100× the start lies near a second local maximum (0.74 of the oracle); the search "
 	"spends 20 frames there before it goes down (converges at frame 30, docs/benchmarks.md)";
-/* Shin: every Nelder-Mead vertex costs a frame plus the latency, and the
- * texture-dominated noise term makes the score bumpy near the optimum. */
-const char *const kShinSearchGap =
-	"the one-vertex-per-frame Nelder-Mead needs more than 20 frames with a 3-frame latency, "
-	"and its probes near the optimum swing the score (docs/benchmarks.md)";
+/* Shin on StillLife: held at one setting, the score itself varies by 5–8 %
+ * of the oracle from frame to frame (sensor noise through the noise and
+ * entropy terms), more than the criterion's 5 %. */
+const char *const kShinNoisyScoreGap =
+	"the score varies by 5-8 % of the oracle between frames taken with the same held setting "
+	"(docs/benchmarks.md)";
+/* Shin on MtTamWest: the score has a dip at 2× the sweep's centre, so its
+ * upper side stops there; the oracle's peak lies 7× above the centre. */
+const char *const kShinPeakGap =
+	"the score has several peaks; the sweep's upper side stops at a dip and never reaches the "
+	"oracle's peak (docs/benchmarks.md)";
 
 const KnownGap kKnownGaps[] = {
 	{"builtin", Algorithm::GradientAscent, kZhangPeakGap},
 	{"StillLife", Algorithm::GradientAscent, kZhangSlowGap},
 	{"MtTamWest", Algorithm::GradientAscent, kZhangPeakGap},
 	{"studio", Algorithm::GradientAscent, kZhangPeakGap},
-	{"builtin", Algorithm::NoiseAware, kShinSearchGap},
-	{"Desk", Algorithm::NoiseAware, kShinSearchGap},
-	{"StillLife", Algorithm::NoiseAware, kShinSearchGap},
-	{"MtTamWest", Algorithm::NoiseAware, kShinSearchGap},
-	{"StageEnvLatLong", Algorithm::NoiseAware, kShinSearchGap},
-	{"bridge", Algorithm::NoiseAware, kShinSearchGap},
-	{"studio", Algorithm::NoiseAware, kShinSearchGap},
+	{"StillLife", Algorithm::NoiseAware, kShinNoisyScoreGap},
+	{"MtTamWest", Algorithm::NoiseAware, kShinPeakGap},
 	{"builtin", Algorithm::GammaLinear, kClipGap},
 	{"builtin", Algorithm::GammaNonlinear, kClipGap},
 	{"MtTamWest", Algorithm::GammaLinear, kClipGap},
@@ -320,6 +321,9 @@ TEST_P(GradientClosedLoop, ReachesTheOracleMetricAndStays)
 
 		const std::string what = std::string(scene.name) + " " + algorithm + " from " +
 					 (factor < 1.0 ? "1/100×" : "100×") + " of the oracle";
+		if (std::getenv("AE_CLOSED_LOOP_TRACE"))
+			std::printf("%s:\n%s", (std::string(scene.name) + " " + algorithm + " from " +
+						 (factor < 1.0 ? "1/100×" : "100×")).c_str(), trace.c_str());
 		if (gap) {
 			const bool meets = r.converged >= 0 && r.converged <= kConvergeWithin &&
 					   r.oscillation <= kMaxOscillation;

@@ -228,10 +228,13 @@ Step step(NoiseAwareController &ctrl, Camera &camera, DelayedSettings &pipeline,
 	return s;
 }
 
+/* The Nelder-Mead path (sweep=0): one vertex per frame taken with it. */
 TEST(NoiseAwareController, OnlyFramesTakenWithTheVertexAreScored)
 {
 	SyntheticCamera cam(160, 100);
 	NoiseAwareController ctrl;
+	std::string error;
+	ASSERT_TRUE(ctrl.parameters().set({{"sweep", 0.0}}, &error)) << error;
 	ctrl.configure(loop_limits(), ev_setting(10000.0)); /* mean 0.5: a search starts */
 	static const MeteringSpec spec{};
 	FrameContext ctx;
@@ -257,6 +260,45 @@ TEST(NoiseAwareController, OnlyFramesTakenWithTheVertexAreScored)
 	const ControllerOutput next = ctrl.process(ctx);
 	EXPECT_EQ(ctrl.simplex().evaluations(), 2);
 	EXPECT_NE(next.request, first.request);
+}
+
+/*
+ * The sweep's parabola through (−1, 0.8), (0, 1.0), (1, 0.9):
+ * a = (0.8 + 0.9)/2 − 1.0 = −0.15, b = (0.9 − 0.8)/2 = 0.05, vertex
+ * −b/2a = 0.05/0.3 = 0.1667 steps towards the better neighbour. Not concave
+ * (0.8, 0.9, 1.0): 0; far off-centre vertices are kept within ±½ step.
+ */
+TEST(NoiseAwareSweep, ParabolaVertexByHand)
+{
+	EXPECT_NEAR(NoiseAwareController::parabola_vertex(0.8, 1.0, 0.9), 0.1667, 1e-4);
+	EXPECT_NEAR(NoiseAwareController::parabola_vertex(0.9, 1.0, 0.8), -0.1667, 1e-4);
+	EXPECT_EQ(NoiseAwareController::parabola_vertex(0.8, 0.9, 1.0), 0.0);
+	/* (0, 1.0, 1.2): a = −0.4, b = 0.6, vertex 0.75 → kept at 0.5. */
+	EXPECT_EQ(NoiseAwareController::parabola_vertex(0.0, 1.0, 1.2), 0.5);
+}
+
+/*
+ * The sweep asks for a new exposure value on every frame, without waiting
+ * for the control delay: 10 ms · 2, 10 ms / 2, 10 ms · 4, … (sweep-ratio 2).
+ */
+TEST(NoiseAwareSweep, OneNewProbePerFrame)
+{
+	SyntheticCamera cam(160, 100);
+	NoiseAwareController ctrl;
+	ctrl.configure(loop_limits(), ev_setting(10000.0)); /* mean 0.5: a search starts */
+	static const MeteringSpec spec{};
+	FrameContext ctx;
+	ctx.taken_with = ev_setting(10000.0);
+	ctx.image = &cam.take(ctx.taken_with);
+	ctx.metering = &spec;
+	ctx.meter = meter(*ctx.image, spec);
+	const double expected[] = {20000.0, 5000.0, 40000.0};
+	for (std::uint64_t n = 0; n < 3; n++) {
+		ctx.frame = n;
+		const ControllerOutput o = ctrl.process(ctx); /* still taken with 10 ms */
+		ASSERT_TRUE(o.has_request);
+		EXPECT_NEAR(exposure_value_us(o.request), expected[n], 1e-6 * expected[n]) << n;
+	}
 }
 
 /* Frames until the image is usable: neither half clipped nor half black. */
