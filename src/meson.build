@@ -10,6 +10,7 @@ core_sources = files(
   'target_mask.cpp',
   'detection_focus_controller.cpp',
   'bracket_search.cpp',
+  'probe_sweep.cpp',
   'decision_memory.cpp',
   'gamma_controller.cpp',
   'camera_response.cpp',

@@ -107,7 +107,7 @@ NoiseAwareController::NoiseAwareController()
 			 "stopping when its score falls; Nelder-Mead then starts at the parabola's "
 			 "vertex through the best probe and its neighbours with a step of refine-step. "
 			 "0: Nelder-Mead from the frame at hand with the Appendix B step"},
-			&sweep_);
+			&use_sweep_);
 	parameters_.add({"sweep-ratio", 1.05, 16.0, 2.0,
 			 "exposure-value ratio r between neighbouring probes of the sweep"},
 			&sweep_ratio_);
@@ -207,83 +207,22 @@ void NoiseAwareController::start_sweep(double log_ev, double score)
 	nm_.stop();
 	mode_ = Mode::Sweep;
 	searches_++;
-	sweep_centre_ = log_ev;
-	probes_.assign(1, Probe{0, score, true});
-	next_up_ = next_down_ = 1;
-	up_done_ = down_done_ = false;
-	next_is_up_ = true;
 	refining_ = false;
-}
-
-double NoiseAwareController::sweep_estimate() const
-{
-	const double step = std::log(sweep_ratio_);
-	const Probe *best = nullptr;
-	for (const Probe &p : probes_)
-		if (p.scored && (!best || p.score > best->score))
-			best = &p;
-	const Probe *lo = nullptr, *hi = nullptr;
-	for (const Probe &p : probes_) {
-		if (p.scored && p.offset == best->offset - 1)
-			lo = &p;
-		if (p.scored && p.offset == best->offset + 1)
-			hi = &p;
-	}
-	double offset = best->offset;
-	if (lo && hi)
-		offset += parabola_vertex(lo->score, best->score, hi->score);
-	return sweep_centre_ + offset * step;
-}
-
-double NoiseAwareController::parabola_vertex(double s_lo, double s_mid, double s_hi)
-{
-	/* s(t) = a t² + b t + c through t = −1, 0, 1: the vertex is at −b/2a. */
-	const double a = 0.5 * (s_lo + s_hi) - s_mid;
-	const double b = 0.5 * (s_hi - s_lo);
-	if (!(a < 0.0))
-		return 0.0;
-	return std::clamp(-b / (2.0 * a), -0.5, 0.5);
+	sweep_.start(log_ev, score, sweep_ratio_, static_cast<int>(sweep_probes_),
+		     std::log(allocator_.min_exposure_value_us()),
+		     std::log(allocator_.max_exposure_value_us()));
 }
 
 ControllerOutput NoiseAwareController::sweep_step(const FrameContext &frame, double score)
 {
-	const double step = std::log(sweep_ratio_);
-	const double x = std::log(exposure_value_us(frame.taken_with));
-	/* Score the frame if it was taken with a probe not scored yet. */
-	for (Probe &p : probes_) {
-		if (p.scored || std::fabs(x - (sweep_centre_ + p.offset * step)) > match_tolerance_)
-			continue;
-		p.scored = true;
-		p.score = score;
-		/* A side stops once its score falls from the probe nearer the centre. */
-		const int inner = p.offset > 0 ? p.offset - 1 : p.offset + 1;
-		for (const Probe &q : probes_)
-			if (q.scored && q.offset == inner && q.score > p.score)
-				(p.offset > 0 ? up_done_ : down_done_) = true;
-		break;
-	}
-	const double lower = std::log(allocator_.min_exposure_value_us());
-	const double upper = std::log(allocator_.max_exposure_value_us());
-	const int max_probes = static_cast<int>(sweep_probes_);
-	/* No probe past the limits: the camera could not take it as asked. */
-	if (next_up_ > max_probes || sweep_centre_ + next_up_ * step > upper)
-		up_done_ = true;
-	if (next_down_ > max_probes || sweep_centre_ - next_down_ * step < lower)
-		down_done_ = true;
+	sweep_.observe(std::log(exposure_value_us(frame.taken_with)), score, match_tolerance_);
 	/* Both sides closed: probes still in flight lie beyond a fall. */
-	if (up_done_ && down_done_) {
+	if (sweep_.done()) {
 		mode_ = Mode::Search;
 		refining_ = true;
-		ControllerOutput o = request_ev(sweep_estimate(), frame, ControllerState::Searching, score);
-		refine_log_ev_ = pending_log_ev_;
-		return o;
+		return request_ev(sweep_.estimate(), frame, ControllerState::Searching, score);
 	}
-	const bool up = next_is_up_ ? !up_done_ : down_done_;
-	const int offset = up ? next_up_++ : -(next_down_++);
-	next_is_up_ = !up;
-	probes_.push_back(Probe{offset, 0.0, false});
-	ControllerOutput o = request_ev(sweep_centre_ + offset * step, frame,
-					ControllerState::Searching, score);
+	ControllerOutput o = request_ev(sweep_.next(), frame, ControllerState::Searching, score);
 	pending_ = false; /* the next frame asks for the next probe, not for this one */
 	return o;
 }
@@ -411,7 +350,7 @@ ControllerOutput NoiseAwareController::process(const FrameContext &frame)
 
 	if (mode_ == Mode::Sweep)
 		return sweep_step(frame, s);
-	if (mode_ == Mode::Start && sweep_ >= 0.5) {
+	if (mode_ == Mode::Start && use_sweep_ >= 0.5) {
 		start_sweep(x, s);
 		return sweep_step(frame, s);
 	}

@@ -10,6 +10,7 @@
 #include "autoexposure/exposure_allocator.h"
 #include "autoexposure/metrics/working_image.h"
 #include "autoexposure/nelder_mead.h"
+#include "autoexposure/probe_sweep.h"
 
 namespace autoexposure {
 
@@ -74,7 +75,7 @@ struct NoiseAwareScoreParams {
  * the probe it was taken with; a side stops when its score falls below the
  * probe nearer x0, after sweep-probes, or at a limit. Nelder-Mead then starts
  * from the vertex of the parabola through the best probe and its neighbours
- * (parabola_vertex()), with a step of refine-step. At a 3-frame delay the
+ * (ProbeSweep), with a step of refine-step. At a 3-frame delay the
  * paper's one vertex per setting change costs 3 frames each and could not
  * cover 100× in 20 frames (docs/benchmarks.md).
  *
@@ -124,13 +125,6 @@ public:
 	static NoiseAwareScore score(const cv::Mat &luma01, const NoiseAwareScoreParams &params,
 				     double downsample = 1.0);
 
-	/**
-	 * Offset (in probe steps, within ±½) of the vertex of the parabola
-	 * through scores @p s_lo, @p s_mid, @p s_hi at −1, 0, 1; 0 when it is not
-	 * concave. The sweep's estimate is the best probe plus this offset.
-	 */
-	static double parabola_vertex(double s_lo, double s_mid, double s_hi);
-
 	/** The score parameters as currently set in the table. */
 	NoiseAwareScoreParams score_params() const;
 
@@ -143,22 +137,13 @@ public:
 private:
 	enum class Mode { Start, Sweep, Search, Hold };
 
-	/* One setting of the start-up sweep: its ladder offset (in steps) and score. */
-	struct Probe {
-		int offset = 0;
-		double score = 0.0;
-		bool scored = false;
-	};
-
 	ControllerOutput request_ev(double log_ev, const FrameContext &frame, ControllerState state,
 				    double metric);
 	bool matches(const ExposureSettings &taken_with, double log_ev) const;
 	void start_search(double log_ev, double score, double mean);
 	void start_sweep(double log_ev, double score);
-	/* The sweep's next request, or the refined point once it is done. */
+	/* The sweep's next request, or its estimate once it is done. */
 	ControllerOutput sweep_step(const FrameContext &frame, double score);
-	/* The parabola's vertex through the best scored probe and its neighbours. */
-	double sweep_estimate() const;
 	double init_step(double mean) const;
 
 	ExposureAllocator allocator_{ExposureLimits{}};
@@ -174,14 +159,8 @@ private:
 	std::uint64_t pending_frame_ = 0;
 	ControllerOutput pending_out_;
 
-	/* The sweep: centre, probes by offset (requested order), the next ones per side. */
-	double sweep_centre_ = 0.0;
-	std::vector<Probe> probes_;
-	int next_up_ = 1, next_down_ = 1;
-	bool up_done_ = false, down_done_ = false;
-	bool next_is_up_ = true;
+	ProbeSweep sweep_;
 	bool refining_ = false; /* the sweep's estimate is asked for; NM starts from its frame */
-	double refine_log_ev_ = 0.0;
 
 	/* The last fallback frame: its log exposure value and mean. */
 	bool fallback_valid_ = false;
@@ -221,7 +200,7 @@ private:
 	double fallback_step_ = 16.0;
 	double fallback_target_ = 0.5;
 	double start_band_ = 1.6;
-	double sweep_ = 1.0;
+	double use_sweep_ = 1.0;
 	double sweep_ratio_ = 2.0;
 	double sweep_probes_ = 6.0;
 	double refine_step_ = 1.1;

@@ -31,6 +31,7 @@
 #include "autoexposure/metrics/noise_estimate.h"
 #include "autoexposure/metrics/working_image.h"
 #include "autoexposure/noise_aware_controller.h"
+#include "autoexposure/probe_sweep.h"
 #include "autoexposure/sim/frame_renderer.h"
 #include "autoexposure/sim/scene_source.h"
 
@@ -270,11 +271,11 @@ TEST(NoiseAwareController, OnlyFramesTakenWithTheVertexAreScored)
  */
 TEST(NoiseAwareSweep, ParabolaVertexByHand)
 {
-	EXPECT_NEAR(NoiseAwareController::parabola_vertex(0.8, 1.0, 0.9), 0.1667, 1e-4);
-	EXPECT_NEAR(NoiseAwareController::parabola_vertex(0.9, 1.0, 0.8), -0.1667, 1e-4);
-	EXPECT_EQ(NoiseAwareController::parabola_vertex(0.8, 0.9, 1.0), 0.0);
+	EXPECT_NEAR(ProbeSweep::parabola_vertex(0.8, 1.0, 0.9), 0.1667, 1e-4);
+	EXPECT_NEAR(ProbeSweep::parabola_vertex(0.9, 1.0, 0.8), -0.1667, 1e-4);
+	EXPECT_EQ(ProbeSweep::parabola_vertex(0.8, 0.9, 1.0), 0.0);
 	/* (0, 1.0, 1.2): a = −0.4, b = 0.6, vertex 0.75 → kept at 0.5. */
-	EXPECT_EQ(NoiseAwareController::parabola_vertex(0.0, 1.0, 1.2), 0.5);
+	EXPECT_EQ(ProbeSweep::parabola_vertex(0.0, 1.0, 1.2), 0.5);
 }
 
 /*

@@ -1,0 +1,62 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#pragma once
+
+#include <vector>
+
+namespace autoexposure {
+
+/**
+ * A pipelined sweep of exposure values around a centre, for metrics that
+ * can only be measured on frames taken with a setting: one new probe per
+ * frame, without waiting for the control delay — x0 · r, x0 / r, x0 · r²,
+ * x0 / r², … (alternately, in ln exposure value) — each scored when a frame
+ * taken with it arrives. A side stops when its score falls below the probe
+ * nearer the centre, after max_probes, or where the next probe would pass a
+ * limit. The estimate is the best probe moved to the vertex of the parabola
+ * through it and its two neighbours.
+ */
+class ProbeSweep
+{
+public:
+	/** Starts at @p centre (ln EV) scored @p score; probes within [@p lower, @p upper]. */
+	void start(double centre, double score, double ratio, int max_probes, double lower,
+		   double upper);
+
+	/** Scores the probe (if any, within @p tolerance in ln EV) a frame taken at @p x was. */
+	void observe(double x, double score, double tolerance);
+
+	/** Both sides have stopped. */
+	bool done() const { return up_done_ && down_done_; }
+
+	/** The next probe to ask for (ln EV); only while !done(). */
+	double next();
+
+	/** ln EV of the best probe moved by parabola_vertex() when both neighbours are scored. */
+	double estimate() const;
+
+	/**
+	 * Offset (in probe steps, within ±½) of the vertex of the parabola
+	 * through scores @p s_lo, @p s_mid, @p s_hi at −1, 0, 1; 0 when it is not
+	 * concave.
+	 */
+	static double parabola_vertex(double s_lo, double s_mid, double s_hi);
+
+private:
+	struct Probe {
+		int offset = 0;
+		double score = 0.0;
+		bool scored = false;
+	};
+	void close_sides();
+
+	double centre_ = 0.0;
+	double step_ = 0.0;
+	double lower_ = 0.0, upper_ = 0.0;
+	int max_probes_ = 0;
+	std::vector<Probe> probes_;
+	int next_up_ = 1, next_down_ = 1;
+	bool up_done_ = true, down_done_ = true;
+	bool next_is_up_ = true;
+};
+
+} /* namespace autoexposure */

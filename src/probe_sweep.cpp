@@ -1,0 +1,90 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#include "autoexposure/probe_sweep.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace autoexposure {
+
+void ProbeSweep::start(double centre, double score, double ratio, int max_probes, double lower,
+		       double upper)
+{
+	centre_ = centre;
+	step_ = std::log(ratio);
+	lower_ = lower;
+	upper_ = upper;
+	max_probes_ = max_probes;
+	probes_.assign(1, Probe{0, score, true});
+	next_up_ = next_down_ = 1;
+	up_done_ = down_done_ = false;
+	next_is_up_ = true;
+	close_sides();
+}
+
+void ProbeSweep::close_sides()
+{
+	/* No probe past the limits: the camera could not take it as asked. */
+	if (next_up_ > max_probes_ || centre_ + next_up_ * step_ > upper_)
+		up_done_ = true;
+	if (next_down_ > max_probes_ || centre_ - next_down_ * step_ < lower_)
+		down_done_ = true;
+}
+
+void ProbeSweep::observe(double x, double score, double tolerance)
+{
+	for (Probe &p : probes_) {
+		if (p.scored || std::fabs(x - (centre_ + p.offset * step_)) > tolerance)
+			continue;
+		p.scored = true;
+		p.score = score;
+		const int inner = p.offset > 0 ? p.offset - 1 : p.offset + 1;
+		for (const Probe &q : probes_)
+			if (q.scored && q.offset == inner && q.score > p.score)
+				(p.offset > 0 ? up_done_ : down_done_) = true;
+		break;
+	}
+	close_sides();
+}
+
+double ProbeSweep::next()
+{
+	const bool up = next_is_up_ ? !up_done_ : down_done_;
+	const int offset = up ? next_up_++ : -(next_down_++);
+	next_is_up_ = !up;
+	probes_.push_back(Probe{offset, 0.0, false});
+	close_sides();
+	return centre_ + offset * step_;
+}
+
+double ProbeSweep::estimate() const
+{
+	const Probe *best = nullptr;
+	for (const Probe &p : probes_)
+		if (p.scored && (!best || p.score > best->score))
+			best = &p;
+	if (!best)
+		return centre_;
+	const Probe *lo = nullptr, *hi = nullptr;
+	for (const Probe &p : probes_) {
+		if (p.scored && p.offset == best->offset - 1)
+			lo = &p;
+		if (p.scored && p.offset == best->offset + 1)
+			hi = &p;
+	}
+	double offset = best->offset;
+	if (lo && hi)
+		offset += parabola_vertex(lo->score, best->score, hi->score);
+	return centre_ + offset * step_;
+}
+
+double ProbeSweep::parabola_vertex(double s_lo, double s_mid, double s_hi)
+{
+	/* s(t) = a t² + b t + c through t = −1, 0, 1: the vertex is at −b/2a. */
+	const double a = 0.5 * (s_lo + s_hi) - s_mid;
+	const double b = 0.5 * (s_hi - s_lo);
+	if (!(a < 0.0))
+		return 0.0;
+	return std::clamp(-b / (2.0 * a), -0.5, 0.5);
+}
+
+} /* namespace autoexposure */
