@@ -22,6 +22,12 @@ constexpr double kMaxPeakError = 0.25;
 /* Means below this are black: step up by the cap. */
 constexpr double kBlackMean = 1e-6;
 constexpr double kFallbackMean = 0.5;
+/* |ln| exposure-value difference up to which a frame counts as taken with a request. */
+constexpr double kMatchTolerance = 0.01;
+/* Frames a refinement request is waited for at most (the longest control delay). */
+constexpr std::uint64_t kMaxInFlightFrames = 16;
+/* Held frames averaged into the reference, and frames a drop must last. */
+constexpr int kReferenceFrames = 3;
 /* The search's reference intensity stays where μ^(γ̂−1) is a sane ratio. */
 constexpr double kMinSearchMean = 0.02;
 constexpr double kMaxSearchMean = 0.98;
@@ -128,6 +134,22 @@ GammaController::GammaController(Update update) : update_(update)
 			 "the frame's mean, μ^(γ̂−1), if larger than the update, bisecting the bracket "
 			 "of exposures seen too dark and too bright, until it is narrow or γ̂ converges"},
 			&fast_start_);
+	parameters_.add({"refine", 0.0, 1.0, 0.0,
+			 "1: once γ̂ converges, sweep the real exposure around it (refine-ratio, one "
+			 "probe per frame), hold the parabola's vertex through the best measured M at "
+			 "γ = 1 and its neighbours, and return to γ when the held M drops by "
+			 "refine-drop; 0: hold where γ̂ converged (the papers)"},
+			&refine_);
+	parameters_.add({"refine-ratio", 1.05, 16.0, 1.25,
+			 "exposure-value ratio between neighbouring probes of the refinement sweep"},
+			&refine_ratio_);
+	parameters_.add({"refine-probes", 1.0, 32.0, 8.0,
+			 "probes per side of the refinement sweep at most"},
+			&refine_probes_);
+	parameters_.add({"refine-drop", 0.0, 1.0, 0.2,
+			 "held after the refinement: M below (1 − refine-drop) × the held reference for "
+			 "3 frames in a row returns to the γ update"},
+			&refine_drop_);
 	parameters_.add({"saturated-share", 0.0, 1.0, 0.5,
 			 "share of clipped samples above which the frame steps down by max-step"},
 			&saturated_share_);
@@ -151,6 +173,60 @@ void GammaController::configure(const ExposureLimits &limits, const ExposureSett
 	last_gamma_ = 1.0;
 	decisions_.reset();
 	search_.start(fast_start_ >= 0.5);
+	mode_ = Mode::Gamma;
+}
+
+ControllerOutput GammaController::refine_step(const FrameContext &frame, double metric)
+{
+	ControllerOutput out;
+	out.metric = metric;
+	const double x = std::log(exposure_value_us(frame.taken_with));
+	const bool matches = std::fabs(x - request_log_ev_) <= kMatchTolerance;
+	auto request = [&](double log_ev, ControllerState state) {
+		out.state = state;
+		request_exposure_value(allocator_, frame.taken_with, std::exp(log_ev), &out);
+		request_log_ev_ = std::log(exposure_value_us(out.request));
+		return out;
+	};
+	if (mode_ == Mode::Sweep) {
+		sweep_.observe(x, metric, kMatchTolerance);
+		if (!sweep_.done())
+			return request(sweep_.next(), ControllerState::Searching);
+		mode_ = Mode::Settle;
+		request_frame_ = frame.frame;
+		return request(sweep_.estimate(), ControllerState::Searching);
+	}
+	if (mode_ == Mode::Settle) {
+		if (!matches) {
+			if (frame.frame - request_frame_ <= kMaxInFlightFrames)
+				return request(request_log_ev_, ControllerState::Searching);
+			mode_ = Mode::Gamma; /* never taken as asked: back to γ */
+			return request(x, ControllerState::Searching);
+		}
+		mode_ = Mode::Held;
+		reference_sum_ = 0.0;
+		reference_frames_ = 0;
+		below_frames_ = 0;
+	}
+	/* Held: the reference is what the held setting measures; a lasting drop
+	 * (or the camera elsewhere) hands back to the γ update. */
+	if (!matches) {
+		mode_ = Mode::Gamma;
+		return out;
+	}
+	if (reference_frames_ < kReferenceFrames) {
+		reference_sum_ += metric;
+		reference_frames_++;
+	} else if (metric < (1.0 - refine_drop_) * reference_sum_ / reference_frames_) {
+		below_frames_++;
+	} else {
+		below_frames_ = 0;
+	}
+	if (below_frames_ >= kReferenceFrames) {
+		mode_ = Mode::Gamma;
+		search_.start(fast_start_ >= 0.5);
+	}
+	return request(request_log_ev_, ControllerState::Converged);
 }
 
 double GammaController::frame_mean(const FrameContext &frame) const
@@ -258,6 +334,13 @@ ControllerOutput GammaController::process(const FrameContext &frame)
 	metric_params_.lambda = lambda_;
 	const double ev_us = exposure_value_us(frame.taken_with);
 
+	if (mode_ != Mode::Gamma) {
+		ControllerOutput r = refine_step(frame, gradient_information(working_.luma, metric_params_));
+		if (mode_ != Mode::Gamma)
+			return r;
+		decisions_.reset();
+	}
+
 	/* A frame taken with the same setting as the last one that moved the
 	 * exposure is still in flight: repeat that decision, so that noise
 	 * cannot split the frames of a control delay into chains that each
@@ -294,6 +377,16 @@ ControllerOutput GammaController::process(const FrameContext &frame)
 			out.state = ControllerState::Converged;
 			search_.stop();
 			fallback = false;
+			if (refine_ >= 0.5) {
+				/* γ-mapping cannot see what real exposure would clip, so its
+				 * fixed point need not be M's maximum: measure around it. */
+				mode_ = Mode::Sweep;
+				sweep_.start(std::log(ev_us), out.metric, refine_ratio_,
+					     static_cast<int>(refine_probes_),
+					     std::log(allocator_.min_exposure_value_us()),
+					     std::log(allocator_.max_exposure_value_us()));
+				return refine_step(frame, out.metric);
+			}
 		} else {
 			fallback = false;
 			log_step = std::log(update_factor(gamma_hat));

@@ -10,6 +10,7 @@
 #include "autoexposure/exposure_allocator.h"
 #include "autoexposure/metrics/gradient_information.h"
 #include "autoexposure/metrics/working_image.h"
+#include "autoexposure/probe_sweep.h"
 
 namespace autoexposure {
 
@@ -33,6 +34,13 @@ namespace autoexposure {
  * a search (fast start) takes larger steps first: the exposure ratio γ̂
  * stands for at the frame's mean, bisecting between exposures seen too
  * dark and too bright, until γ̂ converges (docs/elements.md).
+ *
+ * Refinement (`refine` = 1, off by default, not in the papers): γ-mapping
+ * cannot imitate what a real exposure change clips, so on scenes with much
+ * of the frame near clipping γ̂ = 1 lies below M's maximum (bridge: 18 ms
+ * against 28 ms; builtin: 53 against 100 ms). Once γ̂ converges, a
+ * ProbeSweep of real exposures measures M at γ = 1 around that point and
+ * the parabola's vertex is held until M drops by refine-drop.
  */
 class GammaController : public Controller
 {
@@ -65,7 +73,14 @@ public:
 	double last_gamma() const { return last_gamma_; }
 
 private:
+	/* Gamma: the papers' update (and the search); Sweep: probing real
+	 * exposures around γ̂'s fixed point; Settle: waiting for the sweep's
+	 * estimate; Held: holding it. */
+	enum class Mode { Gamma, Sweep, Settle, Held };
+
 	double frame_mean(const FrameContext &frame) const;
+	/* The refinement's decision for @p frame with M (γ = 1) @p metric. */
+	ControllerOutput refine_step(const FrameContext &frame, double metric);
 
 	Update update_;
 	ExposureAllocator allocator_{ExposureLimits{}};
@@ -77,6 +92,15 @@ private:
 	/* The last decision that moved the exposure, the EV and frame it was made at. */
 	DecisionMemory decisions_;
 
+	/* The refinement after γ̂ converged (refine = 1). */
+	Mode mode_ = Mode::Gamma;
+	ProbeSweep sweep_;
+	double request_log_ev_ = 0.0; /**< ln EV of the last request */
+	std::uint64_t request_frame_ = 0;
+	double reference_sum_ = 0.0;
+	int reference_frames_ = 0;
+	int below_frames_ = 0;
+
 	/* Tunables (see the parameter table for meaning and range). */
 	double delta_ = 0.06;
 	double lambda_ = 1000.0;
@@ -87,6 +111,10 @@ private:
 	double converged_band_ = 0.05;
 	double min_information_ = 1e-3;
 	double fast_start_ = 1.0;
+	double refine_ = 0.0;
+	double refine_ratio_ = 1.25;
+	double refine_probes_ = 8.0;
+	double refine_drop_ = 0.2;
 	double saturated_share_ = 0.5;
 	double dark_share_ = 0.5;
 };

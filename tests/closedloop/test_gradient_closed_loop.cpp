@@ -10,7 +10,8 @@
  * of the oracle's and stays there, varying by at most 5 % of it.
  *
  * Prints a markdown table (frames to converge, final metric / oracle,
- * oscillation) to stdout, and every run's frames with AE_CLOSED_LOOP_TRACE set. The loop, the oracle and the measures are the
+ * oscillation) to stdout, and every run's frames with AE_CLOSED_LOOP_TRACE set;
+ * AE_CLOSED_LOOP_PARAMETERS sets controller parameters (apply_parameters()). The loop, the oracle and the measures are the
  * simulator's (sim/closed_loop.h), shared with tools/ae-bench.
  */
 #include <gtest/gtest.h>
@@ -136,6 +137,33 @@ const char *known_gap(const Scene &scene, Algorithm algorithm)
 	return nullptr;
 }
 
+/*
+ * AE_CLOSED_LOOP_PARAMETERS="name=value,…" (e.g. refine=1) sets parameters
+ * on the controllers of the loop that have all of them (the oracle keeps the
+ * defaults: only its metric is used), for the figures of a non-default option.
+ */
+void apply_parameters(Controller &controller)
+{
+	const char *spec = std::getenv("AE_CLOSED_LOOP_PARAMETERS");
+	if (!spec || !*spec)
+		return;
+	ParameterList list;
+	std::string item;
+	const std::string text = std::string(spec) + ",";
+	for (char ch : text) {
+		if (ch != ',') {
+			item += ch;
+			continue;
+		}
+		const std::size_t eq = item.find('=');
+		if (eq != std::string::npos)
+			list.emplace_back(item.substr(0, eq), std::atof(item.c_str() + eq + 1));
+		item.clear();
+	}
+	std::string error;
+	controller.parameters().set(list, &error);
+}
+
 std::unique_ptr<Controller> make_controller(Algorithm algorithm)
 {
 	std::string error;
@@ -205,6 +233,7 @@ LoopRun run_loop(sim::SimulatedCamera &camera, Algorithm algorithm, const Exposu
 		 double oracle_metric)
 {
 	std::unique_ptr<Controller> owned = make_controller(algorithm);
+	apply_parameters(*owned);
 	const auto *gamma = dynamic_cast<const GammaController *>(owned.get());
 	sim::LoopOptions options;
 	options.control_delay = kControlDelay;
