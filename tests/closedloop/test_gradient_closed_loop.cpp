@@ -57,7 +57,8 @@ struct Scene {
 
 /* γ-mapping cannot imitate a real exposure change where pixels clip, so on
  * these scenes the loop settles (γ̂ ≈ 1, stable) short of the oracle, which
- * lies at exposures with much of the frame clipped. */
+ * lies at exposures with much of the frame clipped. (refine=1 reaches it on
+ * builtin and bridge, but too late: docs/benchmarks.md.) */
 const char *const kClipGap =
 	"Shim's γ proxy settles at a fixed point below the oracle, which has much of the "
 	"frame clipped (docs/benchmarks.md)";
