@@ -229,6 +229,19 @@ Step step(NoiseAwareController &ctrl, Camera &camera, DelayedSettings &pipeline,
 	return s;
 }
 
+/* Frame @p n of @p cam taken with @p settings, metered full frame. */
+FrameContext frame_of(SyntheticCamera &cam, const ExposureSettings &settings, std::uint64_t n = 0)
+{
+	static const MeteringSpec spec{};
+	FrameContext ctx;
+	ctx.frame = n;
+	ctx.taken_with = settings;
+	ctx.image = &cam.take(settings);
+	ctx.metering = &spec;
+	ctx.meter = meter(*ctx.image, spec);
+	return ctx;
+}
+
 /* The Nelder-Mead path (sweep=0): one vertex per frame taken with it. */
 TEST(NoiseAwareController, OnlyFramesTakenWithTheVertexAreScored)
 {
@@ -237,12 +250,7 @@ TEST(NoiseAwareController, OnlyFramesTakenWithTheVertexAreScored)
 	std::string error;
 	ASSERT_TRUE(ctrl.parameters().set({{"sweep", 0.0}}, &error)) << error;
 	ctrl.configure(loop_limits(), ev_setting(10000.0)); /* mean 0.5: a search starts */
-	static const MeteringSpec spec{};
-	FrameContext ctx;
-	ctx.taken_with = ev_setting(10000.0);
-	ctx.image = &cam.take(ctx.taken_with);
-	ctx.metering = &spec;
-	ctx.meter = meter(*ctx.image, spec);
+	FrameContext ctx = frame_of(cam, ev_setting(10000.0));
 	const ControllerOutput first = ctrl.process(ctx);
 	ASSERT_TRUE(first.has_request);
 	EXPECT_EQ(ctrl.simplex().evaluations(), 1);
@@ -254,10 +262,7 @@ TEST(NoiseAwareController, OnlyFramesTakenWithTheVertexAreScored)
 		EXPECT_EQ(ctrl.simplex().evaluations(), 1);
 	}
 	/* Frame 3 taken with the vertex asked for: scored, and the next vertex asked. */
-	ctx.frame = 3;
-	ctx.taken_with = first.request;
-	ctx.image = &cam.take(ctx.taken_with);
-	ctx.meter = meter(*ctx.image, spec);
+	ctx = frame_of(cam, first.request, 3);
 	const ControllerOutput next = ctrl.process(ctx);
 	EXPECT_EQ(ctrl.simplex().evaluations(), 2);
 	EXPECT_NE(next.request, first.request);
@@ -287,12 +292,7 @@ TEST(NoiseAwareSweep, OneNewProbePerFrame)
 	SyntheticCamera cam(160, 100);
 	NoiseAwareController ctrl;
 	ctrl.configure(loop_limits(), ev_setting(10000.0)); /* mean 0.5: a search starts */
-	static const MeteringSpec spec{};
-	FrameContext ctx;
-	ctx.taken_with = ev_setting(10000.0);
-	ctx.image = &cam.take(ctx.taken_with);
-	ctx.metering = &spec;
-	ctx.meter = meter(*ctx.image, spec);
+	FrameContext ctx = frame_of(cam, ev_setting(10000.0));
 	const double expected[] = {20000.0, 5000.0, 40000.0};
 	for (std::uint64_t n = 0; n < 3; n++) {
 		ctx.frame = n;
