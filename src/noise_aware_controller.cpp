@@ -114,6 +114,11 @@ NoiseAwareController::NoiseAwareController()
 	parameters_.add({"sweep-probes", 1.0, 32.0, 6.0,
 			 "probes per side of the sweep at most (6 at ratio 2: ×64 each way)"},
 			&sweep_probes_);
+	parameters_.add({"sweep-falls", 1.0, 4.0, 1.0,
+			 "falls in a row (each probe scoring below the one nearer the centre) that stop "
+			 "a side of the sweep: 2 passes a single dip of a score with several peaks, "
+			 "at a probe more per side"},
+			&sweep_falls_);
 	parameters_.add({"refine-step", 1.01, 4.0, 1.1,
 			 "ratio of Nelder-Mead's second vertex to the sweep's estimate; its points "
 			 "stay within refine-step² of the best vertex"},
@@ -210,7 +215,7 @@ void NoiseAwareController::start_sweep(double log_ev, double score)
 	refining_ = false;
 	sweep_.start(log_ev, score, sweep_ratio_, static_cast<int>(sweep_probes_),
 		     std::log(allocator_.min_exposure_value_us()),
-		     std::log(allocator_.max_exposure_value_us()));
+		     std::log(allocator_.max_exposure_value_us()), static_cast<int>(sweep_falls_));
 }
 
 ControllerOutput NoiseAwareController::sweep_step(const FrameContext &frame, double score)

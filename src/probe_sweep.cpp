@@ -6,9 +6,18 @@
 
 namespace autoexposure {
 
-void ProbeSweep::start(double centre, double score, double ratio, int max_probes, double lower,
-		       double upper)
+const ProbeSweep::Probe *ProbeSweep::find(int offset) const
 {
+	for (const Probe &p : probes_)
+		if (p.scored && p.offset == offset)
+			return &p;
+	return nullptr;
+}
+
+void ProbeSweep::start(double centre, double score, double ratio, int max_probes, double lower,
+		       double upper, int falls)
+{
+	falls_ = std::max(1, falls);
 	centre_ = centre;
 	step_ = std::log(ratio);
 	lower_ = lower;
@@ -37,10 +46,18 @@ void ProbeSweep::observe(double x, double score, double tolerance)
 			continue;
 		p.scored = true;
 		p.score = score;
-		const int inner = p.offset > 0 ? p.offset - 1 : p.offset + 1;
-		for (const Probe &q : probes_)
-			if (q.scored && q.offset == inner && q.score > p.score)
-				(p.offset > 0 ? up_done_ : down_done_) = true;
+		/* The side stops once its last `falls` probes each scored below the
+		 * probe before them (towards the centre). */
+		const int dir = p.offset > 0 ? 1 : -1;
+		bool stop = true;
+		for (int k = 0; k < falls_ && stop; k++) {
+			const Probe *outer = find(p.offset - k * dir);
+			const int inner = p.offset - (k + 1) * dir;
+			const Probe *in = inner * dir >= 0 ? find(inner) : nullptr;
+			stop = outer && in && in->score > outer->score;
+		}
+		if (stop)
+			(dir > 0 ? up_done_ : down_done_) = true;
 		break;
 	}
 	close_sides();

@@ -203,6 +203,7 @@ private:
 	double use_sweep_ = 1.0;
 	double sweep_ratio_ = 2.0;
 	double sweep_probes_ = 6.0;
+	double sweep_falls_ = 1.0;
 	double refine_step_ = 1.1;
 };
 

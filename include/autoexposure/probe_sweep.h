@@ -10,17 +10,18 @@ namespace autoexposure {
  * can only be measured on frames taken with a setting: one new probe per
  * frame, without waiting for the control delay — x0 · r, x0 / r, x0 · r²,
  * x0 / r², … (alternately, in ln exposure value) — each scored when a frame
- * taken with it arrives. A side stops when its score falls below the probe
- * nearer the centre, after max_probes, or where the next probe would pass a
- * limit. The estimate is the best probe moved to the vertex of the parabola
+ * taken with it arrives. A side stops when its score has fallen `falls`
+ * times in a row (each probe below the one nearer the centre), after
+ * max_probes, or where the next probe would pass a limit. The estimate is the best probe moved to the vertex of the parabola
  * through it and its two neighbours.
  */
 class ProbeSweep
 {
 public:
-	/** Starts at @p centre (ln EV) scored @p score; probes within [@p lower, @p upper]. */
+	/** Starts at @p centre (ln EV) scored @p score; probes within [@p lower, @p upper];
+	 * a side stops after @p falls falls in a row. */
 	void start(double centre, double score, double ratio, int max_probes, double lower,
-		   double upper);
+		   double upper, int falls = 1);
 
 	/** Scores the probe (if any, within @p tolerance in ln EV) a frame taken at @p x was. */
 	void observe(double x, double score, double tolerance);
@@ -48,6 +49,7 @@ private:
 		bool scored = false;
 	};
 	void close_sides();
+	const Probe *find(int offset) const; /* the scored probe at @p offset */
 
 	double centre_ = 0.0;
 	double step_ = 0.0;
@@ -57,6 +59,7 @@ private:
 	int next_up_ = 1, next_down_ = 1;
 	bool up_done_ = true, down_done_ = true;
 	bool next_is_up_ = true;
+	int falls_ = 1;
 };
 
 } /* namespace autoexposure */

@@ -284,6 +284,30 @@ TEST(NoiseAwareSweep, ParabolaVertexByHand)
 }
 
 /*
+ * sweep-falls 2: a side stops only after two falls in a row. Up probes (ratio
+ * e, so offsets are ln EV): 1 scores 0.5 (one fall from the centre's 1.0),
+ * 2 scores 0.8 (a rise: open), 3 scores 0.7 and 4 scores 0.6 (two falls:
+ * closed). With one fall it closes at probe 1.
+ */
+TEST(NoiseAwareSweep, TwoFallsInARowStopASide)
+{
+	const double r = std::exp(1.0);
+	for (int falls : {1, 2}) {
+		ProbeSweep s;
+		s.start(0.0, 1.0, r, 8, -0.5, 10.0, falls); /* down side: no probe within the limit */
+		const double scores[] = {0.5, 0.8, 0.7, 0.6};
+		int closed_at = 0;
+		for (int k = 0; k < 4 && !s.done(); k++) {
+			EXPECT_NEAR(s.next(), k + 1.0, 1e-12);
+			s.observe(k + 1.0, scores[k], 1e-6);
+			if (s.done())
+				closed_at = k + 1;
+		}
+		EXPECT_EQ(closed_at, falls == 1 ? 1 : 4) << falls;
+	}
+}
+
+/*
  * The sweep asks for a new exposure value on every frame, without waiting
  * for the control delay: 10 ms · 2, 10 ms / 2, 10 ms · 4, … (sweep-ratio 2).
  */
