@@ -101,6 +101,28 @@ NoiseAwareController::NoiseAwareController()
 	parameters_.add({"fallback-target", 0.05, 0.95, 0.5,
 			 "mean brightness a dark or flat frame's fallback step aims at"},
 			&fallback_target_);
+	parameters_.add({"sweep", 0.0, 1.0, 1.0,
+			 "1: a search starts with a sweep, one new exposure value per frame without "
+			 "waiting for the control delay (x0 · r^±1, ±2, … alternately), each side "
+			 "stopping when its score falls; Nelder-Mead then starts at the parabola's "
+			 "vertex through the best probe and its neighbours with a step of refine-step. "
+			 "0: Nelder-Mead from the frame at hand with the Appendix B step"},
+			&use_sweep_);
+	parameters_.add({"sweep-ratio", 1.05, 16.0, 2.0,
+			 "exposure-value ratio r between neighbouring probes of the sweep"},
+			&sweep_ratio_);
+	parameters_.add({"sweep-probes", 1.0, 32.0, 6.0,
+			 "probes per side of the sweep at most (6 at ratio 2: ×64 each way)"},
+			&sweep_probes_);
+	parameters_.add({"sweep-falls", 1.0, 4.0, 1.0,
+			 "falls in a row (each probe scoring below the one nearer the centre) that stop "
+			 "a side of the sweep: 2 passes a single dip of a score with several peaks, "
+			 "at a probe more per side"},
+			&sweep_falls_);
+	parameters_.add({"refine-step", 1.01, 4.0, 1.1,
+			 "ratio of Nelder-Mead's second vertex to the sweep's estimate; its points "
+			 "stay within refine-step² of the best vertex"},
+			&refine_step_);
 	parameters_.add({"start-band", 1.0, 100.0, 1.6,
 			 "a search starts only from a frame whose mean is within this ratio of "
 			 "fallback-target; farther, the frame steps towards it first (1: off). Not "
@@ -185,6 +207,31 @@ void NoiseAwareController::start_search(double log_ev, double score, double mean
 	searches_++;
 }
 
+void NoiseAwareController::start_sweep(double log_ev, double score)
+{
+	nm_.stop();
+	mode_ = Mode::Sweep;
+	searches_++;
+	refining_ = false;
+	sweep_.start(log_ev, score, sweep_ratio_, static_cast<int>(sweep_probes_),
+		     std::log(allocator_.min_exposure_value_us()),
+		     std::log(allocator_.max_exposure_value_us()), static_cast<int>(sweep_falls_));
+}
+
+ControllerOutput NoiseAwareController::sweep_step(const FrameContext &frame, double score)
+{
+	sweep_.observe(std::log(exposure_value_us(frame.taken_with)), score, match_tolerance_);
+	/* Both sides closed: probes still in flight lie beyond a fall. */
+	if (sweep_.done()) {
+		mode_ = Mode::Search;
+		refining_ = true;
+		return request_ev(sweep_.estimate(), frame, ControllerState::Searching, score);
+	}
+	ControllerOutput o = request_ev(sweep_.next(), frame, ControllerState::Searching, score);
+	pending_ = false; /* the next frame asks for the next probe, not for this one */
+	return o;
+}
+
 bool NoiseAwareController::matches(const ExposureSettings &taken_with, double log_ev) const
 {
 	const double ev = exposure_value_us(taken_with);
@@ -245,7 +292,7 @@ ControllerOutput NoiseAwareController::process(const FrameContext &frame)
 
 	const double mean = frame.meter.weight > 0.0 ? frame.meter.mean : cv::mean(working_.luma)[0];
 
-	if (mode_ != Mode::Search) {
+	if (mode_ != Mode::Search && mode_ != Mode::Sweep) {
 		const double fb = std::log(fallback_step_);
 		double step = 0.0;
 		bool fallback = true;
@@ -306,7 +353,22 @@ ControllerOutput NoiseAwareController::process(const FrameContext &frame)
 		mode_ = Mode::Start; /* the scene changed: search again from here */
 	}
 
-	if (mode_ == Mode::Start) {
+	if (mode_ == Mode::Sweep)
+		return sweep_step(frame, s);
+	if (mode_ == Mode::Start && use_sweep_ >= 0.5) {
+		start_sweep(x, s);
+		return sweep_step(frame, s);
+	}
+	if (mode_ == Mode::Search && refining_) {
+		/* The sweep's estimate came back: Nelder-Mead from it, with a small step. */
+		refining_ = false;
+		NelderMeadOptions o;
+		o.lower = {std::log(allocator_.min_exposure_value_us())};
+		o.upper = {std::log(allocator_.max_exposure_value_us())};
+		/* Near the estimate: no point farther than two steps from the best. */
+		o.max_step = {2.0 * std::log(refine_step_)};
+		nm_.start({x}, -s, {std::log(refine_step_)}, o);
+	} else if (mode_ == Mode::Start) {
 		start_search(x, s, mean);
 	} else {
 		nm_.tell(-s);

@@ -10,6 +10,7 @@
 #include "autoexposure/exposure_allocator.h"
 #include "autoexposure/metrics/working_image.h"
 #include "autoexposure/nelder_mead.h"
+#include "autoexposure/probe_sweep.h"
 
 namespace autoexposure {
 
@@ -68,6 +69,16 @@ struct NoiseAwareScoreParams {
  * split — and a second axis would spend frames (3 each at a 3-frame delay)
  * finding that out.
  *
+ * Sweep (`sweep` = 1, not in the papers): a search first asks for a new
+ * exposure value on every frame without waiting for the control delay —
+ * x0 · r, x0 / r, x0 · r², … (r = sweep-ratio) — and scores each frame with
+ * the probe it was taken with; a side stops when its score falls below the
+ * probe nearer x0, after sweep-probes, or at a limit. Nelder-Mead then starts
+ * from the vertex of the parabola through the best probe and its neighbours
+ * (ProbeSweep), with a step of refine-step. At a 3-frame delay the
+ * paper's one vertex per setting change costs 3 frames each and could not
+ * cover 100× in 20 frames (docs/benchmarks.md).
+ *
  * One simplex vertex per frame: the controller asks the camera for the
  * vertex NelderMead::ask() names and gives the score of the first frame
  * TAKEN WITH it (FrameContext::taken_with, within match-tolerance) to
@@ -124,12 +135,15 @@ public:
 	const NelderMead &simplex() const { return nm_; }
 
 private:
-	enum class Mode { Start, Search, Hold };
+	enum class Mode { Start, Sweep, Search, Hold };
 
 	ControllerOutput request_ev(double log_ev, const FrameContext &frame, ControllerState state,
 				    double metric);
 	bool matches(const ExposureSettings &taken_with, double log_ev) const;
 	void start_search(double log_ev, double score, double mean);
+	void start_sweep(double log_ev, double score);
+	/* The sweep's next request, or its estimate once it is done. */
+	ControllerOutput sweep_step(const FrameContext &frame, double score);
 	double init_step(double mean) const;
 
 	ExposureAllocator allocator_{ExposureLimits{}};
@@ -144,6 +158,9 @@ private:
 	double pending_log_ev_ = 0.0;
 	std::uint64_t pending_frame_ = 0;
 	ControllerOutput pending_out_;
+
+	ProbeSweep sweep_;
+	bool refining_ = false; /* the sweep's estimate is asked for; NM starts from its frame */
 
 	/* The last fallback frame: its log exposure value and mean. */
 	bool fallback_valid_ = false;
@@ -183,6 +200,11 @@ private:
 	double fallback_step_ = 16.0;
 	double fallback_target_ = 0.5;
 	double start_band_ = 1.6;
+	double use_sweep_ = 1.0;
+	double sweep_ratio_ = 2.0;
+	double sweep_probes_ = 6.0;
+	double sweep_falls_ = 1.0;
+	double refine_step_ = 1.1;
 };
 
 } /* namespace autoexposure */

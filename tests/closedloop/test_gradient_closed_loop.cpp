@@ -10,7 +10,8 @@
  * of the oracle's and stays there, varying by at most 5 % of it.
  *
  * Prints a markdown table (frames to converge, final metric / oracle,
- * oscillation) to stdout. The loop, the oracle and the measures are the
+ * oscillation) to stdout, and every run's frames with AE_CLOSED_LOOP_TRACE set;
+ * AE_CLOSED_LOOP_PARAMETERS sets controller parameters (apply_parameters()). The loop, the oracle and the measures are the
  * simulator's (sim/closed_loop.h), shared with tools/ae-bench.
  */
 #include <gtest/gtest.h>
@@ -56,7 +57,8 @@ struct Scene {
 
 /* γ-mapping cannot imitate a real exposure change where pixels clip, so on
  * these scenes the loop settles (γ̂ ≈ 1, stable) short of the oracle, which
- * lies at exposures with much of the frame clipped. */
+ * lies at exposures with much of the frame clipped. (refine=1 reaches it on
+ * builtin and bridge, but too late: docs/benchmarks.md.) */
 const char *const kClipGap =
 	"Shim's γ proxy settles at a fixed point below the oracle, which has much of the "
 	"frame clipped (docs/benchmarks.md)";
@@ -89,31 +91,37 @@ struct KnownGap {
 	const char *reason;
 };
 
-/* Zhang: the computed ∂M/∂Δt is biased negative against finite differences
- * of the sweep, so the slope crosses zero at about 0.75× the best exposure. */
-const char *const kZhangSlopeGap =
-	"the computed soft-percentile derivative is biased negative, so the loop settles below "
-	"the oracle (docs/benchmarks.md)";
-/* Shin: every Nelder-Mead vertex costs a frame plus the latency, and the
- * texture-dominated noise term makes the score bumpy near the optimum. */
-const char *const kShinSearchGap =
-	"the one-vertex-per-frame Nelder-Mead needs more than 20 frames with a 3-frame latency, "
-	"and its probes near the optimum swing the score (docs/benchmarks.md)";
+/* Zhang: a local ascent on a metric with several peaks; the global one has
+ * more than half the frame clipped (58–69 %), where the clipped fallback
+ * steps down, and a valley lies between it and the peak the ascent climbs. */
+const char *const kZhangPeakGap =
+	"the soft-percentile M has several local maxima and the oracle's has more than half the "
+	"frame clipped; the ascent settles on a lower peak (docs/benchmarks.md)";
+/* Zhang from 100× on StillLife: a second local maximum (0.74 of the
+ * oracle's M) at the start, the bracket closes around a slope sign change
+ * near it before the clipped fallback sends the search down. */
+const char *const kZhangSlowGap =
+	"from 100× the start lies near a second local maximum (0.74 of the oracle); the search "
+	"spends 20 frames there before it goes down (converges at frame 30, docs/benchmarks.md)";
+/* Shin on StillLife: held at one setting, the score itself varies by 5–8 %
+ * of the oracle from frame to frame (sensor noise through the noise and
+ * entropy terms), more than the criterion's 5 %. */
+const char *const kShinNoisyScoreGap =
+	"the score varies by 5-8 % of the oracle between frames taken with the same held setting "
+	"(docs/benchmarks.md)";
+/* Shin on MtTamWest: the score has a dip at 2× the sweep's centre, so its
+ * upper side stops there; the oracle's peak lies 7× above the centre. */
+const char *const kShinPeakGap =
+	"the score has several peaks; the sweep's upper side stops at a dip and never reaches the "
+	"oracle's peak (docs/benchmarks.md)";
 
 const KnownGap kKnownGaps[] = {
-	{"builtin", Algorithm::GradientAscent, kZhangSlopeGap},
-	{"Desk", Algorithm::GradientAscent, kZhangSlopeGap},
-	{"StillLife", Algorithm::GradientAscent, kZhangSlopeGap},
-	{"MtTamWest", Algorithm::GradientAscent, kZhangSlopeGap},
-	{"StageEnvLatLong", Algorithm::GradientAscent, kZhangSlopeGap},
-	{"studio", Algorithm::GradientAscent, kZhangSlopeGap},
-	{"builtin", Algorithm::NoiseAware, kShinSearchGap},
-	{"Desk", Algorithm::NoiseAware, kShinSearchGap},
-	{"StillLife", Algorithm::NoiseAware, kShinSearchGap},
-	{"MtTamWest", Algorithm::NoiseAware, kShinSearchGap},
-	{"StageEnvLatLong", Algorithm::NoiseAware, kShinSearchGap},
-	{"bridge", Algorithm::NoiseAware, kShinSearchGap},
-	{"studio", Algorithm::NoiseAware, kShinSearchGap},
+	{"builtin", Algorithm::GradientAscent, kZhangPeakGap},
+	{"StillLife", Algorithm::GradientAscent, kZhangSlowGap},
+	{"MtTamWest", Algorithm::GradientAscent, kZhangPeakGap},
+	{"studio", Algorithm::GradientAscent, kZhangPeakGap},
+	{"StillLife", Algorithm::NoiseAware, kShinNoisyScoreGap},
+	{"MtTamWest", Algorithm::NoiseAware, kShinPeakGap},
 	{"builtin", Algorithm::GammaLinear, kClipGap},
 	{"builtin", Algorithm::GammaNonlinear, kClipGap},
 	{"MtTamWest", Algorithm::GammaLinear, kClipGap},
@@ -128,6 +136,33 @@ const char *known_gap(const Scene &scene, Algorithm algorithm)
 		if (std::string(g.scene) == scene.name && g.algorithm == algorithm)
 			return g.reason;
 	return nullptr;
+}
+
+/*
+ * AE_CLOSED_LOOP_PARAMETERS="name=value,…" (e.g. refine=1) sets parameters
+ * on the controllers of the loop that have all of them (the oracle keeps the
+ * defaults: only its metric is used), for the figures of a non-default option.
+ */
+void apply_parameters(Controller &controller)
+{
+	const char *spec = std::getenv("AE_CLOSED_LOOP_PARAMETERS");
+	if (!spec || !*spec)
+		return;
+	ParameterList list;
+	std::string item;
+	const std::string text = std::string(spec) + ",";
+	for (char ch : text) {
+		if (ch != ',') {
+			item += ch;
+			continue;
+		}
+		const std::size_t eq = item.find('=');
+		if (eq != std::string::npos)
+			list.emplace_back(item.substr(0, eq), std::atof(item.c_str() + eq + 1));
+		item.clear();
+	}
+	std::string error;
+	controller.parameters().set(list, &error);
 }
 
 std::unique_ptr<Controller> make_controller(Algorithm algorithm)
@@ -199,6 +234,7 @@ LoopRun run_loop(sim::SimulatedCamera &camera, Algorithm algorithm, const Exposu
 		 double oracle_metric)
 {
 	std::unique_ptr<Controller> owned = make_controller(algorithm);
+	apply_parameters(*owned);
 	const auto *gamma = dynamic_cast<const GammaController *>(owned.get());
 	sim::LoopOptions options;
 	options.control_delay = kControlDelay;
@@ -315,6 +351,9 @@ TEST_P(GradientClosedLoop, ReachesTheOracleMetricAndStays)
 
 		const std::string what = std::string(scene.name) + " " + algorithm + " from " +
 					 (factor < 1.0 ? "1/100×" : "100×") + " of the oracle";
+		if (std::getenv("AE_CLOSED_LOOP_TRACE"))
+			std::printf("%s:\n%s", (std::string(scene.name) + " " + algorithm + " from " +
+						 (factor < 1.0 ? "1/100×" : "100×")).c_str(), trace.c_str());
 		if (gap) {
 			const bool meets = r.converged >= 0 && r.converged <= kConvergeWithin &&
 					   r.oscillation <= kMaxOscillation;

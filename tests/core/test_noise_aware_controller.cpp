@@ -31,6 +31,7 @@
 #include "autoexposure/metrics/noise_estimate.h"
 #include "autoexposure/metrics/working_image.h"
 #include "autoexposure/noise_aware_controller.h"
+#include "autoexposure/probe_sweep.h"
 #include "autoexposure/sim/frame_renderer.h"
 #include "autoexposure/sim/scene_source.h"
 
@@ -228,17 +229,28 @@ Step step(NoiseAwareController &ctrl, Camera &camera, DelayedSettings &pipeline,
 	return s;
 }
 
+/* Frame @p n of @p cam taken with @p settings, metered full frame. */
+FrameContext frame_of(SyntheticCamera &cam, const ExposureSettings &settings, std::uint64_t n = 0)
+{
+	static const MeteringSpec spec{};
+	FrameContext ctx;
+	ctx.frame = n;
+	ctx.taken_with = settings;
+	ctx.image = &cam.take(settings);
+	ctx.metering = &spec;
+	ctx.meter = meter(*ctx.image, spec);
+	return ctx;
+}
+
+/* The Nelder-Mead path (sweep=0): one vertex per frame taken with it. */
 TEST(NoiseAwareController, OnlyFramesTakenWithTheVertexAreScored)
 {
 	SyntheticCamera cam(160, 100);
 	NoiseAwareController ctrl;
+	std::string error;
+	ASSERT_TRUE(ctrl.parameters().set({{"sweep", 0.0}}, &error)) << error;
 	ctrl.configure(loop_limits(), ev_setting(10000.0)); /* mean 0.5: a search starts */
-	static const MeteringSpec spec{};
-	FrameContext ctx;
-	ctx.taken_with = ev_setting(10000.0);
-	ctx.image = &cam.take(ctx.taken_with);
-	ctx.metering = &spec;
-	ctx.meter = meter(*ctx.image, spec);
+	FrameContext ctx = frame_of(cam, ev_setting(10000.0));
 	const ControllerOutput first = ctrl.process(ctx);
 	ASSERT_TRUE(first.has_request);
 	EXPECT_EQ(ctrl.simplex().evaluations(), 1);
@@ -250,13 +262,68 @@ TEST(NoiseAwareController, OnlyFramesTakenWithTheVertexAreScored)
 		EXPECT_EQ(ctrl.simplex().evaluations(), 1);
 	}
 	/* Frame 3 taken with the vertex asked for: scored, and the next vertex asked. */
-	ctx.frame = 3;
-	ctx.taken_with = first.request;
-	ctx.image = &cam.take(ctx.taken_with);
-	ctx.meter = meter(*ctx.image, spec);
+	ctx = frame_of(cam, first.request, 3);
 	const ControllerOutput next = ctrl.process(ctx);
 	EXPECT_EQ(ctrl.simplex().evaluations(), 2);
 	EXPECT_NE(next.request, first.request);
+}
+
+/*
+ * The sweep's parabola through (−1, 0.8), (0, 1.0), (1, 0.9):
+ * a = (0.8 + 0.9)/2 − 1.0 = −0.15, b = (0.9 − 0.8)/2 = 0.05, vertex
+ * −b/2a = 0.05/0.3 = 0.1667 steps towards the better neighbour. Not concave
+ * (0.8, 0.9, 1.0): 0; far off-centre vertices are kept within ±½ step.
+ */
+TEST(NoiseAwareSweep, ParabolaVertexByHand)
+{
+	EXPECT_NEAR(ProbeSweep::parabola_vertex(0.8, 1.0, 0.9), 0.1667, 1e-4);
+	EXPECT_NEAR(ProbeSweep::parabola_vertex(0.9, 1.0, 0.8), -0.1667, 1e-4);
+	EXPECT_EQ(ProbeSweep::parabola_vertex(0.8, 0.9, 1.0), 0.0);
+	/* (0, 1.0, 1.2): a = −0.4, b = 0.6, vertex 0.75 → kept at 0.5. */
+	EXPECT_EQ(ProbeSweep::parabola_vertex(0.0, 1.0, 1.2), 0.5);
+}
+
+/*
+ * sweep-falls 2: a side stops only after two falls in a row. Up probes (ratio
+ * e, so offsets are ln EV): 1 scores 0.5 (one fall from the centre's 1.0),
+ * 2 scores 0.8 (a rise: open), 3 scores 0.7 and 4 scores 0.6 (two falls:
+ * closed). With one fall it closes at probe 1.
+ */
+TEST(NoiseAwareSweep, TwoFallsInARowStopASide)
+{
+	const double r = std::exp(1.0);
+	for (int falls : {1, 2}) {
+		ProbeSweep s;
+		s.start(0.0, 1.0, r, 8, -0.5, 10.0, falls); /* down side: no probe within the limit */
+		const double scores[] = {0.5, 0.8, 0.7, 0.6};
+		int closed_at = 0;
+		for (int k = 0; k < 4 && !s.done(); k++) {
+			EXPECT_NEAR(s.next(), k + 1.0, 1e-12);
+			s.observe(k + 1.0, scores[k], 1e-6);
+			if (s.done())
+				closed_at = k + 1;
+		}
+		EXPECT_EQ(closed_at, falls == 1 ? 1 : 4) << falls;
+	}
+}
+
+/*
+ * The sweep asks for a new exposure value on every frame, without waiting
+ * for the control delay: 10 ms · 2, 10 ms / 2, 10 ms · 4, … (sweep-ratio 2).
+ */
+TEST(NoiseAwareSweep, OneNewProbePerFrame)
+{
+	SyntheticCamera cam(160, 100);
+	NoiseAwareController ctrl;
+	ctrl.configure(loop_limits(), ev_setting(10000.0)); /* mean 0.5: a search starts */
+	FrameContext ctx = frame_of(cam, ev_setting(10000.0));
+	const double expected[] = {20000.0, 5000.0, 40000.0};
+	for (std::uint64_t n = 0; n < 3; n++) {
+		ctx.frame = n;
+		const ControllerOutput o = ctrl.process(ctx); /* still taken with 10 ms */
+		ASSERT_TRUE(o.has_request);
+		EXPECT_NEAR(exposure_value_us(o.request), expected[n], 1e-6 * expected[n]) << n;
+	}
 }
 
 /* Frames until the image is usable: neither half clipped nor half black. */
