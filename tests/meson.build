@@ -132,6 +132,16 @@ if get_option('tools') and opencv_bench_found and apriltag_dep.found()
     suite : 'tools', timeout : 300, depends : [ae_bench, ae_make_stack])
 endif
 
+# Paper 000's line evaluation: Canny + the Standard Hough Transform with 5×5 peaks,
+# against cv::HoughLines and synthetic frames with known edges.
+if get_option('tools') and opencv_bench_found and apriltag_dep.found()
+  line_measure_test = executable('test_line_measure', 'tools/test_line_measure.cpp',
+    include_directories : include_directories('../tools'),
+    link_with : bench_lib,
+    dependencies : [core_dep, opencv_bench_dep, gtest_dep])
+  test('test_line_measure', line_measure_test, env : test_env, suite : 'tools', timeout : 120)
+endif
+
 # The thesis' drone experiment on the simulator: AprilTag detections fed back (issue 4).
 if apriltag_dep.found()
   detection_closed_loop_test = executable('test_detection_closed_loop',
