@@ -48,20 +48,12 @@ if sanitize != 'none'
 endif
 test_env = environment(test_env_vars)
 
-# Leak checking off, the rest of ASan and UBSan on, for the tests whose
-# pipelines are not yet torn down leak-free at exit (messages left on a
-# pipeline's bus hold the pipeline, which holds the bus) and for the fuzz
-# replays of GStreamer's own gst_structure_from_string() leak (208 bytes on
-# some malformed strings; docs/reliability.md). The element's own frees are
-# covered by the other tests under LSan and the 200-cycle valgrind test.
-test_env_no_leak_check = test_env
-# Full malloc stacks for tests that scan the system plugins in process, so
-# GLib's deliberately leaked quark table is matched by lsan.supp.
+# Full malloc stacks, through GLib's frames (no frame pointers), so that
+# lsan.supp can match where a block comes from: for tests that scan the system
+# plugins in process (GLib's deliberately leaked quark table) and for the fuzz
+# replays (GStreamer's own structure-parser leak on malformed strings).
 test_env_full_stacks = test_env
 if sanitize != 'none'
-  test_env_no_leak_check = environment(test_env_vars + {
-    'ASAN_OPTIONS' : asan_options.replace('detect_leaks=1', 'detect_leaks=0'),
-  })
   test_env_full_stacks = environment(test_env_vars + {
     'ASAN_OPTIONS' : asan_options + ':fast_unwind_on_malloc=0',
   })
@@ -85,6 +77,11 @@ core_tests = {
   'test_soft_percentile' : files('metrics/test_soft_percentile.cpp'),
   'test_image_entropy' : files('metrics/test_image_entropy.cpp'),
   'test_noise_estimate' : files('metrics/test_noise_estimate.cpp'),
+  'test_sobel_entropy' : files('metrics/test_sobel_entropy.cpp'),
+  'test_particle_filter' : files('core/test_particle_filter.cpp'),
+  'test_setting_grid' : files('core/test_setting_grid.cpp'),
+  'test_grid_search_controllers' : files('core/test_grid_search_controllers.cpp'),
+  'test_contrast_autofocus' : files('core/test_contrast_autofocus.cpp'),
 }
 
 foreach name, src : core_tests
@@ -101,6 +98,12 @@ element_test = executable('test_autoexposure_element',
   dependencies : [gstcheck_dep, gst_dep, gstae_dep, gtest_own_main_dep])
 test('test_autoexposure_element', element_test, env : test_env, suite : 'gst',
   timeout : 120, depends : gst_plugin)
+
+focus_element_test = executable('test_autoexposure_focus',
+  'gst/test_autoexposure_focus.cpp',
+  dependencies : [gstcheck_dep, gst_dep, gstae_dep, gtest_own_main_dep])
+test('test_autoexposure_focus', focus_element_test, env : test_env, suite : 'gst',
+  timeout : 300, depends : gst_plugin)
 
 detection_event_test = executable('test_detection_event',
   'gst/test_detection_event.cpp', dependencies : [gst_dep, gstae_dep, gtest_dep])
@@ -130,6 +133,12 @@ if get_option('tools') and opencv_bench_found and apriltag_dep.found()
   test('test_ae_bench', ae_bench_test,
     args : [ae_bench.full_path(), ae_make_stack.full_path()], env : test_env,
     suite : 'tools', timeout : 300, depends : [ae_bench, ae_make_stack])
+  # The report's bar-chart helper (tools/bench/report.h).
+  bench_report_test = executable('test_bench_report', 'tools/test_bench_report.cpp',
+    include_directories : include_directories('../tools'),
+    link_with : bench_lib,
+    dependencies : [core_dep, opencv_bench_dep, gtest_dep])
+  test('test_bench_report', bench_report_test, suite : 'tools')
 endif
 
 # Paper 000's line evaluation: Canny + the Standard Hough Transform with 5×5 peaks,
@@ -155,7 +164,7 @@ if apriltag_dep.found()
   apriltag_test = executable('test_apriltag_element', 'gst/test_apriltag_element.cpp',
     dependencies : [gstcheck_dep, gst_dep, gstvideo_dep, gstae_dep, opencv_dep,
       dependency('gtest')])
-  test('test_apriltag_element', apriltag_test, env : test_env_no_leak_check, suite : 'gst',
+  test('test_apriltag_element', apriltag_test, env : test_env, suite : 'gst',
     timeout : 300, depends : gst_plugin)
 endif
 
