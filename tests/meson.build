@@ -141,6 +141,12 @@ if get_option('tools') and opencv_bench_found and apriltag_dep.found()
   test('test_bench_report', bench_report_test, suite : 'tools')
 endif
 
+# The closed loop's scene clock, focus requests and decisions (Table I's cost columns).
+closed_loop_decisions_test = executable('test_closed_loop_decisions',
+  'tools/test_closed_loop_decisions.cpp', dependencies : [core_dep, gtest_dep])
+test('test_closed_loop_decisions', closed_loop_decisions_test, env : test_env, suite : 'tools',
+  timeout : 60)
+
 # Paper 000's line evaluation: Canny + the Standard Hough Transform with 5×5 peaks,
 # against cv::HoughLines and synthetic frames with known edges.
 if get_option('tools') and opencv_bench_found and apriltag_dep.found()

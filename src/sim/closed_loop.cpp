@@ -16,15 +16,6 @@ namespace {
 constexpr double kFrameRate = 30.0;
 constexpr double kFocus = 0.5;
 
-/* CPU time of the calling thread: on a shared machine, unlike wall time, it
- * leaves out the time the thread was preempted. */
-double thread_cpu_us()
-{
-	timespec ts{};
-	clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-	return ts.tv_sec * 1e6 + ts.tv_nsec * 1e-3;
-}
-
 const MeteringSpec &full_frame()
 {
 	static const MeteringSpec spec{};
@@ -32,6 +23,13 @@ const MeteringSpec &full_frame()
 }
 
 } /* namespace */
+
+double thread_cpu_us()
+{
+	timespec ts{};
+	clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+	return ts.tv_sec * 1e6 + ts.tv_nsec * 1e-3;
+}
 
 SimulatedCamera::SimulatedCamera(std::shared_ptr<const SceneSource> scene, int width, int height,
 				 std::uint32_t seed)
@@ -50,6 +48,7 @@ const ImageView &SimulatedCamera::take(std::uint64_t index, const ExposureSettin
 	req.settings = settings;
 	renderer_.render(req, pixels_.data(), width_);
 	view_ = ImageView::gray8(pixels_.data(), width_, height_, width_);
+	shown_frame_ = index;
 	return view_;
 }
 
@@ -132,14 +131,22 @@ std::vector<LoopFrame> run_closed_loop(SimulatedCamera &camera, Controller &cont
 	controller.configure(options.limits, start);
 	DelayedSettings pipeline(options.control_delay);
 	pipeline.reset(start);
+	const bool per_output = options.scene_clock == SceneClock::OutputFrames;
+	const long max_frames = !per_output         ? options.frames
+				: options.max_frames > 0 ? options.max_frames
+							 : 1000L * options.frames;
 	std::vector<LoopFrame> frames;
 	frames.reserve(static_cast<std::size_t>(std::max(options.frames, 0)));
-	for (int n = 0; n < options.frames; n++) {
+	std::uint64_t scene_frame = 0;
+	for (long n = 0; n < max_frames && scene_frame < static_cast<std::uint64_t>(options.frames);
+	     n++) {
 		const auto index = static_cast<std::uint64_t>(n);
+		if (!per_output)
+			scene_frame = index;
 		FrameContext ctx;
 		ctx.frame = index;
 		ctx.taken_with = pipeline.in_effect(index);
-		ctx.image = &camera.take(index, ctx.taken_with);
+		ctx.image = &camera.take(scene_frame, ctx.taken_with);
 		ctx.metering = &full_frame();
 		ctx.meter = meter(*ctx.image, full_frame());
 		ctx.targets = options.targets;
@@ -151,6 +158,7 @@ std::vector<LoopFrame> run_closed_loop(SimulatedCamera &camera, Controller &cont
 		const double cpu1 = thread_cpu_us();
 
 		LoopFrame f;
+		f.scene_frame = scene_frame;
 		f.taken_with = ctx.taken_with;
 		f.output = out;
 		f.mean = ctx.meter.mean;
@@ -161,8 +169,33 @@ std::vector<LoopFrame> run_closed_loop(SimulatedCamera &camera, Controller &cont
 			observe(ctx, out);
 		if (out.has_request)
 			pipeline.push(index, out.request);
+		if (per_output && !out.probe)
+			scene_frame++;
 	}
 	return frames;
+}
+
+std::vector<Decision> split_decisions(const std::vector<LoopFrame> &frames)
+{
+	const bool probes = std::any_of(frames.begin(), frames.end(),
+					[](const LoopFrame &f) { return f.output.probe; });
+	std::vector<Decision> decisions;
+	bool had_round = false;
+	for (std::size_t n = 0; n < frames.size(); n++) {
+		const bool probe = frames[n].output.probe;
+		/* A new decision: every frame without probes, else where a round begins,
+		 * the frames before the first round belonging to it. */
+		const bool round_starts = probe && (n == 0 || !frames[n - 1].output.probe);
+		const bool starts = !probes || n == 0 || (round_starts && had_round);
+		had_round = had_round || probe;
+		if (starts)
+			decisions.push_back({static_cast<int>(n), 0, 0, 0.0});
+		Decision &d = decisions.back();
+		d.frames++;
+		d.probe_frames += probe ? 1 : 0;
+		d.cpu_us += frames[n].process_cpu_us;
+	}
+	return decisions;
 }
 
 ConvergenceCriterion ConvergenceCriterion::for_goal(const MetricGoal &goal, double tolerance)

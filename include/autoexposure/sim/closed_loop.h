@@ -12,6 +12,10 @@
 
 namespace autoexposure::sim {
 
+/** CPU time of the calling thread, µs: on a shared machine, unlike wall
+ * time, it leaves out the time the thread was preempted. */
+double thread_cpu_us();
+
 /**
  * A GRAY8 simulated camera for closed loops without GStreamer: a
  * FrameRenderer with a fixed noise seed rendering into its own buffer, frame
@@ -23,8 +27,14 @@ public:
 	SimulatedCamera(std::shared_ptr<const SceneSource> scene, int width, int height,
 			std::uint32_t seed);
 
-	/** Frame @p index taken with @p settings; valid until the next take(). */
+	/**
+	 * Frame @p index taken with @p settings (focus included); valid until
+	 * the next take(). The index is the scene instant: scripts, motion and
+	 * noise follow it.
+	 */
 	const ImageView &take(std::uint64_t index, const ExposureSettings &settings);
+	/** The index of the frame take() rendered last (what a ground truth is looked up by). */
+	std::uint64_t shown_frame() const { return shown_frame_; }
 
 	/** For scenarios that script illumination or motion. */
 	FrameRenderer &renderer() { return renderer_; }
@@ -35,6 +45,7 @@ private:
 	int height_;
 	std::vector<std::uint8_t> pixels_;
 	ImageView view_;
+	std::uint64_t shown_frame_ = 0;
 };
 
 /**
@@ -88,9 +99,29 @@ Oracle find_oracle(SimulatedCamera &camera, Algorithm algorithm, const ExposureL
 		   const OracleSweep &sweep, std::uint64_t frame = 0,
 		   std::vector<Oracle> *probes = nullptr);
 
+/** What moves a run's scene on to its next instant. */
+enum class SceneClock {
+	/** Every frame: a live camera, probe frames take scene time. */
+	Frames,
+	/**
+	 * Every frame that is not a probe (ControllerOutput::probe): the scene
+	 * holds still while a controller probes, as each of paper 000's test
+	 * images was one instant at which a scan took all its frames. A run
+	 * then has LoopOptions::frames frames that are not probes, however
+	 * many probes they cost. It favours methods that probe much: their
+	 * estimate is never stale.
+	 */
+	OutputFrames,
+};
+
 struct LoopOptions {
 	unsigned control_delay = 3; /**< frames until a request takes effect */
+	/** Frames in the run; with SceneClock::OutputFrames, frames that are not probes. */
 	int frames = 60;
+	SceneClock scene_clock = SceneClock::Frames;
+	/** SceneClock::OutputFrames: the run stops after this many frames in all
+	 * (a controller that never stops probing); 0: 1000 × frames. */
+	int max_frames = 0;
 	ExposureLimits limits;      /**< given to the controller */
 	/** Detections handed to the controller with every frame (nullptr: none);
 	 * an observer may update them, as a downstream detector would. */
@@ -99,24 +130,47 @@ struct LoopOptions {
 
 /** One frame of a closed-loop run. */
 struct LoopFrame {
+	std::uint64_t scene_frame = 0; /**< the scene instant it shows (SceneClock) */
 	ExposureSettings taken_with;
-	ControllerOutput output;
+	ControllerOutput output;         /**< output.probe: the frame was a probe */
 	double mean = 0.0;       /**< full-frame metered mean, 0..1 */
 	double process_us = 0.0;     /**< wall time of Controller::process() */
 	double process_cpu_us = 0.0; /**< its CPU time on this thread (not preempted time) */
 };
 
-/** Sees every frame of a run while its image is valid (feature counts, traces). */
+/** Sees every frame of a run while its image is valid (feature counts, traces);
+ * FrameContext::frame counts frames, SimulatedCamera::shown_frame() is the scene instant. */
 using FrameObserver = std::function<void(const FrameContext &, const ControllerOutput &)>;
 
 /**
  * Runs @p controller on @p camera from @p start: frame n is taken with the
- * settings requested control_delay frames earlier (DelayedSettings), metered
- * full frame and processed. Configures the controller first.
+ * settings requested control_delay frames earlier (DelayedSettings), focus
+ * included, at the scene instant options.scene_clock gives, metered full
+ * frame and processed. Configures the controller first.
  */
 std::vector<LoopFrame> run_closed_loop(SimulatedCamera &camera, Controller &controller,
 				       const ExposureSettings &start, const LoopOptions &options,
 				       const FrameObserver &observe = {});
+
+/**
+ * One decision of a controller, a new estimate of its settings. A
+ * controller that never probes decides on every frame. One that probes
+ * (the sweep, the particle filter) decides once per probe round: a run of
+ * consecutive probe frames and the frames after it that are not probes (at
+ * the round's estimate), up to the next round; the frames before the first
+ * round (waiting for its first probe) belong to it. For the sweep a decision is
+ * the whole scan; for the particle filter its initial scan is the first,
+ * then each round of its particles' distinct settings.
+ */
+struct Decision {
+	int first_frame = 0;  /**< index into the run's frames */
+	int frames = 0;       /**< frames it spans */
+	int probe_frames = 0; /**< of which probes */
+	double cpu_us = 0.0;  /**< process() CPU time summed over its frames */
+};
+
+/** The decisions of a run, in order (see Decision). */
+std::vector<Decision> split_decisions(const std::vector<LoopFrame> &frames);
 
 /** When a run counts as converged: metric / oracle within [min_ratio, max_ratio]. */
 struct ConvergenceCriterion {
