@@ -4,13 +4,14 @@
  * (ρ, θ) by hand-computed values, eq. 11's match across the θ wrap, the
  * accumulator against cv::HoughLines' votes, the 5×5 peaks against its
  * four-neighbour peaks, N_det / N_cor on synthetic frames with known
- * edges (sharp, rotated, defocused, with wrong ground truth), and the time
- * of one 640×480 frame (printed, not judged).
+ * edges (sharp, rotated, defocused, with wrong ground truth), and the CPU
+ * time of one 640×480 frame (printed, not judged).
  */
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
+#include <string>
+#include <utility>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -18,8 +19,11 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "autoexposure/sim/closed_loop.h"
+#include "autoexposure/sim/scene_source.h"
 #include "bench/line_measure.h"
 
+using namespace autoexposure;
 using namespace autoexposure::bench;
 
 namespace {
@@ -311,30 +315,39 @@ TEST(HoughLineDetector, WrongTruthOrDefocusCountsFewerCorrect)
 
 TEST(HoughLineDetector, TimeAt640x480)
 {
-	/* A textured frame with edges everywhere, as a cluttered room would give. */
-	cv::Mat gray(480, 640, CV_8UC1);
+	/* The builtin room at the mean method's exposure (19 ms), a rectangle, and a
+	 * texture with edges everywhere (the worst case: Hough's cost grows with edge pixels). */
+	std::string error;
+	sim::SimulatedCamera camera(sim::SceneSource::open("builtin:default", &error), 640, 480, 11);
+	ExposureSettings s;
+	s.exposure_us = 19000.0;
+	s.focus = 0.5;
+	const ImageView &room_view = camera.take(0, s);
+	const cv::Mat room(480, 640, CV_8UC1, const_cast<std::uint8_t *>(room_view.data),
+			   static_cast<std::size_t>(room_view.stride_bytes));
+	cv::Mat textured(480, 640, CV_8UC1);
 	cv::RNG rng(7);
-	rng.fill(gray, cv::RNG::UNIFORM, 0, 256);
-	cv::GaussianBlur(gray, gray, cv::Size(0, 0), 2.0);
-	cv::normalize(gray, gray, 0, 255, cv::NORM_MINMAX);
+	rng.fill(textured, cv::RNG::UNIFORM, 0, 256);
+	cv::GaussianBlur(textured, textured, cv::Size(0, 0), 2.0);
+	cv::normalize(textured, textured, 0, 255, cv::NORM_MINMAX);
 	const Frame f = quadrilateral({{99.5, 99.5}, {399.5, 99.5}, {399.5, 349.5}, {99.5, 349.5}});
 	HoughLineDetector detector;
-	for (const cv::Mat *image : {&f.gray, static_cast<const cv::Mat *>(&gray)}) {
+	const std::pair<const char *, const cv::Mat *> images[] = {
+		{"builtin room", &room}, {"rectangle", &f.gray}, {"textured", &textured}};
+	for (const auto &[name, image] : images) {
 		std::vector<double> ms;
 		std::size_t found = 0;
 		for (int i = 0; i < 21; i++) {
-			const auto t0 = std::chrono::steady_clock::now();
+			const double t0 = sim::thread_cpu_us();
 			found = detector.detect(*image).size();
-			ms.push_back(std::chrono::duration<double, std::milli>(
-					     std::chrono::steady_clock::now() - t0)
-					     .count());
+			ms.push_back((sim::thread_cpu_us() - t0) / 1000.0);
 		}
 		std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
 		cv::Mat edges;
 		cv::Canny(*image, edges, 50, 200);
-		std::printf("line measure 640x480 %s: median %.2f ms over 21 (%d edge pixels, %zu lines)\n",
-			    image == &gray ? "textured" : "rectangle", ms[ms.size() / 2],
-			    cv::countNonZero(edges), found);
+		std::printf("line measure 640x480 %s: median %.2f ms CPU over 21 (%d edge pixels, "
+			    "%zu lines)\n",
+			    name, ms[ms.size() / 2], cv::countNonZero(edges), found);
 	}
 }
 

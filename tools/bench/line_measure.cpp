@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -200,6 +201,67 @@ LineCounts count_lines(const std::vector<PolarLine> &detected, const std::vector
 		    }))
 			c.correct++;
 	return c;
+}
+
+LineMeasure::LineMeasure(TruthLines truth, const LineDetectorOptions &options)
+	: truth_(std::move(truth)), detector_(options)
+{
+}
+
+std::vector<Column> LineMeasure::columns() const
+{
+	return {
+		{"line_frames", "", {}},
+		{"lines_detected_mean", "N̄_det", printf_format("%.1f")},
+		{"lines_correct_mean", "N̄_cor", printf_format("%.1f")},
+		{"line_measure_cpu_median_us", "", {}},
+	};
+}
+
+void LineMeasure::begin_run(const RunInfo &info)
+{
+	(void)info;
+	measured_ = 0;
+	detected_sum_ = 0;
+	correct_sum_ = 0;
+	cpu_us_.clear();
+}
+
+void LineMeasure::observe(const FrameContext &frame, const ControllerOutput &output)
+{
+	if (output.probe || !frame.image)
+		return;
+	const double cpu0 = sim::thread_cpu_us();
+	const std::vector<PolarLine> found = detector_.detect(*frame.image);
+	const double theta_tolerance_rad = detector_.options().theta_step_deg * kPi / 180.0;
+	const LineCounts c = count_lines(found, truth_ ? truth_() : std::vector<PolarLine>{},
+					 detector_.options().rho_step_px, theta_tolerance_rad);
+	cpu_us_.push_back(sim::thread_cpu_us() - cpu0);
+	measured_++;
+	detected_sum_ += c.detected;
+	correct_sum_ += c.correct;
+}
+
+double LineMeasure::mean_detected() const
+{
+	return measured_ ? static_cast<double>(detected_sum_) / measured_ : std::nan("");
+}
+
+double LineMeasure::mean_correct() const
+{
+	return measured_ ? static_cast<double>(correct_sum_) / measured_ : std::nan("");
+}
+
+void LineMeasure::fill(ResultTable *table) const
+{
+	table->set("line_frames", measured_);
+	table->set("lines_detected_mean", mean_detected());
+	table->set("lines_correct_mean", mean_correct());
+	std::vector<double> cpu = cpu_us_;
+	if (!cpu.empty()) {
+		std::nth_element(cpu.begin(), cpu.begin() + cpu.size() / 2, cpu.end());
+		table->set("line_measure_cpu_median_us", cpu[cpu.size() / 2]);
+	}
 }
 
 } /* namespace autoexposure::bench */

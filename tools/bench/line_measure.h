@@ -2,11 +2,14 @@
 #pragma once
 
 #include <cmath>
+#include <functional>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
 
 #include "autoexposure/image_view.h"
+#include "autoexposure/sim/closed_loop.h"
+#include "run_measure.h"
 
 namespace autoexposure::bench {
 
@@ -108,5 +111,39 @@ struct LineCounts {
 /** N_det and N_cor of @p detected against @p truth within (Δρ, Δθ). */
 LineCounts count_lines(const std::vector<PolarLine> &detected, const std::vector<PolarLine> &truth,
 		       double rho_tolerance_px, double theta_tolerance_rad);
+
+/**
+ * Paper 000's Table I measure on a run: N_det and N_cor (HoughLineDetector
+ * with the paper's settings, tolerances Δρ and Δθ) on every frame that is
+ * not a probe (ControllerOutput::probe), averaged over those frames.
+ */
+class LineMeasure : public RunMeasure
+{
+public:
+	/** The ground-truth lines of the frame being observed. */
+	using TruthLines = std::function<std::vector<PolarLine>()>;
+
+	explicit LineMeasure(TruthLines truth, const LineDetectorOptions &options = {});
+
+	std::vector<Column> columns() const override;
+	void begin_run(const RunInfo &info) override;
+	void observe(const FrameContext &frame, const ControllerOutput &output) override;
+	void fill(ResultTable *table) const override;
+
+	/** Frames measured in the run, and the mean counts over them. */
+	int measured_frames() const { return measured_; }
+	double mean_detected() const;
+	double mean_correct() const;
+	/** Thread CPU time of the detection and matching on each frame measured, µs. */
+	const std::vector<double> &cpu_us() const { return cpu_us_; }
+
+private:
+	TruthLines truth_;
+	HoughLineDetector detector_;
+	int measured_ = 0;
+	long detected_sum_ = 0;
+	long correct_sum_ = 0;
+	std::vector<double> cpu_us_;
+};
 
 } /* namespace autoexposure::bench */
