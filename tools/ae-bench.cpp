@@ -30,11 +30,13 @@
 #include "autoexposure/sim/exposure_stack.h"
 #include "autoexposure/sim/illumination_script.h"
 #include "autoexposure/sim/motion_path.h"
+#include "autoexposure/sim/paper_cases.h"
 #include "autoexposure/sim/scene_source.h"
 #include "autoexposure/sim/target_script.h"
 #include "autoexposure/tags/apriltag_pattern.h"
 #include "bench/detection_measure.h"
 #include "bench/feature_tracking.h"
+#include "bench/paper_cases_bench.h"
 #include "bench/report.h"
 #include "bench/result_table.h"
 #include "bench/run_measure.h"
@@ -91,6 +93,10 @@ struct Options {
 	std::string trace;
 	std::vector<std::string> motions; /**< each scene runs under each; empty: none */
 	std::string report;
+	/* Paper 000's Table I (--paper-cases / --case). */
+	std::vector<std::string> paper_cases;
+	std::vector<bench::PaperMethod> paper_methods;
+	bool frames_given = false;
 };
 
 void usage(FILE *out)
@@ -144,8 +150,20 @@ void usage(FILE *out)
 		"  --quick                  small and short, for tests: 320x240, 40 frames,\n"
 		"                           24 sweep steps, gains 0,12, 1 feature frame\n"
 		"                           (options after it override)\n"
+		"\n"
+		"Paper 000's Table I instead of the runs above:\n"
+		"  --paper-cases            its six cases on the builtin room, each method:\n"
+		"                           N_det and N_cor of Canny + Hough against the\n"
+		"                           scene's lines on every frame that is not a probe,\n"
+		"                           probe frames and CPU time per decision\n"
+		"  --case NAME              one case (repeat for several): %s\n"
+		"  --methods a,b,...        fixed, mean, mean+contrast-af, sweep,\n"
+		"                           particle-filter (default: all)\n"
+		"  --frames N               here: frames per case that are not probes (100)\n"
+		"  --width, --height, --control-delay, --seed, --csv, --md, --report as above\n"
 		"  --help\n"
-		"Exit codes: 0 done, 1 failure, 2 bad usage.\n");
+		"Exit codes: 0 done, 1 failure, 2 bad usage.\n",
+		sim::paper_case_names().c_str());
 }
 
 bool parse_algorithm(const std::string &name, Algorithm *out)
@@ -501,6 +519,101 @@ void Bench::run_scenario(const Scenario &scenario)
 	}
 }
 
+/*
+ * --paper-cases: paper 000's Table I, every method on every case asked
+ * for, as markdown (--md or standard output), CSV and a report.
+ */
+int run_table_i(const Options &o, int argc, char **argv)
+{
+	bench::PaperRunOptions run;
+	run.width = o.width;
+	run.height = o.height;
+	run.frames = o.frames_given ? o.frames : 100;
+	run.control_delay = o.control_delay;
+	run.seed = o.seed;
+	std::vector<bench::PaperMethod> methods = o.paper_methods;
+	if (methods.empty())
+		methods = bench::paper_methods();
+	/* Every controller is made before any run, so a missing one costs no time. */
+	for (bench::PaperMethod m : methods) {
+		std::string error;
+		if (!bench::make_paper_controller(m, &error)) {
+			std::fprintf(stderr, "ae-bench: %s: %s\n", bench::paper_method_name(m),
+				     error.c_str());
+			return kExitFailure;
+		}
+	}
+
+	const auto t0 = std::chrono::steady_clock::now();
+	std::vector<bench::PaperRunResult> results;
+	ResultTable table;
+	table.add_columns(bench::paper_result_columns());
+	for (const std::string &name : o.paper_cases) {
+		const sim::PaperCase &c = *sim::find_paper_case(name);
+		for (bench::PaperMethod m : methods) {
+			bench::PaperRunResult r;
+			std::string error;
+			if (!bench::run_paper_case(c, m, run, &r, &error)) {
+				std::fprintf(stderr, "ae-bench: %s %s: %s\n", name.c_str(),
+					     bench::paper_method_name(m), error.c_str());
+				return kExitFailure;
+			}
+			std::fprintf(stderr,
+				     "ae-bench: %s %s: N_det %.1f, N_cor %.1f, %d frames, %d decisions, "
+				     "%.1f probes and %.2f CPU ms per decision\n",
+				     name.c_str(), bench::paper_method_name(m), r.lines_detected_mean,
+				     r.lines_correct_mean, r.frames, r.decisions,
+				     r.probe_frames_per_decision, r.cpu_ms_per_decision);
+			bench::add_paper_result_row(&table, r);
+			results.push_back(r);
+		}
+	}
+	const double seconds =
+		std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+	std::fprintf(stderr, "ae-bench: %zu runs in %.1f s\n", results.size(), seconds);
+
+	auto tables = [&](std::FILE *f) {
+		std::fprintf(f, "Table I (paper 000), %dx%d, %d frames per case that are not "
+			     "probes:\n\n", run.width, run.height, run.frames);
+		bench::write_table_i(f, results);
+		std::fprintf(f, "\nEvery run:\n\n");
+		table.write_markdown(f);
+	};
+	std::string error;
+	if (!o.csv.empty() && !table.write_csv(o.csv, &error)) {
+		std::fprintf(stderr, "ae-bench: %s\n", error.c_str());
+		return kExitFailure;
+	}
+	std::FILE *md = o.md.empty() ? stdout : std::fopen(o.md.c_str(), "w");
+	if (!md) {
+		std::fprintf(stderr, "ae-bench: cannot write %s\n", o.md.c_str());
+		return kExitFailure;
+	}
+	tables(md);
+	if (md != stdout && std::fclose(md) != 0) {
+		std::fprintf(stderr, "ae-bench: cannot write %s\n", o.md.c_str());
+		return kExitFailure;
+	}
+	if (!o.report.empty()) {
+		bench::Report report;
+		bench::BarChart chart =
+			bench::BarChart::from_table(table, "case", "method", "lines_correct_mean");
+		chart.name = "table-i-correct-lines";
+		chart.title = "Paper 000's Table I on the simulator: correct lines per frame";
+		chart.y_label = "N_cor, mean over the frames that are not probes (lines)";
+		report.add_chart(chart, "Correct lines per case and method (Table I)",
+				 "N̄_cor: Hough lines within (1 px, 1.15°) of a ground-truth edge of "
+				 "the scene, per frame that is not a probe.");
+		const bench::ReportContext context{bench::Report::command_line(argc, argv), seconds,
+						   tables};
+		if (!report.write(o.report, table, context, bench::Plotter::find(), &error)) {
+			std::fprintf(stderr, "ae-bench: report: %s\n", error.c_str());
+			return kExitFailure;
+		}
+	}
+	return kExitOk;
+}
+
 } /* namespace */
 
 int main(int argc, char **argv)
@@ -527,6 +640,13 @@ int main(int argc, char **argv)
 		}
 		if (arg == "--quick")
 			continue;
+		if (arg == "--paper-cases") {
+			for (const sim::PaperCase &c : sim::paper_cases())
+				if (std::find(o.paper_cases.begin(), o.paper_cases.end(), c.name) ==
+				    o.paper_cases.end())
+					o.paper_cases.push_back(c.name);
+			continue;
+		}
 		if (arg.rfind("--", 0) != 0)
 			return bad("unexpected argument '" + arg + "'");
 		if (i + 1 >= argc)
@@ -563,6 +683,22 @@ int main(int argc, char **argv)
 			ok = parse_double_list(v, 1e-6, 1e6, &o.start_ratios);
 		} else if (arg == "--frames") {
 			ok = need_int(2, 100000, &o.frames);
+			o.frames_given = true;
+		} else if (arg == "--case") {
+			if (!sim::find_paper_case(v))
+				return bad("unknown case '" + v + "' (the cases: " + sim::paper_case_names() +
+					   ")");
+			if (std::find(o.paper_cases.begin(), o.paper_cases.end(), v) == o.paper_cases.end())
+				o.paper_cases.push_back(v);
+		} else if (arg == "--methods") {
+			o.paper_methods.clear();
+			for (const std::string &name : split_list(v)) {
+				bench::PaperMethod m;
+				if (!bench::parse_paper_method(name, &m))
+					return bad("unknown method '" + name +
+						   "' (fixed, mean, mean+contrast-af, sweep, particle-filter)");
+				o.paper_methods.push_back(m);
+			}
 		} else if (arg == "--control-delay") {
 			ok = need_int(0, 100, &n);
 			o.control_delay = static_cast<unsigned>(n);
@@ -618,6 +754,8 @@ int main(int argc, char **argv)
 		if (!ok)
 			return bad("bad value '" + v + "' for " + arg);
 	}
+	if (!o.paper_cases.empty())
+		return run_table_i(o, argc, argv);
 	const std::size_t scenes_given = o.scenes.size();
 	if (o.scenes.empty())
 		o.scenes.push_back({"builtin:default", "", "", ""});
