@@ -155,6 +155,15 @@ if get_option('tools') and opencv_bench_found and apriltag_dep.found()
     link_with : bench_lib,
     dependencies : [core_dep, opencv_bench_dep, gtest_dep])
   test('test_line_measure', line_measure_test, env : test_env, suite : 'tools', timeout : 120)
+
+  # Issue 5's criteria on paper 000's six cases: the particle filter against the sweep.
+  pf_closed_loop_test = executable('test_particle_filter_closed_loop',
+    'closedloop/test_particle_filter_closed_loop.cpp',
+    include_directories : include_directories('../tools'),
+    link_with : bench_lib,
+    dependencies : [core_dep, opencv_bench_dep, gtest_dep])
+  test('test_particle_filter_closed_loop', pf_closed_loop_test, env : test_env,
+    suite : 'closedloop', timeout : 600)
 endif
 
 # The thesis' drone experiment on the simulator: AprilTag detections fed back (issue 4).
