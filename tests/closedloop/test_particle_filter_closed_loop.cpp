@@ -190,10 +190,10 @@ TEST(ParticleFilterClosedLoopCpu, MedianDecisionAt640x480WithinTenMs)
 	ASSERT_GT(pf.decisions, 2);
 	/*
 	 * Known gap, timing: the median decision (28–29 probe frames and the 5
-	 * frames held) took 8.8–15 ms of process() CPU in the runs of
-	 * docs/benchmarks.md on this shared machine, around the budget (the
-	 * renderer between frames evicts what BM_Decision keeps in cache). A
-	 * run over budget is skipped with its figure; one within passes, since
+	 * frames held) took 8.6–15 ms of process() CPU in the run of
+	 * docs/benchmarks.md on this shared machine, around the budget
+	 * (BM_Decision: 6.6–9.1 ms for the controller alone; the difference is
+	 * not measured apart, docs/performance.md). A run over budget is skipped with its figure; one within passes, since
 	 * a single timing cannot tell that the gap is closed.
 	 */
 	if (pf.cpu_ms_per_decision_median > kMaxCpuMsPerDecision)
