@@ -21,6 +21,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -519,6 +520,29 @@ void Bench::run_scenario(const Scenario &scenario)
 	}
 }
 
+/* --csv (every row of @p table) and --md (or standard output: @p tables); false when one
+ * cannot be written (printed). */
+bool write_tables(const Options &o, const ResultTable &table,
+		  const std::function<void(std::FILE *)> &tables)
+{
+	std::string error;
+	if (!o.csv.empty() && !table.write_csv(o.csv, &error)) {
+		std::fprintf(stderr, "ae-bench: %s\n", error.c_str());
+		return false;
+	}
+	std::FILE *md = o.md.empty() ? stdout : std::fopen(o.md.c_str(), "w");
+	if (!md) {
+		std::fprintf(stderr, "ae-bench: cannot write %s\n", o.md.c_str());
+		return false;
+	}
+	tables(md);
+	if (md != stdout && std::fclose(md) != 0) {
+		std::fprintf(stderr, "ae-bench: cannot write %s\n", o.md.c_str());
+		return false;
+	}
+	return true;
+}
+
 /*
  * --paper-cases: paper 000's Table I, every method on every case asked
  * for, as markdown (--md or standard output), CSV and a report.
@@ -579,21 +603,9 @@ int run_table_i(const Options &o, int argc, char **argv)
 		std::fprintf(f, "\nEvery run:\n\n");
 		table.write_markdown(f);
 	};
+	if (!write_tables(o, table, tables))
+		return kExitFailure;
 	std::string error;
-	if (!o.csv.empty() && !table.write_csv(o.csv, &error)) {
-		std::fprintf(stderr, "ae-bench: %s\n", error.c_str());
-		return kExitFailure;
-	}
-	std::FILE *md = o.md.empty() ? stdout : std::fopen(o.md.c_str(), "w");
-	if (!md) {
-		std::fprintf(stderr, "ae-bench: cannot write %s\n", o.md.c_str());
-		return kExitFailure;
-	}
-	tables(md);
-	if (md != stdout && std::fclose(md) != 0) {
-		std::fprintf(stderr, "ae-bench: cannot write %s\n", o.md.c_str());
-		return kExitFailure;
-	}
 	if (!o.report.empty()) {
 		bench::Report report;
 		bench::BarChart chart =
@@ -861,21 +873,9 @@ int main(int argc, char **argv)
 		std::fprintf(stderr, "ae-bench: cannot write %s\n", o.trace.c_str());
 		return kExitFailure;
 	}
+	if (!write_tables(o, bench.table, [&](std::FILE *f) { bench.write_markdown(f); }))
+		return kExitFailure;
 	std::string error;
-	if (!o.csv.empty() && !bench.table.write_csv(o.csv, &error)) {
-		std::fprintf(stderr, "ae-bench: %s\n", error.c_str());
-		return kExitFailure;
-	}
-	std::FILE *md = o.md.empty() ? stdout : std::fopen(o.md.c_str(), "w");
-	if (!md) {
-		std::fprintf(stderr, "ae-bench: cannot write %s\n", o.md.c_str());
-		return kExitFailure;
-	}
-	bench.write_markdown(md);
-	if (md != stdout && std::fclose(md) != 0) {
-		std::fprintf(stderr, "ae-bench: cannot write %s\n", o.md.c_str());
-		return kExitFailure;
-	}
 	if (!o.report.empty()) {
 		const bench::ReportContext context{bench::Report::command_line(argc, argv), seconds,
 						   [&](std::FILE *f) { bench.write_markdown(f); }};
