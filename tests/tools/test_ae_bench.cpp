@@ -12,7 +12,8 @@
  * writes report.md whose every figure, the KLT and detection-ratio bars
  * among them, is a PNG OpenCV decodes, and without gnuplot
  * (AE_BENCH_GNUPLOT naming a program that does not exist) the CSV, the
- * scripts and how to plot them.
+ * scripts and how to plot them. --case / --paper-cases write Table I's
+ * rows and its N_cor figure; unknown cases and methods are bad arguments.
  */
 #include <gtest/gtest.h>
 
@@ -698,6 +699,58 @@ TEST(AeBench, ReportDrawsTheDetectionRatio)
 		<< gp;
 	EXPECT_NE(gp.find("set yrange [0:1]"), std::string::npos) << gp;
 	EXPECT_NE(gp.find("title 'detection-focus'"), std::string::npos) << gp;
+}
+
+/* --paper-cases' Table I (issue 5): one case, the methods that never probe and the
+ * particle filter, a few frames: the documented columns, N_cor ≤ N_det, the frames
+ * that are not probes as asked, decisions as defined; the report's N_cor figure. */
+TEST(AeBench, PaperCaseTableI)
+{
+	const std::string dir = temp_dir();
+	ASSERT_FALSE(dir.empty());
+	const Result r = run_bench({"--case", "test-focus", "--methods",
+				    "fixed,mean,particle-filter", "--frames", "4", "--width", "320",
+				    "--height", "240", "--csv", dir + "/t.csv", "--md", dir + "/t.md",
+				    "--report", dir + "/report"},
+				   dir);
+	ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+	const Csv csv = read_csv(dir + "/t.csv");
+	ASSERT_EQ(csv.rows.size(), 3u);
+	for (std::size_t row = 0; row < 3; row++) {
+		SCOPED_TRACE(csv.text(row, "method"));
+		EXPECT_EQ(csv.text(row, "case"), "test-focus");
+		EXPECT_EQ(csv.number(row, "output_frames"), 4.0);
+		EXPECT_GE(csv.number(row, "lines_detected_mean"), csv.number(row, "lines_correct_mean"));
+		EXPECT_GE(csv.number(row, "lines_correct_mean"), 0.0);
+		EXPECT_GE(csv.number(row, "cpu_ms_per_decision"), 0.0);
+	}
+	EXPECT_EQ(csv.text(0, "method"), "fixed");
+	EXPECT_EQ(csv.number(0, "decisions"), 4.0) << "a method that never probes decides every frame";
+	EXPECT_EQ(csv.number(0, "probe_frames_per_decision"), 0.0);
+	EXPECT_EQ(csv.text(2, "method"), "particle-filter");
+	EXPECT_GT(csv.number(2, "frames"), 4.0) << "its initial scan's probes";
+	EXPECT_GT(csv.number(2, "probe_frames_per_decision"), 0.0);
+	const std::string md = read_file(dir + "/t.md");
+	EXPECT_NE(md.find("| test-focus |"), std::string::npos) << md;
+	EXPECT_NE(md.find("particle-filter N̄_cor"), std::string::npos) << md;
+	EXPECT_TRUE(std::ifstream(dir + "/report/table-i-correct-lines.csv").good());
+	if (have_gnuplot())
+		expect_valid_png(dir + "/report/table-i-correct-lines.png");
+}
+
+TEST(AeBench, UnknownPaperCaseOrMethodIsABadArgument)
+{
+	const std::string dir = temp_dir();
+	ASSERT_FALSE(dir.empty());
+	Result r = run_bench({"--case", "no-such-case"}, dir);
+	EXPECT_EQ(r.exit_code, 2);
+	EXPECT_NE(r.stderr_text.find("unknown case 'no-such-case' (the cases: normal,"),
+		  std::string::npos)
+		<< r.stderr_text;
+	r = run_bench({"--paper-cases", "--methods", "mean,no-such-method"}, dir);
+	EXPECT_EQ(r.exit_code, 2);
+	EXPECT_NE(r.stderr_text.find("unknown method 'no-such-method'"), std::string::npos)
+		<< r.stderr_text;
 }
 
 } /* namespace */
