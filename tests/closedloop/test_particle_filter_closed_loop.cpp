@@ -48,9 +48,9 @@ struct KnownGap {
 /* Measured N̄_cor, particle filter against sweep: 7.7 / 8.2 and 9.0 / 10.1
  * (docs/benchmarks.md, Table I). */
 const char *const kHeldSceneGap =
-	"the sweep's scans see the very instant they choose for (the scene holds still while "
-	"a controller probes), so here the filter does not get ahead of it as in the paper, "
-	"whose 2.5 s scans saw the scene change under them (docs/benchmarks.md)";
+	"in the combined cases the filter stays below the sweep, where the paper has it ahead; "
+	"unlike the paper's 2.5 s scans, the sweep's scans here see the scene held still "
+	"(SceneClock::OutputFrames), the likely but untested reason (docs/benchmarks.md)";
 
 const KnownGap kKnownGaps[] = {
 	{"pan-tilt+test-exposure", kHeldSceneGap},
