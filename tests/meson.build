@@ -141,6 +141,31 @@ if get_option('tools') and opencv_bench_found and apriltag_dep.found()
   test('test_bench_report', bench_report_test, suite : 'tools')
 endif
 
+# The closed loop's scene clock, focus requests and decisions (Table I's cost columns).
+closed_loop_decisions_test = executable('test_closed_loop_decisions',
+  'tools/test_closed_loop_decisions.cpp', dependencies : [core_dep, gtest_dep])
+test('test_closed_loop_decisions', closed_loop_decisions_test, env : test_env, suite : 'tools',
+  timeout : 60)
+
+# Paper 000's line evaluation: Canny + the Standard Hough Transform with 5×5 peaks,
+# against cv::HoughLines and synthetic frames with known edges.
+if get_option('tools') and opencv_bench_found and apriltag_dep.found()
+  line_measure_test = executable('test_line_measure', 'tools/test_line_measure.cpp',
+    include_directories : include_directories('../tools'),
+    link_with : bench_lib,
+    dependencies : [core_dep, opencv_bench_dep, gtest_dep])
+  test('test_line_measure', line_measure_test, env : test_env, suite : 'tools', timeout : 120)
+
+  # Issue 5's criteria on paper 000's six cases: the particle filter against the sweep.
+  pf_closed_loop_test = executable('test_particle_filter_closed_loop',
+    'closedloop/test_particle_filter_closed_loop.cpp',
+    include_directories : include_directories('../tools'),
+    link_with : bench_lib,
+    dependencies : [core_dep, opencv_bench_dep, gtest_dep])
+  test('test_particle_filter_closed_loop', pf_closed_loop_test, env : test_env,
+    suite : 'closedloop', timeout : 600)
+endif
+
 # The thesis' drone experiment on the simulator: AprilTag detections fed back (issue 4).
 if apriltag_dep.found()
   detection_closed_loop_test = executable('test_detection_closed_loop',
