@@ -6,12 +6,17 @@
 # --report. Everything in docs/images/ae-bench comes from that one run:
 # with --docs the report's PNGs, CSV, scripts and report.md are copied
 # there unchanged (old files removed first).
-#   scripts/bench-report.sh [--docs]      (BUILD=build, OUT=out/bench-report,
+#   scripts/bench-report.sh [--docs]      (OUT=out/bench-report,
 #                                          AE_SHARED_DATA=../shared/data)
-# Needs a build with ae-bench (OpenCV, AprilTag) and gnuplot for the plots.
+# Without BUILD, scripts/setup.sh first installs what is missing and builds
+# build/ (as scripts/demo.sh does); BUILD=DIR uses that build as it is.
+# Needs ae-bench (OpenCV, AprilTag) and gnuplot for the plots.
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$top"
+if [ -z "${BUILD:-}" ]; then
+  "$top/scripts/setup.sh" >/dev/null
+fi
 build=${BUILD:-build}
 out=${OUT:-out/bench-report}
 data=${AE_SHARED_DATA:-../shared/data}

@@ -442,7 +442,7 @@ bool write_bar_chart(const std::string &dir, const BarChart &chart, const Plotte
 	gp += with_errors ? "set style histogram errorbars gap 2 lw 1\n"
 			  : "set style histogram clustered gap 2\n";
 	gp += "set style fill solid 0.8 border -1\nset xtics rotate by -25\n";
-	gp += "set key outside right top\nset rmargin at screen 0.82\n";
+	gp += "set key outside right top\nset rmargin at screen 0.78\n";
 	const std::size_t per_method = with_errors ? 2 : 1;
 	std::string plot;
 	for (std::size_t j = 0; j < chart.methods.size(); j++) {
@@ -705,8 +705,8 @@ bool Report::write(const std::string &dir, const ResultTable &table, const Repor
 		BarChart klt = BarChart::from_table(table, "scene", "algorithm", "klt_inliers_mean",
 						    "klt_inliers_sd");
 		klt.name = "klt";
-		klt.title = "KLT tracks that pass the RANSAC homography check (mean ± sd per frame "
-			    "pair of the converged part, mean of the starts)";
+		klt.title = "KLT tracks passing the RANSAC homography check (mean ± sd per frame "
+			    "pair, converged part)";
 		klt.y_label = "RANSAC inliers per frame pair";
 		if (!klt.cases.empty())
 			charts.push_back({klt, "Features tracked frame to frame",
