@@ -34,6 +34,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "tool_files.h"
+
 namespace {
 
 std::string g_ae_bench;
@@ -44,21 +46,11 @@ struct Result {
 	std::string stderr_text;
 };
 
-std::string read_file(const std::string &path)
-{
-	std::ifstream f(path);
-	std::stringstream s;
-	s << f.rdbuf();
-	return s.str();
-}
+using tool_test::read_file;
 
 std::string temp_dir()
 {
-	std::string tmpl = ::testing::TempDir() + "ae-bench-XXXXXX";
-	std::vector<char> buf(tmpl.begin(), tmpl.end());
-	buf.push_back('\0');
-	const char *dir = ::mkdtemp(buf.data());
-	return dir ? std::string(dir) : std::string();
+	return tool_test::temp_dir("ae-bench-");
 }
 
 std::string shell_quoted(const std::string &s)

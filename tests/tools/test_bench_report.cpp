@@ -7,8 +7,6 @@
  */
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -17,6 +15,7 @@
 
 #include "bench/report.h"
 #include "bench/result_table.h"
+#include "tool_files.h"
 
 namespace {
 
@@ -24,21 +23,11 @@ using autoexposure::bench::BarChart;
 using autoexposure::bench::Plotter;
 using autoexposure::bench::ResultTable;
 
-std::string read_file(const std::string &path)
-{
-	std::ifstream f(path);
-	std::stringstream s;
-	s << f.rdbuf();
-	return s.str();
-}
+using tool_test::read_file;
 
 std::string temp_dir()
 {
-	std::string tmpl = ::testing::TempDir() + "bench-report-XXXXXX";
-	std::vector<char> buf(tmpl.begin(), tmpl.end());
-	buf.push_back('\0');
-	const char *dir = ::mkdtemp(buf.data());
-	return dir ? std::string(dir) : std::string();
+	return tool_test::temp_dir("bench-report-");
 }
 
 ResultTable table_of_runs()
