@@ -200,7 +200,7 @@ gst_autoexposure_algorithm_get_type (void)
   static const GEnumValue values[] = {
     {GST_AUTOEXPOSURE_ALGORITHM_MEAN, "Mean brightness towards target", "mean"},
     {GST_AUTOEXPOSURE_ALGORITHM_DETECTION_FOCUS,
-        "Mean brightness over detected targets (thesis §3.3; not implemented yet)",
+        "Mean brightness over detected targets (thesis §3.3)",
         "detection-focus"},
     {GST_AUTOEXPOSURE_ALGORITHM_GAMMA_LINEAR,
         "Shim 2014 gradient information, linear update", "gamma-linear"},
@@ -714,6 +714,16 @@ make_controller (GstAutoexposure * self, GstAutoexposureAlgorithm algorithm,
             ae::algorithm_name (to_core_algorithm (algorithm)),
             algorithm == GST_AUTOEXPOSURE_ALGORITHM_OFF ? "drives nothing" :
             "searches focus itself"), (NULL));
+  GST_OBJECT_LOCK (self);
+  const gboolean focus_bound = !self->config->drive.focus.empty ();
+  GST_OBJECT_UNLOCK (self);
+  if (st->controller && !focus_bound && (drives_focus_itself (algorithm)
+          || autofocus == GST_AUTOEXPOSURE_AUTOFOCUS_CONTRAST))
+    GST_ELEMENT_WARNING (self, LIBRARY, SETTINGS,
+        ("algorithm=%s%s searches focus, but focus-property is empty: focus stays where it "
+            "is (hdrsimsrc: focus-property=focus).",
+            ae::algorithm_name (to_core_algorithm (algorithm)),
+            drives_focus_itself (algorithm) ? "" : " with autofocus=contrast"), (NULL));
   st->controller_algorithm = algorithm;
   st->controller_autofocus = autofocus;
   if (st->applied_parameters)

@@ -164,9 +164,9 @@ TEST (FocusDriving, DroppedProbesNeverReachTheSink)
 
 TEST (FocusDriving, PassedProbesAreNotFlagged)
 {
-  const PipelineRun r = run_pipeline ("algorithm=sweep probe-frames=pass", 240);
+  const PipelineRun r = run_pipeline ("algorithm=sweep probe-frames=pass", 320);
   ASSERT_TRUE (r.errors.empty ()) << r.errors;
-  EXPECT_EQ (r.buffers, 240);
+  EXPECT_EQ (r.buffers, 320);
   EXPECT_EQ (r.flagged, 0);
   EXPECT_GE (probes (r), 210);
   const std::vector<Frame> h = held (r);
@@ -192,6 +192,20 @@ TEST (FocusDriving, ContrastAutofocusIgnoredWhereTheMethodFocusesItself)
   ASSERT_TRUE (r.errors.empty ()) << r.errors;
   EXPECT_NE (r.warnings.find ("autofocus=contrast is ignored"), std::string::npos)
       << r.warnings;
+}
+
+TEST (FocusDriving, WithoutFocusPropertyOnlyExposureIsSearchedAndTheUserIsTold)
+{
+  const PipelineRun r = run_pipeline ("algorithm=particle-filter focus-property=\"\"", 240);
+  ASSERT_TRUE (r.errors.empty ()) << r.errors;
+  EXPECT_NE (r.warnings.find ("focus-property is empty"), std::string::npos) << r.warnings;
+  ASSERT_FALSE (r.messages.empty ());
+  for (const Frame & f : r.messages)
+    EXPECT_DOUBLE_EQ (f.focus, 0.1);
+  /* One focus level: the full scan is the 15 exposure levels only. */
+  const std::vector<Frame> h = held (r);
+  ASSERT_GE (h.size (), 5u);
+  EXPECT_GT (h.back ().mean, 0.1);
 }
 
 int
