@@ -18,9 +18,10 @@ constexpr double kSameExposure = 0.01;
 void ProbeSchedule::start(const std::vector<int> &cells, std::uint64_t timeout, int retries)
 {
 	entries_.clear();
+	index_.clear();
 	cells_.clear();
 	for (int c : cells) {
-		if (find(c))
+		if (!index_.emplace(c, entries_.size()).second)
 			continue; /* distinct cells only */
 		Entry e;
 		e.cell = c;
@@ -46,18 +47,14 @@ bool ProbeSchedule::done() const
 
 ProbeSchedule::Entry *ProbeSchedule::find(int cell)
 {
-	for (Entry &e : entries_)
-		if (e.cell == cell)
-			return &e;
-	return nullptr;
+	const auto it = index_.find(cell);
+	return it == index_.end() ? nullptr : &entries_[it->second];
 }
 
 const ProbeSchedule::Entry *ProbeSchedule::find(int cell) const
 {
-	for (const Entry &e : entries_)
-		if (e.cell == cell)
-			return &e;
-	return nullptr;
+	const auto it = index_.find(cell);
+	return it == index_.end() ? nullptr : &entries_[it->second];
 }
 
 bool ProbeSchedule::offer(int cell, const CellMeasure &m)

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <unordered_map>
 #include <vector>
 
 #include "autoexposure/exposure_settings.h"
@@ -26,7 +27,7 @@ class ProbeSchedule
 {
 public:
 	void start(const std::vector<int> &cells, std::uint64_t timeout = 16, int retries = 2);
-	void clear() { entries_.clear(); started_ = false; }
+	void clear() { entries_.clear(); index_.clear(); started_ = false; }
 	bool started() const { return started_; }
 	/** Every cell measured or given up. */
 	bool done() const;
@@ -56,6 +57,7 @@ private:
 	const Entry *find(int cell) const;
 
 	std::vector<Entry> entries_;
+	std::unordered_map<int, std::size_t> index_; /**< cell → entry (grids of 65536 cells) */
 	std::vector<int> cells_;
 	std::size_t next_ = 0;
 	std::uint64_t timeout_ = 16;

@@ -175,6 +175,14 @@ TEST(ParticleFilterController, LevelsAreParameters)
 	EXPECT_EQ(pf.grid().size(), 15);
 	EXPECT_GE(pf.decisions(), 2);
 	EXPECT_FALSE(pf.parameters().set({{"particles", 0.0}}, &error));
+
+	/* The largest grid, 256 × 256 cells: a round starts without a quadratic pass. */
+	ParticleFilterController big;
+	ASSERT_TRUE(big.parameters().set({{"exposure-levels", 256.0}, {"focus-levels", 256.0}},
+					 &error)) << error;
+	const auto few = run(big, 10);
+	EXPECT_EQ(big.grid().size(), 65536);
+	EXPECT_EQ(few.back().output.state, ControllerState::Probing);
 }
 
 TEST(ParticleFilterController, NoImageNoRequest)
