@@ -33,8 +33,13 @@ ParticleFilterController::ParticleFilterController()
 			 "frames, or every particle)"},
 			&rescan_threshold_);
 	parameters_.add({"rescan-frames", 1.0, 1000.0, 2.0,
-			 "held frames in a row beyond rescan-threshold that start a full scan"},
+			 "held frames in a row beyond rescan-threshold or rescan-entropy-drop that start "
+			 "a full scan"},
 			&rescan_frames_);
+	parameters_.add({"rescan-entropy-drop", 0.0, 1.0, 0.2,
+			 "a held frame whose entropy of Sobel gradient is below (1 − this) × that of the "
+			 "appearance model's cell counts as a changed scene (1: off)"},
+			&rescan_entropy_drop_);
 }
 
 void ParticleFilterController::reset()
@@ -88,6 +93,7 @@ void ParticleFilterController::finish_round(const ProbeSchedule &round)
 			     grid_.focus_levels(), p,
 			     static_cast<std::uint64_t>(seed_) * 1000003u + static_cast<std::uint64_t>(scans_));
 		appearance_ = round.measure(best)->histogram;
+		appearance_entropy_ = round.measure(best)->entropy;
 		estimate_ = grid_.cell_settings(best);
 		return;
 	}
@@ -121,8 +127,10 @@ void ParticleFilterController::finish_round(const ProbeSchedule &round)
 	filter_.estimate(&e, &f);
 	filter_.update_velocities();
 	const CellMeasure *top = round.measure(particle_cell(ps[static_cast<std::size_t>(filter_.max_weight_index())]));
-	if (top)
+	if (top) {
 		appearance_ = top->histogram;
+		appearance_entropy_ = top->entropy;
+	}
 	filter_.resample();
 	estimate_ = grid_.settings(e, f);
 	decision_++;
@@ -134,7 +142,9 @@ bool ParticleFilterController::held_frame(const CellMeasure &m)
 {
 	if (appearance_.empty())
 		return false;
-	if (1.0 - bhattacharyya_coefficient(m.histogram, appearance_) > rescan_threshold_)
+	const bool unlike = 1.0 - bhattacharyya_coefficient(m.histogram, appearance_) > rescan_threshold_;
+	const bool poorer = m.entropy < (1.0 - rescan_entropy_drop_) * appearance_entropy_;
+	if (unlike || poorer)
 		off_frames_++;
 	else
 		off_frames_ = 0;

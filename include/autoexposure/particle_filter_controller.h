@@ -28,10 +28,13 @@ namespace autoexposure {
  *     levels, which the camera then holds for hold-frames frames;
  *  5. velocities (eq. 8) from the change of the estimate, appearance model
  *     ← the histogram of the max-weight particle's cell, resample.
- * Re-scan: a full scan again when a frame held at the estimate has
- * 1 − BC(its histogram, q) above rescan-threshold for rescan-frames frames
- * in a row, or when no particle's cell reaches BC ≥ 1 − rescan-threshold
- * (the scene changed beyond what the particles can follow).
+ * Re-scan: a full scan again when frames held at the estimate differ from
+ * the appearance model for rescan-frames frames in a row: 1 − BC(their
+ * histogram, q) above rescan-threshold, or their h below (1 −
+ * rescan-entropy-drop) × the h of q's cell (a light change can leave the
+ * gradient histograms alike in BC while the entropy halves); or when no
+ * particle's cell reaches BC ≥ 1 − rescan-threshold (the scene changed
+ * beyond what the particles can follow).
  * Deterministic given `seed`.
  */
 class ParticleFilterController : public GridSearchController
@@ -57,6 +60,7 @@ private:
 
 	ParticleFilter filter_;
 	std::vector<double> appearance_; /**< q */
+	double appearance_entropy_ = 0.0; /**< h of the cell q came from */
 	bool scanning_ = true;
 	bool rescan_ = false;
 	int scans_ = 0;
@@ -71,6 +75,7 @@ private:
 	double quality_temperature_ = 0.05;
 	double rescan_threshold_ = 0.1;
 	double rescan_frames_ = 2.0;
+	double rescan_entropy_drop_ = 0.2;
 };
 
 } /* namespace autoexposure */
