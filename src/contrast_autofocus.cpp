@@ -28,7 +28,8 @@ ContrastAutofocus::ContrastAutofocus(std::unique_ptr<Controller> exposure)
 			 "luma width the focus measure runs at after area downsampling (0: full size)"},
 			&working_width_);
 	parameters_.add({"af-initial-step", 0.001, 1.0, 0.125,
-			 "first focus step of a climb, fraction of focus-max − focus-min"},
+			 "step of the coarse pass over the focus range before the climb, fraction of "
+			 "focus-max − focus-min"},
 			&initial_step_);
 	parameters_.add({"af-min-step", 0.0001, 1.0, 0.01,
 			 "a climb ends when its step is below this fraction of the focus range"},
@@ -87,14 +88,22 @@ double ContrastAutofocus::focus_measure(const cv::Mat &luma01)
 
 void ContrastAutofocus::start_climb(double focus, double measure)
 {
-	const double range = limits_.focus_max - limits_.focus_min;
 	best_focus_ = focus;
 	best_measure_ = measure;
-	/* Towards the farther end, so the first step has room. */
-	const bool up = limits_.focus_max - focus >= focus - limits_.focus_min;
-	step_ = (up ? 1.0 : -1.0) * initial_step_ * range;
-	mode_ = Mode::Climb;
+	coarse_index_ = 0;
+	mode_ = Mode::Coarse;
 	searches_++;
+}
+
+int ContrastAutofocus::coarse_positions() const
+{
+	return static_cast<int>(std::floor(1.0 / initial_step_ + 1e-9)) + 1;
+}
+
+double ContrastAutofocus::coarse_position(int index) const
+{
+	const double range = limits_.focus_max - limits_.focus_min;
+	return std::min(limits_.focus_min + index * initial_step_ * range, limits_.focus_max);
 }
 
 ControllerOutput ContrastAutofocus::process(const FrameContext &frame)
@@ -129,7 +138,8 @@ ControllerOutput ContrastAutofocus::process(const FrameContext &frame)
 		} else if (frame.frame >= pending_frame_ &&
 			   frame.frame - pending_frame_ <= kMaxInFlightFrames) {
 			return answer(requested_focus_,
-				      mode_ == Mode::Climb ? ControllerState::Searching : out.state);
+				      mode_ == Mode::Climb || mode_ == Mode::Coarse
+					      ? ControllerState::Searching : out.state);
 		} else {
 			pending_ = false;
 			mode_ = Mode::Start;
@@ -165,7 +175,26 @@ ControllerOutput ContrastAutofocus::process(const FrameContext &frame)
 		if (out.state == ControllerState::Searching || out.state == ControllerState::Probing)
 			return request(taken, out.state);
 		start_climb(taken, measure);
-		return request(best_focus_ + step_, ControllerState::Searching);
+		return request(coarse_position(0), ControllerState::Searching);
+	}
+
+	if (mode_ == Mode::Coarse) {
+		/* This frame answers coarse position coarse_index_. */
+		if (measure > best_measure_) {
+			best_focus_ = taken;
+			best_measure_ = measure;
+		}
+		if (++coarse_index_ < coarse_positions())
+			return request(coarse_position(coarse_index_), ControllerState::Searching);
+		/* The fine climb from the best coarse position, half a coarse step up first. */
+		mode_ = Mode::Climb;
+		step_ = initial_step_ * range / 2.0;
+		double first = best_focus_ + step_;
+		if (first > limits_.focus_max) {
+			step_ = -step_;
+			first = best_focus_ + step_;
+		}
+		return request(first, ControllerState::Searching);
 	}
 
 	/* Climbing: this frame answers the last step. */

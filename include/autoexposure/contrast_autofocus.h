@@ -22,11 +22,14 @@ namespace autoexposure {
  * exposure change of the inner controller does not read as a focus change
  * (for a linear sensor both scale with the exposure squared).
  *
- * Climb: once the inner controller has settled (Converged or Locked: the
+ * Search: once the inner controller has settled (Converged or Locked: the
  * measure is relative, and frames of a moving exposure differ more in noise
- * than in focus), from the frame's focus, steps of initial-step × (focus range)
- * towards the upper end first; a step that lowers the measure reverses the
- * direction and halves the step; the search ends when the step is below
+ * than in focus), a coarse pass over the whole range in steps of
+ * initial-step × (focus range), as a camera's AF scans before it climbs
+ * (a near-focus edge such as a bright window far away is a local maximum
+ * a climb from one end stops at); then a climb from the best coarse
+ * position, half a coarse step up first; a step that lowers the measure
+ * reverses the direction and halves the step; the search ends when the step is below
  * min-step × range, and the best focus seen is held (Converged). Each step
  * is judged on the first frame TAKEN WITH its focus (FrameContext::taken_with,
  * match-tolerance × range); frames in flight repeat the request. Held, a
@@ -57,14 +60,16 @@ public:
 	const Controller &inner() const { return *inner_; }
 	/** Climbs started so far (the first one included). */
 	int searches() const { return searches_; }
-	bool climbing() const { return mode_ == Mode::Climb; }
+	bool climbing() const { return mode_ == Mode::Coarse || mode_ == Mode::Climb; }
 	/** The focus the climb holds or has found best so far. */
 	double best_focus() const { return best_focus_; }
 
 private:
-	enum class Mode { Start, Climb, Hold };
+	enum class Mode { Start, Coarse, Climb, Hold };
 
 	void start_climb(double focus, double measure);
+	int coarse_positions() const;
+	double coarse_position(int index) const;
 
 	std::unique_ptr<Controller> inner_;
 	std::string name_;
@@ -74,6 +79,7 @@ private:
 	int searches_ = 0;
 
 	double step_ = 0.0;       /**< signed, focus units */
+	int coarse_index_ = 0;
 	double best_focus_ = 0.0;
 	double best_measure_ = 0.0;
 	double requested_focus_ = 0.0;

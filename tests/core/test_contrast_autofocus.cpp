@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "autoexposure/contrast_autofocus.h"
+#include "autoexposure/metrics/working_image.h"
 #include "autoexposure/sim/closed_loop.h"
 #include "autoexposure/sim/defocus_blur.h"
 #include "focus_loop_limits.h"
@@ -58,8 +59,27 @@ TEST(ContrastAutofocus, MeanPlusAutofocusReachesSharpFocusAndTarget)
 	start.focus = 0.05;
 	const std::vector<sim::LoopFrame> frames = sim::run_closed_loop(cam, *c, start, o);
 	const sim::LoopFrame &last = frames.back();
-	EXPECT_NEAR(last.taken_with.focus, sim::kInFocusPosition, 0.03);
+	/* Sharp near 0.5 (the room is at 1.7–2 m, 2 m focuses at 0.5) ... */
+	EXPECT_NEAR(last.taken_with.focus, sim::kInFocusPosition, 0.1);
 	EXPECT_NEAR(last.mean, 0.4, 0.06);
+	/* ... and as sharp as the best of a fine focus sweep at the same exposure. */
+	auto measure_at = [&](double focus) {
+		ExposureSettings s = last.taken_with;
+		s.focus = focus;
+		WorkingImage w;
+		make_working_image(cam.take(0, s), 320, &w);
+		return ContrastAutofocus::focus_measure(w.luma);
+	};
+	double best = 0.0, best_focus = 0.0;
+	for (int i = 0; i <= 100; i++) {
+		const double m = measure_at(i / 100.0);
+		if (m > best) {
+			best = m;
+			best_focus = i / 100.0;
+		}
+	}
+	EXPECT_GT(measure_at(last.taken_with.focus), 0.97 * best)
+		<< "held " << last.taken_with.focus << ", sweep's best " << best_focus;
 	const auto *af = dynamic_cast<const ContrastAutofocus *>(c.get());
 	ASSERT_NE(af, nullptr);
 	EXPECT_FALSE(af->climbing());
