@@ -51,7 +51,9 @@
 #include <gst/video/video.h>
 
 #include "autoexposure/delayed_settings.h"
+#include "autoexposure/sim/box_script.h"
 #include "autoexposure/sim/frame_renderer.h"
+#include "autoexposure/sim/paper_cases.h"
 #include "autoexposure/sim/illumination_script.h"
 #include "autoexposure/sim/motion_path.h"
 #include "autoexposure/sim/target_script.h"
@@ -75,6 +77,9 @@ GST_DEBUG_CATEGORY_STATIC (gst_hdr_sim_src_debug);
 #define DEFAULT_ILLUMINATION "constant"
 #define DEFAULT_MOTION "none"
 #define DEFAULT_TARGET "none"
+#define DEFAULT_OBJECT "none"
+#define DEFAULT_SCENE_DEPTH ""
+#define DEFAULT_CASE ""
 #define DEFAULT_SEED 0
 #define DEFAULT_BIT_DEPTH 12
 #define DEFAULT_RESPONSE GST_HDR_SIM_SRC_RESPONSE_LINEAR
@@ -110,6 +115,9 @@ enum
   PROP_TARGET,
   PROP_STACK_MODE,
   PROP_CRF_FILE,
+  PROP_SCENE_DEPTH,
+  PROP_OBJECT,
+  PROP_CASE,
   N_PROPERTIES
 };
 
@@ -151,6 +159,8 @@ struct HdrSimState
   std::shared_ptr<const sim::MotionPath> motion =
       std::make_shared<sim::MotionPath> ();
   std::shared_ptr<const SimTarget> target = std::make_shared<SimTarget> ();
+  std::shared_ptr<const sim::BoxScript> object =
+      std::make_shared<sim::BoxScript> ();
 
   /* Streaming thread only. */
   std::unique_ptr<sim::FrameRenderer> renderer;
@@ -180,6 +190,9 @@ struct _GstHdrSimSrc
   gdouble radiance_scale;
   GstHdrSimSrcStackMode stack_mode;
   gchar *crf_file;
+  gchar *scene_depth;
+  gchar *object;
+  gchar *paper_case;
 
   /* Streaming state. */
   GstVideoInfo info;
@@ -321,6 +334,40 @@ set_script (GstHdrSimSrc * self, const GValue * value, const char *what,
   return changed;
 }
 
+/*
+ * A case of paper 000 sets scene, illumination, motion, object and
+ * num-buffers (100) together; properties set after it override them. An
+ * unknown name is reported and nothing changes.
+ */
+static gboolean
+gst_hdr_sim_src_set_case (GstHdrSimSrc * self, const gchar * name)
+{
+  const sim::PaperCase *c = NULL;
+
+  if (name && *name) {
+    c = sim::find_paper_case (name);
+    if (!c) {
+      GST_ELEMENT_WARNING (self, RESOURCE, SETTINGS,
+          ("Unknown case \"%s\" (%s); keeping the current settings", name,
+              sim::paper_case_names ().c_str ()), (NULL));
+      return FALSE;
+    }
+  }
+  GST_OBJECT_LOCK (self);
+  gboolean changed = g_strcmp0 (self->paper_case, name) != 0;
+  g_free (self->paper_case);
+  self->paper_case = g_strdup (name);
+  GST_OBJECT_UNLOCK (self);
+  if (c) {
+    g_object_set (self, "scene", c->scene.c_str (), "illumination",
+        c->illumination.c_str (), "motion", c->motion.c_str (), "object",
+        c->object.c_str (), "num-buffers", c->frames, NULL);
+    GST_INFO_OBJECT (self, "case %s: %s", c->name.c_str (),
+        c->description.c_str ());
+  }
+  return changed;
+}
+
 static void
 gst_hdr_sim_src_set_property (GObject * object, guint prop_id,
     const GValue * value, GParamSpec * pspec)
@@ -362,6 +409,20 @@ gst_hdr_sim_src_set_property (GObject * object, guint prop_id,
     case PROP_TARGET:
       changed = set_script (self, value, "target", DEFAULT_TARGET,
           &self->target, &self->state->target);
+      break;
+    case PROP_OBJECT:
+      changed = set_script (self, value, "object", DEFAULT_OBJECT,
+          &self->object, &self->state->object);
+      break;
+    case PROP_SCENE_DEPTH:
+      GST_OBJECT_LOCK (self);
+      changed = g_strcmp0 (self->scene_depth, g_value_get_string (value)) != 0;
+      g_free (self->scene_depth);
+      self->scene_depth = g_value_dup_string (value);
+      GST_OBJECT_UNLOCK (self);
+      break;
+    case PROP_CASE:
+      changed = gst_hdr_sim_src_set_case (self, g_value_get_string (value));
       break;
     case PROP_SEED:
       GST_OBJECT_LOCK (self);
@@ -469,6 +530,15 @@ gst_hdr_sim_src_get_property (GObject * object, guint prop_id,
     case PROP_CRF_FILE:
       g_value_set_string (value, self->crf_file);
       break;
+    case PROP_SCENE_DEPTH:
+      g_value_set_string (value, self->scene_depth);
+      break;
+    case PROP_OBJECT:
+      g_value_set_string (value, self->object);
+      break;
+    case PROP_CASE:
+      g_value_set_string (value, self->paper_case);
+      break;
     case PROP_FULL_WELL:
       g_value_set_double (value, self->full_well_e);
       break;
@@ -495,6 +565,9 @@ gst_hdr_sim_src_finalize (GObject * object)
   g_free (self->illumination);
   g_free (self->motion);
   g_free (self->target);
+  g_free (self->scene_depth);
+  g_free (self->object);
+  g_free (self->paper_case);
   delete self->state;
 
   G_OBJECT_CLASS (parent_class)->finalize (object);
@@ -646,6 +719,7 @@ gst_hdr_sim_src_start (GstBaseSrc * src)
   options.stack_mode = self->stack_mode == GST_HDR_SIM_SRC_STACK_MODE_MERGE ?
       sim::StackMode::Merge : sim::StackMode::Nearest;
   options.stack_response = self->crf_file ? self->crf_file : "";
+  options.depth = self->scene_depth ? self->scene_depth : "";
   self->flushing = FALSE;
   GST_OBJECT_UNLOCK (self);
 
@@ -797,6 +871,7 @@ struct FrameSnapshot
   std::shared_ptr<const sim::IlluminationScript> illumination;
   std::shared_ptr<const sim::MotionPath> motion;
   std::shared_ptr<const SimTarget> target;
+  std::shared_ptr<const sim::BoxScript> object;
   guint seed;
   guint control_delay;
 };
@@ -818,6 +893,7 @@ gst_hdr_sim_src_snapshot (GstHdrSimSrc * self)
   s.illumination = self->state->illumination;
   s.motion = self->state->motion;
   s.target = self->state->target;
+  s.object = self->state->object;
   s.seed = self->seed;
   s.control_delay = self->control_delay;
   GST_OBJECT_UNLOCK (self);
@@ -912,6 +988,8 @@ gst_hdr_sim_src_create (GstPushSrc * psrc, GstBuffer ** outbuf)
       r.set_target (snap.target->script, snap.target->pattern);
       st->applied_target = snap.target;
     }
+    if (*snap.object != r.box ())
+      r.set_box (*snap.object);
     r.set_seed (snap.seed);
     r.render (request, (guint8 *) GST_VIDEO_FRAME_PLANE_DATA (&frame, 0),
         GST_VIDEO_FRAME_PLANE_STRIDE (&frame, 0));
@@ -1007,9 +1085,11 @@ gst_hdr_sim_src_class_init (GstHdrSimSrcClass * klass)
    * Requested lens position; the image blurs with the distance from 0.5.
    */
   properties[PROP_FOCUS] = g_param_spec_double ("focus", "Focus",
-      "Focus position 0..1; 0.5 is sharp, the blur sigma grows linearly to "
-      "2 % of the frame width at 0 and 1 (takes effect after control-delay "
-      "frames)", 0.0, 1.0, DEFAULT_FOCUS, playing);
+      "Lens position 0..1, focused at 1/z = focus dioptres (0: infinity, "
+      "0.5: 2 m, 1: 1 m); a point at depth z blurs with sigma = 0.04 x "
+      "width x |1/z - focus| px, so a scene without depth (at 2 m) is sharp "
+      "at 0.5 and blurs to 2 % of the width at 0 and 1 (takes effect after "
+      "control-delay frames)", 0.0, 1.0, DEFAULT_FOCUS, playing);
 
   /**
    * GstHdrSimSrc:control-delay:
@@ -1157,6 +1237,47 @@ gst_hdr_sim_src_class_init (GstHdrSimSrcClass * klass)
       "Produce frames in real time on the pipeline clock (FALSE: as fast as "
       "possible, timestamps still at the frame rate)", DEFAULT_IS_LIVE, ready);
 
+  /**
+   * GstHdrSimSrc:scene-depth:
+   *
+   * Depth of a radiance-file scene, for the defocus; read at start.
+   */
+  properties[PROP_SCENE_DEPTH] = g_param_spec_string ("scene-depth",
+      "Scene depth",
+      "Radiance-file scenes only: a distance in metres for the whole scene, "
+      "or a depth image of the file's size (float in metres, e.g. .exr or "
+      ".pfm; 16-bit .png in millimetres); empty: the scene is at 2 m, sharp "
+      "at focus 0.5. builtin:default carries its own depth. Read when the "
+      "element starts", DEFAULT_SCENE_DEPTH, ready);
+
+  /**
+   * GstHdrSimSrc:object:
+   *
+   * A box with its own depth in front of the scene (the test-focus object).
+   */
+  properties[PROP_OBJECT] = g_param_spec_string ("object", "Object",
+      "'none' or 'box[,x=0.4][,y=0.62][,size=0.3][,from=1.9][,to=1.1]"
+      "[,start=0][,frames=99][,irradiance=0.4][,lamp=0.3][,white=0.75]"
+      "[,black=0.04]': a square box face (side size metres, a dark square "
+      "half as wide in its middle) centred at x,y (fractions of the frame), "
+      "its distance falling linearly from 'from' to 'to' metres over frames "
+      "N from frame K, defocused by its own depth, lit by irradiance x the "
+      "daylight layer + lamp x the lamp layer", DEFAULT_OBJECT, playing);
+
+  /**
+   * GstHdrSimSrc:case:
+   *
+   * One of the six test cases of Nguyen & Jeon's joint AE/AF paper.
+   */
+  properties[PROP_CASE] = g_param_spec_string ("case", "Case",
+      "A test case of the joint exposure and focus paper, 100 frames: "
+      "normal, pan-tilt (10 degree pans every 25 frames), test-focus (a box "
+      "approaching from 1.9 m to 1.1 m), test-exposure (the desk lamp on "
+      "and off every 25 frames), pan-tilt+test-exposure, "
+      "test-focus+test-exposure. Sets scene, illumination, motion, object "
+      "and num-buffers; properties after it on a launch line override",
+      DEFAULT_CASE, ready);
+
   g_object_class_install_properties (gobject_class, N_PROPERTIES, properties);
 
   gst_element_class_set_static_metadata (element_class,
@@ -1199,6 +1320,9 @@ gst_hdr_sim_src_init (GstHdrSimSrc * self)
   self->radiance_scale = DEFAULT_RADIANCE_SCALE;
   self->stack_mode = DEFAULT_STACK_MODE;
   self->crf_file = g_strdup (DEFAULT_CRF_FILE);
+  self->scene_depth = g_strdup (DEFAULT_SCENE_DEPTH);
+  self->object = g_strdup (DEFAULT_OBJECT);
+  self->paper_case = g_strdup (DEFAULT_CASE);
   self->first_pts = GST_CLOCK_TIME_NONE;
   gst_video_info_init (&self->info);
 

@@ -27,6 +27,8 @@ constexpr double kPlaneStepDioptres = 1.0 / 64.0;
 /* Memory for the defocused layers of recent focus values, and how many at most. */
 constexpr std::size_t kFocusCacheBytes = std::size_t(64) << 20;
 constexpr std::size_t kMaxFocusEntries = 16;
+/* Relative spread of σ among planes blurred together (σ is then within 5 % of exact). */
+constexpr double kSigmaTolerance = 0.1;
 
 /* How far a blur of σ reaches (the Gaussian's 4σ, the three boxes' ≈ 3σ). */
 int blur_reach_px(double sigma_px)
@@ -244,8 +246,8 @@ void FrameRenderer::prepare_planes()
 }
 
 /*
- * Σ over planes of blur_σ(base · plane mask): planes of equal σ are blurred
- * together, sharp ones copied. Energy is kept; at a depth step the far side
+ * Σ over planes of blur_σ(base · plane mask): planes of nearly equal σ are
+ * blurred together, sharp ones copied. Energy is kept; at a depth step the far side
  * leaks a little over the near one, as with a real lens' partial occlusion
  * only roughly.
  */
@@ -259,8 +261,6 @@ void FrameRenderer::defocus_layer(const cv::Mat &base, const std::vector<double>
 			defocus_blur(base, out, sigmas_px[0]);
 		return;
 	}
-	out->create(base.size(), base.type());
-	out->setTo(cv::Scalar::all(0));
 	const cv::Rect all(0, 0, base.cols, base.rows);
 	std::vector<std::size_t> order(planes_.size());
 	for (std::size_t i = 0; i < order.size(); i++)
@@ -271,11 +271,31 @@ void FrameRenderer::defocus_layer(const cv::Mat &base, const std::vector<double>
 	cv::Mat tmp, blurred;
 	for (std::size_t g = 0; g < order.size();) {
 		std::size_t end = g;
-		const double sigma = sigmas_px[order[g]];
+		const double first = sigmas_px[order[g]];
 		cv::Rect roi;
-		while (end < order.size() && sigmas_px[order[end]] == sigma)
-			roi |= planes_[order[end++]].roi;
-		if (sigma < kSharpSigmaPx) {
+		if (first < kSharpSigmaPx) {
+			while (end < order.size() && sigmas_px[order[end]] < kSharpSigmaPx)
+				end++;
+		} else {
+			/* Planes whose σ differ by less than kSigmaTolerance are blurred as one. */
+			const double reach = std::max(kSharpSigmaPx, kSigmaTolerance * first);
+			while (end < order.size() && sigmas_px[order[end]] <= first + reach)
+				roi |= planes_[order[end++]].roi;
+		}
+		const double sigma = (first + sigmas_px[order[end - 1]]) / 2;
+		if (g == 0 && end == order.size()) {
+			/* One σ for the whole view (focus far from all of it): no masks needed. */
+			if (first < kSharpSigmaPx)
+				*out = base;
+			else
+				defocus_blur(base, out, sigma);
+			return;
+		}
+		if (g == 0) {
+			out->create(base.size(), base.type());
+			out->setTo(cv::Scalar::all(0));
+		}
+		if (first < kSharpSigmaPx) {
 			/* Planes are disjoint and sharp ones come first: a copy is the sum. */
 			for (; g < end; g++) {
 				const DepthPlane &p = planes_[order[g]];

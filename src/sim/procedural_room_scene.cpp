@@ -270,13 +270,19 @@ void shade_point(double X, double Y, Rgb *day, Rgb *lamp)
 	*lamp = kWarm * (a * e_lamp * shadow * shadow);
 }
 
-/* Distances from the camera, metres: the back wall is where focus 0.5 is sharp. */
+/*
+ * Distances from the camera, metres. The room is a shallow set around the
+ * back wall, where focus 0.5 is sharp: all of it stays within 1/78
+ * dioptre of the wall, inside the lens' depth of field at focus 0.5 (the
+ * paper set its aperture for the deepest depth of field), so only objects
+ * brought nearer (the box) need refocusing.
+ */
 constexpr float kWallDepthM = 2.0f;
-constexpr float kLampDepthM = 1.85f;
-constexpr float kTableDepthM = 1.8f;
-constexpr float kCorridorDepthM = 3.5f;
-constexpr float kOutsideDepthM = 30.0f;
-constexpr float kFloorNearDepthM = 1.7f; /* at the bottom of the view */
+constexpr float kLampDepthM = 1.95f;
+constexpr float kTableDepthM = 1.95f;
+constexpr float kCorridorDepthM = 2.05f;
+constexpr float kOutsideDepthM = 2.05f;
+constexpr float kFloorNearDepthM = 1.95f; /* at the bottom of the view */
 
 /* The depth of the point (X, Y), in the front-to-back order of shade_point. */
 float depth_point(double X, double Y)
@@ -376,9 +382,22 @@ std::vector<RoomLine> room_lines(double x_min, double x_max)
 		l.push_back({ leg.x1, leg.y0, leg.x1, leg.y1 });
 		l.push_back({ leg.x0, leg.y1, leg.x1, leg.y1 });
 	}
-	l.push_back({ kUnderTable.x0, kUnderTable.y0, kUnderTable.x0, kUnderTable.y1 });
+	/* The sun patch lights the floor under the table: its shadow's edges stop there. */
+	const double sun_top = 0.76, shear_per_y = 0.9;
+	l.push_back({ kUnderTable.x0, kUnderTable.y0, kUnderTable.x0, sun_top });
 	l.push_back({ kUnderTable.x1, kUnderTable.y0, kUnderTable.x1, kUnderTable.y1 });
-	l.push_back({ kUnderTable.x0, kUnderTable.y1, kUnderTable.x1, kUnderTable.y1 });
+	const double sun_shift = (kUnderTable.y1 - sun_top) * shear_per_y;
+	add_horizontal_around(kUnderTable.y1, kUnderTable.x0, kUnderTable.x1, -0.50 + sun_shift,
+			      -0.20 + sun_shift, &l);
+
+	/* The dark gaps between plank rows, except in the table's shadow. */
+	for (int row = 1; kFloorY + (row + 0.03) * 0.035 < 1.0; row++) {
+		const double y = kFloorY + (row + 0.03) * 0.035;
+		if (y < kUnderTable.y1)
+			add_horizontal_around(y, x_min, x_max, kUnderTable.x0, kUnderTable.x1, &l);
+		else
+			l.push_back({ x_min, y, x_max, y });
+	}
 
 	/* Lamp: base, stem and shade. */
 	add_box(kLampBase, &l);

@@ -6,6 +6,8 @@ sim_core_tests = [
   'test_sim_scenes',
   'test_sim_frame_renderer',
   'test_exposure_stack',
+  'test_sim_focus',
+  'test_sim_cases',
 ]
 
 foreach name : sim_core_tests

@@ -493,3 +493,141 @@ TEST(HdrSimSrc, BadStacksFailToStartWithAMessage)
 	EXPECT_NE(reason("stack-seq:" + dir.path()).find("no numbered sub-folders"),
 		  std::string::npos);
 }
+
+namespace {
+
+double buffer_gradient16(GstBuffer *buf, int width)
+{
+	GstMapInfo map;
+	if (!gst_buffer_map(buf, &map, GST_MAP_READ))
+		return -1.0;
+	double sum = 0.0;
+	const gsize n = map.size / 2;
+	for (gsize i = 1; i < n; i++)
+		if (i % width)
+			sum += std::abs(GST_READ_UINT16_LE(map.data + 2 * i) -
+					GST_READ_UINT16_LE(map.data + 2 * (i - 1)));
+	gst_buffer_unmap(buf, &map);
+	return sum;
+}
+
+std::string string_property(GstElement *e, const char *name)
+{
+	gchar *v = nullptr;
+	g_object_get(e, name, &v, NULL);
+	std::string s = v ? v : "";
+	g_free(v);
+	return s;
+}
+
+} /* namespace */
+
+/* Focus has the same latency as exposure: the meta and the blur change together. */
+TEST(HdrSimSrc, FocusTakesEffectAfterControlDelay)
+{
+	for (guint delay : { 1u, 3u }) {
+		GstHarness *h = new_harness("video/x-raw,format=GRAY16_LE,width=160,height=120,framerate=30/1", true);
+		gst_harness_use_testclock(h);
+		g_object_set(h->element, "control-delay", delay, "exposure", 2000.0, "bit-depth", 16,
+			     "focus", 0.5, NULL);
+		gst_harness_play(h);
+		const int k = 2;
+		std::vector<double> focus, gradient;
+		for (int i = 0; i < 9; i++) {
+			ASSERT_TRUE(gst_harness_crank_single_clock_wait(h)) << "frame " << i;
+			GstBuffer *buf = gst_harness_pull(h);
+			ASSERT_TRUE(buf);
+			GstAeFrameSettingsMeta *meta = gst_buffer_get_ae_frame_settings_meta(buf);
+			ASSERT_TRUE(meta);
+			focus.push_back(meta->focus);
+			gradient.push_back(buffer_gradient16(buf, 160));
+			gst_buffer_unref(buf);
+			if (i == k)
+				g_object_set(h->element, "focus", 0.0, NULL);
+		}
+		for (int i = 0; i < 9; i++)
+			EXPECT_DOUBLE_EQ(focus[i], i < k + int(delay) ? 0.5 : 0.0)
+				<< "delay " << delay << ", frame " << i;
+		/* The image blurs exactly when the meta says the focus moved. */
+		EXPECT_GT(gradient[k + delay - 1], 1.3 * gradient[k + delay]) << "delay " << delay;
+		EXPECT_NEAR(gradient[k + delay - 2] / gradient[k + delay - 1], 1.0, 0.1) << "delay " << delay;
+		gst_harness_teardown(h);
+	}
+}
+
+/* case= sets the scenario's properties; an unknown case changes nothing. */
+TEST(HdrSimSrc, CaseSetsTheScenario)
+{
+	GstElement *e = gst_element_factory_make("hdrsimsrc", nullptr);
+	ASSERT_TRUE(e);
+	g_object_set(e, "case", "test-focus+test-exposure", NULL);
+	EXPECT_EQ(string_property(e, "case"), "test-focus+test-exposure");
+	EXPECT_EQ(string_property(e, "scene"), "builtin:default");
+	EXPECT_EQ(string_property(e, "illumination"), "square,layer=lamp,period=50");
+	EXPECT_EQ(string_property(e, "object").compare(0, 4, "box,"), 0);
+	EXPECT_EQ(string_property(e, "motion"), "none");
+	gint n = 0;
+	g_object_get(e, "num-buffers", &n, NULL);
+	EXPECT_EQ(n, 100);
+
+	g_object_set(e, "case", "pan-tilt", NULL);
+	EXPECT_EQ(string_property(e, "object"), "none");
+	EXPECT_EQ(string_property(e, "motion").compare(0, 4, "pan,"), 0);
+	g_object_set(e, "case", "tilt-pan", NULL);
+	EXPECT_EQ(string_property(e, "case"), "pan-tilt");
+	EXPECT_EQ(string_property(e, "motion").compare(0, 4, "pan,"), 0);
+
+	g_object_set(e, "object", "box,from=-1", NULL);
+	EXPECT_EQ(string_property(e, "object"), "none") << "a bad object keeps the old";
+	gst_object_unref(e);
+}
+
+/* A case runs for its 100 frames; the box is drawn. */
+TEST(HdrSimSrc, CaseRunsItsFrames)
+{
+	GstHarness *h = new_harness("video/x-raw,format=GRAY8,width=160,height=120,framerate=30/1");
+	g_object_set(h->element, "case", "test-focus", NULL);
+	gst_harness_play(h);
+	int frames = 0;
+	for (; frames < 100; frames++) {
+		GstBuffer *buf = gst_harness_pull(h);
+		if (!buf)
+			break;
+		gst_buffer_unref(buf);
+	}
+	/* Then end of stream, and no more buffers. */
+	bool eos = false;
+	while (GstEvent *ev = gst_harness_pull_event(h)) {
+		eos = GST_EVENT_TYPE(ev) == GST_EVENT_EOS;
+		gst_event_unref(ev);
+		if (eos)
+			break;
+	}
+	EXPECT_TRUE(eos);
+	EXPECT_EQ(gst_harness_buffers_in_queue(h), 0u);
+	EXPECT_EQ(frames, 100);
+	gst_harness_teardown(h);
+}
+
+TEST(HdrSimSrc, BadSceneDepthFailsToStartWithAMessage)
+{
+	GstElement *e = gst_element_factory_make("hdrsimsrc", nullptr);
+	GstBus *bus = gst_bus_new();
+	gst_element_set_bus(e, bus);
+	g_object_set(e, "scene-depth", "3", NULL);
+	EXPECT_EQ(gst_element_set_state(e, GST_STATE_PAUSED), GST_STATE_CHANGE_FAILURE);
+	GstMessage *msg = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
+	ASSERT_TRUE(msg);
+	GError *err = nullptr;
+	gchar *debug = nullptr;
+	gst_message_parse_error(msg, &err, &debug);
+	EXPECT_NE(std::string(debug ? debug : "").find("only to radiance-file scenes"), std::string::npos)
+		<< (debug ? debug : "");
+	g_error_free(err);
+	g_free(debug);
+	gst_message_unref(msg);
+	gst_element_set_state(e, GST_STATE_NULL);
+	gst_element_set_bus(e, nullptr);
+	gst_object_unref(bus);
+	gst_object_unref(e);
+}

@@ -165,9 +165,17 @@ TEST(FrameRenderer, PanMovesTheView)
 	EXPECT_EQ(best, 4);
 }
 
+/* The room without its depth: one plane at 2 m, as scenes without depth are. */
+class FlatRoom : public ProceduralRoomScene
+{
+public:
+	cv::Mat depth(int, int) const override { return cv::Mat(); }
+};
+
 TEST(FrameRenderer, DefocusBlurs)
 {
-	FrameRenderer r = make_renderer();
+	FrameRenderer r(std::make_shared<FlatRoom>());
+	r.set_format({ OutputFormat::Gray8, 320, 240 });
 	const double sharp = gradient_energy(render(r, 0, 3000.0, 0.0, 0.5).mat());
 	const double soft = gradient_energy(render(r, 0, 3000.0, 0.0, 0.4).mat());
 	const double softer = gradient_energy(render(r, 0, 3000.0, 0.0, 0.0).mat());
@@ -176,6 +184,13 @@ TEST(FrameRenderer, DefocusBlurs)
 	EXPECT_LT(softer, soft);
 	/* Symmetric about the in-focus position. */
 	EXPECT_NEAR(other_side / softer, 1.0, 0.02);
+
+	/* The room with its depth is still sharpest at 0.5: it lies within 1/78 D of 2 m. */
+	FrameRenderer deep = make_renderer();
+	const double deep_sharp = gradient_energy(render(deep, 0, 3000.0, 0.0, 0.5).mat());
+	for (double focus : { 0.4, 0.45, 0.55, 0.6 })
+		EXPECT_LT(gradient_energy(render(deep, 0, 3000.0, 0.0, focus).mat()), deep_sharp) << focus;
+	EXPECT_NEAR(deep_sharp / sharp, 1.0, 0.05);
 }
 
 TEST(FrameRenderer, BgrKeepsColour)

@@ -15,10 +15,11 @@ namespace autoexposure::sim {
  * glowing shade and the pool of light it casts (layer "lamp"). Over 14 stops
  * between the 1st and 99th percentile of luminance; median ≈ mid grey.
  *
- * Depth (metres): the back wall, window frame, door frame and picture at
- * 2 m (sharp at focus 0.5), the lamp at 1.85 m, the table at 1.8 m, the
- * floor from 2 m at the wall to 1.7 m at the bottom of the view, the
- * corridor at 3.5 m and the view through the window at 30 m. lines() gives
+ * Depth (metres): a shallow set around the back wall at 2 m (sharp at focus
+ * 0.5): the lamp and the table at 1.95 m, the floor from 2 m at the wall to
+ * 1.95 m at the bottom of the view, the corridor and the view through the
+ * window at 2.05 m — all within 1/78 dioptre of the wall, so focus 0.5 keeps
+ * the room sharp (blur σ ≤ 0.33 px at 640 px wide, none at 320). lines() gives
  * the straight edges: window and door frames, the picture's frame and
  * grid, table, legs and the shadow under it, lamp, baseboard and floor
  * line, and the sun patch.
