@@ -22,10 +22,17 @@ namespace {
 
 /* Frames with more samples than this are rendered in parallel stripes. */
 constexpr std::size_t kParallelSamples = std::size_t(1) << 20;
-/* Depth planes are this far apart: σ is then within 0.02 % of the width of exact. */
-constexpr double kPlaneStepDioptres = 1.0 / 64.0;
-/* Memory for the defocused layers of recent focus values, and how many at most. */
-constexpr std::size_t kFocusCacheBytes = std::size_t(64) << 20;
+/*
+ * Depth planes are this far apart: σ is then within 0.04 · width / 64 of
+ * exact (0.4 px at 640 px wide), and a shallow set such as the room is one
+ * plane, blurred as cheaply as a scene without depth.
+ */
+constexpr double kPlaneStepDioptres = 1.0 / 32.0;
+/*
+ * Memory for the defocused layers of recent focus values, and how many at
+ * most: 6 at 640 × 480 gray, 2 at 1280 × 800 gray.
+ */
+constexpr std::size_t kFocusCacheBytes = std::size_t(16) << 20;
 constexpr std::size_t kMaxFocusEntries = 16;
 /* Relative spread of σ among planes blurred together (σ is then within 5 % of exact). */
 constexpr double kSigmaTolerance = 0.1;
@@ -34,6 +41,25 @@ constexpr double kSigmaTolerance = 0.1;
 int blur_reach_px(double sigma_px)
 {
 	return sigma_px < kSharpSigmaPx ? 0 : static_cast<int>(std::ceil(4.0 * sigma_px)) + 2;
+}
+
+/*
+ * defocus_blur of one plane group: above kHalfResolutionSigmaPx at half
+ * resolution, where the blur costs a quarter (the area shrink and the
+ * bilinear enlargement add ≈ 1 px² of variance, taken off σ²).
+ */
+constexpr double kHalfResolutionSigmaPx = 4.0;
+
+void blur_plane_group(const cv::Mat &src, cv::Mat *dst, double sigma_px)
+{
+	if (sigma_px < kHalfResolutionSigmaPx || src.cols < 8 || src.rows < 8) {
+		defocus_blur(src, dst, sigma_px);
+		return;
+	}
+	cv::Mat half, blurred;
+	cv::resize(src, half, cv::Size((src.cols + 1) / 2, (src.rows + 1) / 2), 0, 0, cv::INTER_AREA);
+	defocus_blur(half, &blurred, std::sqrt(sigma_px * sigma_px - 1.0) / 2.0);
+	cv::resize(blurred, *dst, src.size(), 0, 0, cv::INTER_LINEAR);
 }
 
 /* Length of [a0, a1] ∩ [b0, b1]. */
@@ -312,7 +338,7 @@ void FrameRenderer::defocus_layer(const cv::Mat &base, const std::vector<double>
 			const DepthPlane &p = planes_[order[g]];
 			base(p.roi).copyTo(tmp(p.roi - r.tl()), p.mask);
 		}
-		defocus_blur(tmp, &blurred, sigma);
+		blur_plane_group(tmp, &blurred, sigma);
 		cv::Mat dst = (*out)(r);
 		dst += blurred;
 	}
@@ -331,15 +357,21 @@ const FrameRenderer::FocusEntry &FrameRenderer::layers_at_focus(double focus)
 			return focus_cache_.front();
 		}
 	}
+	/* The least recently used entry's buffers are reused: fresh pages cost more than the blur. */
 	FocusEntry entry;
-	entry.sigmas_px = sigmas;
-	for (const CachedLayer &layer : layers_) {
-		cv::Mat out;
-		defocus_layer(layer.base, sigmas, &out);
-		entry.layers.push_back(out);
-	}
-	if (focus_cache_.size() >= focus_cache_capacity_)
+	if (focus_cache_.size() >= focus_cache_capacity_) {
+		entry = std::move(focus_cache_.back());
 		focus_cache_.pop_back();
+	}
+	entry.sigmas_px = sigmas;
+	entry.layers.resize(layers_.size());
+	for (std::size_t l = 0; l < layers_.size(); l++) {
+		cv::Mat &out = entry.layers[l];
+		/* A sharp entry shares the base: never blur into it. */
+		if (out.datastart == layers_[l].base.datastart)
+			out.release();
+		defocus_layer(layers_[l].base, sigmas, &out);
+	}
 	focus_cache_.insert(focus_cache_.begin(), std::move(entry));
 	return focus_cache_.front();
 }

@@ -26,3 +26,6 @@ if apriltag_dep.found()
     dependencies : [core_dep, tags_dep, gtest_dep])
   test('test_sim_target', test_sim_target, env : test_env, suite : 'sim', timeout : 120)
 endif
+
+# Render time of the simulator, for docs/performance.md (not a test).
+executable('bench_sim_render', 'bench_sim_render.cpp', dependencies : [core_dep])

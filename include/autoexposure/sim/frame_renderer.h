@@ -55,7 +55,7 @@ struct FrameRequest {
  *
  * Defocus follows the scene's depth (SceneSource::depth; a scene without
  * one is at kDefaultDepthM, sharp at focus 0.5) through the thin lens of
- * defocus_blur.h: the view is cut into depth planes 1/64 dioptre apart,
+ * defocus_blur.h: the view is cut into depth planes 1/32 dioptre apart,
  * each blurred by its own σ and the results summed.
  */
 class FrameRenderer
