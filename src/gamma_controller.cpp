@@ -146,6 +146,16 @@ GammaController::GammaController(Update update) : update_(update)
 	parameters_.add({"refine-probes", 1.0, 32.0, 8.0,
 			 "probes per side of the refinement sweep at most"},
 			&refine_probes_);
+	parameters_.add({"refine-down", 0.0, 1.0, 1.0,
+			 "1: the refinement sweep probes both sides of γ̂'s fixed point; 0: brighter "
+			 "exposures only (γ-mapping cannot bring back shadow detail that quantisation "
+			 "erased, so the fixed point tends to lie below M's maximum)"},
+			&refine_down_);
+	parameters_.add({"refine-predict", 0.0, 1.0, 0.0,
+			 "1: a side of the refinement sweep also stops once the parabola through its "
+			 "last three probes puts M's peak within the probes already asked for (those in "
+			 "flight reach it; further ones would measure its fall); 0: only at a fall"},
+			&refine_predict_);
 	parameters_.add({"refine-drop", 0.0, 1.0, 0.2,
 			 "held after the refinement: M below (1 − refine-drop) × the held reference for "
 			 "3 frames in a row returns to the γ update"},
@@ -383,8 +393,11 @@ ControllerOutput GammaController::process(const FrameContext &frame)
 				mode_ = Mode::Sweep;
 				sweep_.start(std::log(ev_us), out.metric, refine_ratio_,
 					     static_cast<int>(refine_probes_),
-					     std::log(allocator_.min_exposure_value_us()),
-					     std::log(allocator_.max_exposure_value_us()));
+					     refine_down_ >= 0.5
+						     ? std::log(allocator_.min_exposure_value_us())
+						     : std::log(ev_us),
+					     std::log(allocator_.max_exposure_value_us()), 1,
+					     refine_predict_ >= 0.5);
 				return refine_step(frame, out.metric);
 			}
 		} else {

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <limits>
 
 namespace autoexposure {
 
@@ -15,9 +17,10 @@ const ProbeSweep::Probe *ProbeSweep::find(int offset) const
 }
 
 void ProbeSweep::start(double centre, double score, double ratio, int max_probes, double lower,
-		       double upper, int falls)
+		       double upper, int falls, bool predict)
 {
 	falls_ = std::max(1, falls);
+	predict_ = predict;
 	centre_ = centre;
 	step_ = std::log(ratio);
 	lower_ = lower;
@@ -56,6 +59,16 @@ void ProbeSweep::observe(double x, double score, double tolerance)
 			const Probe *in = inner * dir >= 0 ? find(inner) : nullptr;
 			stop = outer && in && in->score > outer->score;
 		}
+		if (!stop && predict_) {
+			/* The peak the side's last three probes predict is already asked for. */
+			const Probe *mid = find(p.offset - dir);
+			const Probe *in = find(p.offset - 2 * dir);
+			const int asked = dir > 0 ? next_up_ - 1 : next_down_ - 1;
+			stop = mid && in &&
+			       std::abs(mid->offset) +
+					       parabola_vertex_unclamped(in->score, mid->score, p.score) <=
+				       asked;
+		}
 		if (stop)
 			(dir > 0 ? up_done_ : down_done_) = true;
 		break;
@@ -92,6 +105,15 @@ double ProbeSweep::estimate() const
 	if (lo && hi)
 		offset += parabola_vertex(lo->score, best->score, hi->score);
 	return centre_ + offset * step_;
+}
+
+double ProbeSweep::parabola_vertex_unclamped(double s_in, double s_mid, double s_out)
+{
+	const double a = 0.5 * (s_in + s_out) - s_mid;
+	const double b = 0.5 * (s_out - s_in);
+	if (!(a < 0.0))
+		return std::numeric_limits<double>::infinity();
+	return -b / (2.0 * a);
 }
 
 double ProbeSweep::parabola_vertex(double s_lo, double s_mid, double s_hi)

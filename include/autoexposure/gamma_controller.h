@@ -114,6 +114,8 @@ private:
 	double refine_ = 0.0;
 	double refine_ratio_ = 1.25;
 	double refine_probes_ = 8.0;
+	double refine_down_ = 1.0;
+	double refine_predict_ = 0.0;
 	double refine_drop_ = 0.2;
 	double saturated_share_ = 0.5;
 	double dark_share_ = 0.5;

@@ -12,16 +12,20 @@ namespace autoexposure {
  * x0 / r², … (alternately, in ln exposure value) — each scored when a frame
  * taken with it arrives. A side stops when its score has fallen `falls`
  * times in a row (each probe below the one nearer the centre), after
- * max_probes, or where the next probe would pass a limit. The estimate is the best probe moved to the vertex of the parabola
+ * max_probes, or where the next probe would pass a limit. With `predict`
+ * (off by default), a side also stops once the parabola through its last
+ * three scored probes is concave with its vertex no further out than the
+ * probes already asked for: with a control delay the probes in flight
+ * already reach the peak, and further ones would only measure its fall. The estimate is the best probe moved to the vertex of the parabola
  * through it and its two neighbours.
  */
 class ProbeSweep
 {
 public:
 	/** Starts at @p centre (ln EV) scored @p score; probes within [@p lower, @p upper];
-	 * a side stops after @p falls falls in a row. */
+	 * a side stops after @p falls falls in a row, or (@p predict) at a predicted peak. */
 	void start(double centre, double score, double ratio, int max_probes, double lower,
-		   double upper, int falls = 1);
+		   double upper, int falls = 1, bool predict = false);
 
 	/** Scores the probe (if any, within @p tolerance in ln EV) a frame taken at @p x was. */
 	void observe(double x, double score, double tolerance);
@@ -42,6 +46,13 @@ public:
 	 */
 	static double parabola_vertex(double s_lo, double s_mid, double s_hi);
 
+	/**
+	 * Offset (in probe steps from the middle, towards @p s_out) of the vertex
+	 * of the parabola through @p s_in, @p s_mid, @p s_out at −1, 0, 1, not
+	 * clamped; +∞ when it is not concave.
+	 */
+	static double parabola_vertex_unclamped(double s_in, double s_mid, double s_out);
+
 private:
 	struct Probe {
 		int offset = 0;
@@ -60,6 +71,7 @@ private:
 	bool up_done_ = true, down_done_ = true;
 	bool next_is_up_ = true;
 	int falls_ = 1;
+	bool predict_ = false;
 };
 
 } /* namespace autoexposure */

@@ -308,6 +308,32 @@ TEST(NoiseAwareSweep, TwoFallsInARowStopASide)
 }
 
 /*
+ * predict: the parabola through the side's last three probes (0.8, 0.9, 0.95
+ * at offsets 0, 1, 2): a = (0.8 + 0.95)/2 − 0.9 = −0.025, b = (0.95 − 0.8)/2
+ * = 0.075, vertex −b/2a = 1.5 steps past offset 1, i.e. at 2.5. With probes
+ * up to 3 asked for, the side stops on scoring offset 2; with only 2 asked
+ * for (2.5 > 2), or without predict, it stays open.
+ */
+TEST(NoiseAwareSweep, PredictedPeakAlreadyAskedForStopsASide)
+{
+	EXPECT_NEAR(ProbeSweep::parabola_vertex_unclamped(0.8, 0.9, 0.95), 1.5, 1e-12);
+	EXPECT_TRUE(std::isinf(ProbeSweep::parabola_vertex_unclamped(0.8, 0.9, 1.0)));
+	const double r = std::exp(1.0);
+	for (int asked : {2, 3}) {
+		for (bool predict : {false, true}) {
+			ProbeSweep s;
+			s.start(0.0, 0.8, r, 8, 0.0, 10.0, 1, predict); /* up side only */
+			for (int k = 0; k < asked; k++)
+				EXPECT_NEAR(s.next(), k + 1.0, 1e-12);
+			s.observe(1.0, 0.9, 1e-6);
+			EXPECT_FALSE(s.done());
+			s.observe(2.0, 0.95, 1e-6);
+			EXPECT_EQ(s.done(), predict && asked == 3) << asked << " " << predict;
+		}
+	}
+}
+
+/*
  * The sweep asks for a new exposure value on every frame, without waiting
  * for the control delay: 10 ms · 2, 10 ms / 2, 10 ms · 4, … (sweep-ratio 2).
  */
