@@ -134,24 +134,24 @@ GammaController::GammaController(Update update) : update_(update)
 			 "the frame's mean, μ^(γ̂−1), if larger than the update, bisecting the bracket "
 			 "of exposures seen too dark and too bright, until it is narrow or γ̂ converges"},
 			&fast_start_);
-	parameters_.add({"refine", 0.0, 1.0, 0.0,
+	parameters_.add({"refine", 0.0, 1.0, 1.0,
 			 "1: once γ̂ converges, sweep the real exposure around it (refine-ratio, one "
 			 "probe per frame), hold the parabola's vertex through the best measured M at "
 			 "γ = 1 and its neighbours, and return to γ when the held M drops by "
 			 "refine-drop; 0: hold where γ̂ converged (the papers)"},
 			&refine_);
-	parameters_.add({"refine-ratio", 1.05, 16.0, 1.25,
+	parameters_.add({"refine-ratio", 1.05, 16.0, 1.12,
 			 "exposure-value ratio between neighbouring probes of the refinement sweep"},
 			&refine_ratio_);
 	parameters_.add({"refine-probes", 1.0, 32.0, 8.0,
 			 "probes per side of the refinement sweep at most"},
 			&refine_probes_);
-	parameters_.add({"refine-down", 0.0, 1.0, 1.0,
+	parameters_.add({"refine-down", 0.0, 1.0, 0.0,
 			 "1: the refinement sweep probes both sides of γ̂'s fixed point; 0: brighter "
 			 "exposures only (γ-mapping cannot bring back shadow detail that quantisation "
 			 "erased, so the fixed point tends to lie below M's maximum)"},
 			&refine_down_);
-	parameters_.add({"refine-predict", 0.0, 1.0, 0.0,
+	parameters_.add({"refine-predict", 0.0, 1.0, 1.0,
 			 "1: a side of the refinement sweep also stops once the parabola through its "
 			 "last three probes puts M's peak within the probes already asked for (those in "
 			 "flight reach it; further ones would measure its fall); 0: only at a fall"},

@@ -35,12 +35,14 @@ namespace autoexposure {
  * stands for at the frame's mean, bisecting between exposures seen too
  * dark and too bright, until γ̂ converges (docs/elements.md).
  *
- * Refinement (`refine` = 1, off by default, not in the papers): γ-mapping
+ * Refinement (`refine` = 1, on by default, not in the papers): γ-mapping
  * cannot imitate what a real exposure change clips, so on scenes with much
  * of the frame near clipping γ̂ = 1 lies below M's maximum (bridge: 18 ms
  * against 28 ms; builtin: 53 against 100 ms). Once γ̂ converges, a
  * ProbeSweep of real exposures measures M at γ = 1 around that point and
- * the parabola's vertex is held until M drops by refine-drop.
+ * the parabola's vertex is held until M drops by refine-drop. By default it
+ * probes brighter exposures only, in steps of 1.12, and stops a side at the
+ * parabola's predicted peak so that the probes in flight stay near it.
  */
 class GammaController : public Controller
 {
@@ -111,11 +113,11 @@ private:
 	double converged_band_ = 0.05;
 	double min_information_ = 1e-3;
 	double fast_start_ = 1.0;
-	double refine_ = 0.0;
-	double refine_ratio_ = 1.25;
+	double refine_ = 1.0;
+	double refine_ratio_ = 1.12;
 	double refine_probes_ = 8.0;
-	double refine_down_ = 1.0;
-	double refine_predict_ = 0.0;
+	double refine_down_ = 0.0;
+	double refine_predict_ = 1.0;
 	double refine_drop_ = 0.2;
 	double saturated_share_ = 0.5;
 	double dark_share_ = 0.5;

@@ -56,12 +56,12 @@ struct Scene {
 };
 
 /* γ-mapping cannot imitate a real exposure change where pixels clip, so on
- * these scenes the loop settles (γ̂ ≈ 1, stable) short of the oracle, which
- * lies at exposures with much of the frame clipped. (refine=1 reaches it on
- * builtin and bridge, but too late: docs/benchmarks.md.) */
+ * these scenes γ̂ = 1 lies far below the oracle, which has much of the frame
+ * clipped: the refinement's climb reaches it on builtin at frames 32-38, and
+ * on MtTamWest stops at a lower peak (0.70 of the oracle; docs/benchmarks.md). */
 const char *const kClipGap =
-	"Shim's γ proxy settles at a fixed point below the oracle, which has much of the "
-	"frame clipped (docs/benchmarks.md)";
+	"Shim's γ proxy settles at a fixed point far below the oracle, which has much of the "
+	"frame clipped; the refinement reaches it late or not at all (docs/benchmarks.md)";
 
 const Scene kScenes[] = {
 	{"builtin", nullptr},
@@ -126,8 +126,6 @@ const KnownGap kKnownGaps[] = {
 	{"builtin", Algorithm::GammaNonlinear, kClipGap},
 	{"MtTamWest", Algorithm::GammaLinear, kClipGap},
 	{"MtTamWest", Algorithm::GammaNonlinear, kClipGap},
-	{"bridge", Algorithm::GammaLinear, kClipGap},
-	{"bridge", Algorithm::GammaNonlinear, kClipGap},
 };
 
 const char *known_gap(const Scene &scene, Algorithm algorithm)

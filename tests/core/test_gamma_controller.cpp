@@ -222,12 +222,12 @@ TEST(GammaParameters, DefaultsPerUpdate)
 	EXPECT_STREQ(nonlinear.name(), "gamma-nonlinear");
 	EXPECT_EQ(linear.parameters().to_string(),
 		  "delta=0.06,lambda=1000,kp=0.2,working-width=320,max-step=4,converged-band=0.05,"
-		  "min-information=0.001,fast-start=1,refine=0,refine-ratio=1.25,refine-probes=8,refine-down=1,"
-		  "refine-predict=0,refine-drop=0.2,saturated-share=0.5,dark-share=0.5");
+		  "min-information=0.001,fast-start=1,refine=1,refine-ratio=1.12,refine-probes=8,refine-down=0,"
+		  "refine-predict=1,refine-drop=0.2,saturated-share=0.5,dark-share=0.5");
 	EXPECT_EQ(nonlinear.parameters().to_string(),
 		  "delta=0.06,lambda=1000,kp=0.1,d=0.5,working-width=320,max-step=4,"
-		  "converged-band=0.05,min-information=0.001,fast-start=1,refine=0,refine-ratio=1.25,"
-		  "refine-probes=8,refine-down=1,refine-predict=0,refine-drop=0.2,saturated-share=0.5,dark-share=0.5");
+		  "converged-band=0.05,min-information=0.001,fast-start=1,refine=1,refine-ratio=1.12,"
+		  "refine-probes=8,refine-down=0,refine-predict=1,refine-drop=0.2,saturated-share=0.5,dark-share=0.5");
 	std::string error;
 	EXPECT_FALSE(linear.parameters().set({{"d", 0.1}}, &error));
 	EXPECT_NE(error.find("unknown parameter \"d\""), std::string::npos) << error;
