@@ -109,6 +109,7 @@ double ProbeSweep::estimate() const
 
 double ProbeSweep::parabola_vertex_unclamped(double s_in, double s_mid, double s_out)
 {
+	/* s(t) = a t² + b t + c through t = −1, 0, 1: the vertex is at −b/2a. */
 	const double a = 0.5 * (s_in + s_out) - s_mid;
 	const double b = 0.5 * (s_out - s_in);
 	if (!(a < 0.0))
@@ -118,12 +119,8 @@ double ProbeSweep::parabola_vertex_unclamped(double s_in, double s_mid, double s
 
 double ProbeSweep::parabola_vertex(double s_lo, double s_mid, double s_hi)
 {
-	/* s(t) = a t² + b t + c through t = −1, 0, 1: the vertex is at −b/2a. */
-	const double a = 0.5 * (s_lo + s_hi) - s_mid;
-	const double b = 0.5 * (s_hi - s_lo);
-	if (!(a < 0.0))
-		return 0.0;
-	return std::clamp(-b / (2.0 * a), -0.5, 0.5);
+	const double v = parabola_vertex_unclamped(s_lo, s_mid, s_hi);
+	return std::isinf(v) ? 0.0 : std::clamp(v, -0.5, 0.5);
 }
 
 } /* namespace autoexposure */
