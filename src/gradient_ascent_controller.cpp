@@ -136,7 +136,7 @@ GradientAscentController::GradientAscentController()
 			 "largest change of exposure value per decision of the update, as a ratio "
 			 "(authors: ±10 %)"},
 			&max_step_);
-	parameters_.add({"search-max-step", 1.001, 64.0, 4.0,
+	parameters_.add({"search-max-step", 1.001, 64.0, 8.0,
 			 "largest change per decision during the fast-start search and the "
 			 "clipped/dark/flat fallbacks, as a ratio"},
 			&search_max_step_);

@@ -123,7 +123,7 @@ private:
 	double k_ = 5.0;
 	double step_ = 0.8;
 	double max_step_ = 1.1;
-	double search_max_step_ = 4.0;
+	double search_max_step_ = 8.0;
 	double working_width_ = 320.0;
 	double clip_knee_ = 1.0;
 	double clipped_samples_ = 1.0;

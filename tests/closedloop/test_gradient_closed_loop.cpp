@@ -97,12 +97,6 @@ struct KnownGap {
 const char *const kZhangPeakGap =
 	"the soft-percentile M has several local maxima and the oracle's has more than half the "
 	"frame clipped; the ascent settles on a lower peak (docs/benchmarks.md)";
-/* Zhang from 100× on StillLife: a second local maximum (0.74 of the
- * oracle's M) at the start, the bracket closes around a slope sign change
- * near it before the clipped fallback sends the search down. */
-const char *const kZhangSlowGap =
-	"from 100× the start lies near a second local maximum (0.74 of the oracle); the search "
-	"spends 20 frames there before it goes down (converges at frame 30, docs/benchmarks.md)";
 /* Shin on StillLife: held at one setting, the score itself varies by 5–8 %
  * of the oracle from frame to frame (sensor noise through the noise and
  * entropy terms), more than the criterion's 5 %. */
@@ -117,7 +111,6 @@ const char *const kShinPeakGap =
 
 const KnownGap kKnownGaps[] = {
 	{"builtin", Algorithm::GradientAscent, kZhangPeakGap},
-	{"StillLife", Algorithm::GradientAscent, kZhangSlowGap},
 	{"MtTamWest", Algorithm::GradientAscent, kZhangPeakGap},
 	{"studio", Algorithm::GradientAscent, kZhangPeakGap},
 	{"StillLife", Algorithm::NoiseAware, kShinNoisyScoreGap},

@@ -393,9 +393,9 @@ TEST(GradientAscentFallback, UniformFrames)
 		ASSERT_TRUE(out.has_request);
 		const double ratio = exposure_value_us(out.request) / 1000.0;
 		if (level == 0)
-			EXPECT_NEAR(ratio, 4.0, 1e-9);
+			EXPECT_NEAR(ratio, 8.0, 1e-9);
 		else if (level == 255)
-			EXPECT_NEAR(ratio, 0.25, 1e-9);
+			EXPECT_NEAR(ratio, 0.125, 1e-9);
 		else
 			EXPECT_NEAR(ratio, 0.5 / (64.0 / 255.0), 1e-9);
 	}
