@@ -56,12 +56,12 @@ struct Scene {
 };
 
 /* γ-mapping cannot imitate a real exposure change where pixels clip, so on
- * these scenes the loop settles (γ̂ ≈ 1, stable) short of the oracle, which
- * lies at exposures with much of the frame clipped. (refine=1 reaches it on
- * builtin and bridge, but too late: docs/benchmarks.md.) */
+ * these scenes γ̂ = 1 lies far below the oracle, which has much of the frame
+ * clipped: the refinement's climb reaches it on builtin at frames 32-38, and
+ * on MtTamWest stops at a lower peak (0.70 of the oracle; docs/benchmarks.md). */
 const char *const kClipGap =
-	"Shim's γ proxy settles at a fixed point below the oracle, which has much of the "
-	"frame clipped (docs/benchmarks.md)";
+	"Shim's γ proxy settles at a fixed point far below the oracle, which has much of the "
+	"frame clipped; the refinement reaches it late or not at all (docs/benchmarks.md)";
 
 const Scene kScenes[] = {
 	{"builtin", nullptr},
@@ -97,12 +97,6 @@ struct KnownGap {
 const char *const kZhangPeakGap =
 	"the soft-percentile M has several local maxima and the oracle's has more than half the "
 	"frame clipped; the ascent settles on a lower peak (docs/benchmarks.md)";
-/* Zhang from 100× on StillLife: a second local maximum (0.74 of the
- * oracle's M) at the start, the bracket closes around a slope sign change
- * near it before the clipped fallback sends the search down. */
-const char *const kZhangSlowGap =
-	"from 100× the start lies near a second local maximum (0.74 of the oracle); the search "
-	"spends 20 frames there before it goes down (converges at frame 30, docs/benchmarks.md)";
 /* Shin on StillLife: held at one setting, the score itself varies by 5–8 %
  * of the oracle from frame to frame (sensor noise through the noise and
  * entropy terms), more than the criterion's 5 %. */
@@ -117,7 +111,6 @@ const char *const kShinPeakGap =
 
 const KnownGap kKnownGaps[] = {
 	{"builtin", Algorithm::GradientAscent, kZhangPeakGap},
-	{"StillLife", Algorithm::GradientAscent, kZhangSlowGap},
 	{"MtTamWest", Algorithm::GradientAscent, kZhangPeakGap},
 	{"studio", Algorithm::GradientAscent, kZhangPeakGap},
 	{"StillLife", Algorithm::NoiseAware, kShinNoisyScoreGap},
@@ -126,8 +119,6 @@ const KnownGap kKnownGaps[] = {
 	{"builtin", Algorithm::GammaNonlinear, kClipGap},
 	{"MtTamWest", Algorithm::GammaLinear, kClipGap},
 	{"MtTamWest", Algorithm::GammaNonlinear, kClipGap},
-	{"bridge", Algorithm::GammaLinear, kClipGap},
-	{"bridge", Algorithm::GammaNonlinear, kClipGap},
 };
 
 const char *known_gap(const Scene &scene, Algorithm algorithm)
