@@ -37,6 +37,12 @@
  * gst-launch-1.0 hdrsimsrc scene=stack:desk-stack stack-mode=nearest ! autoexposure \
  *     ! videoconvert ! autovideosink
  * ]| autoexposure choosing among the real images of an exposure stack.
+ * |[
+ * gst-launch-1.0 hdrsimsrc case=test-focus ! autoexposure ! fakesink
+ * ]| The test-focus case of the joint exposure and focus paper: a box
+ * approaching from 1.9 m to 1.1 m over 100 frames. The lens focuses at
+ * 1/z = #GstHdrSimSrc:focus dioptres and blurs each part of the scene by
+ * its depth (#GstHdrSimSrc:scene-depth for radiance files).
  */
 #ifdef HAVE_CONFIG_H
 #include "config.h"

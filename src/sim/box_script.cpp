@@ -26,14 +26,9 @@ void add_square(double cx, double cy, double half, LineSegments *out)
 
 bool BoxScript::parse(const std::string &text, BoxScript *script, std::string *error)
 {
-	std::vector<SpecTerm> specs;
-	if (!parse_spec_list(text, &specs, error))
+	SpecTerm spec;
+	if (!parse_single_spec(text, "object", "none or box,…", &spec, error))
 		return false;
-	if (specs.size() != 1) {
-		*error = "object takes exactly one term: none or box,…";
-		return false;
-	}
-	const SpecTerm &spec = specs[0];
 	SpecFieldReader r(spec);
 	BoxScript b;
 	if (spec.name == "box") {

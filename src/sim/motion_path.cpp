@@ -12,15 +12,9 @@ namespace autoexposure::sim {
 
 bool MotionPath::parse(const std::string &text, MotionPath *path, std::string *error)
 {
-	std::vector<SpecTerm> specs;
-	if (!parse_spec_list(text, &specs, error))
+	SpecTerm spec;
+	if (!parse_single_spec(text, "motion", "none or pan,speed=…", &spec, error))
 		return false;
-	if (specs.size() != 1) {
-		*error = "motion takes exactly one term: none or pan,speed=…";
-		return false;
-	}
-
-	const SpecTerm &spec = specs[0];
 	SpecFieldReader r(spec);
 	MotionPath parsed;
 	if (spec.name == "pan") {

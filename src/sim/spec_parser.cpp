@@ -169,4 +169,18 @@ bool SpecFieldReader::all_used(std::string *error) const
 	return true;
 }
 
+bool parse_single_spec(const std::string &text, const char *what, const char *usage,
+		       SpecTerm *term, std::string *error)
+{
+	std::vector<SpecTerm> specs;
+	if (!parse_spec_list(text, &specs, error))
+		return false;
+	if (specs.size() != 1) {
+		*error = std::string(what) + " takes exactly one term: " + usage;
+		return false;
+	}
+	*term = std::move(specs[0]);
+	return true;
+}
+
 } /* namespace autoexposure::sim */

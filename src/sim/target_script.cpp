@@ -18,14 +18,9 @@ constexpr double kMaxFrame = 1e9;
 
 bool TargetScript::parse(const std::string &text, TargetScript *script, std::string *error)
 {
-	std::vector<SpecTerm> specs;
-	if (!parse_spec_list(text, &specs, error))
+	SpecTerm spec;
+	if (!parse_single_spec(text, "target", "none or tag,…", &spec, error))
 		return false;
-	if (specs.size() != 1) {
-		*error = "target takes exactly one term: none or tag,…";
-		return false;
-	}
-	const SpecTerm &spec = specs[0];
 	SpecFieldReader r(spec);
 	TargetScript t;
 	if (spec.name == "tag") {

@@ -293,8 +293,9 @@ TEST(PaperCases, BoxApproachesAndNeedsRefocusing)
 			const bool outline = std::fabs(length(s) - near.side_px) < 1e-6 ||
 					     std::fabs(length(s) - near.side_px / 2) < 1e-6;
 			box_edges += outline;
-			if (!outline)
+			if (!outline) {
 				EXPECT_FALSE(inside) << "a scene line behind the box";
+			}
 		}
 		EXPECT_EQ(box_edges, 8) << name;
 

@@ -26,6 +26,14 @@ bool parse_spec_list(const std::string &text, std::vector<SpecTerm> *terms,
 		     std::string *error);
 
 /**
+ * parse_spec_list() of a script that is exactly one term (a motion, a
+ * target, an object): otherwise false and "@p what takes exactly one term:
+ * @p usage" in *error.
+ */
+bool parse_single_spec(const std::string &text, const char *what, const char *usage,
+		       SpecTerm *term, std::string *error);
+
+/**
  * Reads typed fields out of one term and remembers which it has seen, so a
  * misspelt key is reported instead of silently ignored.
  */
