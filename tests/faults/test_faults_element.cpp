@@ -22,10 +22,10 @@
 
 namespace {
 
-/* The implemented methods; particle-filter and sweep fail at start by design. */
+/* Every method but `off`. */
 const char *const kAlgorithms[] = {
   "mean", "detection-focus", "gamma-linear", "gamma-nonlinear", "gradient-ascent",
-  "noise-aware",
+  "noise-aware", "particle-filter", "sweep",
 };
 
 /* Limits in force with the test camera (exposure 1..1e6 µs as an int, gain
