@@ -158,6 +158,7 @@ struct AtStream {
   apriltag_family_t *tf = nullptr;
   GstApriltagFamily built_family = DEFAULT_FAMILY;
   int built_max_hamming = -1;
+  int pool_threads = 1;  /* the thread count the detector's worker pool was started with */
   std::vector<guint8> scratch;  /* a copy of the Y plane when the library would write to it */
   guint64 frame = 0;
   gboolean warned_map = FALSE;
@@ -396,6 +397,33 @@ destroy_detector (AtStream * st)
   st->td = nullptr;
   st->tf = nullptr;
   st->built_max_hamming = -1;
+  st->pool_threads = 1;
+}
+
+/* AprilTag 3.3's worker pool starts its threads without waiting for them,
+ * and a worker that starts late, while the first detect is still adding
+ * tasks, keeps a pointer into the task array that the next addition
+ * reallocates: it then calls freed memory (seen when `threads` changed while
+ * streaming on a loaded machine; fixed upstream after 3.3). So a new pool
+ * first runs an 8×8 blank frame, whose every stage adds at most 8 tasks —
+ * the array's first allocation, never moved — and later frames find its
+ * workers parked, so the array grows while no worker reads it. */
+static void
+start_worker_pool (AtStream * st, int threads)
+{
+  apriltag_detector_t *td = st->td;
+  td->nthreads = threads;
+  if (threads > 1) {
+    static guint8 blank[8 * 8];
+    image_u8_t im = {8, 8, 8, blank};
+    const float decimate = td->quad_decimate, sigma = td->quad_sigma;
+    td->quad_decimate = 1.0f;
+    td->quad_sigma = 0.0f;
+    apriltag_detections_destroy (apriltag_detector_detect (td, &im));
+    td->quad_decimate = decimate;
+    td->quad_sigma = sigma;
+  }
+  st->pool_threads = threads;
 }
 
 /* (Re)builds the detector when the family or max-hamming changed. Runs in the
@@ -741,9 +769,10 @@ detect (GstApriltag * self, const AtSnapshot & s, const Plane & y, guint64 * pro
     return tags;
 
   apriltag_detector_t *td = st->td;
+  if (s.threads != st->pool_threads)
+    start_worker_pool (st, s.threads);
   td->quad_decimate = (float) s.decimate;
   td->quad_sigma = (float) s.blur;
-  td->nthreads = s.threads;
   td->refine_edges = s.refine_edges;
 
   /* Without decimation the library blurs (or sharpens) the image it is given
