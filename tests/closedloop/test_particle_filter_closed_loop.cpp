@@ -45,17 +45,11 @@ struct KnownGap {
 	const char *reason;
 };
 
-/* Measured N̄_cor, particle filter against sweep: 7.7 / 8.2 and 9.0 / 10.1
- * (docs/benchmarks.md, Table I). */
-const char *const kHeldSceneGap =
-	"in the combined cases the filter stays below the sweep, where the paper has it ahead; "
-	"unlike the paper's 2.5 s scans, the sweep's scans here see the scene held still "
-	"(SceneClock::OutputFrames), the likely but untested reason (docs/benchmarks.md)";
-
-const KnownGap kKnownGaps[] = {
-	{"pan-tilt+test-exposure", kHeldSceneGap},
-	{"test-focus+test-exposure", kHeldSceneGap},
-};
+/* None at the moment: after the final simulator and particle-filter changes
+ * every case meets the criteria (docs/benchmarks.md, Table I). A case that
+ * stops meeting them is listed here with the reason, and skipped with its
+ * figures. */
+const std::vector<KnownGap> kKnownGaps;
 
 const char *known_gap(const std::string &name)
 {
