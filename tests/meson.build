@@ -49,9 +49,11 @@ endif
 test_env = environment(test_env_vars)
 
 # Full malloc stacks, through GLib's frames (no frame pointers), so that
-# lsan.supp can match where a block comes from: for tests that scan the system
-# plugins in process (GLib's deliberately leaked quark table) and for the fuzz
-# replays (GStreamer's own structure-parser leak on malformed strings).
+# lsan.supp can match where a block comes from: for every test that calls
+# gst_init() with the registry — whichever of them finds it new scans the
+# system plugins in process and outgrows GLib's quark table, which GLib leaks
+# on purpose (in a fresh build such as CI's, not where the registry exists) —
+# and for the fuzz replays (GStreamer's own structure-parser leak).
 test_env_full_stacks = test_env
 if sanitize != 'none'
   test_env_full_stacks = environment(test_env_vars + {
@@ -96,18 +98,18 @@ subdir('faults')
 element_test = executable('test_autoexposure_element',
   'gst/test_autoexposure_element.cpp', 'gst/test_camera_object.c',
   dependencies : [gstcheck_dep, gst_dep, gstae_dep, gtest_own_main_dep])
-test('test_autoexposure_element', element_test, env : test_env, suite : 'gst',
+test('test_autoexposure_element', element_test, env : test_env_full_stacks, suite : 'gst',
   timeout : 120, depends : gst_plugin)
 
 focus_element_test = executable('test_autoexposure_focus',
   'gst/test_autoexposure_focus.cpp',
   dependencies : [gstcheck_dep, gst_dep, gstae_dep, gtest_own_main_dep])
-test('test_autoexposure_focus', focus_element_test, env : test_env, suite : 'gst',
+test('test_autoexposure_focus', focus_element_test, env : test_env_full_stacks, suite : 'gst',
   timeout : 300, depends : gst_plugin)
 
 detection_event_test = executable('test_detection_event',
   'gst/test_detection_event.cpp', dependencies : [gst_dep, gstae_dep, gtest_dep])
-test('test_detection_event', detection_event_test, env : test_env, suite : 'gst', timeout : 60)
+test('test_detection_event', detection_event_test, env : test_env_full_stacks, suite : 'gst', timeout : 60)
 
 detections_test = executable('test_autoexposure_detections',
   'gst/test_autoexposure_detections.cpp', 'gst/test_camera_object.c',
@@ -179,7 +181,7 @@ if apriltag_dep.found()
   apriltag_test = executable('test_apriltag_element', 'gst/test_apriltag_element.cpp',
     dependencies : [gstcheck_dep, gst_dep, gstvideo_dep, gstae_dep, opencv_dep,
       dependency('gtest')])
-  test('test_apriltag_element', apriltag_test, env : test_env, suite : 'gst',
+  test('test_apriltag_element', apriltag_test, env : test_env_full_stacks, suite : 'gst',
     timeout : 300, depends : gst_plugin)
 endif
 

@@ -6,12 +6,12 @@
 faults_element_test = executable('test_faults_element', 'test_faults_element.cpp',
   '../gst/test_camera_object.c', include_directories : include_directories('../gst'),
   dependencies : [gstcheck_dep, gst_dep, gstvideo_dep, gtest_own_main_dep])
-test('test_faults_element', faults_element_test, env : test_env, suite : 'faults',
+test('test_faults_element', faults_element_test, env : test_env_full_stacks, suite : 'faults',
   timeout : 240, depends : gst_plugin)
 
 faults_pipeline_test = executable('test_faults_pipeline', 'test_faults_pipeline.cpp',
   dependencies : [gst_dep, gtest_own_main_dep, thread_dep])
-test('test_faults_pipeline', faults_pipeline_test, env : test_env, suite : 'faults',
+test('test_faults_pipeline', faults_pipeline_test, env : test_env_full_stacks, suite : 'faults',
   timeout : 180, depends : gst_plugin)
 
 # The soak program; scripts/soak.sh runs it for 100 000 frames, the test

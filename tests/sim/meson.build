@@ -17,7 +17,7 @@ endforeach
 
 test_hdrsimsrc = executable('test_hdrsimsrc', 'test_hdrsimsrc.cpp',
   dependencies : [core_dep, gstae_dep, gst_dep, gstcheck_dep, gtest_dep])
-test('test_hdrsimsrc', test_hdrsimsrc, env : test_env, suite : 'sim', timeout : 120,
+test('test_hdrsimsrc', test_hdrsimsrc, env : test_env_full_stacks, suite : 'sim', timeout : 120,
   depends : gst_plugin)
 
 # The simulator's AprilTag target, checked with the AprilTag library's detector.
