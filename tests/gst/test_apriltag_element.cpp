@@ -1054,11 +1054,20 @@ TEST (ApriltagPipeline, DetectionFocusClosesTheLoop)
    * the frame's mean soon is not the tag's. */
   /* Live, as a camera is: a non-live source would run the queue full, and the
    * boxes would come back older than detection-timeout and be dropped. */
-  GstElement *pipeline = gst_parse_launch ("hdrsimsrc num-buffers=60 is-live=true "
+  /* The detector must keep up with the live frames, or its boxes come back
+   * too old: under ASan (full malloc stacks) it takes ~0.1 s a frame, so the
+   * camera runs slower there; the scenario counts frames, not seconds. */
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  const char *framerate = "4/1";
+#else
+  const char *framerate = "30/1";
+#endif
+  const std::string launch = std::string ("hdrsimsrc num-buffers=60 is-live=true "
       "target=\"tag,x=0.24,y=0.62,size=0.15,irradiance=0.05\" "
       "illumination=\"sunrise,layer=daylight,frames=30,stops=8,start=5\" ! "
-      "video/x-raw,format=GRAY8,width=640,height=480,framerate=30/1 ! "
-      "autoexposure algorithm=detection-focus target=0.4 ! queue ! apriltag ! fakesink", &err);
+      "video/x-raw,format=GRAY8,width=640,height=480,framerate=") + framerate + " ! "
+      "autoexposure algorithm=detection-focus target=0.4 ! queue ! apriltag ! fakesink";
+  GstElement *pipeline = gst_parse_launch (launch.c_str (), &err);
   ASSERT_NE (pipeline, nullptr) << (err ? err->message : "");
   GstBus *bus = gst_element_get_bus (pipeline);
   ASSERT_NE (gst_element_set_state (pipeline, GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
