@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "markdown_table.h"
 #include "autoexposure/gamma_controller.h"
 #include "autoexposure/sim/closed_loop.h"
 #include "autoexposure/sim/scene_source.h"
@@ -248,30 +249,10 @@ LoopRun run_loop(sim::SimulatedCamera &camera, Algorithm algorithm, const Exposu
 	return r;
 }
 
-std::vector<std::string> &table_rows()
-{
-	static std::vector<std::string> rows;
-	return rows;
-}
-
-/* Prints the table once every case has run. */
-class TablePrinter : public ::testing::Environment
-{
-public:
-	void TearDown() override
-	{
-		if (table_rows().empty())
-			return;
-		std::printf("\n| scene | algorithm | start | oracle µs | oracle M | frames to converge "
-			    "| final M / oracle | oscillation | exposure spread | final µs |\n"
-			    "|---|---|---|---|---|---|---|---|---|---|\n");
-		for (const std::string &row : table_rows())
-			std::printf("%s\n", row.c_str());
-		std::fflush(stdout);
-	}
-};
-
-const auto *const kTablePrinter = ::testing::AddGlobalTestEnvironment(new TablePrinter);
+MarkdownTable *const kTable = add_markdown_table(
+	"| scene | algorithm | start | oracle µs | oracle M | frames to converge "
+	"| final M / oracle | oscillation | exposure spread | final µs |\n"
+	"|---|---|---|---|---|---|---|---|---|---|");
 
 struct Case {
 	int scene;
@@ -338,7 +319,7 @@ TEST_P(GradientClosedLoop, ReachesTheOracleMetricAndStays)
 			      r.converged < 0 ? "never" : std::to_string(r.converged).c_str(),
 			      r.final_ratio, 100.0 * r.oscillation, r.exposure_spread,
 			      run.exposure_us.back());
-		table_rows().push_back(row);
+		kTable->add_row(row);
 
 		const std::string what = std::string(scene.name) + " " + algorithm + " from " +
 					 (factor < 1.0 ? "1/100×" : "100×") + " of the oracle";

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "bench/paper_cases_bench.h"
+#include "markdown_table.h"
 
 using namespace autoexposure;
 using bench::PaperMethod;
@@ -59,30 +60,10 @@ const char *known_gap(const std::string &name)
 	return nullptr;
 }
 
-std::vector<std::string> &table_rows()
-{
-	static std::vector<std::string> rows;
-	return rows;
-}
-
-/* Prints the table once every case has run. */
-class TablePrinter : public ::testing::Environment
-{
-public:
-	void TearDown() override
-	{
-		if (table_rows().empty())
-			return;
-		std::printf("\n| case | method | N̄_det | N̄_cor | frames | decisions | probes / "
-			    "decision (median) | CPU ms / decision (median) |\n"
-			    "|---|---|---|---|---|---|---|---|\n");
-		for (const std::string &row : table_rows())
-			std::printf("%s\n", row.c_str());
-		std::fflush(stdout);
-	}
-};
-
-const auto *const kTablePrinter = ::testing::AddGlobalTestEnvironment(new TablePrinter);
+MarkdownTable *const kTable = add_markdown_table(
+	"| case | method | N̄_det | N̄_cor | frames | decisions | probes / decision (median) | "
+	"CPU ms / decision (median) |\n"
+	"|---|---|---|---|---|---|---|---|");
 
 void add_row(const PaperRunResult &r)
 {
@@ -91,7 +72,7 @@ void add_row(const PaperRunResult &r)
 		      r.case_name.c_str(), bench::paper_method_name(r.method), r.lines_detected_mean,
 		      r.lines_correct_mean, r.frames, r.decisions, r.probe_frames_per_decision_median,
 		      r.cpu_ms_per_decision_median);
-	table_rows().push_back(row);
+	kTable->add_row(row);
 }
 
 bench::PaperRunOptions quick_options()
