@@ -79,6 +79,8 @@ GST_DEBUG_CATEGORY_STATIC (gst_hdr_sim_src_debug);
 #define DEFAULT_EXPOSURE 10000.0
 #define DEFAULT_GAIN 0.0
 #define DEFAULT_FOCUS 0.5
+/* 14 levels 0.1 D apart: 0.5 (the scenes' default depth, 2 m) is one. */
+#define FOCUS_MAX 1.3
 #define DEFAULT_CONTROL_DELAY 1
 #define DEFAULT_ILLUMINATION "constant"
 #define DEFAULT_MOTION "none"
@@ -1088,14 +1090,17 @@ gst_hdr_sim_src_class_init (GstHdrSimSrcClass * klass)
   /**
    * GstHdrSimSrc:focus:
    *
-   * Requested lens position; the image blurs with the distance from 0.5.
+   * Requested lens position in dioptres: a point at depth z is sharp when
+   * focus = 1/z. The range holds 14 positions 0.1 D apart, the focus levels
+   * of the joint exposure and focus paper's camera.
    */
   properties[PROP_FOCUS] = g_param_spec_double ("focus", "Focus",
-      "Lens position 0..1, focused at 1/z = focus dioptres (0: infinity, "
-      "0.5: 2 m, 1: 1 m); a point at depth z blurs with sigma = 0.04 x "
-      "width x |1/z - focus| px, so a scene without depth (at 2 m) is sharp "
-      "at 0.5 and blurs to 2 % of the width at 0 and 1 (takes effect after "
-      "control-delay frames)", 0.0, 1.0, DEFAULT_FOCUS, playing);
+      "Lens position 0..1.3, focused at 1/z = focus dioptres (0: infinity, "
+      "0.5: 2 m, 1: 1 m, 1.3: 0.77 m); a point at depth z blurs with sigma "
+      "= 0.04 x width x |1/z - focus| px, so a scene without depth (at 2 m) "
+      "is sharp at 0.5 and blurs to 2 % of the width at 0 and 1 (takes "
+      "effect after control-delay frames)", 0.0, FOCUS_MAX, DEFAULT_FOCUS,
+      playing);
 
   /**
    * GstHdrSimSrc:control-delay:

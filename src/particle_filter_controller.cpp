@@ -21,7 +21,10 @@ ParticleFilterController::ParticleFilterController()
 			 "σ of eq. 6: exp(−(1 − BC)/(2σ²)) weighs a particle by how alike its gradient "
 			 "histogram is to the appearance model's"},
 			&bc_sigma_);
-	parameters_.add({"alpha", 0.0, 1.0, 0.5,
+	/* The paper gives no α. At 0.5 the near-uniform appearance weights of
+	 * alike cells pull the mean a level off the best cell (docs/benchmarks.md,
+	 * Table I); 0.25 measured best there. */
+	parameters_.add({"alpha", 0.0, 1.0, 0.25,
 			 "alpha blending: share of the appearance weight (eq. 6); the rest is the "
 			 "quality weight exp(−(h_max − h)/quality-temperature)"},
 			&alpha_);
@@ -40,6 +43,11 @@ ParticleFilterController::ParticleFilterController()
 			 "a held frame whose entropy of Sobel gradient is below (1 − this) × that of the "
 			 "appearance model's cell counts as a changed scene (1: off)"},
 			&rescan_entropy_drop_);
+	parameters_.add({"round-estimate", 0.0, 1.0, 1.0,
+			 "1: the camera holds the grid cell nearest the weighted mean (eq. 9), as "
+			 "the paper's camera takes discrete levels and only cells were measured; "
+			 "0: the weighted mean itself (fractional levels interpolated)"},
+			&round_estimate_);
 }
 
 void ParticleFilterController::reset()
@@ -132,7 +140,11 @@ void ParticleFilterController::finish_round(const ProbeSchedule &round)
 		appearance_entropy_ = top->entropy;
 	}
 	filter_.resample();
-	estimate_ = grid_.settings(e, f);
+	/* eq. 8 above used the continuous mean; the held setting is a cell unless asked. */
+	if (round_estimate_ >= 0.5)
+		estimate_ = grid_.settings(std::round(e), std::round(f));
+	else
+		estimate_ = grid_.settings(e, f);
 	decision_++;
 	if (1.0 - best_bc > rescan_threshold_)
 		rescan_ = true;

@@ -52,7 +52,7 @@ ae::ExposureLimits decision_limits()
 	l.gain_min_db = 0.0;
 	l.gain_max_db = 12.0;
 	l.focus_min = 0.0;
-	l.focus_max = 1.0;
+	l.focus_max = 1.3; /* hdrsimsrc's range: 14 levels 0.1 D apart */
 	return l;
 }
 

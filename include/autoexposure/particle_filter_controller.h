@@ -25,7 +25,9 @@ namespace autoexposure {
  *     coefficient between c's histogram and q (σ = bc-sigma), b_i =
  *     exp(−(h_max − h_c)/τ) the quality (τ = quality-temperature bits);
  *  4. estimate (eq. 9), the weighted mean of the particles' (continuous)
- *     levels, which the camera then holds for hold-frames frames;
+ *     levels; the camera holds its nearest cell (round-estimate = 1, the
+ *     paper's camera takes discrete levels and only cells were measured;
+ *     0: the fractional levels) for hold-frames frames;
  *  5. velocities (eq. 8) from the change of the estimate, appearance model
  *     ← the histogram of the max-weight particle's cell, resample.
  * Re-scan: a full scan again when frames held at the estimate differ from
@@ -71,11 +73,12 @@ private:
 	double sigma_e_ = 2.0;
 	double sigma_f_ = 1.0;
 	double bc_sigma_ = 0.2;
-	double alpha_ = 0.5;
+	double alpha_ = 0.25;
 	double quality_temperature_ = 0.05;
 	double rescan_threshold_ = 0.1;
 	double rescan_frames_ = 2.0;
 	double rescan_entropy_drop_ = 0.2;
+	double round_estimate_ = 1.0;
 };
 
 } /* namespace autoexposure */

@@ -4,7 +4,8 @@
 #include "autoexposure/exposure_settings.h"
 
 /* The limits of the focus-driving closed-loop tests: shutter 20 µs to one
- * 30 fps frame period, gain to 12 dB, hdrsimsrc's focus range 0..1. */
+ * 30 fps frame period, gain to 12 dB, hdrsimsrc's focus range 0..1.3 (14
+ * levels 0.1 D apart, 0.5 the room's sharp focus among them). */
 inline autoexposure::ExposureLimits focus_loop_limits()
 {
 	autoexposure::ExposureLimits l;
@@ -13,6 +14,6 @@ inline autoexposure::ExposureLimits focus_loop_limits()
 	l.gain_min_db = 0.0;
 	l.gain_max_db = 12.0;
 	l.focus_min = 0.0;
-	l.focus_max = 1.0;
+	l.focus_max = 1.3;
 	return l;
 }

@@ -77,8 +77,8 @@ TEST(SweepController, ScansAllSettingsAndHoldsTheBest)
 	ASSERT_GE(sweep.decisions(), 1);
 	EXPECT_EQ(sweep.last_round_cells(), 15 * 14);
 	EXPECT_GE(sweep.last_round_frames(), 15 * 14);
-	/* Focus levels j/13: the nearest to the sharp 0.5 are 6/13 and 7/13. */
-	EXPECT_NEAR(sweep.estimate().focus, sim::kInFocusPosition, 0.5 / 13 + 1e-9);
+	/* Focus levels 0.1 D apart over 0..1.3: the sharp 0.5 is level 5. */
+	EXPECT_NEAR(sweep.estimate().focus, sim::kInFocusPosition, 1e-9);
 	const double best = best_grid_entropy(sweep);
 	/* The frames held at the best cell (before the second scan's probes arrive). */
 	int held = 0;
@@ -107,7 +107,7 @@ TEST(ParticleFilterController, TracksExposureAndFocusWithFewProbes)
 	/* Frames per tracking decision: the distinct cells among N = 40. */
 	EXPECT_LE(pf.last_round_cells(), 40);
 	EXPECT_LE(pf.last_round_cells() * 5, 15 * 14);
-	EXPECT_NEAR(pf.estimate().focus, sim::kInFocusPosition, 1.5 / 13);
+	EXPECT_NEAR(pf.estimate().focus, sim::kInFocusPosition, 0.1 + 1e-9);
 	SweepController sweep;
 	sweep.configure(focus_loop_limits(), start_settings());
 	const double best = best_grid_entropy(sweep);
@@ -142,13 +142,43 @@ TEST(ParticleFilterController, TracksExposureAndFocusWithFewProbes)
 		}
 	}
 	/* Focus was driven: requests span the focus range. */
-	double fmin = 1.0, fmax = 0.0;
+	double fmin = 2.0, fmax = 0.0;
 	for (const sim::LoopFrame &f : frames) {
 		fmin = std::min(fmin, f.output.request.focus);
 		fmax = std::max(fmax, f.output.request.focus);
 	}
 	EXPECT_EQ(fmin, 0.0);
-	EXPECT_EQ(fmax, 1.0);
+	EXPECT_DOUBLE_EQ(fmax, 1.3);
+}
+
+/* round-estimate = 1 (default): every held estimate is a grid cell, since
+ * only cells were scored; 0: the weighted mean's fractional levels. */
+TEST(ParticleFilterController, HeldEstimateIsACellUnlessAskedOtherwise)
+{
+	for (double round : {1.0, 0.0}) {
+		ParticleFilterController pf;
+		std::string error;
+		ASSERT_TRUE(pf.parameters().set({{"round-estimate", round}}, &error)) << error;
+		auto cam = camera();
+		sim::LoopOptions o;
+		o.control_delay = 3;
+		o.frames = 500;
+		o.limits = focus_loop_limits();
+		int decisions = 0, on_cells = 0, last = 0;
+		sim::run_closed_loop(*cam, pf, start_settings(), o,
+				     [&](const FrameContext &, const ControllerOutput &) {
+					     if (pf.decisions() == last)
+						     return;
+					     last = pf.decisions();
+					     decisions++;
+					     on_cells += pf.grid().cell_of(pf.estimate(), 1e-6) >= 0;
+				     });
+		ASSERT_GE(decisions, 5) << "round-estimate " << round;
+		if (round > 0.5)
+			EXPECT_EQ(on_cells, decisions);
+		else
+			EXPECT_LT(on_cells, decisions) << "the weighted mean of 40 particles fell on cells only";
+	}
 }
 
 TEST(ParticleFilterController, SameSeedSameRun)

@@ -148,8 +148,11 @@ TEST (FocusDriving, ParticleFilterFocusesAndMarksProbes)
   const std::vector<Frame> h = held (r);
   ASSERT_GE (h.size (), 4u) << "not one decision held";
   const Frame & last = h.back ();
-  /* Today's simulator is sharp at 0.5; the focus levels are j/13. */
-  EXPECT_NEAR (last.focus, 0.5, 1.5 / 13) << "started at 0.1";
+  /* The simulator is sharp at 0.5; hdrsimsrc's 0..1.3 gives 14 focus levels
+   * 0.1 apart, 0.5 among them, and the filter holds a level. */
+  EXPECT_NEAR (last.focus, 0.5, 0.1 + 1e-9) << "started at 0.1";
+  EXPECT_NEAR (last.focus * 10.0, std::round (last.focus * 10.0), 1e-6)
+      << "the held focus is not a level";
   EXPECT_GT (last.mean, 0.1);
   EXPECT_LT (last.mean, 0.8);
   EXPECT_GT (last.metric, 2.5);
@@ -174,7 +177,10 @@ TEST (FocusDriving, PassedProbesAreNotFlagged)
   EXPECT_GE (probes (r), 210);
   const std::vector<Frame> h = held (r);
   ASSERT_GE (h.size (), 3u);
-  EXPECT_NEAR (h.back ().focus, 0.5, 0.5 / 13 + 1e-9);
+  /* Within a level (0.1) of the sharp 0.5: at a bright cell the entropy's
+   * maximum can sit one level off (blurred clipped edges add magnitudes). */
+  EXPECT_NEAR (h.back ().focus, 0.5, 0.1 + 1e-9) << "held "
+      << h.back ().exposure_us << " us " << h.back ().gain_db << " dB, h " << h.back ().metric;
 }
 
 TEST (FocusDriving, MeanWithContrastAutofocus)
