@@ -52,6 +52,7 @@
 #include <apriltag/tagStandard52h13.h>
 
 #include "gst/autoexposure/detection-event.h"
+#include "settings_warnings.h"
 
 GST_DEBUG_CATEGORY (gst_apriltag_debug);
 #define GST_CAT_DEFAULT gst_apriltag_debug
@@ -148,7 +149,7 @@ struct AtConfig {
   double min_margin = DEFAULT_MIN_MARGIN;
   gboolean draw = DEFAULT_DRAW;
   gboolean send_detections = DEFAULT_SEND_DETECTIONS;
-  std::vector<std::string> deferred_warnings;  /* rejected before there was a bus */
+  SettingsWarnings settings_warnings;  /* rejected values, kept until there is a bus */
 };
 
 /* State of the streaming thread only; the detector is never touched elsewhere
@@ -222,40 +223,20 @@ decode_table_bytes (const apriltag_family_t * tf, int bits)
   return 3 * capacity * DECODE_TABLE_ENTRY_BYTES;
 }
 
-static void
-post_settings_warning (GstApriltag * self, const std::string & text)
-{
-  GST_ELEMENT_WARNING (self, LIBRARY, SETTINGS, ("%s", text.c_str ()), (NULL));
-}
-
-/* gst-launch sets properties before the element has a bus; such warnings are
- * kept and posted when the element starts. */
+/* gst-launch sets properties before the element has a bus: the warning is
+ * then kept and posted when the element starts (gst/settings_warnings.h). */
 static void
 warn_rejected (GstApriltag * self, const char *property, const std::string & why)
 {
   GST_WARNING_OBJECT (self, "%s rejected, old value kept: %s", property, why.c_str ());
-  const std::string text = std::string ("Invalid value for property '") + property + "': " +
-      why + ". The previous value is kept.";
-  GstBus *bus = gst_element_get_bus (GST_ELEMENT (self));
-  if (bus != NULL) {
-    gst_object_unref (bus);
-    post_settings_warning (self, text);
-    return;
-  }
-  GST_OBJECT_LOCK (self);
-  self->config->deferred_warnings.push_back (text);
-  GST_OBJECT_UNLOCK (self);
+  self->config->settings_warnings.warn (GST_ELEMENT (self), GST_LIBRARY_ERROR,
+      GST_LIBRARY_ERROR_SETTINGS, rejected_property_text (property, why));
 }
 
 static void
 post_deferred_warnings (GstApriltag * self)
 {
-  GST_OBJECT_LOCK (self);
-  std::vector<std::string> texts;
-  texts.swap (self->config->deferred_warnings);
-  GST_OBJECT_UNLOCK (self);
-  for (const std::string &t : texts)
-    post_settings_warning (self, t);
+  self->config->settings_warnings.post_pending (GST_ELEMENT (self));
 }
 
 static void

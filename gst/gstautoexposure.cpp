@@ -44,6 +44,7 @@
 #include "gst/autoexposure/detection-event.h"
 #include "image_view_from_buffer.h"
 #include "parameter_structure.h"
+#include "settings_warnings.h"
 #include "source_actuator.h"
 
 GST_DEBUG_CATEGORY (gst_autoexposure_debug);
@@ -113,7 +114,7 @@ struct AeConfig {
   gboolean exposure_set = FALSE;  /* the user chose a start value */
   gboolean gain_set = FALSE;
   gboolean focus_set = FALSE;
-  std::vector<std::string> deferred_warnings;  /* rejected before there was a bus */
+  SettingsWarnings settings_warnings;  /* rejected values, kept until there is a bus */
   ae::ExposureLimits limits;
   gboolean limit_to_frame_period = TRUE;
   double target = DEFAULT_TARGET;
@@ -326,42 +327,20 @@ parameters_fit (GstAutoexposureAlgorithm algorithm, GstAutoexposureAutofocus aut
   return c->parameters ().set (list, error);
 }
 
-static void
-post_settings_warning (GstAutoexposure * self, const std::string & text)
-{
-  GST_ELEMENT_WARNING (self, LIBRARY, SETTINGS, ("%s", text.c_str ()), (NULL));
-}
-
-/*
- * A rejected property value. gst-launch sets properties before the element
- * has a bus; such warnings are kept and posted when the element starts.
- */
+/* gst-launch sets properties before the element has a bus: the warning is
+ * then kept and posted when the element starts (gst/settings_warnings.h). */
 static void
 warn_rejected (GstAutoexposure * self, const char *property, const std::string & why)
 {
   GST_WARNING_OBJECT (self, "%s rejected, old value kept: %s", property, why.c_str ());
-  const std::string text = std::string ("Invalid value for property '") + property + "': " +
-      why + ". The previous value is kept.";
-  GstBus *bus = gst_element_get_bus (GST_ELEMENT (self));
-  if (bus != NULL) {
-    gst_object_unref (bus);
-    post_settings_warning (self, text);
-    return;
-  }
-  GST_OBJECT_LOCK (self);
-  self->config->deferred_warnings.push_back (text);
-  GST_OBJECT_UNLOCK (self);
+  self->config->settings_warnings.warn (GST_ELEMENT (self), GST_LIBRARY_ERROR,
+      GST_LIBRARY_ERROR_SETTINGS, rejected_property_text (property, why));
 }
 
 static void
 post_deferred_warnings (GstAutoexposure * self)
 {
-  GST_OBJECT_LOCK (self);
-  std::vector<std::string> texts;
-  texts.swap (self->config->deferred_warnings);
-  GST_OBJECT_UNLOCK (self);
-  for (const std::string &t : texts)
-    post_settings_warning (self, t);
+  self->config->settings_warnings.post_pending (GST_ELEMENT (self));
 }
 
 static void

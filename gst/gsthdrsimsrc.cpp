@@ -69,6 +69,7 @@
 #include "autoexposure/sim/scene_source.h"
 #include "autoexposure/sim/sensor_model.h"
 #include "gst/autoexposure/frame-settings-meta.h"
+#include "settings_warnings.h"
 
 namespace sim = autoexposure::sim;
 
@@ -169,6 +170,9 @@ struct HdrSimState
   std::shared_ptr<const SimTarget> target = std::make_shared<SimTarget> ();
   std::shared_ptr<const sim::BoxScript> object =
       std::make_shared<sim::BoxScript> ();
+
+  /* Rejected property values, kept until there is a bus. */
+  SettingsWarnings settings_warnings;
 
   /* Streaming thread only. */
   std::unique_ptr<sim::FrameRenderer> renderer;
@@ -304,6 +308,16 @@ set_double_locked (GstHdrSimSrc * self, gdouble * field, const GValue * value)
   return changed;
 }
 
+/* gst-launch sets properties before there is a bus: the warning is then
+ * kept and posted at start (gst/settings_warnings.h). */
+static void
+warn_settings (GstHdrSimSrc * self, const std::string & text)
+{
+  GST_WARNING_OBJECT (self, "%s", text.c_str ());
+  self->state->settings_warnings.warn (GST_ELEMENT (self), GST_RESOURCE_ERROR,
+      GST_RESOURCE_ERROR_SETTINGS, text);
+}
+
 /*
  * Parses a script property; a bad one is reported and the old script kept,
  * so a typo never silently changes what the camera does.
@@ -321,14 +335,13 @@ set_script (GstHdrSimSrc * self, const GValue * value, const char *what,
     text = default_text;
   try {
     if (!Script::parse (text, parsed.get (), &error)) {
-      GST_ELEMENT_WARNING (self, RESOURCE, SETTINGS,
-          ("Invalid %s \"%s\": %s; keeping the previous one", what, text,
-              error.c_str ()), (NULL));
+      warn_settings (self, std::string ("Invalid ") + what + " \"" + text + "\": " +
+          error + "; keeping the previous one");
       return FALSE;
     }
   } catch (const std::exception & e) {
-    GST_ELEMENT_WARNING (self, RESOURCE, SETTINGS,
-        ("Invalid %s \"%s\": %s", what, text, e.what ()), (NULL));
+    warn_settings (self, std::string ("Invalid ") + what + " \"" + text + "\": " +
+        e.what () + "; keeping the previous one");
     return FALSE;
   }
 
@@ -355,9 +368,8 @@ gst_hdr_sim_src_set_case (GstHdrSimSrc * self, const gchar * name)
   if (name && *name) {
     c = sim::find_paper_case (name);
     if (!c) {
-      GST_ELEMENT_WARNING (self, RESOURCE, SETTINGS,
-          ("Unknown case \"%s\" (%s); keeping the current settings", name,
-              sim::paper_case_names ().c_str ()), (NULL));
+      warn_settings (self, std::string ("Unknown case \"") + name + "\" (" +
+          sim::paper_case_names () + "); keeping the current settings");
       return FALSE;
     }
   }
@@ -721,6 +733,8 @@ gst_hdr_sim_src_start (GstBaseSrc * src)
   GstHdrSimSrc *self = GST_HDR_SIM_SRC (src);
   std::string spec, error;
   sim::SceneOptions options;
+
+  self->state->settings_warnings.post_pending (GST_ELEMENT (self));
 
   GST_OBJECT_LOCK (self);
   spec = self->scene ? self->scene : "";

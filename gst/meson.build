@@ -29,7 +29,8 @@ endif
 # The `parameters` structure reader, also built into its fuzz target (tests/fuzz).
 parameter_structure_src = files('parameter_structure.cpp')
 plugin_sources = files('plugin.cpp', 'gstautoexposure.cpp', 'source_actuator.cpp',
-  'detection_store.cpp', 'image_view_from_buffer.cpp', 'gsthdrsimsrc.cpp')
+  'detection_store.cpp', 'image_view_from_buffer.cpp', 'gsthdrsimsrc.cpp',
+  'settings_warnings.cpp')
 plugin_sources += parameter_structure_src
 if apriltag_dep.found()
   plugin_sources += files('gstapriltag.cpp')

@@ -582,6 +582,38 @@ TEST(HdrSimSrc, CaseSetsTheScenario)
 	gst_object_unref(e);
 }
 
+/* gst-launch sets properties before the element has a bus: the warnings
+ * about rejected values are kept and posted when it starts, none lost. */
+TEST(HdrSimSrc, ValuesRejectedBeforeThereIsABusAreWarnedAtStart)
+{
+	GstElement *e = gst_element_factory_make("hdrsimsrc", nullptr);
+	ASSERT_TRUE(e);
+	g_object_set(e, "case", "tilt-pan", "object", "box,from=-1", NULL);
+	GstBus *bus = gst_bus_new();
+	gst_element_set_bus(e, bus);
+	EXPECT_EQ(gst_bus_peek(bus), nullptr) << "posted before start";
+	EXPECT_NE(gst_element_set_state(e, GST_STATE_PAUSED), GST_STATE_CHANGE_FAILURE);
+	std::string warnings;
+	while (GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_WARNING)) {
+		GError *w = nullptr;
+		gst_message_parse_warning(m, &w, nullptr);
+		warnings += std::string(w->message) + "\n";
+		g_error_free(w);
+		gst_message_unref(m);
+	}
+	EXPECT_NE(warnings.find("Unknown case \"tilt-pan\""), std::string::npos) << warnings;
+	EXPECT_NE(warnings.find("Invalid object \"box,from=-1\""), std::string::npos) << warnings;
+	gst_element_set_state(e, GST_STATE_NULL);
+	/* Posted once: a second start has nothing left to post. */
+	gst_bus_set_flushing(bus, TRUE);
+	gst_bus_set_flushing(bus, FALSE);
+	EXPECT_NE(gst_element_set_state(e, GST_STATE_PAUSED), GST_STATE_CHANGE_FAILURE);
+	EXPECT_EQ(gst_bus_pop_filtered(bus, GST_MESSAGE_WARNING), nullptr);
+	gst_element_set_state(e, GST_STATE_NULL);
+	gst_object_unref(bus);
+	gst_object_unref(e);
+}
+
 /* A case runs for its 100 frames; the box is drawn. */
 TEST(HdrSimSrc, CaseRunsItsFrames)
 {
