@@ -127,6 +127,7 @@ enum
   PROP_SCENE_DEPTH,
   PROP_OBJECT,
   PROP_CASE,
+  PROP_GROUND_TRUTH_LINES,
   N_PROPERTIES
 };
 
@@ -205,6 +206,7 @@ struct _GstHdrSimSrc
   gchar *scene_depth;
   gchar *object;
   gchar *paper_case;
+  gboolean ground_truth_lines;
 
   /* Streaming state. */
   GstVideoInfo info;
@@ -444,6 +446,12 @@ gst_hdr_sim_src_set_property (GObject * object, guint prop_id,
     case PROP_CASE:
       changed = gst_hdr_sim_src_set_case (self, g_value_get_string (value));
       break;
+    case PROP_GROUND_TRUTH_LINES:
+      GST_OBJECT_LOCK (self);
+      changed = self->ground_truth_lines != g_value_get_boolean (value);
+      self->ground_truth_lines = g_value_get_boolean (value);
+      GST_OBJECT_UNLOCK (self);
+      break;
     case PROP_SEED:
       GST_OBJECT_LOCK (self);
       changed = self->seed != g_value_get_uint (value);
@@ -558,6 +566,9 @@ gst_hdr_sim_src_get_property (GObject * object, guint prop_id,
       break;
     case PROP_CASE:
       g_value_set_string (value, self->paper_case);
+      break;
+    case PROP_GROUND_TRUTH_LINES:
+      g_value_set_boolean (value, self->ground_truth_lines);
       break;
     case PROP_FULL_WELL:
       g_value_set_double (value, self->full_well_e);
@@ -941,6 +952,30 @@ post_target_truth (GstHdrSimSrc * self, guint64 n, GstClockTime pts, const doubl
       gst_message_new_element (GST_OBJECT (self), s));
 }
 
+/* Ground truth for line detectors: the scene's straight edges in frame @n,
+ * as 4 doubles (x0, y0, x1, y1 in pixels, pixel centres at integers) each. */
+static void
+post_lines_truth (GstHdrSimSrc * self, guint64 n, GstClockTime pts,
+    const sim::LineSegments & lines)
+{
+  GValue array = G_VALUE_INIT;
+  g_value_init (&array, GST_TYPE_ARRAY);
+  for (const sim::LineSegment &l : lines) {
+    for (double x : {l.x0_px, l.y0_px, l.x1_px, l.y1_px}) {
+      GValue v = G_VALUE_INIT;
+      g_value_init (&v, G_TYPE_DOUBLE);
+      g_value_set_double (&v, x);
+      gst_value_array_append_and_take_value (&array, &v);
+    }
+  }
+  GstStructure *s = gst_structure_new ("hdrsimsrc-lines",
+      "frame", G_TYPE_UINT64, n, "timestamp", G_TYPE_UINT64, (guint64) pts,
+      "count", G_TYPE_UINT, (guint) lines.size (), NULL);
+  gst_structure_take_value (s, "lines", &array);
+  gst_element_post_message (GST_ELEMENT (self),
+      gst_message_new_element (GST_OBJECT (self), s));
+}
+
 static GstFlowReturn
 gst_hdr_sim_src_create (GstPushSrc * psrc, GstBuffer ** outbuf)
 {
@@ -1046,6 +1081,11 @@ gst_hdr_sim_src_create (GstPushSrc * psrc, GstBuffer ** outbuf)
   double corners[8];
   if (st->renderer->target_corners (n, corners))
     post_target_truth (self, n, pts, corners);
+  GST_OBJECT_LOCK (self);
+  const gboolean post_lines = self->ground_truth_lines;
+  GST_OBJECT_UNLOCK (self);
+  if (post_lines)
+    post_lines_truth (self, n, pts, st->renderer->ground_truth_lines (n));
 
   self->n_frames = n + 1;
   *outbuf = buf;
@@ -1302,6 +1342,19 @@ gst_hdr_sim_src_class_init (GstHdrSimSrcClass * klass)
       "test-focus+test-exposure. Sets scene, illumination, motion, object "
       "and num-buffers; properties after it on a launch line override",
       DEFAULT_CASE, ready);
+
+  /**
+   * GstHdrSimSrc:ground-truth-lines:
+   *
+   * Post the scene's straight edges with every frame, for line detectors.
+   */
+  properties[PROP_GROUND_TRUTH_LINES] = g_param_spec_boolean ("ground-truth-lines",
+      "Ground-truth lines",
+      "Post an element message hdrsimsrc-lines with every frame: frame, "
+      "timestamp, count and lines (4 doubles x0, y0, x1, y1 per edge, pixels, "
+      "pixel centres at integers) of the procedural scene's visible straight "
+      "edges, the box's included; empty for radiance files and stacks",
+      FALSE, playing);
 
   g_object_class_install_properties (gobject_class, N_PROPERTIES, properties);
 

@@ -17,8 +17,12 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "autoexposure/sim/frame_renderer.h"
+#include "autoexposure/sim/paper_cases.h"
 #include "gst/autoexposure/frame-settings-meta.h"
 #include "stack_dir.h"
+
+namespace sim = autoexposure::sim;
 
 namespace {
 
@@ -317,6 +321,59 @@ TEST(HdrSimSrc, BadScriptsKeepTheOldValue)
 }
 
 /* A target is drawn and each frame's ground truth posted; a bad one keeps the old. */
+/* ground-truth-lines=true: every frame posts the room's edges, the same as
+ * FrameRenderer::ground_truth_lines() (what ae-bench's line measure uses);
+ * false (default): none. */
+TEST(HdrSimSrc, GroundTruthLinesArePostedWhenAsked)
+{
+	for (gboolean on : {gboolean(FALSE), gboolean(TRUE)}) {
+		GstHarness *h = new_harness("video/x-raw,format=GRAY8,width=320,height=240");
+		GstBus *bus = gst_bus_new();
+		gst_element_set_bus(h->element, bus);
+		g_object_set(h->element, "case", "test-focus", "ground-truth-lines", on, NULL);
+		gst_harness_play(h);
+		for (int i = 0; i < 3; i++)
+			gst_buffer_unref(gst_harness_pull(h));
+		GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_ELEMENT);
+		if (!on) {
+			EXPECT_EQ(m, nullptr) << "posted without ground-truth-lines";
+		} else {
+			ASSERT_NE(m, nullptr);
+			const GstStructure *s = gst_message_get_structure(m);
+			ASSERT_TRUE(gst_structure_has_name(s, "hdrsimsrc-lines"));
+			guint64 frame = 99;
+			guint count = 0;
+			ASSERT_TRUE(gst_structure_get_uint64(s, "frame", &frame));
+			ASSERT_TRUE(gst_structure_get_uint(s, "count", &count));
+			const GValue *lines = gst_structure_get_value(s, "lines");
+			ASSERT_NE(lines, nullptr);
+			ASSERT_EQ(gst_value_array_get_size(lines), 4u * count);
+
+			std::string error;
+			std::unique_ptr<sim::FrameRenderer> r = sim::make_paper_case_renderer(
+				*sim::find_paper_case("test-focus"),
+				{sim::OutputFormat::Gray8, 320, 240}, &error);
+			ASSERT_TRUE(r) << error;
+			const sim::LineSegments truth = r->ground_truth_lines(frame);
+			ASSERT_GT(truth.size(), 20u);
+			ASSERT_EQ(count, truth.size());
+			for (guint i = 0; i < count; i++) {
+				const sim::LineSegment &t = truth[i];
+				const double want[4] = {t.x0_px, t.y0_px, t.x1_px, t.y1_px};
+				for (int k = 0; k < 4; k++)
+					EXPECT_DOUBLE_EQ(g_value_get_double(gst_value_array_get_value(
+								 lines, 4 * i + k)),
+							 want[k]);
+			}
+		}
+		if (m)
+			gst_message_unref(m);
+		gst_element_set_bus(h->element, nullptr);
+		gst_object_unref(bus);
+		gst_harness_teardown(h);
+	}
+}
+
 TEST(HdrSimSrc, TargetIsDrawnWithItsGroundTruth)
 {
 	GstHarness *h = new_harness("video/x-raw,format=GRAY8,width=320,height=240");
