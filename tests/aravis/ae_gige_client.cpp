@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 /*
  * The closed loop against the GigE Vision fake camera (arv-fake-gv-camera-0.8
- * -i 127.0.0.1), for test_gige_fake_camera.sh, which runs both inside a
+ * -i 127.0.0.1), for gige_namespace.sh, which runs both inside a
  * private network namespace. Refuses to run anywhere else: opening a camera
  * that does not answer makes Aravis fall back to discovery, which broadcasts
  * on every network interface.

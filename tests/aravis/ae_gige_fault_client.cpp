@@ -4,7 +4,7 @@
  * fake camera through
  *   aravissrc camera-name=CAMERA_IP ! GRAY8 512×512 ! autoexposure ! fakesink
  * and, after 15 frames, kills the camera process (CAMERA_PID, started by
- * test_gige_camera_killed.sh in the same private network namespace) with
+ * gige_namespace.sh in the same private network namespace) with
  * SIGKILL. Expects, each within a bounded time: an error message from the
  * pipeline, then the pipeline in NULL; and no crash on the way.
  *

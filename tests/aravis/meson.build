@@ -33,10 +33,12 @@ test('test_aravis_fake_camera', test_aravis_fake_camera,
 
 ae_gige_client = executable('ae_gige_client', 'ae_gige_client.cpp',
   dependencies : [aravis_loop_dep])
-gige_script = find_program('test_gige_fake_camera.sh')
+# Both GigE tests run their client through gige_namespace.sh: the fake camera
+# and the client in a private network namespace of their own.
+gige_script = find_program('gige_namespace.sh')
 foreach start : ['1000', '1000000']
   test('test_gige_fake_camera_' + start, gige_script,
-    args : [ae_gige_client, start],
+    args : ['90', ae_gige_client, start],
     env : aravis_env, suite : 'aravis', timeout : 150, is_parallel : false,
     depends : aravis_test_deps)
 endforeach
@@ -44,6 +46,6 @@ endforeach
 # The camera stops answering: the GigE fake camera killed mid-stream.
 ae_gige_fault_client = executable('ae_gige_fault_client', 'ae_gige_fault_client.cpp',
   dependencies : [aravis_loop_dep, thread_dep])
-test('test_gige_camera_killed', find_program('test_gige_camera_killed.sh'),
-  args : [ae_gige_fault_client], env : aravis_env, suite : ['faults', 'aravis'],
+test('test_gige_camera_killed', gige_script,
+  args : ['120', ae_gige_fault_client, '--camera-pid'], env : aravis_env, suite : ['faults', 'aravis'],
   timeout : 180, is_parallel : false, depends : aravis_test_deps)

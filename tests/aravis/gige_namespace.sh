@@ -1,23 +1,28 @@
 #!/bin/sh
 # SPDX-License-Identifier: LGPL-2.1-or-later
 #
-# Closed loop against the GigE Vision fake camera, over loopback inside a
+# Runs a client against the GigE Vision fake camera over loopback inside a
 # private network namespace: nothing outside the namespace ever sees a GVCP
 # packet, and the namespace has no interface but lo, so even an Aravis
 # discovery broadcast could not leave it.
 #
-#   test_gige_fake_camera.sh CLIENT START_EXPOSURE_US
+#   gige_namespace.sh TIMEOUT_S CLIENT ARG        CLIENT 127.0.0.1 ARG
+#   gige_namespace.sh TIMEOUT_S CLIENT --camera-pid
+#                                                 CLIENT 127.0.0.1 CAMERA_PID
 #
-# CLIENT is ae_gige_client. Exit 77 (meson: skipped) when the tools are not
-# installed or network namespaces are not permitted here.
+# The client gets TIMEOUT_S seconds. ae_gige_client (closed loop, ARG the
+# start exposure in µs) and ae_gige_fault_client (kills the camera by the
+# PID it is given, mid-stream) use it. A client that times out or dies of a
+# signal fails; the camera is always ended by its PID. Exit 77 (meson:
+# skipped) when the tools are not installed or network namespaces are not
+# permitted here.
 set -u
 
-if [ $# -ne 2 ]; then
-	echo "usage: $0 CLIENT START_EXPOSURE_US" >&2
+if [ $# -ne 3 ]; then
+	echo "usage: $0 TIMEOUT_S CLIENT ARG|--camera-pid" >&2
 	exit 2
 fi
-client=$1
-start=$2
+limit=$1 client=$2 arg=$3
 
 skip() {
 	echo "SKIP: $*"
@@ -41,10 +46,8 @@ fi
 
 camera_log=$(mktemp "${TMPDIR:-/tmp}/ae-fake-gv-camera.XXXXXX") || exit 1
 
-# Inside the namespace: bring lo up, start the camera on 127.0.0.1, run the
-# client with a time limit, and always end the camera by its PID.
 "$@" sh -c '
-	client=$1 start=$2 camera_log=$3
+	limit=$1 client=$2 arg=$3 camera_log=$4
 	ip link set lo up || { echo "SKIP: cannot bring lo up in the namespace"; exit 77; }
 	arv-fake-gv-camera-0.8 -i 127.0.0.1 >"$camera_log" 2>&1 &
 	cam=$!
@@ -54,7 +57,8 @@ camera_log=$(mktemp "${TMPDIR:-/tmp}/ae-fake-gv-camera.XXXXXX") || exit 1
 	}
 	trap "stop_camera" EXIT
 	trap "stop_camera; trap - EXIT; exit 143" TERM INT
-	timeout -k 5 90 "$client" 127.0.0.1 "$start"
+	[ "$arg" = --camera-pid ] && arg=$cam
+	timeout -k 5 "$limit" "$client" 127.0.0.1 "$arg"
 	rc=$?
 	stop_camera
 	trap - EXIT
@@ -63,9 +67,13 @@ camera_log=$(mktemp "${TMPDIR:-/tmp}/ae-fake-gv-camera.XXXXXX") || exit 1
 		kill -9 "$cam" 2>/dev/null
 		rc=1
 	fi
-	[ "$rc" = 124 ] && echo "FAIL: client timed out"
+	case $rc in
+	124|137) echo "FAIL: client hung (timed out after $limit s)"; rc=1 ;;
+	0|1|2|77) ;;
+	*) echo "FAIL: client crashed (exit $rc)"; rc=1 ;;
+	esac
 	exit $rc
-' sh "$client" "$start" "$camera_log"
+' sh "$limit" "$client" "$arg" "$camera_log"
 rc=$?
 
 if [ "$rc" != 0 ] && [ "$rc" != 77 ] && [ -s "$camera_log" ]; then
