@@ -28,6 +28,10 @@ constexpr double kFallbackMean = 0.5;
 constexpr double kSameSettings = 1e-3;
 /* Tracking steps below this (log ratio, 1 %) are not taken: converged. */
 constexpr double kMinLogStep = 0.01;
+/* A frame within this |ln| of a probe was taken with it. */
+constexpr double kProbeTolerance = 0.01;
+/* Frames after which a requested estimate that never came is given up. */
+constexpr std::uint64_t kMaxInFlightFrames = 16;
 
 /* Sobel / 4 of @p src into @p dx, @p dy (borders replicated). */
 void gradients(const cv::Mat &src, cv::Mat *dx, cv::Mat *dy)
@@ -183,6 +187,23 @@ GradientAscentController::GradientAscentController()
 	parameters_.add({"bins", 0.0, 65536.0, 4096.0,
 			 "histogram bins of the gradient ranking (0: exact sort, slow)"},
 			&bins_);
+	parameters_.add({"global-sweep", 0.0, 1.0, 0.0,
+			 "1: the first frame starts a pipelined sweep of measured M (one new exposure "
+			 "value per frame, global-ratio apart, a side stopping after global-falls falls of M "
+			 "in a row) and the "
+			 "search starts at its estimate, stepping at most by global-ratio (not in the "
+			 "paper)"},
+			&global_sweep_);
+	parameters_.add({"global-ratio", 1.05, 16.0, 2.0,
+			 "exposure-value ratio between neighbouring probes of the global sweep"},
+			&global_ratio_);
+	parameters_.add({"global-probes", 1.0, 32.0, 10.0,
+			 "probes per side of the global sweep at most"},
+			&global_probes_);
+	parameters_.add({"global-falls", 1.0, 4.0, 1.0,
+			 "falls of M in a row (each probe below the one nearer the centre) that stop "
+			 "a side of the global sweep"},
+			&global_falls_);
 	build_table();
 }
 
@@ -325,6 +346,48 @@ void GradientAscentController::configure(const ExposureLimits &limits,
 	last_ = Analysis{};
 	have_previous_ = false;
 	search_.start(fast_start_ >= 0.5);
+	sweep_pending_ = global_sweep_ >= 0.5;
+	sweeping_ = false;
+	awaiting_estimate_ = false;
+	narrow_search_ = false;
+}
+
+void GradientAscentController::start_global_sweep(double log_ev)
+{
+	/* Brighter than a mostly clipped frame, or darker than a mostly black
+	 * one, M only falls: that side is closed from the start. */
+	const double lower = working_.dark_fraction > dark_share_
+		? log_ev : std::log(allocator_.min_exposure_value_us());
+	const double upper = working_.saturated_fraction > saturated_share_
+		? log_ev : std::log(allocator_.max_exposure_value_us());
+	sweep_.start(log_ev, last_.metric, global_ratio_, static_cast<int>(global_probes_),
+		     lower, upper, static_cast<int>(global_falls_));
+	sweeping_ = true;
+}
+
+ControllerOutput GradientAscentController::global_sweep_step(const FrameContext &frame,
+							     double log_ev)
+{
+	ControllerOutput out;
+	out.metric = last_.metric;
+	out.state = ControllerState::Searching;
+	sweep_.observe(log_ev, last_.metric, kProbeTolerance);
+	if (!sweep_.done()) {
+		request_exposure_value(allocator_, frame.taken_with, std::exp(sweep_.next()), &out);
+		return out;
+	}
+	/* Done: the probes still in flight lie beyond a fall. */
+	sweeping_ = false;
+	request_exposure_value(allocator_, frame.taken_with, std::exp(sweep_.estimate()), &out);
+	awaiting_estimate_ = true;
+	estimate_log_ev_ = std::log(exposure_value_us(out.request));
+	estimate_frame_ = frame.frame;
+	estimate_out_ = out;
+	have_previous_ = false;
+	decisions_.reset();
+	search_.start(fast_start_ >= 0.5);
+	narrow_search_ = true;
+	return out;
 }
 
 ControllerOutput GradientAscentController::process(const FrameContext &frame)
@@ -337,6 +400,25 @@ ControllerOutput GradientAscentController::process(const FrameContext &frame)
 
 	const double ev_us = exposure_value_us(frame.taken_with);
 
+	/* The global sweep scores every frame with the probe it was taken with. */
+	if ((sweep_pending_ || sweeping_) && ev_us > 0.0) {
+		last_ = analyse(working_, region);
+		if (sweep_pending_) {
+			sweep_pending_ = false;
+			start_global_sweep(std::log(ev_us));
+		}
+		return global_sweep_step(frame, std::log(ev_us));
+	}
+	if (awaiting_estimate_) {
+		if (std::fabs(std::log(ev_us) - estimate_log_ev_) > kProbeTolerance &&
+		    frame.frame >= estimate_frame_ && frame.frame - estimate_frame_ <= kMaxInFlightFrames) {
+			out = estimate_out_;
+			out.metric = metric(working_.luma, p_, k_);
+			return out;
+		}
+		awaiting_estimate_ = false;
+	}
+
 	/* In flight: repeat the decision (see GammaController). */
 	if (const ControllerOutput *repeated = decisions_.repeat(ev_us, frame.frame)) {
 		out = *repeated;
@@ -347,7 +429,8 @@ ControllerOutput GradientAscentController::process(const FrameContext &frame)
 	last_ = analyse(working_, region);
 	out.metric = last_.metric;
 
-	const double search_log_cap = std::log(search_max_step_);
+	const double search_log_cap = std::log(narrow_search_ ? std::min(search_max_step_, global_ratio_)
+							       : search_max_step_);
 	const double update_log_cap = std::log(max_step_);
 	double log_step = 0.0;
 	bool fallback = true;
@@ -388,8 +471,10 @@ ControllerOutput GradientAscentController::process(const FrameContext &frame)
 		previous_slope_ = last_.slope;
 		have_previous_ = true;
 	}
-	if (fallback)
+	if (fallback) {
 		have_previous_ = false;
+		narrow_search_ = false;
+	}
 	if (fallback && !search_.active())
 		search_.start(fast_start_ >= 0.5);
 	log_step = std::clamp(log_step, -search_log_cap, search_log_cap);

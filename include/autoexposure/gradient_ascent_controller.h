@@ -12,6 +12,7 @@
 #include "autoexposure/decision_memory.h"
 #include "autoexposure/exposure_allocator.h"
 #include "autoexposure/metrics/working_image.h"
+#include "autoexposure/probe_sweep.h"
 
 namespace autoexposure {
 
@@ -60,6 +61,16 @@ namespace autoexposure {
  * `saturated-share` clipped → step down by search-max-step; more than
  * `dark-share` black and D > 0 → step up by it; M < `min-metric` (black,
  * white, flat) → towards mid-grey by the mean.
+ *
+ * With `global-sweep` (not in the paper), the first frame starts a pipelined
+ * ProbeSweep of measured M instead (one new exposure value per frame, ratio
+ * `global-ratio`; no side brighter than a frame clipped beyond
+ * `saturated-share`, none darker than one black beyond `dark-share`; a side
+ * stops after `global-falls` falls in a row): M has
+ * several local maxima on scenes with bright areas and a local ascent keeps
+ * the one it starts near. The search then starts at the sweep's estimate,
+ * its steps within the sweep's ratio, so that the ascent begins in the best
+ * probe's basin; frames still in flight with other probes are not analysed.
  */
 class GradientAscentController : public Controller
 {
@@ -111,8 +122,24 @@ private:
 	std::vector<float> g_, w_;
 	Analysis last_;
 
+	/* Starts the global sweep at the frame analysed in last_ / working_. */
+	void start_global_sweep(double log_ev);
+	/* One frame of the global sweep: the next probe or, when done, its estimate. */
+	ControllerOutput global_sweep_step(const FrameContext &frame, double log_ev);
+
 	BracketSearch search_;
 	DecisionMemory decisions_;
+	ProbeSweep sweep_;
+	bool sweep_pending_ = false; /* the next analysed frame starts the sweep */
+	bool sweeping_ = false;
+	/* After the sweep: the estimate asked for (ln EV) and since which frame;
+	 * frames taken otherwise are probes still in flight. */
+	bool awaiting_estimate_ = false;
+	double estimate_log_ev_ = 0.0;
+	std::uint64_t estimate_frame_ = 0;
+	ControllerOutput estimate_out_;
+	/* The search after the sweep steps at most by the sweep's ratio. */
+	bool narrow_search_ = false;
 	/* The last analysed (ln EV, slope) for the secant across a sign change. */
 	bool have_previous_ = false;
 	double previous_log_ev_ = 0.0;
@@ -135,6 +162,10 @@ private:
 	double saturated_share_ = 0.5;
 	double dark_share_ = 0.5;
 	double bins_ = 4096.0;
+	double global_sweep_ = 0.0;
+	double global_ratio_ = 2.0;
+	double global_probes_ = 10.0;
+	double global_falls_ = 1.0;
 };
 
 } /* namespace autoexposure */
