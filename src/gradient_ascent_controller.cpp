@@ -156,8 +156,9 @@ GradientAscentController::GradientAscentController()
 			 "samples at the top code, L_u the mean of the others (clipped samples do not "
 			 "respond); 0: J(L) of the working level alone"},
 			&clipped_samples_);
-	parameters_.add({"saturation-term", 0.0, 100.0, 2.0,
-			 "the thesis' ∓2 for saturated/black pixels with G = 0, in units of M"},
+	parameters_.add({"saturation-term", 0.0, 100.0, 0.0,
+			 "the thesis' ∓2 for saturated/black pixels with G = 0, in units of M (0: off; "
+			 "it biases ∂M/∂Δt negative on mostly clipped frames, whose M peak it misses)"},
 			&saturation_term_);
 	parameters_.add({"converged-band", 0.0, 10.0, 0.05,
 			 "|∂ln M/∂ln Δt| up to which the exposure is held and counts as converged"},
@@ -176,7 +177,7 @@ GradientAscentController::GradientAscentController()
 			 "at another, it steps to the secant's zero of the slope (in ln exposure) "
 			 "between them; 0: it halves the bracket"},
 			&search_secant_);
-	parameters_.add({"saturated-share", 0.0, 1.0, 0.5,
+	parameters_.add({"saturated-share", 0.0, 1.0, 0.9,
 			 "full-resolution share of clipped samples above which the frame steps down "
 			 "by search-max-step"},
 			&saturated_share_);
@@ -187,20 +188,20 @@ GradientAscentController::GradientAscentController()
 	parameters_.add({"bins", 0.0, 65536.0, 4096.0,
 			 "histogram bins of the gradient ranking (0: exact sort, slow)"},
 			&bins_);
-	parameters_.add({"global-sweep", 0.0, 1.0, 0.0,
+	parameters_.add({"global-sweep", 0.0, 1.0, 1.0,
 			 "1: the first frame starts a pipelined sweep of measured M (one new exposure "
 			 "value per frame, global-ratio apart, a side stopping after global-falls falls of M "
 			 "in a row) and the "
 			 "search starts at its estimate, stepping at most by global-ratio (not in the "
 			 "paper)"},
 			&global_sweep_);
-	parameters_.add({"global-ratio", 1.05, 16.0, 2.0,
+	parameters_.add({"global-ratio", 1.05, 16.0, 3.0,
 			 "exposure-value ratio between neighbouring probes of the global sweep"},
 			&global_ratio_);
 	parameters_.add({"global-probes", 1.0, 32.0, 10.0,
 			 "probes per side of the global sweep at most"},
 			&global_probes_);
-	parameters_.add({"global-falls", 1.0, 4.0, 1.0,
+	parameters_.add({"global-falls", 1.0, 4.0, 3.0,
 			 "falls of M in a row (each probe below the one nearer the centre) that stop "
 			 "a side of the global sweep"},
 			&global_falls_);

@@ -41,6 +41,9 @@ namespace autoexposure {
  * are saturated (L ≥ 0.98) or black (L ≤ 0.02) get the thesis' −2 / +2,
  * here in units of M (−2M / +2M: a linear, unclipped pixel has
  * Δt ∂G/∂Δt = 2G), so the term does not depend on the gradient scale.
+ * `saturation-term` (the 2) defaults to 0: on mostly clipped frames the
+ * term pulls D negative where M still rises (builtin, MtTamWest: without
+ * it D/M crosses zero at M's peak, docs/benchmarks.md).
  *
  * Update (multiplicative, in log space, scale free): the thesis'
  * Δt' = Δt + γ ∂M/∂Δt becomes ln Δt' = ln Δt + γ D / M = ln Δt + γ
@@ -154,18 +157,18 @@ private:
 	double working_width_ = 320.0;
 	double clip_knee_ = 1.0;
 	double clipped_samples_ = 1.0;
-	double saturation_term_ = 2.0;
+	double saturation_term_ = 0.0;
 	double converged_band_ = 0.05;
 	double min_metric_ = 1e-6;
 	double fast_start_ = 1.0;
 	double search_secant_ = 1.0;
-	double saturated_share_ = 0.5;
+	double saturated_share_ = 0.9;
 	double dark_share_ = 0.5;
 	double bins_ = 4096.0;
-	double global_sweep_ = 0.0;
-	double global_ratio_ = 2.0;
+	double global_sweep_ = 1.0;
+	double global_ratio_ = 3.0;
 	double global_probes_ = 10.0;
-	double global_falls_ = 1.0;
+	double global_falls_ = 3.0;
 };
 
 } /* namespace autoexposure */

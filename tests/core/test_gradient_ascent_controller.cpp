@@ -143,7 +143,11 @@ TEST(GradientAscentParameters, DefaultsAndFactory)
 	EXPECT_EQ(d.at("step"), 0.8);
 	EXPECT_EQ(d.at("max-step"), 1.1);
 	EXPECT_EQ(d.at("working-width"), 320.0);
-	EXPECT_EQ(d.at("saturated-share"), 0.5);
+	EXPECT_EQ(d.at("saturated-share"), 0.9);
+	EXPECT_EQ(d.at("saturation-term"), 0.0);
+	EXPECT_EQ(d.at("global-sweep"), 1.0);
+	EXPECT_EQ(d.at("global-ratio"), 3.0);
+	EXPECT_EQ(d.at("global-falls"), 3.0);
 	EXPECT_EQ(d.at("dark-share"), 0.5);
 	EXPECT_EQ(d.at("fast-start"), 1.0);
 	EXPECT_EQ(d.at("clip-knee"), 1.0);
@@ -185,7 +189,9 @@ TEST(GradientAscentDerivative, TinyImageByHand)
 	GradientAscentController c;
 	c.set_response(CameraResponse::linear());
 	std::string error;
-	ASSERT_TRUE(c.parameters().set({{"clip-knee", 0.9}}, &error)) << error;
+	/* The thesis' saturation term (off by default) is part of (b). */
+	ASSERT_TRUE(c.parameters().set({{"clip-knee", 0.9}, {"saturation-term", 2.0}}, &error))
+		<< error;
 	const double n = raw_w(1, 4, 0.7, 5) + raw_w(2, 4, 0.7, 5) + raw_w(3, 4, 0.7, 5) +
 			 raw_w(4, 4, 0.7, 5);
 	EXPECT_NEAR(n, 1.4772, 1e-3);
@@ -273,7 +279,7 @@ TEST(GradientAscentDerivative, UnderExposedPositiveOverExposedNegative)
 		GradientAscentController c;
 		std::string error;
 		ASSERT_TRUE(c.parameters().set({{"saturated-share", 1.0}, {"dark-share", 1.0},
-						{"fast-start", 0.0}},
+						{"fast-start", 0.0}, {"global-sweep", 0.0}},
 					       &error))
 			<< error;
 		c.configure(wide_limits(), shutter(us));
@@ -294,9 +300,12 @@ TEST(GradientAscentDerivative, UnderExposedPositiveOverExposedNegative)
 
 /*
  * The official code's trap: on a frame 53 % clipped (at full resolution) its
- * derivative stays positive. Here it is negative (clipped samples, counted
- * at full resolution, do not respond), and the step is down both with the clipped fallback off and with
- * the defaults. The exposure giving 53 % clipping is found by bisection.
+ * derivative stays positive. Here, with the thesis' saturation term
+ * (saturation-term 2), it is negative (clipped samples, counted at full
+ * resolution, do not respond), and the step is down both with the clipped
+ * fallback off and at saturated-share 0.5. Without the term (the default) D
+ * follows M, which on this room still rises to its peak near 97 ms
+ * (docs/benchmarks.md). The exposure giving 53 % clipping is found by bisection.
  */
 TEST(GradientAscentDerivative, FiftyThreePercentClippedStepsDown)
 {
@@ -318,13 +327,23 @@ TEST(GradientAscentDerivative, FiftyThreePercentClippedStepsDown)
 	for (double share : {1.0, 0.5}) {
 		GradientAscentController c;
 		std::string error;
-		ASSERT_TRUE(c.parameters().set({{"saturated-share", share}}, &error)) << error;
+		ASSERT_TRUE(c.parameters().set({{"saturated-share", share}, {"global-sweep", 0.0},
+						{"saturation-term", 2.0}},
+					       &error))
+			<< error;
 		c.configure(wide_limits(), shutter(us));
 		const ControllerOutput out = cam.process(c, 0, shutter(us));
 		if (share >= 1.0) {
 			EXPECT_LT(c.last_analysis().derivative, 0.0);
 		}
 		EXPECT_LT(exposure_value_us(out.request), us) << "saturated-share " << share;
+	}
+	/* Without the thesis' term (the default) D is positive here, as M itself
+	 * still rises towards its peak near 97 ms: for the record. */
+	{
+		GradientAscentController plain;
+		std::printf("without the saturation term D = %.3g\n",
+			    plain.analyse(w, cam.take(0, shutter(us))).derivative);
 	}
 	/* The official code's J (working level only, no taper): its sign, for the record. */
 	GradientAscentController official;
@@ -367,6 +386,8 @@ TEST(GradientAscentDelay, FramesInFlightRepeatTheDecision)
 	Camera cam("builtin:default", 320, 240, 3);
 	ASSERT_TRUE(cam.ok());
 	GradientAscentController c;
+	std::string error;
+	ASSERT_TRUE(c.parameters().set({{"global-sweep", 0.0}}, &error)) << error;
 	c.configure(wide_limits(), shutter(2000.0));
 	const ControllerOutput first = cam.process(c, 0, shutter(2000.0));
 	ASSERT_NE(exposure_value_us(first.request), 2000.0);
@@ -375,11 +396,65 @@ TEST(GradientAscentDelay, FramesInFlightRepeatTheDecision)
 	EXPECT_NE(cam.process(c, 3, first.request).request, first.request);
 }
 
+/*
+ * The global sweep (defaults: ratio 3): one new probe per frame, without
+ * waiting for the frames in flight. From the room at 4000 µs (about 21 %
+ * black, 12 % clipped) the probes alternate, x0·3 = 12000, x0/3 = 1333.33,
+ * x0·9 = 36000 µs; from a white frame at 1000 µs (all clipped, share 1 >
+ * saturated-share 0.9) only darker ones: 333.33, 111.11, 37.037 µs; from a
+ * black one (dark share 1 > dark-share 0.5) only brighter ones: 3000, 9000,
+ * 27000 µs.
+ */
+TEST(GradientAscentGlobalSweep, OneNewProbePerFrameByHand)
+{
+	static const MeteringSpec spec{};
+	struct Start {
+		int level; /* uniform level, or −1: the builtin room */
+		double x0;
+		double expected[3];
+	};
+	const Start starts[] = {
+		{-1, 4000.0, {12000.0, 1333.3333, 36000.0}},
+		{255, 1000.0, {333.33333, 111.11111, 37.037037}},
+		{0, 1000.0, {3000.0, 9000.0, 27000.0}},
+	};
+	Camera cam("builtin:default", 320, 240, 3);
+	ASSERT_TRUE(cam.ok()) << cam.error();
+	std::vector<std::uint8_t> px(64 * 48);
+	for (const Start &st : starts) {
+		const double x0 = st.x0;
+		GradientAscentController c;
+		c.configure(wide_limits(), shutter(x0));
+		for (std::uint64_t n = 0; n < 3; n++) {
+			ControllerOutput out;
+			if (st.level < 0) {
+				out = cam.process(c, n, shutter(x0));
+			} else {
+				std::fill(px.begin(), px.end(), static_cast<std::uint8_t>(st.level));
+				const ImageView view = ImageView::gray8(px.data(), 64, 48, 64);
+				FrameContext ctx;
+				ctx.frame = n;
+				ctx.image = &view;
+				ctx.taken_with = shutter(x0);
+				ctx.metering = &spec;
+				ctx.meter = meter(view, spec);
+				out = c.process(ctx);
+			}
+			ASSERT_TRUE(out.has_request);
+			EXPECT_NEAR(exposure_value_us(out.request), st.expected[n], 1e-3)
+				<< "level " << st.level << " frame " << n;
+			EXPECT_EQ(out.state, ControllerState::Searching);
+		}
+	}
+}
+
 /* Uniform frames: black up by search-max-step, white down by it, grey towards 0.5. */
 TEST(GradientAscentFallback, UniformFrames)
 {
 	for (std::uint8_t level : {std::uint8_t{0}, std::uint8_t{255}, std::uint8_t{64}}) {
 		GradientAscentController c;
+		std::string error;
+		ASSERT_TRUE(c.parameters().set({{"global-sweep", 0.0}}, &error)) << error;
 		c.configure(wide_limits(), shutter(1000.0));
 		std::vector<std::uint8_t> px(64 * 48, level);
 		const ImageView view = ImageView::gray8(px.data(), 64, 48, 64);
