@@ -205,6 +205,20 @@ GradientAscentController::GradientAscentController()
 			 "falls of M in a row (each probe below the one nearer the centre) that stop "
 			 "a side of the global sweep"},
 			&global_falls_);
+	parameters_.add({"global-close", 0.0, 1.0, 0.0,
+			 "1: a probe of the global sweep clipped beyond saturated-share ends its "
+			 "brighter side, one black beyond dark-share its darker side"},
+			&global_close_);
+	parameters_.add({"global-fine-ratio", 0.0, 4.0, 0.0,
+			 "> 1: once the global sweep is done, a second pipelined sweep of this ratio "
+			 "around its best probe (a side stopping at a fall or at the peak its last "
+			 "three probes predict, no further than one global-ratio step) gives the "
+			 "estimate, which the capped update then tracks without a search; 0: off"},
+			&global_fine_ratio_);
+	parameters_.add({"global-fine-predict", 0.0, 1.0, 1.0,
+			 "1: a side of the fine sweep also stops at the peak its last three probes "
+			 "predict (ProbeSweep predict)"},
+			&global_fine_predict_);
 	build_table();
 }
 
@@ -364,6 +378,8 @@ void GradientAscentController::start_global_sweep(double log_ev)
 	sweep_.start(log_ev, last_.metric, global_ratio_, static_cast<int>(global_probes_),
 		     lower, upper, static_cast<int>(global_falls_));
 	sweeping_ = true;
+	fine_ = false;
+	sweep_centre_ = log_ev;
 }
 
 ControllerOutput GradientAscentController::global_sweep_step(const FrameContext &frame,
@@ -373,11 +389,36 @@ ControllerOutput GradientAscentController::global_sweep_step(const FrameContext 
 	out.metric = last_.metric;
 	out.state = ControllerState::Searching;
 	sweep_.observe(log_ev, last_.metric, kProbeTolerance);
+	/* A probe mostly clipped (black) ends the brighter (darker) side: M only
+	 * falls beyond it, and equal zeros never count as falls. */
+	if (global_close_ >= 0.5 && !fine_ && log_ev > sweep_centre_ + kProbeTolerance &&
+	    working_.saturated_fraction > saturated_share_)
+		sweep_.close(true);
+	if (global_close_ >= 0.5 && !fine_ && log_ev < sweep_centre_ - kProbeTolerance &&
+	    working_.dark_fraction > dark_share_)
+		sweep_.close(false);
 	if (!sweep_.done()) {
 		request_exposure_value(allocator_, frame.taken_with, std::exp(sweep_.next()), &out);
 		return out;
 	}
 	/* Done: the probes still in flight lie beyond a fall. */
+	if (!fine_ && global_fine_ratio_ > 1.0) {
+		/* Around the best probe, within one coarse step each way. */
+		double best_score = 0.0;
+		const double best = sweep_.best(&best_score);
+		const double coarse = std::log(global_ratio_), fine = std::log(global_fine_ratio_);
+		const int probes = std::max(1, static_cast<int>(std::ceil(coarse / fine - 1e-9)));
+		sweep_.start(best, best_score, global_fine_ratio_, probes,
+			     std::max(best - coarse, std::log(allocator_.min_exposure_value_us())),
+			     std::min(best + coarse, std::log(allocator_.max_exposure_value_us())), 1,
+			     global_fine_predict_ >= 0.5);
+		fine_ = true;
+		if (!sweep_.done()) {
+			request_exposure_value(allocator_, frame.taken_with, std::exp(sweep_.next()),
+					       &out);
+			return out;
+		}
+	}
 	sweeping_ = false;
 	request_exposure_value(allocator_, frame.taken_with, std::exp(sweep_.estimate()), &out);
 	awaiting_estimate_ = true;
@@ -386,7 +427,9 @@ ControllerOutput GradientAscentController::global_sweep_step(const FrameContext 
 	estimate_out_ = out;
 	have_previous_ = false;
 	decisions_.reset();
-	search_.start(fast_start_ >= 0.5);
+	/* After a fine sweep the estimate is near the peak: the capped update
+	 * alone tracks it. */
+	search_.start(fast_start_ >= 0.5 && !fine_);
 	narrow_search_ = true;
 	return out;
 }

@@ -86,6 +86,17 @@ double ProbeSweep::next()
 	return centre_ + offset * step_;
 }
 
+double ProbeSweep::best(double *score) const
+{
+	const Probe *b = nullptr;
+	for (const Probe &p : probes_)
+		if (p.scored && (!b || p.score > b->score))
+			b = &p;
+	if (score)
+		*score = b ? b->score : 0.0;
+	return b ? centre_ + b->offset * step_ : centre_;
+}
+
 double ProbeSweep::estimate() const
 {
 	const Probe *best = nullptr;

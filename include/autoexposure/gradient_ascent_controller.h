@@ -74,6 +74,11 @@ namespace autoexposure {
  * the one it starts near. The search then starts at the sweep's estimate,
  * its steps within the sweep's ratio, so that the ascent begins in the best
  * probe's basin; frames still in flight with other probes are not analysed.
+ * With `global-close` a probe clipped (black) beyond those shares also ends
+ * its side. With `global-fine-ratio` a second, finer sweep around the best
+ * probe (within one coarse step) gives the estimate instead, and the capped
+ * update tracks it without a search: a peak next to a clipping cliff is
+ * narrower (95 % of M within ×1.2) than a coarse step.
  */
 class GradientAscentController : public Controller
 {
@@ -135,6 +140,8 @@ private:
 	ProbeSweep sweep_;
 	bool sweep_pending_ = false; /* the next analysed frame starts the sweep */
 	bool sweeping_ = false;
+	bool fine_ = false; /* the sweep running is the fine one */
+	double sweep_centre_ = 0.0; /* ln EV */
 	/* After the sweep: the estimate asked for (ln EV) and since which frame;
 	 * frames taken otherwise are probes still in flight. */
 	bool awaiting_estimate_ = false;
@@ -169,6 +176,9 @@ private:
 	double global_ratio_ = 3.0;
 	double global_probes_ = 10.0;
 	double global_falls_ = 3.0;
+	double global_close_ = 0.0;
+	double global_fine_ratio_ = 0.0;
+	double global_fine_predict_ = 1.0;
 };
 
 } /* namespace autoexposure */

@@ -30,11 +30,17 @@ public:
 	/** Scores the probe (if any, within @p tolerance in ln EV) a frame taken at @p x was. */
 	void observe(double x, double score, double tolerance);
 
+	/** Stops the brighter (@p up) or the darker side: nothing more to see there. */
+	void close(bool up) { (up ? up_done_ : down_done_) = true; }
+
 	/** Both sides have stopped. */
 	bool done() const { return up_done_ && down_done_; }
 
 	/** The next probe to ask for (ln EV); only while !done(). */
 	double next();
+
+	/** ln EV of the best scored probe (the centre before any), its score in @p score. */
+	double best(double *score) const;
 
 	/** ln EV of the best probe moved by parabola_vertex() when both neighbours are scored. */
 	double estimate() const;
