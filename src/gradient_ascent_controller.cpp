@@ -160,7 +160,7 @@ GradientAscentController::GradientAscentController()
 			 "the thesis' ∓2 for saturated/black pixels with G = 0, in units of M (0: off; "
 			 "it biases ∂M/∂Δt negative on mostly clipped frames, whose M peak it misses)"},
 			&saturation_term_);
-	parameters_.add({"converged-band", 0.0, 10.0, 0.05,
+	parameters_.add({"converged-band", 0.0, 10.0, 0.3,
 			 "|∂ln M/∂ln Δt| up to which the exposure is held and counts as converged"},
 			&converged_band_);
 	parameters_.add({"min-metric", 0.0, 1.0, 1e-6,
@@ -195,7 +195,7 @@ GradientAscentController::GradientAscentController()
 			 "search starts at its estimate, stepping at most by global-ratio (not in the "
 			 "paper)"},
 			&global_sweep_);
-	parameters_.add({"global-ratio", 1.05, 16.0, 3.0,
+	parameters_.add({"global-ratio", 1.05, 16.0, 2.5,
 			 "exposure-value ratio between neighbouring probes of the global sweep"},
 			&global_ratio_);
 	parameters_.add({"global-probes", 1.0, 32.0, 10.0,
@@ -205,17 +205,17 @@ GradientAscentController::GradientAscentController()
 			 "falls of M in a row (each probe below the one nearer the centre) that stop "
 			 "a side of the global sweep"},
 			&global_falls_);
-	parameters_.add({"global-close", 0.0, 1.0, 0.0,
+	parameters_.add({"global-close", 0.0, 1.0, 1.0,
 			 "1: a probe of the global sweep clipped beyond saturated-share ends its "
 			 "brighter side, one black beyond dark-share its darker side"},
 			&global_close_);
-	parameters_.add({"global-fine-ratio", 0.0, 4.0, 0.0,
+	parameters_.add({"global-fine-ratio", 0.0, 4.0, 1.15,
 			 "> 1: once the global sweep is done, a second pipelined sweep of this ratio "
 			 "around its best probe (a side stopping at a fall or at the peak its last "
 			 "three probes predict, no further than one global-ratio step) gives the "
 			 "estimate, which the capped update then tracks without a search; 0: off"},
 			&global_fine_ratio_);
-	parameters_.add({"global-fine-predict", 0.0, 1.0, 1.0,
+	parameters_.add({"global-fine-predict", 0.0, 1.0, 0.0,
 			 "1: a side of the fine sweep also stops at the peak its last three probes "
 			 "predict (ProbeSweep predict)"},
 			&global_fine_predict_);

@@ -165,7 +165,7 @@ private:
 	double clip_knee_ = 1.0;
 	double clipped_samples_ = 1.0;
 	double saturation_term_ = 0.0;
-	double converged_band_ = 0.05;
+	double converged_band_ = 0.3;
 	double min_metric_ = 1e-6;
 	double fast_start_ = 1.0;
 	double search_secant_ = 1.0;
@@ -173,12 +173,12 @@ private:
 	double dark_share_ = 0.5;
 	double bins_ = 4096.0;
 	double global_sweep_ = 1.0;
-	double global_ratio_ = 3.0;
+	double global_ratio_ = 2.5;
 	double global_probes_ = 10.0;
 	double global_falls_ = 3.0;
-	double global_close_ = 0.0;
-	double global_fine_ratio_ = 0.0;
-	double global_fine_predict_ = 1.0;
+	double global_close_ = 1.0;
+	double global_fine_ratio_ = 1.15;
+	double global_fine_predict_ = 0.0;
 };
 
 } /* namespace autoexposure */

@@ -92,12 +92,6 @@ struct KnownGap {
 	const char *reason;
 };
 
-/* Zhang: a local ascent on a metric with several peaks; the global one has
- * more than half the frame clipped (58–69 %), where the clipped fallback
- * steps down, and a valley lies between it and the peak the ascent climbs. */
-const char *const kZhangPeakGap =
-	"the soft-percentile M has several local maxima and the oracle's has more than half the "
-	"frame clipped; the ascent settles on a lower peak (docs/benchmarks.md)";
 /* Shin on StillLife: held at one setting, the score itself varies by 5–8 %
  * of the oracle from frame to frame (sensor noise through the noise and
  * entropy terms), more than the criterion's 5 %. */
@@ -111,9 +105,6 @@ const char *const kShinPeakGap =
 	"oracle's peak (docs/benchmarks.md)";
 
 const KnownGap kKnownGaps[] = {
-	{"builtin", Algorithm::GradientAscent, kZhangPeakGap},
-	{"MtTamWest", Algorithm::GradientAscent, kZhangPeakGap},
-	{"studio", Algorithm::GradientAscent, kZhangPeakGap},
 	{"StillLife", Algorithm::NoiseAware, kShinNoisyScoreGap},
 	{"MtTamWest", Algorithm::NoiseAware, kShinPeakGap},
 	{"builtin", Algorithm::GammaLinear, kClipGap},

@@ -27,6 +27,7 @@
 #include "autoexposure/controller.h"
 #include "autoexposure/delayed_settings.h"
 #include "autoexposure/gradient_ascent_controller.h"
+#include "autoexposure/probe_sweep.h"
 #include "autoexposure/metering.h"
 #include "autoexposure/metrics/working_image.h"
 #include "autoexposure/sim/frame_renderer.h"
@@ -146,8 +147,12 @@ TEST(GradientAscentParameters, DefaultsAndFactory)
 	EXPECT_EQ(d.at("saturated-share"), 0.9);
 	EXPECT_EQ(d.at("saturation-term"), 0.0);
 	EXPECT_EQ(d.at("global-sweep"), 1.0);
-	EXPECT_EQ(d.at("global-ratio"), 3.0);
+	EXPECT_EQ(d.at("global-ratio"), 2.5);
 	EXPECT_EQ(d.at("global-falls"), 3.0);
+	EXPECT_EQ(d.at("global-close"), 1.0);
+	EXPECT_EQ(d.at("global-fine-ratio"), 1.15);
+	EXPECT_EQ(d.at("global-fine-predict"), 0.0);
+	EXPECT_EQ(d.at("converged-band"), 0.3);
 	EXPECT_EQ(d.at("dark-share"), 0.5);
 	EXPECT_EQ(d.at("fast-start"), 1.0);
 	EXPECT_EQ(d.at("clip-knee"), 1.0);
@@ -397,13 +402,12 @@ TEST(GradientAscentDelay, FramesInFlightRepeatTheDecision)
 }
 
 /*
- * The global sweep (defaults: ratio 3): one new probe per frame, without
+ * The global sweep (defaults: ratio 2.5): one new probe per frame, without
  * waiting for the frames in flight. From the room at 4000 µs (about 21 %
- * black, 12 % clipped) the probes alternate, x0·3 = 12000, x0/3 = 1333.33,
- * x0·9 = 36000 µs; from a white frame at 1000 µs (all clipped, share 1 >
- * saturated-share 0.9) only darker ones: 333.33, 111.11, 37.037 µs; from a
- * black one (dark share 1 > dark-share 0.5) only brighter ones: 3000, 9000,
- * 27000 µs.
+ * black, 12 % clipped) the probes alternate, x0·2.5 = 10000, x0/2.5 = 1600,
+ * x0·6.25 = 25000 µs; from a white frame at 1000 µs (all clipped, share 1 >
+ * saturated-share 0.9) only darker ones: 400, 160, 64 µs; from a black one
+ * (dark share 1 > dark-share 0.5) only brighter ones: 2500, 6250, 15625 µs.
  */
 TEST(GradientAscentGlobalSweep, OneNewProbePerFrameByHand)
 {
@@ -414,9 +418,9 @@ TEST(GradientAscentGlobalSweep, OneNewProbePerFrameByHand)
 		double expected[3];
 	};
 	const Start starts[] = {
-		{-1, 4000.0, {12000.0, 1333.3333, 36000.0}},
-		{255, 1000.0, {333.33333, 111.11111, 37.037037}},
-		{0, 1000.0, {3000.0, 9000.0, 27000.0}},
+		{-1, 4000.0, {10000.0, 1600.0, 25000.0}},
+		{255, 1000.0, {400.0, 160.0, 64.0}},
+		{0, 1000.0, {2500.0, 6250.0, 15625.0}},
 	};
 	Camera cam("builtin:default", 320, 240, 3);
 	ASSERT_TRUE(cam.ok()) << cam.error();
@@ -446,6 +450,36 @@ TEST(GradientAscentGlobalSweep, OneNewProbePerFrameByHand)
 			EXPECT_EQ(out.state, ControllerState::Searching);
 		}
 	}
+}
+
+/*
+ * ProbeSweep::close() and best(), as the global sweep uses them (ratio e, so
+ * offsets are ln EV): centre 0 scores 0.2; probe +1 scores 0.6, −1 scores
+ * 0.1. best() is +1 (0.6). Closing the upper side (a clipped probe) leaves
+ * only darker probes: the next is −2; closing the lower one ends the sweep.
+ * The estimate is +1 itself: its upper neighbour +2 was never scored, so
+ * no parabola moves it.
+ */
+TEST(GradientAscentGlobalSweep, CloseAndBestByHand)
+{
+	const double r = std::exp(1.0);
+	ProbeSweep s;
+	s.start(0.0, 0.2, r, 8, -10.0, 10.0, 3);
+	double score = -1.0;
+	EXPECT_NEAR(s.best(&score), 0.0, 1e-12);
+	EXPECT_NEAR(score, 0.2, 1e-12);
+	EXPECT_NEAR(s.next(), 1.0, 1e-12);
+	EXPECT_NEAR(s.next(), -1.0, 1e-12);
+	s.observe(1.0, 0.6, 1e-6);
+	s.observe(-1.0, 0.1, 1e-6);
+	EXPECT_NEAR(s.best(&score), 1.0, 1e-12);
+	EXPECT_NEAR(score, 0.6, 1e-12);
+	s.close(true);
+	EXPECT_FALSE(s.done());
+	EXPECT_NEAR(s.next(), -2.0, 1e-12);
+	s.close(false);
+	EXPECT_TRUE(s.done());
+	EXPECT_NEAR(s.estimate(), 1.0, 1e-12);
 }
 
 /* Uniform frames: black up by search-max-step, white down by it, grey towards 0.5. */
