@@ -83,6 +83,8 @@ private:
 	double frame_mean(const FrameContext &frame) const;
 	/* The refinement's decision for @p frame with M (γ = 1) @p metric. */
 	ControllerOutput refine_step(const FrameContext &frame, double metric);
+	/* Starts the global start-up sweep at @p log_ev, M @p metric (global-sweep). */
+	void start_global_sweep(double log_ev, double metric);
 
 	Update update_;
 	ExposureAllocator allocator_{ExposureLimits{}};
@@ -102,6 +104,12 @@ private:
 	double reference_sum_ = 0.0;
 	int reference_frames_ = 0;
 	int below_frames_ = 0;
+	/* The global start-up sweep: pending until the first frame, then its
+	 * coarse stage (global_coarse_) and its fine one, in Mode::Sweep. */
+	bool global_pending_ = false;
+	bool global_coarse_ = false;
+	bool global_fine_ = false;
+	double global_centre_ = 0.0; /**< ln EV */
 
 	/* Tunables (see the parameter table for meaning and range). */
 	double delta_ = 0.06;
@@ -121,6 +129,12 @@ private:
 	double refine_drop_ = 0.2;
 	double saturated_share_ = 0.5;
 	double dark_share_ = 0.5;
+	double global_sweep_ = 0.0;
+	double global_ratio_ = 2.5;
+	double global_probes_ = 10.0;
+	double global_falls_ = 3.0;
+	double global_fine_ratio_ = 1.15;
+	double global_saturated_share_ = 0.9;
 };
 
 } /* namespace autoexposure */
