@@ -167,7 +167,7 @@ GammaController::GammaController(Update update) : update_(update)
 			 "share of black samples above which a frame whose γ̂ < 1 steps up by max-step"},
 			&dark_share_);
 
-	parameters_.add({"global-sweep", 0.0, 1.0, 0.0,
+	parameters_.add({"global-sweep", 0.0, 1.0, 1.0,
 			 "1: the first frame starts a pipelined sweep of measured M (γ = 1) instead of "
 			 "the γ search: one new exposure value per frame, global-ratio apart, a side "
 			 "stopping after global-falls falls in a row or at a probe clipped beyond "

@@ -129,7 +129,7 @@ private:
 	double refine_drop_ = 0.2;
 	double saturated_share_ = 0.5;
 	double dark_share_ = 0.5;
-	double global_sweep_ = 0.0;
+	double global_sweep_ = 1.0;
 	double global_ratio_ = 2.5;
 	double global_probes_ = 10.0;
 	double global_falls_ = 3.0;

@@ -56,14 +56,6 @@ struct Scene {
 	const char *relative_path; /* under AE_SHARED_DATA; nullptr: builtin:default */
 };
 
-/* γ-mapping cannot imitate a real exposure change where pixels clip, so on
- * these scenes γ̂ = 1 lies far below the oracle, which has much of the frame
- * clipped: the refinement's climb reaches it on builtin at frames 32-38, and
- * on MtTamWest stops at a lower peak (0.70 of the oracle; docs/benchmarks.md). */
-const char *const kClipGap =
-	"Shim's γ proxy settles at a fixed point far below the oracle, which has much of the "
-	"frame clipped; the refinement reaches it late or not at all (docs/benchmarks.md)";
-
 const Scene kScenes[] = {
 	{"builtin", nullptr},
 	{"Desk", "hdr/openexr/ScanLines/Desk.exr"},
@@ -107,10 +99,6 @@ const char *const kShinPeakGap =
 const KnownGap kKnownGaps[] = {
 	{"StillLife", Algorithm::NoiseAware, kShinNoisyScoreGap},
 	{"MtTamWest", Algorithm::NoiseAware, kShinPeakGap},
-	{"builtin", Algorithm::GammaLinear, kClipGap},
-	{"builtin", Algorithm::GammaNonlinear, kClipGap},
-	{"MtTamWest", Algorithm::GammaLinear, kClipGap},
-	{"MtTamWest", Algorithm::GammaNonlinear, kClipGap},
 };
 
 const char *known_gap(const Scene &scene, Algorithm algorithm)

@@ -223,11 +223,13 @@ TEST(GammaParameters, DefaultsPerUpdate)
 	EXPECT_EQ(linear.parameters().to_string(),
 		  "delta=0.06,lambda=1000,kp=0.2,working-width=320,max-step=4,converged-band=0.05,"
 		  "min-information=0.001,fast-start=1,refine=1,refine-ratio=1.12,refine-probes=8,refine-down=0,"
-		  "refine-predict=1,refine-drop=0.2,saturated-share=0.5,dark-share=0.5");
+		  "refine-predict=1,refine-drop=0.2,saturated-share=0.5,dark-share=0.5"
+		  ",global-sweep=1,global-ratio=2.5,global-probes=10,global-falls=3,global-fine-ratio=1.15,global-saturated-share=0.9");
 	EXPECT_EQ(nonlinear.parameters().to_string(),
 		  "delta=0.06,lambda=1000,kp=0.1,d=0.5,working-width=320,max-step=4,"
 		  "converged-band=0.05,min-information=0.001,fast-start=1,refine=1,refine-ratio=1.12,"
-		  "refine-probes=8,refine-down=0,refine-predict=1,refine-drop=0.2,saturated-share=0.5,dark-share=0.5");
+		  "refine-probes=8,refine-down=0,refine-predict=1,refine-drop=0.2,saturated-share=0.5,dark-share=0.5"
+		  ",global-sweep=1,global-ratio=2.5,global-probes=10,global-falls=3,global-fine-ratio=1.15,global-saturated-share=0.9");
 	std::string error;
 	EXPECT_FALSE(linear.parameters().set({{"d", 0.1}}, &error));
 	EXPECT_NE(error.find("unknown parameter \"d\""), std::string::npos) << error;
@@ -265,7 +267,8 @@ TEST(GammaDirection, UnderExposedBrightensOverExposedDarkens)
 			std::string error;
 			ASSERT_TRUE(c.parameters().set({{"saturated-share", 1.0},
 							{"dark-share", 1.0},
-							{"fast-start", 0.0}},
+							{"fast-start", 0.0},
+							{"global-sweep", 0.0}},
 						       &error))
 				<< error;
 			c.configure(wide_limits(), shutter(us));
@@ -284,13 +287,16 @@ TEST(GammaDirection, UnderExposedBrightensOverExposedDarkens)
 	}
 }
 
-/* With the defaults (search, fallbacks) the step is larger but goes the same way. */
+/* With the γ search and fallbacks (the defaults but for global-sweep, which
+ * probes instead) the step is larger but goes the same way. */
 TEST(GammaDirection, DefaultsStepTheSameWayAndAtLeastAsFar)
 {
 	for (Update u : {Update::Linear, Update::Nonlinear}) {
 		Room room;
 		for (double us : {1000.0, 2000.0, 100000.0, 150000.0}) {
 			GammaController c(u);
+			std::string error;
+			ASSERT_TRUE(c.parameters().set({{"global-sweep", 0.0}}, &error)) << error;
 			c.configure(wide_limits(), shutter(us));
 			const ControllerOutput out = room.process(c, 0, shutter(us));
 			ASSERT_TRUE(out.has_request);
@@ -330,6 +336,8 @@ TEST(GammaFallback, UniformFramesStepTowardsMidGrey)
 	for (Update u : {Update::Linear, Update::Nonlinear}) {
 		for (std::uint8_t level : {std::uint8_t{0}, std::uint8_t{255}, std::uint8_t{64}}) {
 			GammaController c(u);
+			std::string error;
+			ASSERT_TRUE(c.parameters().set({{"global-sweep", 0.0}}, &error)) << error;
 			c.configure(wide_limits(), shutter(1000.0));
 			const ControllerOutput out = process_uniform(c, level, 1000.0);
 			ASSERT_TRUE(out.has_request);
@@ -356,11 +364,48 @@ TEST(GammaSearch, NeverStepsPastAnExposureSeenAskingTheOtherWay)
 	for (double fast_start : {1.0, 0.0}) {
 		GammaController c(Update::Linear);
 		std::string error;
-		ASSERT_TRUE(c.parameters().set({{"fast-start", fast_start}}, &error)) << error;
+		ASSERT_TRUE(c.parameters().set({{"fast-start", fast_start}, {"global-sweep", 0.0}}, &error))
+			<< error;
 		c.configure(wide_limits(), shutter(1000.0));
 		EXPECT_NEAR(exposure_value_us(process_uniform(c, 0, 1000.0, 0).request), 4000.0, 1e-6);
 		const double next = exposure_value_us(process_uniform(c, 255, 2000.0, 1).request);
 		EXPECT_NEAR(next, fast_start > 0.5 ? std::sqrt(1000.0 * 2000.0) : 500.0, 1e-6);
+	}
+}
+
+/*
+ * The global start-up sweep (defaults: ratio 2.5): one new probe per frame,
+ * without waiting for the frames in flight. From the room at 4000 µs the
+ * probes alternate, x0·2.5 = 10000, x0/2.5 = 1600, x0·6.25 = 25000 µs; from a
+ * white frame at 1000 µs (all clipped, share 1 > global-saturated-share 0.9)
+ * only darker ones: 400, 160, 64 µs; from a black one (share 1 > dark-share
+ * 0.5) only brighter ones: 2500, 6250, 15625 µs.
+ */
+TEST(GammaGlobalSweep, OneNewProbePerFrameByHand)
+{
+	for (Update u : {Update::Linear, Update::Nonlinear}) {
+		{
+			Room room;
+			GammaController c(u);
+			c.configure(wide_limits(), shutter(4000.0));
+			const double expected[] = {10000.0, 1600.0, 25000.0};
+			for (std::uint64_t n = 0; n < 3; n++) {
+				const ControllerOutput out = room.process(c, n, shutter(4000.0));
+				EXPECT_NEAR(exposure_value_us(out.request), expected[n], 1e-3) << n;
+				EXPECT_EQ(out.state, ControllerState::Searching);
+			}
+		}
+		for (std::uint8_t level : {std::uint8_t{255}, std::uint8_t{0}}) {
+			GammaController c(u);
+			c.configure(wide_limits(), shutter(1000.0));
+			const double white[] = {400.0, 160.0, 64.0};
+			const double black[] = {2500.0, 6250.0, 15625.0};
+			for (std::uint64_t n = 0; n < 3; n++) {
+				const ControllerOutput out = process_uniform(c, level, 1000.0, n);
+				EXPECT_NEAR(exposure_value_us(out.request), level ? white[n] : black[n], 1e-3)
+					<< int(level) << " " << n;
+			}
+		}
 	}
 }
 
@@ -374,6 +419,8 @@ TEST(GammaDelay, FramesInFlightRepeatTheDecision)
 {
 	Room room;
 	GammaController c(Update::Linear);
+	std::string error;
+	ASSERT_TRUE(c.parameters().set({{"global-sweep", 0.0}}, &error)) << error;
 	c.configure(wide_limits(), shutter(2000.0));
 	const ControllerOutput first = room.process(c, 0, shutter(2000.0));
 	ASSERT_NE(exposure_value_us(first.request), 2000.0);
