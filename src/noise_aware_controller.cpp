@@ -108,6 +108,21 @@ NoiseAwareController::NoiseAwareController()
 			 "vertex through the best probe and its neighbours with a step of refine-step. "
 			 "0: Nelder-Mead from the frame at hand with the Appendix B step"},
 			&use_sweep_);
+	parameters_.add({"global-sweep", 0.0, 1.0, 0.0,
+			 "1: the first frame starts a sweep at once (no fallback towards mid-grey "
+			 "first), global-ratio apart, a side stopping after global-falls falls in a "
+			 "row or at a probe clipped beyond saturated-share / black beyond dark-share; "
+			 "Nelder-Mead then refines its estimate as after sweep"},
+			&global_sweep_);
+	parameters_.add({"global-ratio", 1.05, 16.0, 2.5,
+			 "exposure-value ratio between neighbouring probes of the global sweep"},
+			&global_ratio_);
+	parameters_.add({"global-falls", 1.0, 4.0, 3.0,
+			 "falls of the score in a row that stop a side of the global sweep"},
+			&global_falls_);
+	parameters_.add({"global-probes", 1.0, 32.0, 10.0,
+			 "probes per side of the global sweep at most"},
+			&global_probes_);
 	parameters_.add({"sweep-ratio", 1.05, 16.0, 2.0,
 			 "exposure-value ratio r between neighbouring probes of the sweep"},
 			&sweep_ratio_);
@@ -186,6 +201,8 @@ void NoiseAwareController::configure(const ExposureLimits &limits, const Exposur
 	mode_ = Mode::Start;
 	pending_ = false;
 	searches_ = 0;
+	global_pending_ = global_sweep_ >= 0.5;
+	global_running_ = false;
 }
 
 double NoiseAwareController::init_step(double mean) const
@@ -220,7 +237,17 @@ void NoiseAwareController::start_sweep(double log_ev, double score)
 
 ControllerOutput NoiseAwareController::sweep_step(const FrameContext &frame, double score)
 {
-	sweep_.observe(std::log(exposure_value_us(frame.taken_with)), score, match_tolerance_);
+	const double x = std::log(exposure_value_us(frame.taken_with));
+	sweep_.observe(x, score, match_tolerance_);
+	if (global_running_) {
+		/* Beyond a mostly clipped (black) probe the score only falls. */
+		if (x > global_centre_ + match_tolerance_ && working_.saturated_fraction > saturated_share_)
+			sweep_.close(true);
+		if (x < global_centre_ - match_tolerance_ && working_.dark_fraction > dark_share_)
+			sweep_.close(false);
+		if (sweep_.done())
+			global_running_ = false;
+	}
 	/* Both sides closed: probes still in flight lie beyond a fall. */
 	if (sweep_.done()) {
 		mode_ = Mode::Search;
@@ -291,6 +318,23 @@ ControllerOutput NoiseAwareController::process(const FrameContext &frame)
 		mode_ = Mode::Start;
 
 	const double mean = frame.meter.weight > 0.0 ? frame.meter.mean : cv::mean(working_.luma)[0];
+
+	if (global_pending_) {
+		/* The first frame: a wide sweep from here, no fallback first. */
+		global_pending_ = false;
+		nm_.stop();
+		mode_ = Mode::Sweep;
+		searches_++;
+		refining_ = false;
+		sweep_.start(x, s, global_ratio_, static_cast<int>(global_probes_),
+			     working_.dark_fraction > dark_share_ ? x : std::log(allocator_.min_exposure_value_us()),
+			     working_.saturated_fraction > saturated_share_ ? x
+									: std::log(allocator_.max_exposure_value_us()),
+			     static_cast<int>(global_falls_));
+		global_running_ = true;
+		global_centre_ = x;
+		return sweep_step(frame, s);
+	}
 
 	if (mode_ != Mode::Search && mode_ != Mode::Sweep) {
 		const double fb = std::log(fallback_step_);

@@ -352,6 +352,36 @@ TEST(NoiseAwareSweep, OneNewProbePerFrame)
 	}
 }
 
+/*
+ * global-sweep: the first frame starts the sweep at once, at global-ratio
+ * 2.5 (no start-band fallback first): from 1 ms on the synthetic camera
+ * (mean 0.5 at 10 ms, so a dim frame here, neither side closed) the first
+ * requests are 1000 · 2.5 = 2500, 1000 / 2.5 = 400, 1000 · 6.25 = 6250 µs.
+ * Without it the same frame first steps towards mid-grey (start-band).
+ */
+TEST(NoiseAwareSweep, GlobalSweepStartsOnTheFirstFrame)
+{
+	for (double global : {1.0, 0.0}) {
+		SyntheticCamera cam(160, 100);
+		NoiseAwareController ctrl;
+		std::string error;
+		ASSERT_TRUE(ctrl.parameters().set({{"global-sweep", global}}, &error)) << error;
+		ctrl.configure(loop_limits(), ev_setting(1000.0));
+		FrameContext ctx = frame_of(cam, ev_setting(1000.0));
+		const double expected[] = {2500.0, 400.0, 6250.0};
+		for (std::uint64_t n = 0; n < 3; n++) {
+			ctx.frame = n;
+			const ControllerOutput o = ctrl.process(ctx);
+			ASSERT_TRUE(o.has_request);
+			if (global > 0.5) {
+				EXPECT_NEAR(exposure_value_us(o.request), expected[n], 1e-6 * expected[n]) << n;
+			} else if (n == 0) {
+				EXPECT_GT(std::fabs(exposure_value_us(o.request) - 2500.0), 1.0);
+			}
+		}
+	}
+}
+
 /* Frames until the image is usable: neither half clipped nor half black. */
 int frames_to_usable(double start_us)
 {
