@@ -254,14 +254,9 @@ ControllerOutput GammaController::refine_step(const FrameContext &frame, double 
 			if (x < global_centre_ - kMatchTolerance && working_.dark_fraction > dark_share_)
 				sweep_.close(false);
 			if (sweep_.done() && global_fine_ratio_ > 1.0) {
-				double best_score = 0.0;
-				const double best = sweep_.best(&best_score);
-				const double coarse = std::log(global_ratio_);
-				const double fine = std::log(global_fine_ratio_);
-				const int probes = std::max(1, static_cast<int>(std::ceil(coarse / fine - 1e-9)));
-				sweep_.start(best, best_score, global_fine_ratio_, probes,
-					     std::max(best - coarse, std::log(allocator_.min_exposure_value_us())),
-					     std::min(best + coarse, std::log(allocator_.max_exposure_value_us())));
+				sweep_.refine_around_best(global_fine_ratio_,
+							  std::log(allocator_.min_exposure_value_us()),
+							  std::log(allocator_.max_exposure_value_us()));
 				global_coarse_ = false;
 				global_fine_ = true;
 			}

@@ -404,14 +404,9 @@ ControllerOutput GradientAscentController::global_sweep_step(const FrameContext 
 	/* Done: the probes still in flight lie beyond a fall. */
 	if (!fine_ && global_fine_ratio_ > 1.0) {
 		/* Around the best probe, within one coarse step each way. */
-		double best_score = 0.0;
-		const double best = sweep_.best(&best_score);
-		const double coarse = std::log(global_ratio_), fine = std::log(global_fine_ratio_);
-		const int probes = std::max(1, static_cast<int>(std::ceil(coarse / fine - 1e-9)));
-		sweep_.start(best, best_score, global_fine_ratio_, probes,
-			     std::max(best - coarse, std::log(allocator_.min_exposure_value_us())),
-			     std::min(best + coarse, std::log(allocator_.max_exposure_value_us())), 1,
-			     global_fine_predict_ >= 0.5);
+		sweep_.refine_around_best(global_fine_ratio_, std::log(allocator_.min_exposure_value_us()),
+					  std::log(allocator_.max_exposure_value_us()),
+					  global_fine_predict_ >= 0.5);
 		fine_ = true;
 		if (!sweep_.done()) {
 			request_exposure_value(allocator_, frame.taken_with, std::exp(sweep_.next()),

@@ -97,6 +97,16 @@ double ProbeSweep::best(double *score) const
 	return b ? centre_ + b->offset * step_ : centre_;
 }
 
+void ProbeSweep::refine_around_best(double ratio, double lower, double upper, bool predict)
+{
+	double best_score = 0.0;
+	const double b = best(&best_score);
+	const double coarse = step_, fine = std::log(ratio);
+	const int probes = std::max(1, static_cast<int>(std::ceil(coarse / fine - 1e-9)));
+	start(b, best_score, ratio, probes, std::max(b - coarse, lower), std::min(b + coarse, upper), 1,
+	      predict);
+}
+
 double ProbeSweep::estimate() const
 {
 	const Probe *best = nullptr;

@@ -30,6 +30,14 @@ public:
 	/** Scores the probe (if any, within @p tolerance in ln EV) a frame taken at @p x was. */
 	void observe(double x, double score, double tolerance);
 
+	/**
+	 * Starts again around the best scored probe with @p ratio, its probes
+	 * within one old step (and [@p lower, @p upper]) each way: the second,
+	 * finer stage of a coarse sweep. A side stops at its first fall (or,
+	 * with @p predict, at the predicted peak).
+	 */
+	void refine_around_best(double ratio, double lower, double upper, bool predict = false);
+
 	/** Stops the brighter (@p up) or the darker side: nothing more to see there. */
 	void close(bool up) { (up ? up_done_ : down_done_) = true; }
 

@@ -482,6 +482,34 @@ TEST(GradientAscentGlobalSweep, CloseAndBestByHand)
 	EXPECT_NEAR(s.estimate(), 1.0, 1e-12);
 }
 
+/*
+ * refine_around_best: after a coarse sweep of ratio e (steps of 1 in ln EV)
+ * whose best probe is +1 (0.6), a fine one of ratio e^0.5 has ceil(1/0.5) =
+ * 2 probes a side, within one coarse step: +1.5, +0.5, +2, 0, then done.
+ * With a limit at 1.8 the upper side ends at +1.5.
+ */
+TEST(GradientAscentGlobalSweep, RefineAroundBestByHand)
+{
+	const double r = std::exp(1.0);
+	for (double upper : {10.0, 1.8}) {
+		ProbeSweep s;
+		s.start(0.0, 0.2, r, 8, -10.0, 10.0, 3);
+		s.next();
+		s.observe(1.0, 0.6, 1e-6);
+		s.refine_around_best(std::exp(0.5), -10.0, upper);
+		double score = 0.0;
+		EXPECT_NEAR(s.best(&score), 1.0, 1e-12);
+		EXPECT_NEAR(score, 0.6, 1e-12);
+		const std::vector<double> expected =
+			upper > 5.0 ? std::vector<double>{1.5, 0.5, 2.0, 0.0} : std::vector<double>{1.5, 0.5, 0.0};
+		for (double e : expected) {
+			ASSERT_FALSE(s.done()) << upper;
+			EXPECT_NEAR(s.next(), e, 1e-12) << upper;
+		}
+		EXPECT_TRUE(s.done()) << upper;
+	}
+}
+
 /* Uniform frames: black up by search-max-step, white down by it, grey towards 0.5. */
 TEST(GradientAscentFallback, UniformFrames)
 {
