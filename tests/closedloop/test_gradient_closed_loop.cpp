@@ -91,7 +91,9 @@ const char *const kShinNoisyScoreGap =
 	"the score varies by 5-8 % of the oracle between frames taken with the same held setting "
 	"(docs/benchmarks.md)";
 /* Shin on MtTamWest: the score has a dip at 2× the sweep's centre, so its
- * upper side stops there; the oracle's peak lies 7× above the centre. */
+ * upper side stops there; the oracle's peak lies 7× above the centre. (With
+ * global-sweep=1 it reaches that peak, but the held score varies by 0.91–0.98
+ * of the oracle, as on StillLife.) */
 const char *const kShinPeakGap =
 	"the score has several peaks; the sweep's upper side stops at a dip and never reaches the "
 	"oracle's peak (docs/benchmarks.md)";
