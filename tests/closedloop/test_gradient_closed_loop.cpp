@@ -11,7 +11,8 @@
  *
  * Prints a markdown table (frames to converge, final metric / oracle,
  * oscillation) to stdout, and every run's frames with AE_CLOSED_LOOP_TRACE set;
- * AE_CLOSED_LOOP_PARAMETERS sets controller parameters (apply_parameters()). The loop, the oracle and the measures are the
+ * AE_CLOSED_LOOP_PARAMETERS sets controller parameters (apply_parameters()),
+ * AE_CLOSED_LOOP_START_RATIO=R starts at 1/R× and R× instead (start_ratio()). The loop, the oracle and the measures are the
  * simulator's (sim/closed_loop.h), shared with tools/ae-bench.
  */
 #include <gtest/gtest.h>
@@ -136,6 +137,27 @@ void apply_parameters(Controller &controller)
 	}
 	std::string error;
 	controller.parameters().set(list, &error);
+}
+
+/*
+ * AE_CLOSED_LOOP_START_RATIO=R (> 1): the runs start at 1/R× and R× of the
+ * oracle instead of 1/100× and 100×, to see how far the figures depend on the
+ * criterion's starts; the pass/fail judgement is for 100.
+ */
+double start_ratio()
+{
+	const char *text = std::getenv("AE_CLOSED_LOOP_START_RATIO");
+	const double r = text ? std::atof(text) : 0.0;
+	return r > 1.0 ? r : 100.0;
+}
+
+/* "1/100×" or "100×" for a start at @p factor of the oracle. */
+std::string start_label(double factor)
+{
+	char text[32];
+	const double r = factor < 1.0 ? 1.0 / factor : factor;
+	std::snprintf(text, sizeof(text), "%s%g×", factor < 1.0 ? "1/" : "", r);
+	return text;
 }
 
 std::unique_ptr<Controller> make_controller(Algorithm algorithm)
@@ -280,7 +302,8 @@ TEST_P(GradientClosedLoop, ReachesTheOracleMetricAndStays)
 	const char *gap = known_gap(scene, c.algorithm);
 	std::string gap_report;
 	bool all_meet = true;
-	for (double factor : {0.01, 100.0}) {
+	const double ratio = start_ratio();
+	for (double factor : {1.0 / ratio, ratio}) {
 		const LoopRun run = run_loop(camera, c.algorithm, shutter(oracle_us * factor),
 					     oracle.metric);
 		const sim::Convergence &r = run.measures;
@@ -295,7 +318,7 @@ TEST_P(GradientClosedLoop, ReachesTheOracleMetricAndStays)
 		char row[320];
 		std::snprintf(row, sizeof(row),
 			      "| %s | %s | %s | %.0f | %.4f | %s | %.3f | %.1f %% | %.2f× | %.0f |",
-			      scene.name, algorithm, factor < 1.0 ? "1/100×" : "100×",
+			      scene.name, algorithm, start_label(factor).c_str(),
 			      oracle_us, oracle.metric,
 			      r.converged < 0 ? "never" : std::to_string(r.converged).c_str(),
 			      r.final_ratio, 100.0 * r.oscillation, r.exposure_spread,
@@ -303,10 +326,10 @@ TEST_P(GradientClosedLoop, ReachesTheOracleMetricAndStays)
 		kTable->add_row(row);
 
 		const std::string what = std::string(scene.name) + " " + algorithm + " from " +
-					 (factor < 1.0 ? "1/100×" : "100×") + " of the oracle";
+					 start_label(factor) + " of the oracle";
 		if (std::getenv("AE_CLOSED_LOOP_TRACE"))
 			std::printf("%s:\n%s", (std::string(scene.name) + " " + algorithm + " from " +
-						 (factor < 1.0 ? "1/100×" : "100×")).c_str(), trace.c_str());
+						 start_label(factor)).c_str(), trace.c_str());
 		if (gap) {
 			const bool meets = r.converged >= 0 && r.converged <= kConvergeWithin &&
 					   r.oscillation <= kMaxOscillation;
