@@ -184,6 +184,10 @@ GammaController::GammaController(Update update) : update_(update)
 	parameters_.add({"global-falls", 1.0, 4.0, 3.0,
 			 "falls of M in a row that stop a side of the global sweep"},
 			&global_falls_);
+	parameters_.add({"global-drop", 0.0, 1.0, 0.0,
+			 "> 0: a probe of the global sweep that falls below this fraction of the best "
+			 "M so far ends its side at once (a cliff, not a dip); 0: only global-falls"},
+			&global_drop_);
 	parameters_.add({"global-fine-ratio", 0.0, 4.0, 1.15,
 			 "> 1: ratio of the second sweep around the global sweep's best probe (within "
 			 "one global-ratio step); 0: hold the coarse sweep's estimate"},
@@ -222,6 +226,7 @@ void GammaController::start_global_sweep(double log_ev, double metric)
 		? log_ev : std::log(allocator_.min_exposure_value_us());
 	const double upper = working_.saturated_fraction > global_saturated_share_
 		? log_ev : std::log(allocator_.max_exposure_value_us());
+	sweep_.set_drop(global_drop_);
 	sweep_.start(log_ev, metric, global_ratio_, static_cast<int>(global_probes_), lower, upper,
 		     static_cast<int>(global_falls_));
 	mode_ = Mode::Sweep;
@@ -457,6 +462,7 @@ ControllerOutput GammaController::process(const FrameContext &frame)
 				/* γ-mapping cannot see what real exposure would clip, so its
 				 * fixed point need not be M's maximum: measure around it. */
 				mode_ = Mode::Sweep;
+				sweep_.set_drop(0.0);
 				sweep_.start(std::log(ev_us), out.metric, refine_ratio_,
 					     static_cast<int>(refine_probes_),
 					     refine_down_ >= 0.5

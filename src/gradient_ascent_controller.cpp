@@ -205,6 +205,10 @@ GradientAscentController::GradientAscentController()
 			 "falls of M in a row (each probe below the one nearer the centre) that stop "
 			 "a side of the global sweep"},
 			&global_falls_);
+	parameters_.add({"global-drop", 0.0, 1.0, 0.0,
+			 "> 0: a probe of the global sweep that falls below this fraction of the best "
+			 "score so far ends its side at once (a cliff, not a dip); 0: only global-falls"},
+			&global_drop_);
 	parameters_.add({"global-close", 0.0, 1.0, 1.0,
 			 "1: a probe of the global sweep clipped beyond saturated-share ends its "
 			 "brighter side, one black beyond dark-share its darker side"},
@@ -375,6 +379,7 @@ void GradientAscentController::start_global_sweep(double log_ev)
 		? log_ev : std::log(allocator_.min_exposure_value_us());
 	const double upper = working_.saturated_fraction > saturated_share_
 		? log_ev : std::log(allocator_.max_exposure_value_us());
+	sweep_.set_drop(global_drop_);
 	sweep_.start(log_ev, last_.metric, global_ratio_, static_cast<int>(global_probes_),
 		     lower, upper, static_cast<int>(global_falls_));
 	sweeping_ = true;

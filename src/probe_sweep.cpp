@@ -21,6 +21,7 @@ void ProbeSweep::start(double centre, double score, double ratio, int max_probes
 {
 	falls_ = std::max(1, falls);
 	predict_ = predict;
+	drop_now_ = drop_;
 	centre_ = centre;
 	step_ = std::log(ratio);
 	lower_ = lower;
@@ -58,6 +59,13 @@ void ProbeSweep::observe(double x, double score, double tolerance)
 			const int inner = p.offset - (k + 1) * dir;
 			const Probe *in = inner * dir >= 0 ? find(inner) : nullptr;
 			stop = outer && in && in->score > outer->score;
+		}
+		if (!stop && drop_now_ > 0.0) {
+			/* A deep fall (the cliff past a clipping peak) stops it at once. */
+			const Probe *in = find(p.offset - dir);
+			double best_score = 0.0;
+			best(&best_score);
+			stop = in && in->score > p.score && p.score < drop_now_ * best_score;
 		}
 		if (!stop && predict_) {
 			/* The peak the side's last three probes predict is already asked for. */

@@ -38,6 +38,10 @@ public:
 	 */
 	void refine_around_best(double ratio, double lower, double upper, bool predict = false);
 
+	/** From the next start(): a fall to below @p fraction of the best score
+	 * stops its side at once, whatever `falls` asks (0: off). */
+	void set_drop(double fraction) { drop_ = fraction; }
+
 	/** Stops the brighter (@p up) or the darker side: nothing more to see there. */
 	void close(bool up) { (up ? up_done_ : down_done_) = true; }
 
@@ -86,6 +90,8 @@ private:
 	bool next_is_up_ = true;
 	int falls_ = 1;
 	bool predict_ = false;
+	double drop_ = 0.0;
+	double drop_now_ = 0.0; /* drop_ as of the last start() */
 };
 
 } /* namespace autoexposure */
