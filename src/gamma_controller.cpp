@@ -184,7 +184,7 @@ GammaController::GammaController(Update update) : update_(update)
 	parameters_.add({"global-falls", 1.0, 4.0, 3.0,
 			 "falls of M in a row that stop a side of the global sweep"},
 			&global_falls_);
-	parameters_.add({"global-drop", 0.0, 1.0, 0.0,
+	parameters_.add({"global-drop", 0.0, 1.0, 0.6,
 			 "> 0: a probe of the global sweep that falls below this fraction of the best "
 			 "M so far ends its side at once (a cliff, not a dip); 0: only global-falls"},
 			&global_drop_);

@@ -134,7 +134,7 @@ private:
 	double global_probes_ = 10.0;
 	double global_falls_ = 3.0;
 	double global_fine_ratio_ = 1.15;
-	double global_drop_ = 0.0;
+	double global_drop_ = 0.6;
 	double global_saturated_share_ = 0.9;
 };
 

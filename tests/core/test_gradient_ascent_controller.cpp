@@ -510,6 +510,28 @@ TEST(GradientAscentGlobalSweep, RefineAroundBestByHand)
 	}
 }
 
+/*
+ * set_drop (ratio e, so offsets are ln EV; three falls in a row to stop):
+ * centre 1.0, up probes +1 scores 0.8 (a fall, 0.8 ≥ 0.6 · 1.0: open), +2
+ * scores 0.5 (a fall below 0.6 · 1.0 = 0.6: closed at once with drop 0.6;
+ * without it two falls so far, open).
+ */
+TEST(GradientAscentGlobalSweep, DeepFallStopsASideByHand)
+{
+	const double r = std::exp(1.0);
+	for (double drop : {0.0, 0.6}) {
+		ProbeSweep s;
+		s.set_drop(drop);
+		s.start(0.0, 1.0, r, 8, 0.0, 10.0, 3); /* up side only */
+		EXPECT_NEAR(s.next(), 1.0, 1e-12);
+		EXPECT_NEAR(s.next(), 2.0, 1e-12);
+		s.observe(1.0, 0.8, 1e-6);
+		EXPECT_FALSE(s.done()) << drop;
+		s.observe(2.0, 0.5, 1e-6);
+		EXPECT_EQ(s.done(), drop > 0.0) << drop;
+	}
+}
+
 /* Uniform frames: black up by search-max-step, white down by it, grey towards 0.5. */
 TEST(GradientAscentFallback, UniformFrames)
 {
