@@ -21,6 +21,7 @@ void ProbeSweep::start(double centre, double score, double ratio, int max_probes
 {
 	falls_ = std::max(1, falls);
 	predict_ = predict;
+	drop_now_ = drop_;
 	centre_ = centre;
 	step_ = std::log(ratio);
 	lower_ = lower;
@@ -59,6 +60,13 @@ void ProbeSweep::observe(double x, double score, double tolerance)
 			const Probe *in = inner * dir >= 0 ? find(inner) : nullptr;
 			stop = outer && in && in->score > outer->score;
 		}
+		if (!stop && drop_now_ > 0.0) {
+			/* A deep fall (the cliff past a clipping peak) stops it at once. */
+			const Probe *in = find(p.offset - dir);
+			double best_score = 0.0;
+			best(&best_score);
+			stop = in && in->score > p.score && p.score < drop_now_ * best_score;
+		}
 		if (!stop && predict_) {
 			/* The peak the side's last three probes predict is already asked for. */
 			const Probe *mid = find(p.offset - dir);
@@ -84,6 +92,27 @@ double ProbeSweep::next()
 	probes_.push_back(Probe{offset, 0.0, false});
 	close_sides();
 	return centre_ + offset * step_;
+}
+
+double ProbeSweep::best(double *score) const
+{
+	const Probe *b = nullptr;
+	for (const Probe &p : probes_)
+		if (p.scored && (!b || p.score > b->score))
+			b = &p;
+	if (score)
+		*score = b ? b->score : 0.0;
+	return b ? centre_ + b->offset * step_ : centre_;
+}
+
+void ProbeSweep::refine_around_best(double ratio, double lower, double upper, bool predict)
+{
+	double best_score = 0.0;
+	const double b = best(&best_score);
+	const double coarse = step_, fine = std::log(ratio);
+	const int probes = std::max(1, static_cast<int>(std::ceil(coarse / fine - 1e-9)));
+	start(b, best_score, ratio, probes, std::max(b - coarse, lower), std::min(b + coarse, upper), 1,
+	      predict);
 }
 
 double ProbeSweep::estimate() const

@@ -12,6 +12,7 @@
 #include "autoexposure/decision_memory.h"
 #include "autoexposure/exposure_allocator.h"
 #include "autoexposure/metrics/working_image.h"
+#include "autoexposure/probe_sweep.h"
 
 namespace autoexposure {
 
@@ -40,6 +41,9 @@ namespace autoexposure {
  * are saturated (L ≥ 0.98) or black (L ≤ 0.02) get the thesis' −2 / +2,
  * here in units of M (−2M / +2M: a linear, unclipped pixel has
  * Δt ∂G/∂Δt = 2G), so the term does not depend on the gradient scale.
+ * `saturation-term` (the 2) defaults to 0: on mostly clipped frames the
+ * term pulls D negative where M still rises (builtin, MtTamWest: without
+ * it D/M crosses zero at M's peak, docs/benchmarks.md).
  *
  * Update (multiplicative, in log space, scale free): the thesis'
  * Δt' = Δt + γ ∂M/∂Δt becomes ln Δt' = ln Δt + γ D / M = ln Δt + γ
@@ -60,6 +64,21 @@ namespace autoexposure {
  * `saturated-share` clipped → step down by search-max-step; more than
  * `dark-share` black and D > 0 → step up by it; M < `min-metric` (black,
  * white, flat) → towards mid-grey by the mean.
+ *
+ * With `global-sweep` (not in the paper), the first frame starts a pipelined
+ * ProbeSweep of measured M instead (one new exposure value per frame, ratio
+ * `global-ratio`; no side brighter than a frame clipped beyond
+ * `saturated-share`, none darker than one black beyond `dark-share`; a side
+ * stops after `global-falls` falls in a row): M has
+ * several local maxima on scenes with bright areas and a local ascent keeps
+ * the one it starts near. The search then starts at the sweep's estimate,
+ * its steps within the sweep's ratio, so that the ascent begins in the best
+ * probe's basin; frames still in flight with other probes are not analysed.
+ * With `global-close` a probe clipped (black) beyond those shares also ends
+ * its side. With `global-fine-ratio` a second, finer sweep around the best
+ * probe (within one coarse step) gives the estimate instead, and the capped
+ * update tracks it without a search: a peak next to a clipping cliff is
+ * narrower (95 % of M within ×1.2) than a coarse step.
  */
 class GradientAscentController : public Controller
 {
@@ -111,8 +130,26 @@ private:
 	std::vector<float> g_, w_;
 	Analysis last_;
 
+	/* Starts the global sweep at the frame analysed in last_ / working_. */
+	void start_global_sweep(double log_ev);
+	/* One frame of the global sweep: the next probe or, when done, its estimate. */
+	ControllerOutput global_sweep_step(const FrameContext &frame, double log_ev);
+
 	BracketSearch search_;
 	DecisionMemory decisions_;
+	ProbeSweep sweep_;
+	bool sweep_pending_ = false; /* the next analysed frame starts the sweep */
+	bool sweeping_ = false;
+	bool fine_ = false; /* the sweep running is the fine one */
+	double sweep_centre_ = 0.0; /* ln EV */
+	/* After the sweep: the estimate asked for (ln EV) and since which frame;
+	 * frames taken otherwise are probes still in flight. */
+	bool awaiting_estimate_ = false;
+	double estimate_log_ev_ = 0.0;
+	std::uint64_t estimate_frame_ = 0;
+	ControllerOutput estimate_out_;
+	/* The search after the sweep steps at most by the sweep's ratio. */
+	bool narrow_search_ = false;
 	/* The last analysed (ln EV, slope) for the secant across a sign change. */
 	bool have_previous_ = false;
 	double previous_log_ev_ = 0.0;
@@ -127,14 +164,22 @@ private:
 	double working_width_ = 320.0;
 	double clip_knee_ = 1.0;
 	double clipped_samples_ = 1.0;
-	double saturation_term_ = 2.0;
-	double converged_band_ = 0.05;
+	double saturation_term_ = 0.0;
+	double converged_band_ = 0.3;
 	double min_metric_ = 1e-6;
 	double fast_start_ = 1.0;
 	double search_secant_ = 1.0;
-	double saturated_share_ = 0.5;
+	double saturated_share_ = 0.9;
 	double dark_share_ = 0.5;
 	double bins_ = 4096.0;
+	double global_sweep_ = 1.0;
+	double global_ratio_ = 2.5;
+	double global_probes_ = 10.0;
+	double global_falls_ = 3.0;
+	double global_close_ = 1.0;
+	double global_drop_ = 0.0;
+	double global_fine_ratio_ = 1.15;
+	double global_fine_predict_ = 0.0;
 };
 
 } /* namespace autoexposure */

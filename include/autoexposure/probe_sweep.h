@@ -30,11 +30,29 @@ public:
 	/** Scores the probe (if any, within @p tolerance in ln EV) a frame taken at @p x was. */
 	void observe(double x, double score, double tolerance);
 
+	/**
+	 * Starts again around the best scored probe with @p ratio, its probes
+	 * within one old step (and [@p lower, @p upper]) each way: the second,
+	 * finer stage of a coarse sweep. A side stops at its first fall (or,
+	 * with @p predict, at the predicted peak).
+	 */
+	void refine_around_best(double ratio, double lower, double upper, bool predict = false);
+
+	/** From the next start(): a fall to below @p fraction of the best score
+	 * stops its side at once, whatever `falls` asks (0: off). */
+	void set_drop(double fraction) { drop_ = fraction; }
+
+	/** Stops the brighter (@p up) or the darker side: nothing more to see there. */
+	void close(bool up) { (up ? up_done_ : down_done_) = true; }
+
 	/** Both sides have stopped. */
 	bool done() const { return up_done_ && down_done_; }
 
 	/** The next probe to ask for (ln EV); only while !done(). */
 	double next();
+
+	/** ln EV of the best scored probe (the centre before any), its score in @p score. */
+	double best(double *score) const;
 
 	/** ln EV of the best probe moved by parabola_vertex() when both neighbours are scored. */
 	double estimate() const;
@@ -72,6 +90,8 @@ private:
 	bool next_is_up_ = true;
 	int falls_ = 1;
 	bool predict_ = false;
+	double drop_ = 0.0;
+	double drop_now_ = 0.0; /* drop_ as of the last start() */
 };
 
 } /* namespace autoexposure */
