@@ -18,6 +18,10 @@
  * controller's own work. The first decision (the particle filter's initial
  * full scan) is left out; the sweep's decisions are all full scans.
  *
+ * BM_DecisionFrame/…: the two steps of one such frame's measure alone, on the
+ * same pre-rendered cells taken in turn: the 320-px working image of a
+ * 640×480 frame, and the entropy of Sobel gradient of that working image.
+ *
  *   taskset -c 0 build/tools/ae-perf --benchmark_filter=BM_Decision \
  *       --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
  */
@@ -32,6 +36,8 @@
 
 #include "autoexposure/grid_search_controller.h"
 #include "autoexposure/metering.h"
+#include "autoexposure/metrics/sobel_entropy.h"
+#include "autoexposure/metrics/working_image.h"
 #include "autoexposure/setting_grid.h"
 #include "autoexposure/sim/frame_renderer.h"
 #include "autoexposure/sim/scene_source.h"
@@ -155,6 +161,38 @@ void BM_Decision(benchmark::State &state, ae::Algorithm algorithm)
 						      benchmark::Counter::kAvgIterations);
 }
 
+/* The step of a grid method's per-frame measure that BM_DecisionFrame times. */
+enum class FrameStep { WorkingImage, SobelEntropy };
+
+void BM_DecisionFrame(benchmark::State &state, FrameStep step)
+{
+	const CellImages &cells = cell_images();
+	if (!cells.ok) {
+		state.SkipWithError(cells.error.c_str());
+		return;
+	}
+	constexpr int kWorkingWidth = 320; /* GridSearchController's default */
+	std::vector<ae::WorkingImage> working(cells.views.size());
+	for (std::size_t i = 0; i < cells.views.size(); i++)
+		ae::make_working_image(cells.views[i], kWorkingWidth, &working[i]);
+	ae::WorkingImage out;
+	std::size_t i = 0;
+	double entropy_sum = 0.0;
+	for (auto _ : state) {
+		if (step == FrameStep::WorkingImage)
+			ae::make_working_image(cells.views[i], kWorkingWidth, &out);
+		else
+			entropy_sum += ae::histogram_entropy(
+				ae::sobel_gradient_histogram(working[i].luma));
+		i = (i + 1) % cells.views.size();
+	}
+	benchmark::DoNotOptimize(entropy_sum);
+}
+
+BENCHMARK_CAPTURE(BM_DecisionFrame, working_image_gray8_640x480, FrameStep::WorkingImage)
+	->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_DecisionFrame, sobel_entropy_320x240, FrameStep::SobelEntropy)
+	->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Decision, mean_gray8_640x480, ae::Algorithm::Mean)
 	->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Decision, particle_filter_gray8_640x480, ae::Algorithm::ParticleFilter)
