@@ -18,9 +18,9 @@
  * controller's own work. The first decision (the particle filter's initial
  * full scan) is left out; the sweep's decisions are all full scans.
  *
- * BM_DecisionFrame/…: the two steps of one such frame's measure alone, on the
- * same pre-rendered cells taken in turn: the 320-px working image of a
- * 640×480 frame, and the entropy of Sobel gradient of that working image.
+ * BM_DecisionFrame/…: one such frame's measure alone, on the same
+ * pre-rendered cells: the 320-px working image of a 640×480 frame, the
+ * entropy of Sobel gradient of that working image, and both.
  *
  *   taskset -c 0 build/tools/ae-perf --benchmark_filter=BM_Decision \
  *       --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
@@ -161,8 +161,8 @@ void BM_Decision(benchmark::State &state, ae::Algorithm algorithm)
 						      benchmark::Counter::kAvgIterations);
 }
 
-/* The step of a grid method's per-frame measure that BM_DecisionFrame times. */
-enum class FrameStep { WorkingImage, SobelEntropy };
+/* The part of a grid method's per-frame measure that BM_DecisionFrame times. */
+enum class FrameStep { WorkingImage, SobelEntropy, Both };
 
 void BM_DecisionFrame(benchmark::State &state, FrameStep step)
 {
@@ -172,19 +172,23 @@ void BM_DecisionFrame(benchmark::State &state, FrameStep step)
 		return;
 	}
 	constexpr int kWorkingWidth = 320; /* GridSearchController's default */
-	std::vector<ae::WorkingImage> working(cells.views.size());
-	for (std::size_t i = 0; i < cells.views.size(); i++)
-		ae::make_working_image(cells.views[i], kWorkingWidth, &working[i]);
-	ae::WorkingImage out;
+	/* The metric alone runs on one cell's working image, as hot in the cache
+	 * as the one make_working_image() has just written; the other cases
+	 * take the cells' frames in turn, as a decision's probes do. */
+	const std::size_t middle = static_cast<std::size_t>(
+		cells.grid.cell(cells.grid.exposure_levels() / 2, cells.grid.focus_levels() / 2));
+	ae::WorkingImage working;
+	ae::make_working_image(cells.views[middle], kWorkingWidth, &working);
 	std::size_t i = 0;
 	double entropy_sum = 0.0;
 	for (auto _ : state) {
-		if (step == FrameStep::WorkingImage)
-			ae::make_working_image(cells.views[i], kWorkingWidth, &out);
-		else
-			entropy_sum += ae::histogram_entropy(
-				ae::sobel_gradient_histogram(working[i].luma));
-		i = (i + 1) % cells.views.size();
+		if (step != FrameStep::SobelEntropy) {
+			ae::make_working_image(cells.views[i], kWorkingWidth, &working);
+			i = (i + 1) % cells.views.size();
+		}
+		if (step != FrameStep::WorkingImage)
+			entropy_sum +=
+				ae::histogram_entropy(ae::sobel_gradient_histogram(working.luma));
 	}
 	benchmark::DoNotOptimize(entropy_sum);
 }
@@ -192,6 +196,8 @@ void BM_DecisionFrame(benchmark::State &state, FrameStep step)
 BENCHMARK_CAPTURE(BM_DecisionFrame, working_image_gray8_640x480, FrameStep::WorkingImage)
 	->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_DecisionFrame, sobel_entropy_320x240, FrameStep::SobelEntropy)
+	->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_DecisionFrame, both_gray8_640x480, FrameStep::Both)
 	->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Decision, mean_gray8_640x480, ae::Algorithm::Mean)
 	->Unit(benchmark::kMicrosecond);

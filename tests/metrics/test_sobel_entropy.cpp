@@ -2,13 +2,18 @@
 /*
  * Entropy of Sobel gradient (Nguyen & Jeon eq. 1–3) and the Bhattacharyya
  * coefficient (eq. 7): hand-computed step edges, flat images, contrast and
- * blur, 8- against 16-bit frames.
+ * blur, 8- against 16-bit frames; the one-pass histogram against the
+ * cv::Sobel + cv::magnitude one it replaced, kept here as the reference.
  */
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -16,6 +21,8 @@
 #include "autoexposure/image_view.h"
 #include "autoexposure/metrics/sobel_entropy.h"
 #include "autoexposure/metrics/working_image.h"
+#include "autoexposure/sim/frame_renderer.h"
+#include "autoexposure/sim/procedural_room_scene.h"
 
 using namespace autoexposure;
 
@@ -37,6 +44,75 @@ cv::Mat texture(double contrast, std::uint32_t seed)
 	for (int y = 0; y < m.rows; y++)
 		for (int x = 0; x < m.cols; x++)
 			m.at<float>(y, x) = 0.5f + static_cast<float>(contrast) * 0.5f * u(rng);
+	return m;
+}
+
+/*
+ * The reference: the histogram as it was computed before the one-pass
+ * version, two cv::Sobel passes into image-sized buffers, cv::magnitude and
+ * the binning. Also returns, in @p near_edge, the pixels whose scaled
+ * magnitude lies within a relative 1e-6 (8 float ulps) of a bin edge: the
+ * only ones a different float rounding of the same sums can move.
+ */
+std::vector<std::uint64_t> reference_counts(const cv::Mat &luma01, int bins, double full_scale,
+					    std::uint64_t *near_edge)
+{
+	cv::Mat gx, gy, mag;
+	cv::Sobel(luma01, gx, CV_32F, 1, 0, 3);
+	cv::Sobel(luma01, gy, CV_32F, 0, 1, 3);
+	cv::magnitude(gx, gy, mag);
+	std::vector<std::uint64_t> counts(static_cast<std::size_t>(bins), 0);
+	const float scale = static_cast<float>(bins / full_scale);
+	const float last = static_cast<float>(bins - 1);
+	*near_edge = 0;
+	for (int y = 0; y < mag.rows; y++)
+		for (int x = 0; x < mag.cols; x++) {
+			const float v = mag.at<float>(y, x) * scale;
+			counts[static_cast<std::size_t>(v > 0.0f ? std::min(v, last) : 0.0f)]++;
+			const float edge = std::round(v);
+			if (edge >= 1.0f && edge <= last && std::fabs(v - edge) <= 1e-6f * edge)
+				(*near_edge)++;
+		}
+	return counts;
+}
+
+/*
+ * Pixel·bins between the two histograms of @p luma01 (the earth mover's
+ * distance Σ_k |C_ref(k) − C(k)| of the cumulative counts): 0 when they are
+ * the same, 1 per pixel moved to a neighbouring bin. Expects it not to exceed
+ * the reference's pixels at a bin edge, and returns it.
+ */
+std::uint64_t compare_to_reference(const cv::Mat &luma01, int bins = 256,
+				   double full_scale = kSobelMagnitudeBound)
+{
+	std::uint64_t near_edge = 0;
+	const std::vector<std::uint64_t> ref = reference_counts(luma01, bins, full_scale, &near_edge);
+	const std::vector<double> h = sobel_gradient_histogram(luma01, bins, full_scale);
+	EXPECT_EQ(h.size(), ref.size());
+	if (h.size() != ref.size())
+		return 0;
+	const double n = static_cast<double>(luma01.total());
+	std::int64_t cum_ref = 0, cum = 0;
+	std::uint64_t moved = 0;
+	for (std::size_t k = 0; k < h.size(); k++) {
+		cum_ref += static_cast<std::int64_t>(ref[k]);
+		cum += std::llround(h[k] * n);
+		moved += static_cast<std::uint64_t>(std::llabs(cum_ref - cum));
+	}
+	EXPECT_EQ(cum, cum_ref) << "the histogram does not count every pixel once";
+	EXPECT_LE(moved, near_edge) << luma01.cols << "×" << luma01.rows << ", " << bins
+				    << " bins: pixels moved further than float rounding can";
+	return moved;
+}
+
+cv::Mat uniform_noise(int width, int height, std::uint32_t seed)
+{
+	cv::Mat m(height, width, CV_32F);
+	std::mt19937 rng(seed);
+	std::uniform_real_distribution<float> u(0.0f, 1.0f);
+	for (int y = 0; y < height; y++)
+		for (int x = 0; x < width; x++)
+			m.at<float>(y, x) = u(rng);
 	return m;
 }
 
@@ -132,4 +208,97 @@ TEST(Bhattacharyya, HandComputed)
 	/* A real frame's histogram against itself. */
 	const std::vector<double> h = sobel_gradient_histogram(texture(0.3, 5));
 	EXPECT_NEAR(bhattacharyya_coefficient(h, h), 1.0, 1e-12);
+}
+
+/*
+ * The one-pass histogram against the reference on random images of odd and
+ * degenerate sizes (the reflected borders: 1 and 2 rows or columns), other
+ * bin counts and a clipping full scale. Moved pixel·bins are printed: 0 when
+ * the float sums are the reference's to the bit.
+ */
+TEST(SobelEntropyReference, RandomImages)
+{
+	struct Size {
+		int width, height;
+	};
+	std::uint64_t moved = 0, pixels = 0;
+	std::uint32_t seed = 1;
+	for (const Size sz : {Size{320, 240}, Size{317, 13}, Size{1, 9}, Size{9, 1}, Size{2, 2},
+			      Size{1, 1}, Size{33, 2}, Size{7, 65}}) {
+		const cv::Mat m = uniform_noise(sz.width, sz.height, seed++);
+		moved += compare_to_reference(m);
+		moved += compare_to_reference(m, 16);
+		moved += compare_to_reference(m, 4096);
+		moved += compare_to_reference(m, 64, 2.0);
+		pixels += 4 * m.total();
+	}
+	std::printf("random images: %llu pixel·bins moved of %llu pixels\n",
+		    static_cast<unsigned long long>(moved), static_cast<unsigned long long>(pixels));
+}
+
+/* 8-bit and 12- and 16-bit frames through the working image, as the grid methods measure them. */
+TEST(SobelEntropyReference, EightAndSixteenBitWorkingImages)
+{
+	std::mt19937 rng(11);
+	std::uint64_t moved = 0;
+	for (int bit_depth : {8, 12, 16}) {
+		const unsigned max = (1u << bit_depth) - 1u;
+		std::uniform_int_distribution<unsigned> d(0, max);
+		cv::Mat frame(480, 640, bit_depth == 8 ? CV_8U : CV_16U);
+		for (int y = 0; y < frame.rows; y++)
+			for (int x = 0; x < frame.cols; x++) {
+				/* Smooth ramps with noise on them: flat and busy regions both. */
+				const unsigned ramp = static_cast<unsigned>(max * (x / 640.0));
+				const unsigned v = (x / 80) % 2 ? ramp : std::min(max, ramp / 2 + d(rng) / 8);
+				if (bit_depth == 8)
+					frame.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(v);
+				else
+					frame.at<std::uint16_t>(y, x) = static_cast<std::uint16_t>(v);
+			}
+		const ImageView view =
+			bit_depth == 8
+				? ImageView::gray8(frame.data, frame.cols, frame.rows, frame.step)
+				: ImageView::gray16(frame.data, frame.cols, frame.rows, frame.step,
+						    bit_depth);
+		for (int width : {320, 0}) {
+			WorkingImage w;
+			ASSERT_TRUE(make_working_image(view, width, &w));
+			moved += compare_to_reference(w.luma);
+		}
+	}
+	std::printf("8/12/16-bit frames: %llu pixel·bins moved\n",
+		    static_cast<unsigned long long>(moved));
+}
+
+/* The simulated room at exposures and focus settings across the grid, 8- and 12-bit. */
+TEST(SobelEntropyReference, SimulatedRoom)
+{
+	std::uint64_t moved = 0;
+	for (const sim::OutputFormat format : {sim::OutputFormat::Gray8, sim::OutputFormat::Gray16}) {
+		sim::FrameRenderer r(std::make_shared<sim::ProceduralRoomScene>());
+		r.set_format({format, 640, 480});
+		sim::SensorParameters p;
+		p.bit_depth = format == sim::OutputFormat::Gray16 ? 12 : 8;
+		r.set_sensor(p);
+		const std::ptrdiff_t stride = static_cast<std::ptrdiff_t>(r.row_bytes());
+		std::vector<std::uint8_t> data(static_cast<std::size_t>(stride) * 480);
+		std::uint64_t index = 0;
+		for (double exposure_us : {50.0, 2000.0, 30000.0})
+			for (double focus : {0.0, 0.5, 1.0}) {
+				sim::FrameRequest req;
+				req.index = index++;
+				req.settings.exposure_us = exposure_us;
+				req.settings.focus = focus;
+				r.render(req, data.data(), stride);
+				const ImageView view =
+					format == sim::OutputFormat::Gray16
+						? ImageView::gray16(data.data(), 640, 480, stride,
+								    p.bit_depth)
+						: ImageView::gray8(data.data(), 640, 480, stride);
+				WorkingImage w;
+				ASSERT_TRUE(make_working_image(view, 320, &w));
+				moved += compare_to_reference(w.luma);
+			}
+	}
+	std::printf("simulated room: %llu pixel·bins moved\n", static_cast<unsigned long long>(moved));
 }
