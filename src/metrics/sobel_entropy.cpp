@@ -106,8 +106,12 @@ std::vector<double> sobel_gradient_histogram(const cv::Mat &luma01, int bins, do
 				zeros += kRun;
 				continue;
 			}
-			for (int k = 0; k < kRun; k++)
-				counts[(k % 4) * nb + static_cast<std::size_t>(b[x + k])]++;
+			for (int k = 0; k < kRun; k += 4) {
+				counts[static_cast<std::size_t>(b[x + k])]++;
+				counts[nb + static_cast<std::size_t>(b[x + k + 1])]++;
+				counts[2 * nb + static_cast<std::size_t>(b[x + k + 2])]++;
+				counts[3 * nb + static_cast<std::size_t>(b[x + k + 3])]++;
+			}
 		}
 		for (; x < cols; x++)
 			counts[static_cast<std::size_t>(b[x])]++;

@@ -48,12 +48,16 @@ accumulate_row(const T *p, int n, T lo, T hi, T max, Acc *col, Counts *counts)
 	counts->dark += dark;
 }
 
+/* Byte counters count at most 255: blocks of 7 whole 32-byte vectors, so that
+ * a 640-px row leaves no samples to a scalar remainder loop. */
+constexpr int kByteBlock = 224;
+
 /* 8-bit rows into 16-bit column sums: at most 257 rows per output row. */
 AE_VECTOR_CLONES
 void accumulate(const std::uint8_t *p, int n, unsigned lo, unsigned hi, std::uint16_t *col,
 		Counts *counts)
 {
-	accumulate_row<std::uint8_t, std::uint16_t, std::uint8_t, 255>(
+	accumulate_row<std::uint8_t, std::uint16_t, std::uint8_t, kByteBlock>(
 		p, n, static_cast<std::uint8_t>(lo), static_cast<std::uint8_t>(hi), 255, col, counts);
 }
 
@@ -61,7 +65,7 @@ AE_VECTOR_CLONES
 void accumulate(const std::uint8_t *p, int n, unsigned lo, unsigned hi, std::uint32_t *col,
 		Counts *counts)
 {
-	accumulate_row<std::uint8_t, std::uint32_t, std::uint8_t, 255>(
+	accumulate_row<std::uint8_t, std::uint32_t, std::uint8_t, kByteBlock>(
 		p, n, static_cast<std::uint8_t>(lo), static_cast<std::uint8_t>(hi), 255, col, counts);
 }
 
