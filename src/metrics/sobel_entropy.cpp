@@ -22,31 +22,37 @@ inline int reflect_101(int i, int n)
 }
 
 /*
- * The 3×3 Sobel derivatives at column x of the rows @p up, @p mid, @p dn,
- * with the columns @p l and @p r either side, summed in the order of
- * cv::Sobel's separable float passes (row filter, then column filter), so
- * that the values are the same to the bit.
+ * cv::Sobel's separable float passes, in its order of sums so that the
+ * values are the same to the bit. The row pass of one input row: the
+ * difference d = r[x+1] − r[x−1] (for g_x) and the smoothing
+ * s = (r[x−1] + r[x+1]) + 2 r[x] (for g_y), columns @p l and @p r either side.
  */
-inline __attribute__((always_inline)) void sobel_at(const float *up, const float *mid,
-						     const float *dn, int l, int x, int r,
-						     float *gx, float *gy)
+inline __attribute__((always_inline)) void row_pass_at(const float *row, int l, int x, int r,
+							float *d, float *s)
 {
-	const float d0 = up[r] - up[l], d1 = mid[r] - mid[l], d2 = dn[r] - dn[l];
-	*gx = (d0 + d2) + 2.0f * d1;
-	const float s0 = (up[l] + up[r]) + 2.0f * up[x];
-	const float s2 = (dn[l] + dn[r]) + 2.0f * dn[x];
-	*gy = s2 - s0;
+	d[x] = row[r] - row[l];
+	s[x] = (row[l] + row[r]) + 2.0f * row[x];
 }
 
-/* One output row of both derivatives; the interior loop vectorises. */
 AE_VECTOR_CLONES
-void sobel_row(const float *up, const float *mid, const float *dn, int n, float *gx, float *gy)
+void row_pass(const float *row, int n, float *__restrict__ d, float *__restrict__ s)
 {
-	sobel_at(up, mid, dn, reflect_101(-1, n), 0, reflect_101(1, n), &gx[0], &gy[0]);
+	row_pass_at(row, reflect_101(-1, n), 0, reflect_101(1, n), d, s);
 	for (int x = 1; x < n - 1; x++)
-		sobel_at(up, mid, dn, x - 1, x, x + 1, &gx[x], &gy[x]);
+		row_pass_at(row, x - 1, x, x + 1, d, s);
 	if (n > 1)
-		sobel_at(up, mid, dn, n - 2, n - 1, reflect_101(n, n), &gx[n - 1], &gy[n - 1]);
+		row_pass_at(row, n - 2, n - 1, reflect_101(n, n), d, s);
+}
+
+/* The column pass of one output row from the row passes of the rows above, at and below it. */
+AE_VECTOR_CLONES
+void column_pass(const float *d_up, const float *d_mid, const float *d_dn, const float *s_up,
+		 const float *s_dn, int n, float *__restrict__ gx, float *__restrict__ gy)
+{
+	for (int x = 0; x < n; x++) {
+		gx[x] = (d_up[x] + d_dn[x]) + 2.0f * d_mid[x];
+		gy[x] = s_dn[x] - s_up[x];
+	}
 }
 
 /* Bin indices of one row of magnitudes: floor(m · scale), clipped to @p last. */
@@ -73,11 +79,25 @@ std::vector<double> sobel_gradient_histogram(const cv::Mat &luma01, int bins, do
 	 * OpenCV's own row kernel, so the histogram is cv::Sobel + cv::magnitude's.
 	 */
 	const int rows = luma01.rows, cols = luma01.cols;
+	const std::size_t w = static_cast<std::size_t>(cols);
 	thread_local std::vector<float> buf;
 	thread_local std::vector<std::int32_t> bin;
-	buf.resize(3 * static_cast<std::size_t>(cols));
-	bin.resize(static_cast<std::size_t>(cols));
-	float *gx = buf.data(), *gy = gx + cols, *mag = gy + cols;
+	buf.resize(9 * w);
+	bin.resize(w);
+	float *gx = buf.data(), *gy = gx + w, *mag = gy + w;
+	/* The row passes of the last three input rows, at offset (row % 3) · w:
+	 * each input row serves three output rows. */
+	float *pass_d = mag + w, *pass_s = pass_d + 3 * w;
+	int pass_row[3] = {-1, -1, -1};
+	auto pass = [&](int row) {
+		const int slot = row % 3;
+		const std::size_t at = static_cast<std::size_t>(slot) * w;
+		if (pass_row[slot] != row) {
+			row_pass(luma01.ptr<float>(row), cols, pass_d + at, pass_s + at);
+			pass_row[slot] = row;
+		}
+		return at;
+	};
 
 	/*
 	 * Four interleaved histograms: consecutive pixels of a smooth region hit
@@ -92,8 +112,10 @@ std::vector<double> sobel_gradient_histogram(const cv::Mat &luma01, int bins, do
 	const float scale = static_cast<float>(bins / full_scale);
 	const float last = static_cast<float>(bins - 1);
 	for (int y = 0; y < rows; y++) {
-		sobel_row(luma01.ptr<float>(reflect_101(y - 1, rows)), luma01.ptr<float>(y),
-			  luma01.ptr<float>(reflect_101(y + 1, rows)), cols, gx, gy);
+		const std::size_t up = pass(reflect_101(y - 1, rows)), mid = pass(y),
+				  dn = pass(reflect_101(y + 1, rows));
+		column_pass(pass_d + up, pass_d + mid, pass_d + dn, pass_s + up, pass_s + dn, cols,
+			    gx, gy);
 		cv::hal::magnitude32f(gx, gy, mag, cols);
 		bin_row(mag, cols, scale, last, bin.data());
 		const std::int32_t *b = bin.data();
