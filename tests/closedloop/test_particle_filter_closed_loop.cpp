@@ -164,18 +164,20 @@ TEST(ParticleFilterClosedLoopCpu, MedianDecisionAt640x480WithinTenMs)
 				      PaperMethod::ParticleFilter, o);
 	ASSERT_GT(pf.decisions, 2);
 	/*
-	 * Known gap, timing: the median decision (28–29 probe frames and the 5
-	 * frames held) took 8.6–15 ms of process() CPU in the run of
-	 * docs/benchmarks.md on this shared machine, around the budget
-	 * (BM_Decision: 6.6–9.1 ms for the controller alone; the difference is
-	 * not measured apart, docs/performance.md). A run over budget is skipped with its figure; one within passes, since
-	 * a single timing cannot tell that the gap is closed.
+	 * The median decision (29 probe frames and the 5 frames held) took
+	 * 4.5–5.8 ms of process() CPU with the one-pass Sobel histogram, against
+	 * 9.0–10.8 ms before it, in runs side by side at load average 4.5 on
+	 * this shared 2-core machine (docs/performance.md): 2× under the budget.
 	 */
-	if (pf.cpu_ms_per_decision_median > kMaxCpuMsPerDecision)
-		GTEST_SKIP() << "known gap: median CPU per decision "
-			     << pf.cpu_ms_per_decision_median << " ms > " << kMaxCpuMsPerDecision
-			     << " ms (mean " << pf.cpu_ms_per_decision << " ms over " << pf.decisions
-			     << " decisions; docs/performance.md)";
+	std::printf("particle filter at 640×480: median %.2f ms CPU per decision (mean %.2f ms over %d "
+		    "decisions)\n",
+		    pf.cpu_ms_per_decision_median, pf.cpu_ms_per_decision, pf.decisions);
+#ifdef AE_SANITIZED
+	GTEST_SKIP() << "time bound not checked in a sanitizer build";
+#endif
+	EXPECT_LE(pf.cpu_ms_per_decision_median, kMaxCpuMsPerDecision)
+		<< "median CPU per decision over " << pf.decisions << " decisions (mean "
+		<< pf.cpu_ms_per_decision << " ms; docs/performance.md)";
 }
 
 } /* namespace */
