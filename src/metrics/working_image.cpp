@@ -25,7 +25,7 @@ struct Counts {
  * as @p max. The counts go through blocks of the narrowest counter that
  * cannot overflow, so the loop vectorises in byte or word lanes.
  */
-template<typename T, typename Acc, typename BlockCount, int kBlock>
+template<typename T, typename Acc, typename BlockCount, int kBlock, bool kSum = true>
 inline __attribute__((always_inline)) void
 accumulate_row(const T *p, int n, T lo, T hi, T max, Acc *col, Counts *counts)
 {
@@ -33,11 +33,11 @@ accumulate_row(const T *p, int n, T lo, T hi, T max, Acc *col, Counts *counts)
 	for (int x0 = 0; x0 < n; x0 += kBlock) {
 		const int len = std::min(kBlock, n - x0);
 		const T *q = p + x0;
-		Acc *c = col + x0;
 		BlockCount block_sat = 0, block_dark = 0;
 		for (int x = 0; x < len; x++) {
 			const T v = std::min(q[x], max);
-			c[x] = static_cast<Acc>(c[x] + v);
+			if constexpr (kSum)
+				col[x0 + x] = static_cast<Acc>(col[x0 + x] + v);
 			block_sat = static_cast<BlockCount>(block_sat + (v >= hi));
 			block_dark = static_cast<BlockCount>(block_dark + (v <= lo));
 		}
@@ -67,6 +67,31 @@ void accumulate(const std::uint8_t *p, int n, unsigned lo, unsigned hi, std::uin
 {
 	accumulate_row<std::uint8_t, std::uint32_t, std::uint8_t, kByteBlock>(
 		p, n, static_cast<std::uint8_t>(lo), static_cast<std::uint8_t>(hi), 255, col, counts);
+}
+
+/* The counts of an 8-bit row alone, for halve() below. */
+AE_VECTOR_CLONES
+void count(const std::uint8_t *p, int n, unsigned lo, unsigned hi, Counts *counts)
+{
+	accumulate_row<std::uint8_t, std::uint16_t, std::uint8_t, kByteBlock, false>(
+		p, n, static_cast<std::uint8_t>(lo), static_cast<std::uint8_t>(hi), 255, nullptr,
+		counts);
+}
+
+/*
+ * Factor 2 on 8-bit rows (640×480 to 320 px wide): an output row straight
+ * from its two input rows @p a and @p b, without the column sums. The same
+ * integer sums times the same float scale as reduce_columns(), so the same
+ * values.
+ */
+AE_VECTOR_CLONES
+void halve(const std::uint8_t *a, const std::uint8_t *b, int out_width, float scale, float *out)
+{
+	for (int x = 0; x < out_width; x++) {
+		const std::uint16_t s = static_cast<std::uint16_t>(a[2 * x] + a[2 * x + 1] +
+								   b[2 * x] + b[2 * x + 1]);
+		out[x] = static_cast<float>(s) * scale;
+	}
 }
 
 AE_VECTOR_CLONES
@@ -190,7 +215,17 @@ bool make_working_image(const ImageView &image, int target_width, WorkingImage *
 	const double scale = 1.0 / (static_cast<double>(factor) * factor * max);
 	Counts counts;
 
-	if (image.format == PixelFormat::Gray8 && factor <= 257) {
+	if (image.format == PixelFormat::Gray8 && factor == 2) {
+		const float scale_f = static_cast<float>(scale);
+		for (int oy = 0; oy < out->luma.rows; oy++) {
+			const std::uint8_t *a = image.row(2 * oy), *b = image.row(2 * oy + 1);
+			count(a, w, lo, hi, &counts);
+			count(b, w, lo, hi, &counts);
+			halve(a, b, out->luma.cols, scale_f, out->luma.ptr<float>(oy));
+		}
+		for (int y = out->luma.rows * 2; y < h; y++)
+			count(image.row(y), w, lo, hi, &counts);
+	} else if (image.format == PixelFormat::Gray8 && factor <= 257) {
 		downsample<std::uint16_t>(w, h, factor, scale, &out->luma,
 					  [&](int y, std::uint16_t *col) {
 						  accumulate(image.row(y), w, lo, hi, col, &counts);

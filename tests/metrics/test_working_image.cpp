@@ -233,3 +233,33 @@ TEST(WorkingImage, MatchesOpenCvAreaResize)
 		EXPECT_LT(cv::norm(w16.luma, ref16, cv::NORM_INF), 1e-6) << "target " << target;
 	}
 }
+
+/*
+ * GRAY8 at factor 2 has its own two-row path; the same samples as GRAY16
+ * with 8 significant bits take the general column-sum path with the same
+ * range (255): both must give the same floats to the bit and the same
+ * shares, also with an odd last row and column left out of the blocks.
+ */
+TEST(WorkingImage, Gray8HalvingMatchesTheGeneralPath)
+{
+	for (const cv::Size size : {cv::Size(640, 480), cv::Size(641, 481), cv::Size(2, 3)}) {
+		cv::Mat f8(size, CV_8U);
+		cv::randu(f8, 0, 256);
+		f8.row(0).setTo(255); /* clipped and dark samples, also in the left-out row */
+		f8.row(size.height - 1).setTo(0);
+		cv::Mat f16;
+		f8.convertTo(f16, CV_16U);
+		const int target = size.width / 2;
+		const WorkingImage w8 =
+			make(ImageView::gray8(f8.data, f8.cols, f8.rows, f8.step), target);
+		const WorkingImage w16 =
+			make(ImageView::gray16(f16.data, f16.cols, f16.rows, f16.step, 8), target);
+		ASSERT_EQ(w8.luma.cols, size.width / 2);
+		ASSERT_EQ(w8.luma.size(), w16.luma.size());
+		EXPECT_EQ(cv::norm(w8.luma, w16.luma, cv::NORM_INF), 0.0) << size;
+		EXPECT_EQ(w8.saturated_fraction, w16.saturated_fraction) << size;
+		EXPECT_EQ(w8.dark_fraction, w16.dark_fraction) << size;
+		EXPECT_GT(w8.saturated_fraction, 0.0);
+		EXPECT_GT(w8.dark_fraction, 0.0);
+	}
+}
