@@ -102,8 +102,8 @@ std::vector<double> sobel_gradient_histogram(const cv::Mat &luma01, int bins, do
 	/*
 	 * Four interleaved histograms: consecutive pixels of a smooth region hit
 	 * the same bin, and one counter would serialise on its increments. Most
-	 * pixels of a frame are in bin 0 (80 % in the simulated room at 320 px):
-	 * a run of 8 of them is counted at once.
+	 * pixels of a frame are in bin 0 (its flat regions): a run of 8 of them
+	 * is counted at once.
 	 */
 	constexpr int kRun = 8;
 	const std::size_t nb = static_cast<std::size_t>(bins);

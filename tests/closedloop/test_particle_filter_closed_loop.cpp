@@ -165,9 +165,10 @@ TEST(ParticleFilterClosedLoopCpu, MedianDecisionAt640x480WithinTenMs)
 	ASSERT_GT(pf.decisions, 2);
 	/*
 	 * The median decision (29 probe frames and the 5 frames held) took
-	 * 4.5–5.8 ms of process() CPU with the one-pass Sobel histogram, against
-	 * 9.0–10.8 ms before it, in runs side by side at load average 4.5 on
-	 * this shared 2-core machine (docs/performance.md): 2× under the budget.
+	 * 3.3–3.8 ms of process() CPU with the one-pass Sobel histogram and the
+	 * two-row working image, against 6.5–7.6 ms before them, in runs side
+	 * by side, also two at once, on this shared 2-core machine
+	 * (docs/performance.md): about 3× under the budget.
 	 */
 	std::printf("particle filter at 640×480: median %.2f ms CPU per decision (mean %.2f ms over %d "
 		    "decisions)\n",
