@@ -219,6 +219,16 @@ bool make_working_image(const ImageView &image, int target_width, WorkingImage *
 		const float scale_f = static_cast<float>(scale);
 		for (int oy = 0; oy < out->luma.rows; oy++) {
 			const std::uint8_t *a = image.row(2 * oy), *b = image.row(2 * oy + 1);
+			/* The next two rows are fetched meanwhile: a new frame is not in
+			 * the cache, and the count loop waited on its loads. */
+			if (2 * oy + 3 < h) {
+				const std::uint8_t *next_a = image.row(2 * oy + 2);
+				const std::uint8_t *next_b = image.row(2 * oy + 3);
+				for (int x = 0; x < w; x += 64) {
+					__builtin_prefetch(next_a + x);
+					__builtin_prefetch(next_b + x);
+				}
+			}
 			count(a, w, lo, hi, &counts);
 			count(b, w, lo, hi, &counts);
 			halve(a, b, out->luma.cols, scale_f, out->luma.ptr<float>(oy));
