@@ -165,10 +165,10 @@ TEST(ParticleFilterClosedLoopCpu, MedianDecisionAt640x480WithinTenMs)
 	ASSERT_GT(pf.decisions, 2);
 	/*
 	 * The median decision (29 probe frames and the 5 frames held) took
-	 * 3.3–3.8 ms of process() CPU with the one-pass Sobel histogram and the
-	 * two-row working image, against 6.5–7.6 ms before them, in runs side
+	 * 3.6–4.2 ms of process() CPU with the one-pass Sobel histogram and the
+	 * two-row working image, against 6.9–9.4 ms before them, in runs side
 	 * by side, also two at once, on this shared 2-core machine
-	 * (docs/performance.md): about 3× under the budget.
+	 * (docs/performance.md): more than 2× under the budget.
 	 */
 	std::printf("particle filter at 640×480: median %.2f ms CPU per decision (mean %.2f ms over %d "
 		    "decisions)\n",
