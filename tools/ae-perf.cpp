@@ -10,7 +10,8 @@
  *    runs and the actuator really writes;
  *  - BM_Controller/…: one controller's process() per frame at 1280×800;
  *  - BM_Decision/…: one decision of the methods that spend several frames on
- *    it (particle-filter, sweep; mean side by side), in ae-perf-decision.cpp.
+ *    it (particle-filter, sweep; mean side by side), and BM_DecisionFrame/…:
+ *    one of their frames' measure alone, in ae-perf-decision.cpp.
  *
  * The plugin is loaded from the build tree unless GST_PLUGIN_PATH_1_0 (or
  * GST_PLUGIN_PATH) says otherwise; the system plugins are left out unless
