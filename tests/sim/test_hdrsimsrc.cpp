@@ -667,6 +667,9 @@ TEST(HdrSimSrc, ValuesRejectedBeforeThereIsABusAreWarnedAtStart)
 	EXPECT_NE(gst_element_set_state(e, GST_STATE_PAUSED), GST_STATE_CHANGE_FAILURE);
 	EXPECT_EQ(gst_bus_pop_filtered(bus, GST_MESSAGE_WARNING), nullptr);
 	gst_element_set_state(e, GST_STATE_NULL);
+	/* The queued messages hold the element, which holds the bus. */
+	gst_bus_set_flushing(bus, TRUE);
+	gst_element_set_bus(e, nullptr);
 	gst_object_unref(bus);
 	gst_object_unref(e);
 }
