@@ -28,6 +28,7 @@
 #include <gst/gst.h>
 #include <time.h>
 #include <unistd.h>
+#include "system_plugins.h"
 
 namespace {
 
@@ -133,25 +134,6 @@ parse_args (int argc, char **argv, Options * o)
   return o->frames >= 100 && o->width >= 16 && o->height >= 16 && o->max_drift > 0;
 }
 
-/* The test environment keeps the system plugins out (GST_PLUGIN_SYSTEM_DIR
- * names them); fakesink and capsfilter live there. A registry of our own
- * keeps the other tests' from being rescanned. */
-void
-add_system_plugins ()
-{
-  const char *dir = g_getenv ("GST_PLUGIN_SYSTEM_DIR");
-  const char *path = g_getenv ("GST_PLUGIN_PATH_1_0");
-  if (dir != nullptr && *dir != '\0') {
-    std::string joined = path && *path ? std::string (path) + G_SEARCHPATH_SEPARATOR_S + dir : dir;
-    g_setenv ("GST_PLUGIN_PATH_1_0", joined.c_str (), TRUE);
-    const char *registry = g_getenv ("GST_REGISTRY_1_0");
-    if (registry != nullptr && g_str_has_suffix (registry, ".bin")
-        && !g_str_has_suffix (registry, "-faults.bin")) {
-      std::string own (registry, std::strlen (registry) - 4);
-      g_setenv ("GST_REGISTRY_1_0", (own + "-faults.bin").c_str (), TRUE);
-    }
-  }
-}
 
 }  // namespace
 

@@ -19,6 +19,7 @@
 
 #include <gst/gst.h>
 #include <gtest/gtest.h>
+#include "system_plugins.h"
 
 namespace {
 
@@ -498,25 +499,6 @@ TEST (Properties, ChangedAt1kHzFromAnotherThreadWhileStreaming)
   }
 }
 
-/* The test environment keeps the system plugins out; capsfilter and
- * fakesink live there (GST_PLUGIN_SYSTEM_DIR names the directory). A
- * registry of our own keeps the shared one from being rescanned. */
-static void
-add_system_plugins ()
-{
-  const char *dir = g_getenv ("GST_PLUGIN_SYSTEM_DIR");
-  const char *path = g_getenv ("GST_PLUGIN_PATH_1_0");
-  if (dir == nullptr || *dir == '\0')
-    return;
-  std::string joined = path && *path ? std::string (path) + G_SEARCHPATH_SEPARATOR_S + dir : dir;
-  g_setenv ("GST_PLUGIN_PATH_1_0", joined.c_str (), TRUE);
-  const char *registry = g_getenv ("GST_REGISTRY_1_0");
-  if (registry != nullptr && g_str_has_suffix (registry, ".bin")
-      && !g_str_has_suffix (registry, "-faults.bin")) {
-    std::string own (registry, std::strlen (registry) - 4);
-    g_setenv ("GST_REGISTRY_1_0", (own + "-faults.bin").c_str (), TRUE);
-  }
-}
 
 int
 main (int argc, char **argv)

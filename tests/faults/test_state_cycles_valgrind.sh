@@ -23,9 +23,13 @@ done
 
 log=$(mktemp "${TMPDIR:-/tmp}/ae-valgrind.XXXXXX") || exit 1
 # GLib's slice allocator would hide frees from valgrind; gc-friendly clears
-# pointers so freed memory does not look reachable.
+# pointers so freed memory does not look reachable. valgrind runs one thread
+# at a time; without --fair-sched the streaming thread of the unthrottled
+# source could keep the lock while the main thread waited to stop the
+# cycle: tens of thousands of frames and seconds a cycle, the run timing
+# out or not by chance.
 G_SLICE=always-malloc G_DEBUG=gc-friendly GST_DEBUG="${GST_DEBUG:-*:1}" \
-	valgrind --tool=memcheck --leak-check=full --show-leak-kinds=definite,indirect \
+	valgrind --tool=memcheck --fair-sched=yes --leak-check=full --show-leak-kinds=definite,indirect \
 	--errors-for-leak-kinds=definite,indirect --error-exitcode=99 --num-callers=40 \
 	--log-file="$log" "$@" "$program" "$cycles"
 rc=$?
