@@ -907,6 +907,7 @@ struct FrameSnapshot
   std::shared_ptr<const sim::BoxScript> object;
   guint seed;
   guint control_delay;
+  gboolean ground_truth_lines;
 };
 
 static FrameSnapshot
@@ -929,6 +930,7 @@ gst_hdr_sim_src_snapshot (GstHdrSimSrc * self)
   s.object = self->state->object;
   s.seed = self->seed;
   s.control_delay = self->control_delay;
+  s.ground_truth_lines = self->ground_truth_lines;
   GST_OBJECT_UNLOCK (self);
   return s;
 }
@@ -1081,10 +1083,7 @@ gst_hdr_sim_src_create (GstPushSrc * psrc, GstBuffer ** outbuf)
   double corners[8];
   if (st->renderer->target_corners (n, corners))
     post_target_truth (self, n, pts, corners);
-  GST_OBJECT_LOCK (self);
-  const gboolean post_lines = self->ground_truth_lines;
-  GST_OBJECT_UNLOCK (self);
-  if (post_lines)
+  if (snap.ground_truth_lines)
     post_lines_truth (self, n, pts, st->renderer->ground_truth_lines (n));
 
   self->n_frames = n + 1;
