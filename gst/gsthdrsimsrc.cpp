@@ -58,6 +58,7 @@
 
 #include "autoexposure/delayed_settings.h"
 #include "autoexposure/sim/box_script.h"
+#include "autoexposure/sim/defocus_blur.h"
 #include "autoexposure/sim/frame_renderer.h"
 #include "autoexposure/sim/paper_cases.h"
 #include "autoexposure/sim/illumination_script.h"
@@ -80,8 +81,6 @@ GST_DEBUG_CATEGORY_STATIC (gst_hdr_sim_src_debug);
 #define DEFAULT_EXPOSURE 10000.0
 #define DEFAULT_GAIN 0.0
 #define DEFAULT_FOCUS 0.5
-/* 14 levels 0.1 D apart: 0.5 (the scenes' default depth, 2 m) is one. */
-#define FOCUS_MAX 1.3
 #define DEFAULT_CONTROL_DELAY 1
 #define DEFAULT_ILLUMINATION "constant"
 #define DEFAULT_MOTION "none"
@@ -1152,7 +1151,7 @@ gst_hdr_sim_src_class_init (GstHdrSimSrcClass * klass)
       "0.5: 2 m, 1: 1 m, 1.3: 0.77 m); a point at depth z blurs with sigma "
       "= 0.04 x width x |1/z - focus| px, so a scene without depth (at 2 m) "
       "is sharp at 0.5 and blurs to 2 % of the width at 0 and 1 (takes "
-      "effect after control-delay frames)", 0.0, FOCUS_MAX, DEFAULT_FOCUS,
+      "effect after control-delay frames)", 0.0, sim::kFocusMax, DEFAULT_FOCUS,
       playing);
 
   /**

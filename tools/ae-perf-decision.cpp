@@ -39,6 +39,7 @@
 #include "autoexposure/metrics/sobel_entropy.h"
 #include "autoexposure/metrics/working_image.h"
 #include "autoexposure/setting_grid.h"
+#include "autoexposure/sim/defocus_blur.h"
 #include "autoexposure/sim/frame_renderer.h"
 #include "autoexposure/sim/scene_source.h"
 
@@ -58,7 +59,7 @@ ae::ExposureLimits decision_limits()
 	l.gain_min_db = 0.0;
 	l.gain_max_db = 12.0;
 	l.focus_min = 0.0;
-	l.focus_max = 1.3; /* hdrsimsrc's range: 14 levels 0.1 D apart */
+	l.focus_max = sim::kFocusMax; /* hdrsimsrc's range: 14 levels 0.1 D apart */
 	return l;
 }
 

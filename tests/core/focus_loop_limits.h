@@ -2,6 +2,7 @@
 #pragma once
 
 #include "autoexposure/exposure_settings.h"
+#include "autoexposure/sim/defocus_blur.h"
 
 /* The limits of the focus-driving closed-loop tests: shutter 20 µs to one
  * 30 fps frame period, gain to 12 dB, hdrsimsrc's focus range 0..1.3 (14
@@ -14,6 +15,6 @@ inline autoexposure::ExposureLimits focus_loop_limits()
 	l.gain_min_db = 0.0;
 	l.gain_max_db = 12.0;
 	l.focus_min = 0.0;
-	l.focus_max = 1.3;
+	l.focus_max = autoexposure::sim::kFocusMax;
 	return l;
 }

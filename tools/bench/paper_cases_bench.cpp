@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "autoexposure/contrast_autofocus.h"
+#include "autoexposure/sim/defocus_blur.h"
 #include "autoexposure/sim/closed_loop.h"
 #include "autoexposure/sim/scene_source.h"
 #include "line_measure.h"
@@ -104,7 +105,7 @@ ExposureLimits PaperRunOptions::default_limits()
 	l.gain_min_db = 0.0;
 	l.gain_max_db = 0.0;
 	l.focus_min = 0.0;
-	l.focus_max = 1.3; /* hdrsimsrc's range: 14 levels 0.1 D apart */
+	l.focus_max = sim::kFocusMax; /* hdrsimsrc's range: 14 levels 0.1 D apart */
 	return l;
 }
 

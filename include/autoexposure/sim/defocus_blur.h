@@ -13,8 +13,11 @@ namespace autoexposure::sim {
  * of confusion), kBlurWidthPerDioptre of the frame width per dioptre.
  */
 
-/** Dioptres (1/m) the lens focuses at for focus 1: its near limit is 1 m. */
+/** Dioptres (1/m) the lens focuses at for focus 1 (1 m). */
 constexpr double kNearFocusDioptres = 1.0;
+/** The focus range's end, 0.77 m: 0..kFocusMax holds paper 000's 14 focus
+ * levels 0.1 D apart, kInFocusPosition among them. */
+constexpr double kFocusMax = 1.3;
 /** The focus position at which a scene without depth is sharp. */
 constexpr double kInFocusPosition = 0.5;
 /** The depth of scenes without depth information: where focus 0.5 focuses (2 m). */
