@@ -108,7 +108,7 @@ NoiseAwareController::NoiseAwareController()
 			 "vertex through the best probe and its neighbours with a step of refine-step. "
 			 "0: Nelder-Mead from the frame at hand with the Appendix B step"},
 			&use_sweep_);
-	parameters_.add({"global-sweep", 0.0, 1.0, 0.0,
+	parameters_.add({"global-sweep", 0.0, 1.0, 1.0,
 			 "1: the first frame starts a sweep at once (no fallback towards mid-grey "
 			 "first), global-ratio apart, a side stopping after global-falls falls in a "
 			 "row or at a probe clipped beyond saturated-share / black beyond dark-share; "
@@ -138,6 +138,15 @@ NoiseAwareController::NoiseAwareController()
 			 "ratio of Nelder-Mead's second vertex to the sweep's estimate; its points "
 			 "stay within refine-step² of the best vertex"},
 			&refine_step_);
+	parameters_.add({"score-in-flight", 0.0, 1.0, 1.0,
+			 "1: when a sweep has stopped, the probes still in flight (their frames come "
+			 "anyway, with the control delay) are scored too, and a better one moves the "
+			 "estimate; 0: they are ignored"},
+			&score_in_flight_);
+	parameters_.add({"hold-best-probe", 0.0, 1.0, 1.0,
+			 "1: when Nelder-Mead ends after a sweep, the sweep's best probe is held "
+			 "instead of Nelder-Mead's best vertex if it scored higher; 0: the vertex"},
+			&hold_best_probe_);
 	parameters_.add({"start-band", 1.0, 100.0, 1.6,
 			 "a search starts only from a frame whose mean is within this ratio of "
 			 "fallback-target; farther, the frame steps towards it first (1: off). Not "
@@ -203,6 +212,8 @@ void NoiseAwareController::configure(const ExposureLimits &limits, const Exposur
 	searches_ = 0;
 	global_pending_ = global_sweep_ >= 0.5;
 	global_running_ = false;
+	sweep_ended_ = false;
+	have_sweep_best_ = false;
 }
 
 double NoiseAwareController::init_step(double mean) const
@@ -220,6 +231,7 @@ void NoiseAwareController::start_search(double log_ev, double score, double mean
 	o.max_step = {std::log(max_step_)};
 	/* The frame at hand is the first vertex; NelderMead minimises. */
 	nm_.start({log_ev}, -score, {init_step(mean)}, o);
+	have_sweep_best_ = false;
 	mode_ = Mode::Search;
 	searches_++;
 }
@@ -230,6 +242,7 @@ void NoiseAwareController::start_sweep(double log_ev, double score)
 	mode_ = Mode::Sweep;
 	searches_++;
 	refining_ = false;
+	sweep_ended_ = false;
 	sweep_.start(log_ev, score, sweep_ratio_, static_cast<int>(sweep_probes_),
 		     std::log(allocator_.min_exposure_value_us()),
 		     std::log(allocator_.max_exposure_value_us()), static_cast<int>(sweep_falls_));
@@ -248,11 +261,28 @@ ControllerOutput NoiseAwareController::sweep_step(const FrameContext &frame, dou
 		if (sweep_.done())
 			global_running_ = false;
 	}
-	/* Both sides closed: probes still in flight lie beyond a fall. */
 	if (sweep_.done()) {
+		if (!sweep_ended_) {
+			sweep_ended_ = true;
+			sweep_end_frame_ = frame.frame;
+		}
+		/* Probes still in flight lie beyond a fall, but a score with several
+		 * peaks may rise again there: score them as their frames arrive,
+		 * asking for the estimate meanwhile. */
+		const double estimate = sweep_.estimate();
+		if (score_in_flight_ >= 0.5 && sweep_.in_flight() > 0 &&
+		    !matches(frame.taken_with, estimate) &&
+		    frame.frame - sweep_end_frame_ <= kMaxInFlightFrames) {
+			ControllerOutput o = request_ev(estimate, frame, ControllerState::Searching, score);
+			pending_ = false;
+			return o;
+		}
+		sweep_ended_ = false;
+		have_sweep_best_ = true;
+		sweep_best_log_ev_ = sweep_.best(&sweep_best_score_);
 		mode_ = Mode::Search;
 		refining_ = true;
-		return request_ev(sweep_.estimate(), frame, ControllerState::Searching, score);
+		return request_ev(estimate, frame, ControllerState::Searching, score);
 	}
 	ControllerOutput o = request_ev(sweep_.next(), frame, ControllerState::Searching, score);
 	pending_ = false; /* the next frame asks for the next probe, not for this one */
@@ -418,6 +448,12 @@ ControllerOutput NoiseAwareController::process(const FrameContext &frame)
 		nm_.tell(-s);
 		if (nm_.converged(tolerance_) || nm_.evaluations() >= static_cast<int>(max_evaluations_)) {
 			held_log_ev_ = nm_.best()[0];
+			/* A single frame's score is noisy, but one the sweep measured
+			 * clearly higher is not given up for a worse vertex. */
+			if (hold_best_probe_ >= 0.5 && have_sweep_best_ &&
+			    sweep_best_score_ > -nm_.best_value())
+				held_log_ev_ = sweep_best_log_ev_;
+			have_sweep_best_ = false;
 			mode_ = Mode::Hold;
 			reference_sum_ = reference_mean_sum_ = 0.0;
 			reference_frames_ = 0;

@@ -94,6 +94,12 @@ double ProbeSweep::next()
 	return centre_ + offset * step_;
 }
 
+int ProbeSweep::in_flight() const
+{
+	return static_cast<int>(std::count_if(probes_.begin(), probes_.end(),
+					      [](const Probe &p) { return !p.scored; }));
+}
+
 double ProbeSweep::best(double *score) const
 {
 	const Probe *b = nullptr;

@@ -169,6 +169,14 @@ private:
 	bool global_running_ = false;
 	double global_centre_ = 0.0; /* ln EV */
 	bool refining_ = false; /* the sweep's estimate is asked for; NM starts from its frame */
+	/* The sweep has ended: the frame it ended on, and whether probes still in
+	 * flight are being scored (their frames come anyway, with the control delay). */
+	std::uint64_t sweep_end_frame_ = 0;
+	bool sweep_ended_ = false;
+	/* The sweep's best probe, held instead of Nelder-Mead's best when that scored lower. */
+	bool have_sweep_best_ = false;
+	double sweep_best_log_ev_ = 0.0;
+	double sweep_best_score_ = 0.0;
 
 	/* The last fallback frame: its log exposure value and mean. */
 	bool fallback_valid_ = false;
@@ -212,11 +220,13 @@ private:
 	double sweep_ratio_ = 2.0;
 	double sweep_probes_ = 6.0;
 	double sweep_falls_ = 1.0;
-	double global_sweep_ = 0.0;
+	double global_sweep_ = 1.0;
 	double global_ratio_ = 2.5;
 	double global_falls_ = 3.0;
 	double global_probes_ = 10.0;
 	double refine_step_ = 1.1;
+	double score_in_flight_ = 1.0;
+	double hold_best_probe_ = 1.0;
 };
 
 } /* namespace autoexposure */

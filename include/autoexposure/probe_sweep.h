@@ -48,6 +48,9 @@ public:
 	/** Both sides have stopped. */
 	bool done() const { return up_done_ && down_done_; }
 
+	/** Probes asked for whose frames have not been scored yet (those in flight). */
+	int in_flight() const;
+
 	/** The next probe to ask for (ln EV); only while !done(). */
 	double next();
 

@@ -82,6 +82,18 @@ double controller_metric(Algorithm algorithm, const ExposureLimits &limits,
 	return ctrl->process(ctx).metric;
 }
 
+double mean_metric(SimulatedCamera &camera, Algorithm algorithm, const ExposureLimits &limits,
+		   const ExposureSettings &settings, std::uint64_t first_frame, int frames)
+{
+	const int n = std::max(frames, 1);
+	double sum = 0.0;
+	for (int k = 0; k < n; k++)
+		sum += controller_metric(algorithm, limits,
+					 camera.take(first_frame + static_cast<std::uint64_t>(k), settings),
+					 settings);
+	return sum / n;
+}
+
 Oracle find_oracle(SimulatedCamera &camera, Algorithm algorithm, const ExposureLimits &limits,
 		   const OracleSweep &sweep, std::uint64_t frame, std::vector<Oracle> *probes)
 {
@@ -97,7 +109,9 @@ Oracle find_oracle(SimulatedCamera &camera, Algorithm algorithm, const ExposureL
 		s.exposure_us = us;
 		s.gain_db = gain_db;
 		s.focus = kFocus;
-		const double m = controller_metric(algorithm, limits, camera.take(frame, s), s);
+		const double m = sweep.noise_frames > 1
+					 ? mean_metric(camera, algorithm, limits, s, frame, sweep.noise_frames)
+					 : controller_metric(algorithm, limits, camera.take(frame, s), s);
 		if (probes)
 			probes->push_back({s, m});
 		/* Strictly better only: ties keep the earlier (lower gain, shorter) setting. */

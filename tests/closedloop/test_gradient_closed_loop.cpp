@@ -4,10 +4,16 @@
  * controller the factory provides (gamma-linear, gamma-nonlinear, and
  * gradient-ascent / noise-aware once implemented) with a 3-frame control
  * delay, on the procedural room and real HDR scenes, from 1/100× and 100× of
- * the oracle exposure. The oracle is the shutter (gain 0) maximising the
- * controller's own metric (what it reports as `metric`: Shim's M at γ = 1
- * for the gamma methods) over a log sweep of a fixed-seed render. Criterion: within 20 frames the metric reaches ≥ 95 %
- * of the oracle's and stays there, varying by at most 5 % of it.
+ * the oracle exposure. A setting's metric is the controller's own (what it
+ * reports as `metric`: Shim's M at γ = 1 for the gamma methods), averaged
+ * over kNoiseFrames sensor-noise draws of the still scene (sim::mean_metric):
+ * the measure of the setting a controller chose, not of one frame's noise.
+ * The oracle is the shutter (gain 0) with the best such metric over a log
+ * sweep. Criterion: within 20 frames the metric of the settings taken
+ * reaches ≥ 95 % of the oracle's and stays there, varying by at most 5 % of
+ * it. The metric each frame itself gave is reported beside it: held at one
+ * setting, Shin's score varies by 6–9 % of the oracle from frame to frame
+ * (its noise term), which is not the controller's doing.
  *
  * Prints a markdown table (frames to converge, final metric / oracle,
  * oscillation) to stdout, and every run's frames with AE_CLOSED_LOOP_TRACE set;
@@ -26,6 +32,7 @@
 #include <memory>
 #include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "markdown_table.h"
@@ -51,6 +58,8 @@ constexpr double kSweepMaxUs = 1.0e6;
 constexpr int kRefineSteps = 16;
 constexpr std::uint32_t kSeed = 11;
 constexpr int kFinalFrames = 10;
+/* Noise draws a setting's metric is averaged over (the oracle's and the runs'). */
+constexpr int kNoiseFrames = 8;
 
 struct Scene {
 	const char *name;
@@ -85,24 +94,11 @@ struct KnownGap {
 	const char *reason;
 };
 
-/* Shin on StillLife: held at one setting, the score itself varies by 5–8 %
- * of the oracle from frame to frame (sensor noise through the noise and
- * entropy terms), more than the criterion's 5 %. */
-const char *const kShinNoisyScoreGap =
-	"the score varies by 5-8 % of the oracle between frames taken with the same held setting "
-	"(docs/benchmarks.md)";
-/* Shin on MtTamWest: the score has a dip at 2× the sweep's centre, so its
- * upper side stops there; the oracle's peak lies 7× above the centre. (With
- * global-sweep=1 it reaches that peak, but the held score varies by 0.91–0.98
- * of the oracle, as on StillLife.) */
-const char *const kShinPeakGap =
-	"the score has several peaks; the sweep's upper side stops at a dip and never reaches the "
-	"oracle's peak (docs/benchmarks.md)";
-
-const KnownGap kKnownGaps[] = {
-	{"StillLife", Algorithm::NoiseAware, kShinNoisyScoreGap},
-	{"MtTamWest", Algorithm::NoiseAware, kShinPeakGap},
-};
+/* None now: Shin on StillLife (the frame's own score varies by 6–9 % at a
+ * held setting) and on MtTamWest (several peaks) meet it since the runs are
+ * judged by their settings' metric and the start-up sweep scores its probes
+ * in flight (docs/benchmarks.md). */
+const std::vector<KnownGap> kKnownGaps;
 
 const char *known_gap(const Scene &scene, Algorithm algorithm)
 {
@@ -214,15 +210,18 @@ sim::OracleSweep oracle_sweep()
 	sweep.max_us = kSweepMaxUs;
 	sweep.refine_steps = kRefineSteps;
 	sweep.gains_db = {0.0};
+	sweep.noise_frames = kNoiseFrames;
 	return sweep;
 }
 
 struct LoopRun {
-	std::vector<double> metric;      /* per frame */
+	std::vector<double> metric;      /* per frame, as the controller measured it */
+	std::vector<double> setting_metric; /* of the setting it was taken with (mean_metric) */
 	std::vector<double> exposure_us; /* taken with */
 	std::vector<double> gamma_hat;   /* the controller's γ̂ after the frame */
 	std::vector<ControllerState> state;
-	sim::Convergence measures;
+	sim::Convergence measures;       /* judged: of the settings taken */
+	sim::Convergence frame_measures; /* of each frame's own metric */
 };
 
 LoopRun run_loop(sim::SimulatedCamera &camera, Algorithm algorithm, const ExposureSettings &start,
@@ -240,22 +239,37 @@ LoopRun run_loop(sim::SimulatedCamera &camera, Algorithm algorithm, const Exposu
 		camera, *owned, start, options, [&](const FrameContext &, const ControllerOutput &) {
 			r.gamma_hat.push_back(gamma ? gamma->last_gamma() : std::nan(""));
 		});
-	for (const sim::LoopFrame &f : frames) {
-		r.metric.push_back(f.output.metric);
-		r.exposure_us.push_back(exposure_value_us(f.taken_with));
-		r.state.push_back(f.output.state);
+	/* A held setting recurs: score each distinct one once. */
+	std::map<std::pair<double, double>, double> scored;
+	std::vector<sim::LoopFrame> by_setting = frames;
+	for (sim::LoopFrame &f : by_setting) {
+		const std::pair<double, double> key{f.taken_with.exposure_us, f.taken_with.gain_db};
+		auto it = scored.find(key);
+		if (it == scored.end())
+			it = scored.emplace(key, sim::mean_metric(camera, algorithm, loop_limits(),
+								  f.taken_with, 0, kNoiseFrames))
+				     .first;
+		f.output.metric = it->second;
+	}
+	for (std::size_t n = 0; n < frames.size(); n++) {
+		r.metric.push_back(frames[n].output.metric);
+		r.setting_metric.push_back(by_setting[n].output.metric);
+		r.exposure_us.push_back(exposure_value_us(frames[n].taken_with));
+		r.state.push_back(frames[n].output.state);
 	}
 	sim::ConvergenceCriterion criterion;
 	criterion.min_ratio = kMinRatio;
 	criterion.final_frames = kFinalFrames;
-	r.measures = sim::measure_convergence(frames, oracle_metric, criterion);
+	r.measures = sim::measure_convergence(by_setting, oracle_metric, criterion);
+	r.frame_measures = sim::measure_convergence(frames, oracle_metric, criterion);
 	return r;
 }
 
 MarkdownTable *const kTable = add_markdown_table(
 	"| scene | algorithm | start | oracle µs | oracle M | frames to converge "
-	"| final M / oracle | oscillation | exposure spread | final µs |\n"
-	"|---|---|---|---|---|---|---|---|---|---|");
+	"| final M / oracle | oscillation | exposure spread | final µs "
+	"| frame's own M: converged, final / oracle, oscillation |\n"
+	"|---|---|---|---|---|---|---|---|---|---|---|");
 
 struct Case {
 	int scene;
@@ -310,19 +324,25 @@ TEST_P(GradientClosedLoop, ReachesTheOracleMetricAndStays)
 		std::string trace;
 		for (int n = 0; n < kFrames; n++) {
 			char line[128];
-			std::snprintf(line, sizeof(line), "%2d: %10.1f µs  M %.4f (%.3f)  γ̂ %.3f %s\n",
+			std::snprintf(line, sizeof(line),
+				      "%2d: %10.1f µs  M %.4f (%.3f)  setting's M %.4f (%.3f)  γ̂ %.3f %s\n",
 				      n, run.exposure_us[n], run.metric[n], run.metric[n] / oracle.metric,
+				      run.setting_metric[n], run.setting_metric[n] / oracle.metric,
 				      run.gamma_hat[n], controller_state_name(run.state[n]));
 			trace += line;
 		}
-		char row[320];
+		const sim::Convergence &own = run.frame_measures;
+		char row[400];
 		std::snprintf(row, sizeof(row),
-			      "| %s | %s | %s | %.0f | %.4f | %s | %.3f | %.1f %% | %.2f× | %.0f |",
+			      "| %s | %s | %s | %.0f | %.4f | %s | %.3f | %.1f %% | %.2f× | %.0f "
+			      "| %s, %.3f, %.1f %% |",
 			      scene.name, algorithm, start_label(factor).c_str(),
 			      oracle_us, oracle.metric,
 			      r.converged < 0 ? "never" : std::to_string(r.converged).c_str(),
 			      r.final_ratio, 100.0 * r.oscillation, r.exposure_spread,
-			      run.exposure_us.back());
+			      run.exposure_us.back(),
+			      own.converged < 0 ? "never" : std::to_string(own.converged).c_str(),
+			      own.final_ratio, 100.0 * own.oscillation);
 		kTable->add_row(row);
 
 		const std::string what = std::string(scene.name) + " " + algorithm + " from " +

@@ -248,7 +248,7 @@ TEST(NoiseAwareController, OnlyFramesTakenWithTheVertexAreScored)
 	SyntheticCamera cam(160, 100);
 	NoiseAwareController ctrl;
 	std::string error;
-	ASSERT_TRUE(ctrl.parameters().set({{"sweep", 0.0}}, &error)) << error;
+	ASSERT_TRUE(ctrl.parameters().set({{"sweep", 0.0}, {"global-sweep", 0.0}}, &error)) << error;
 	ctrl.configure(loop_limits(), ev_setting(10000.0)); /* mean 0.5: a search starts */
 	FrameContext ctx = frame_of(cam, ev_setting(10000.0));
 	const ControllerOutput first = ctrl.process(ctx);
@@ -308,6 +308,32 @@ TEST(NoiseAwareSweep, TwoFallsInARowStopASide)
 }
 
 /*
+ * Probes asked for and not yet scored are in flight. A side stopped by a fall
+ * (offset 1 below the centre) with offsets 2 and 3 already asked for: they
+ * can still be scored, and one that beats the centre becomes the best.
+ */
+TEST(NoiseAwareSweep, ProbesInFlightAreScoredAfterTheSweepStops)
+{
+	ProbeSweep s;
+	s.start(0.0, 1.0, std::exp(1.0), 8, -0.5, 10.0, 1); /* up side only */
+	EXPECT_EQ(s.in_flight(), 0);
+	for (int k = 1; k <= 3; k++)
+		EXPECT_NEAR(s.next(), k, 1e-12);
+	EXPECT_EQ(s.in_flight(), 3);
+	s.observe(1.0, 0.5, 1e-6);
+	ASSERT_TRUE(s.done());
+	EXPECT_EQ(s.in_flight(), 2);
+	double best = 0.0;
+	EXPECT_NEAR(s.best(&best), 0.0, 1e-12);
+	s.observe(2.0, 0.9, 1e-6);
+	EXPECT_NEAR(s.best(&best), 0.0, 1e-12);
+	s.observe(3.0, 1.5, 1e-6);
+	EXPECT_EQ(s.in_flight(), 0);
+	EXPECT_NEAR(s.best(&best), 3.0, 1e-12);
+	EXPECT_DOUBLE_EQ(best, 1.5);
+}
+
+/*
  * predict: the parabola through the side's last three probes (0.8, 0.9, 0.95
  * at offsets 0, 1, 2): a = (0.8 + 0.95)/2 − 0.9 = −0.025, b = (0.95 − 0.8)/2
  * = 0.075, vertex −b/2a = 1.5 steps past offset 1, i.e. at 2.5. With probes
@@ -334,13 +360,16 @@ TEST(NoiseAwareSweep, PredictedPeakAlreadyAskedForStopsASide)
 }
 
 /*
- * The sweep asks for a new exposure value on every frame, without waiting
- * for the control delay: 10 ms · 2, 10 ms / 2, 10 ms · 4, … (sweep-ratio 2).
+ * The sweep (global-sweep=0: the one a search starts with) asks for a new
+ * exposure value on every frame, without waiting for the control delay:
+ * 10 ms · 2, 10 ms / 2, 10 ms · 4, … (sweep-ratio 2).
  */
 TEST(NoiseAwareSweep, OneNewProbePerFrame)
 {
 	SyntheticCamera cam(160, 100);
 	NoiseAwareController ctrl;
+	std::string error;
+	ASSERT_TRUE(ctrl.parameters().set({{"global-sweep", 0.0}}, &error)) << error;
 	ctrl.configure(loop_limits(), ev_setting(10000.0)); /* mean 0.5: a search starts */
 	FrameContext ctx = frame_of(cam, ev_setting(10000.0));
 	const double expected[] = {20000.0, 5000.0, 40000.0};

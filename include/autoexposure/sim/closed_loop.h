@@ -75,6 +75,12 @@ struct OracleSweep {
 	double max_us = 1.0e6;
 	int refine_steps = 16;
 	std::vector<double> gains_db{0.0};
+	/**
+	 * Each setting's metric is the mean over this many frames from the
+	 * sweep's frame on (as many sensor-noise draws of a still scene), so
+	 * that the best is not a lucky draw (mean_metric()).
+	 */
+	int noise_frames = 1;
 };
 
 struct Oracle {
@@ -87,11 +93,21 @@ double controller_metric(Algorithm algorithm, const ExposureLimits &limits,
 			 const ImageView &image, const ExposureSettings &taken_with);
 
 /**
+ * The mean of controller_metric() over frames @p first_frame ..
+ * @p first_frame + @p frames − 1, all taken with @p settings: on a still
+ * scene, the metric a setting gets on average over the sensor's noise.
+ */
+double mean_metric(SimulatedCamera &camera, Algorithm algorithm, const ExposureLimits &limits,
+		   const ExposureSettings &settings, std::uint64_t first_frame, int frames);
+
+/**
  * The setting of frame @p frame (rendered with the same noise at every
  * setting) whose metric, as a fresh controller of @p algorithm reports it,
  * best meets the metric's goal. Settings carry focus 0.5. A scene of real
  * captures (an exposure stack in nearest mode) is searched over exactly the
  * settings it has images of, not by the sweep.
+ * With OracleSweep::noise_frames > 1 each setting is scored by
+ * mean_metric() from @p frame on.
  * With @p probes, every setting tried and its metric, in the order tried
  * (the metric-against-exposure curve of a report).
  */
