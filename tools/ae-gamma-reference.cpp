@@ -4,8 +4,10 @@
  * fused γ sweep) side by side with a straightforward full-resolution OpenCV
  * reference of the same formula, on the procedural room and the shared HDR
  * scenes rendered at 1280×800 (under-, well- and over-exposed). Prints both
- * γ̂ per frame and the time of each path; exits 1 when any γ̂ differs by
- * more than 0.02 (issue 3 asks for ±0.02), 2 on bad usage.
+ * γ̂ per frame and the time of each path, and the range of the reference's
+ * own γ̂ over kNoiseDraws sensor-noise draws of the same frame (how far it
+ * is repeatable at all); exits 1 when any γ̂ differs by more than 0.02
+ * (issue 3 asks for ±0.02), 2 on bad usage.
  *
  *   ae-gamma-reference [SHARED_DATA_DIR]
  */
@@ -79,6 +81,9 @@ const SceneCase kScenes[] = {
 	{"studio", "hdr/polyhaven/studio.exr"},
 };
 
+/* Noise draws of each frame the reference's γ̂ is repeated on. */
+constexpr int kNoiseDraws = 5;
+
 } /* namespace */
 
 int main(int argc, char **argv)
@@ -90,7 +95,9 @@ int main(int argc, char **argv)
 	const char *data = argc == 2 ? argv[1] : std::getenv("AE_SHARED_DATA");
 	const GradientInformationParams p;
 	const std::vector<double> &gammas = GammaController::anchors();
-	double fast_s = 0.0, ref_s = 0.0, worst = 0.0, worst_sampled = 0.0;
+	double fast_s = 0.0, fast_full_s = 0.0, ref_s = 0.0, worst = 0.0, worst_sampled = 0.0,
+	       worst_draws = 0.0, worst_full = 0.0;
+	int beyond_limit = 0;
 	int compared = 0;
 	for (const SceneCase &sc : kScenes) {
 		std::string spec = "builtin:default";
@@ -126,6 +133,14 @@ int main(int argc, char **argv)
 				gammas, gradient_information_gamma(w.luma, gammas, p));
 			fast_s += seconds_since(t0);
 
+			/* The same fast path on the whole 1280×800 image (working-width 0). */
+			t0 = std::chrono::steady_clock::now();
+			WorkingImage whole;
+			make_working_image(view, 0, &whole);
+			const double fast_full = GammaController::best_gamma(
+				gammas, gradient_information_gamma(whole.luma, gammas, p));
+			fast_full_s += seconds_since(t0);
+
 			t0 = std::chrono::steady_clock::now();
 			cv::Mat full(800, 1280, CV_8U, pixels.data()), full01;
 			full.convertTo(full01, CV_32F, 1.0 / 255.0);
@@ -140,8 +155,30 @@ int main(int argc, char **argv)
 				sampled_m.push_back(reference_metric(full01, g, p, 4));
 			const double sampled = GammaController::best_gamma(gammas, sampled_m);
 
-			std::printf("%-16s %6.0f µs  γ̂ fast %.3f  reference %.3f  sampled 1/16 %.3f\n",
-				    sc.name, exposure_us, fast, reference, sampled);
+			/* The same frame with other sensor noise (frame indices 1 ..). */
+			double lo = reference, hi = reference;
+			for (int k = 1; k < kNoiseDraws; k++) {
+				sim::FrameRequest other = req;
+				other.index = static_cast<std::uint64_t>(k);
+				std::vector<std::uint8_t> again(pixels.size());
+				renderer.render(other, again.data(), 1280);
+				cv::Mat again01;
+				cv::Mat(800, 1280, CV_8U, again.data()).convertTo(again01, CV_32F, 1.0 / 255.0);
+				std::vector<double> mk;
+				for (double g : gammas)
+					mk.push_back(reference_metric(again01, g, p));
+				const double gk = GammaController::best_gamma(gammas, mk);
+				lo = std::min(lo, gk);
+				hi = std::max(hi, gk);
+			}
+
+			std::printf("%-16s %6.0f µs  γ̂ fast %.3f  fast at full size %.3f  reference %.3f"
+				    "  sampled 1/16 %.3f  reference over %d noise draws %.3f–%.3f\n",
+				    sc.name, exposure_us, fast, fast_full, reference, sampled, kNoiseDraws,
+				    lo, hi);
+			worst_full = std::max(worst_full, std::fabs(fast_full - reference));
+			worst_draws = std::max(worst_draws, hi - lo);
+			beyond_limit += hi - lo > 0.02 ? 1 : 0;
 			worst = std::max(worst, std::fabs(fast - reference));
 			worst_sampled = std::max(worst_sampled, std::fabs(sampled - reference));
 			compared++;
@@ -149,7 +186,13 @@ int main(int argc, char **argv)
 	}
 	std::printf("per frame: fast %.3f ms, reference %.3f ms, ratio %.3f (side by side, %d frames)\n",
 		    1e3 * fast_s / compared, 1e3 * ref_s / compared, fast_s / ref_s, compared);
+	std::printf("fast path at full size: %.3f ms per frame, ratio to the reference %.3f\n",
+		    1e3 * fast_full_s / compared, fast_full_s / ref_s);
 	std::printf("largest |γ̂ fast − γ̂ reference|: %.3f (limit 0.02)\n", worst);
+	std::printf("largest |γ̂ fast at full size − γ̂ reference|: %.4f\n", worst_full);
 	std::printf("largest |γ̂ sampled 1/16 − γ̂ reference|: %.3f\n", worst_sampled);
+	std::printf("largest range of the reference's own γ̂ over %d noise draws: %.3f "
+		    "(over 0.02 on %d of %d frames)\n",
+		    kNoiseDraws, worst_draws, beyond_limit, compared);
 	return worst <= 0.02 ? 0 : 1;
 }
