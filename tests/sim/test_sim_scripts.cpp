@@ -1,13 +1,15 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
-/* Illumination and motion scripts: syntax, errors and values. */
+/* Illumination, motion, object and target scripts: syntax, errors and values. */
 #include <cmath>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "autoexposure/sim/box_script.h"
 #include "autoexposure/sim/illumination_script.h"
 #include "autoexposure/sim/motion_path.h"
 #include "autoexposure/sim/spec_parser.h"
+#include "autoexposure/sim/target_script.h"
 
 using namespace autoexposure::sim;
 
@@ -190,4 +192,52 @@ TEST(MotionPath, PanBouncesBetweenTheEdges)
 	for (int f = 0; f < 12; f++)
 		EXPECT_EQ(m.crop_x(f, 100), expected[f]) << "frame " << f;
 	EXPECT_EQ(m.crop_x(5, 0), 0) << "no room to move";
+}
+
+/* The words hdrsimsrc's motion, object and target properties refuse a script
+ * with: one pair of input and message per kind of mistake, including which
+ * mistake wins when a script has two. */
+TEST(OneTermScripts, ErrorsAreWordForWord)
+{
+	const struct {
+		const char *kind;
+		const char *text;
+		const char *error;
+	} cases[] = {
+		{ "motion", "zoom", "unknown motion \"zoom\" (none, pan)" },
+		{ "motion", "none;pan", "motion takes exactly one term: none or pan,speed=…" },
+		{ "motion", "none,speed=3", "none: unknown field \"speed\"" },
+		{ "motion", "pan,velocity=2", "pan: unknown field \"velocity\"" },
+		{ "motion", "pan,every=2.5", "pan every= must be a whole number of frames" },
+		{ "motion", "pan,deg=5", "pan deg= needs every= and replaces speed=" },
+		{ "object", "", "object takes exactly one term: none or box,…" },
+		{ "object", "ball", "unknown object \"ball\" (none, box)" },
+		{ "object", "box,x=2,colour=red", "box: x=2 is outside [0, 1]" },
+		{ "object", "box,colour=red", "box: unknown field \"colour\"" },
+		{ "object", "box,white=0.1,black=0.2,colour=red",
+		  "box white reflectance must exceed black" },
+		{ "target", "tag;tag", "target takes exactly one term: none or tag,…" },
+		{ "target", "qr", "unknown target \"qr\" (none, tag)" },
+		{ "target", "tag,family=qr",
+		  "tag: family=qr is not one of tag36h11|tag25h9|tag16h5|tagStandard41h12" },
+		{ "target", "tag,id=1.5,colour=red", "target id must be a whole number" },
+		{ "target", "tag,white=0.1,black=0.2", "target white reflectance must exceed black" },
+		{ "target", "none,id=3", "none: unknown field \"id\"" },
+	};
+	for (const auto &c : cases) {
+		std::string error;
+		bool ok = true;
+		if (std::string(c.kind) == "motion") {
+			MotionPath m;
+			ok = MotionPath::parse(c.text, &m, &error);
+		} else if (std::string(c.kind) == "object") {
+			BoxScript b;
+			ok = BoxScript::parse(c.text, &b, &error);
+		} else {
+			TargetScript t;
+			ok = TargetScript::parse(c.text, &t, &error);
+		}
+		EXPECT_FALSE(ok) << c.kind << " \"" << c.text << "\"";
+		EXPECT_EQ(error, c.error) << c.kind << " \"" << c.text << "\"";
+	}
 }
