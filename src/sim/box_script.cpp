@@ -26,35 +26,29 @@ void add_square(double cx, double cy, double half, LineSegments *out)
 
 bool BoxScript::parse(const std::string &text, BoxScript *script, std::string *error)
 {
-	SpecTerm spec;
-	if (!parse_single_spec(text, "object", "none or box,…", &spec, error))
-		return false;
-	SpecFieldReader r(spec);
 	BoxScript b;
-	if (spec.name == "box") {
+	auto read_box = [&b](const SpecTerm &, SpecFieldReader &r, std::string *err) {
 		b.active_ = true;
-		const bool ok = r.number("x", &b.x_, 0.0, 1.0, false, error) &&
-				r.number("y", &b.y_, 0.0, 1.0, false, error) &&
-				r.number("size", &b.size_m_, 1e-3, 100.0, false, error) &&
-				r.number("from", &b.from_m_, 0.05, 1e4, false, error) &&
-				r.number("to", &b.to_m_, 0.05, 1e4, false, error) &&
-				r.number("start", &b.start_, 0.0, kMaxFrame, false, error) &&
-				r.number("frames", &b.frames_, 1.0, kMaxFrame, false, error) &&
-				r.number("irradiance", &b.irradiance_, 0.0, 1e6, false, error) &&
-				r.number("lamp", &b.lamp_, 0.0, 1e6, false, error) &&
-				r.number("white", &b.white_, 0.0, 1.0, false, error) &&
-				r.number("black", &b.black_, 0.0, 1.0, false, error);
+		const bool ok = r.number("x", &b.x_, 0.0, 1.0, false, err) &&
+				r.number("y", &b.y_, 0.0, 1.0, false, err) &&
+				r.number("size", &b.size_m_, 1e-3, 100.0, false, err) &&
+				r.number("from", &b.from_m_, 0.05, 1e4, false, err) &&
+				r.number("to", &b.to_m_, 0.05, 1e4, false, err) &&
+				r.number("start", &b.start_, 0.0, kMaxFrame, false, err) &&
+				r.number("frames", &b.frames_, 1.0, kMaxFrame, false, err) &&
+				r.number("irradiance", &b.irradiance_, 0.0, 1e6, false, err) &&
+				r.number("lamp", &b.lamp_, 0.0, 1e6, false, err) &&
+				r.number("white", &b.white_, 0.0, 1.0, false, err) &&
+				r.number("black", &b.black_, 0.0, 1.0, false, err);
 		if (!ok)
 			return false;
 		if (!(b.white_ > b.black_)) {
-			*error = "box white reflectance must exceed black";
+			*err = "box white reflectance must exceed black";
 			return false;
 		}
-	} else if (spec.name != "none") {
-		*error = "unknown object \"" + spec.name + "\" (none, box)";
-		return false;
-	}
-	if (!r.all_used(error))
+		return true;
+	};
+	if (!parse_none_or_term(text, "object", "box", "none or box,…", read_box, error))
 		return false;
 	*script = b;
 	return true;

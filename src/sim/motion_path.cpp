@@ -12,36 +12,29 @@ namespace autoexposure::sim {
 
 bool MotionPath::parse(const std::string &text, MotionPath *path, std::string *error)
 {
-	SpecTerm spec;
-	if (!parse_single_spec(text, "motion", "none or pan,speed=…", &spec, error))
-		return false;
-	SpecFieldReader r(spec);
 	MotionPath parsed;
-	if (spec.name == "pan") {
+	auto read_pan = [&parsed](const SpecTerm &spec, SpecFieldReader &r, std::string *err) {
 		parsed.speed_px_ = 2.0;
 		parsed.overscan_ = 1.5;
-		if (!r.number("speed", &parsed.speed_px_, 0.0, 1e4, false, error) ||
-		    !r.number("width", &parsed.overscan_, 1.0, 8.0, false, error) ||
-		    !r.number("every", &parsed.every_, 1.0, 1e6, false, error) ||
-		    !r.number("deg", &parsed.step_deg_, 0.0, 80.0, false, error))
+		if (!r.number("speed", &parsed.speed_px_, 0.0, 1e4, false, err) ||
+		    !r.number("width", &parsed.overscan_, 1.0, 8.0, false, err) ||
+		    !r.number("every", &parsed.every_, 1.0, 1e6, false, err) ||
+		    !r.number("deg", &parsed.step_deg_, 0.0, 80.0, false, err))
 			return false;
 		if (parsed.every_ != std::floor(parsed.every_)) {
-			*error = "pan every= must be a whole number of frames";
+			*err = "pan every= must be a whole number of frames";
 			return false;
 		}
 		const bool has_speed = std::any_of(spec.fields.begin(), spec.fields.end(),
 						   [](const auto &f) { return f.first == "speed"; });
 		if (parsed.step_deg_ > 0.0 && (parsed.every_ == 0.0 || has_speed)) {
-			*error = "pan deg= needs every= and replaces speed=";
+			*err = "pan deg= needs every= and replaces speed=";
 			return false;
 		}
-	} else if (spec.name != "none") {
-		*error = "unknown motion \"" + spec.name + "\" (none, pan)";
+		return true;
+	};
+	if (!parse_none_or_term(text, "motion", "pan", "none or pan,speed=…", read_pan, error))
 		return false;
-	}
-	if (!r.all_used(error))
-		return false;
-
 	*path = parsed;
 	return true;
 }

@@ -183,4 +183,23 @@ bool parse_single_spec(const std::string &text, const char *what, const char *us
 	return true;
 }
 
+bool parse_none_or_term(
+	const std::string &text, const char *what, const char *kind, const char *usage,
+	const std::function<bool(const SpecTerm &, SpecFieldReader &, std::string *)> &read_fields,
+	std::string *error)
+{
+	SpecTerm spec;
+	if (!parse_single_spec(text, what, usage, &spec, error))
+		return false;
+	SpecFieldReader r(spec);
+	if (spec.name == kind) {
+		if (!read_fields(spec, r, error))
+			return false;
+	} else if (spec.name != "none") {
+		*error = std::string("unknown ") + what + " \"" + spec.name + "\" (none, " + kind + ")";
+		return false;
+	}
+	return r.all_used(error);
+}
+
 } /* namespace autoexposure::sim */

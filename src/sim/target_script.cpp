@@ -18,44 +18,38 @@ constexpr double kMaxFrame = 1e9;
 
 bool TargetScript::parse(const std::string &text, TargetScript *script, std::string *error)
 {
-	SpecTerm spec;
-	if (!parse_single_spec(text, "target", "none or tag,…", &spec, error))
-		return false;
-	SpecFieldReader r(spec);
 	TargetScript t;
-	if (spec.name == "tag") {
+	auto read_tag = [&t](const SpecTerm &, SpecFieldReader &r, std::string *err) {
 		t.active_ = true;
 		double id = 0.0;
 		const bool ok =
 			r.word("family", &t.family_,
-			       {"tag36h11", "tag25h9", "tag16h5", "tagStandard41h12"}, error) &&
-			r.number("id", &id, 0.0, 1e6, false, error) &&
-			r.number("x", &t.x_, 0.0, 1.0, false, error) &&
-			r.number("y", &t.y_, 0.0, 1.0, false, error) &&
-			r.number("size", &t.size_, 1e-3, 4.0, false, error) &&
-			r.number("from", &t.from_, 1e-3, 4.0, false, error) &&
-			r.number("start", &t.start_, 0.0, kMaxFrame, false, error) &&
-			r.number("frames", &t.frames_, 1.0, kMaxFrame, false, error) &&
-			r.number("angle", &t.angle_deg_, -360.0, 360.0, false, error) &&
-			r.number("irradiance", &t.irradiance_, 0.0, 1e6, false, error) &&
-			r.number("black", &t.black_, 0.0, 1.0, false, error) &&
-			r.number("white", &t.white_, 0.0, 1.0, false, error);
+			       {"tag36h11", "tag25h9", "tag16h5", "tagStandard41h12"}, err) &&
+			r.number("id", &id, 0.0, 1e6, false, err) &&
+			r.number("x", &t.x_, 0.0, 1.0, false, err) &&
+			r.number("y", &t.y_, 0.0, 1.0, false, err) &&
+			r.number("size", &t.size_, 1e-3, 4.0, false, err) &&
+			r.number("from", &t.from_, 1e-3, 4.0, false, err) &&
+			r.number("start", &t.start_, 0.0, kMaxFrame, false, err) &&
+			r.number("frames", &t.frames_, 1.0, kMaxFrame, false, err) &&
+			r.number("angle", &t.angle_deg_, -360.0, 360.0, false, err) &&
+			r.number("irradiance", &t.irradiance_, 0.0, 1e6, false, err) &&
+			r.number("black", &t.black_, 0.0, 1.0, false, err) &&
+			r.number("white", &t.white_, 0.0, 1.0, false, err);
 		if (!ok)
 			return false;
 		if (id != std::floor(id)) {
-			*error = "target id must be a whole number";
+			*err = "target id must be a whole number";
 			return false;
 		}
 		t.id_ = static_cast<int>(id);
 		if (!(t.white_ > t.black_)) {
-			*error = "target white reflectance must exceed black";
+			*err = "target white reflectance must exceed black";
 			return false;
 		}
-	} else if (spec.name != "none") {
-		*error = "unknown target \"" + spec.name + "\" (none, tag)";
-		return false;
-	}
-	if (!r.all_used(error))
+		return true;
+	};
+	if (!parse_none_or_term(text, "target", "tag", "none or tag,…", read_tag, error))
 		return false;
 	*script = t;
 	return true;

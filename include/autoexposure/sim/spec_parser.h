@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 #pragma once
 
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -60,5 +61,17 @@ private:
 	const SpecTerm &term_;
 	std::vector<bool> used_;
 };
+
+/**
+ * A script that is "none" or one term named @p kind (a motion "pan", a
+ * target "tag", an object "box"): parse_single_spec(), then @p read_fields
+ * when the term is @p kind, then SpecFieldReader::all_used(), so every
+ * script of this form refuses the same mistakes with the same words. Any
+ * other name: "unknown @p what "NAME" (none, @p kind)" in *error.
+ */
+bool parse_none_or_term(
+	const std::string &text, const char *what, const char *kind, const char *usage,
+	const std::function<bool(const SpecTerm &, SpecFieldReader &, std::string *)> &read_fields,
+	std::string *error);
 
 } /* namespace autoexposure::sim */
