@@ -41,6 +41,7 @@
 #include "autoexposure/metering.h"
 #include "gst/autoexposure/frame-settings-meta.h"
 #include "detection_store.h"
+#include "enum_type.h"
 #include "gst/autoexposure/detection-event.h"
 #include "image_view_from_buffer.h"
 #include "parameter_structure.h"
@@ -222,11 +223,7 @@ gst_autoexposure_algorithm_get_type (void)
     {GST_AUTOEXPOSURE_ALGORITHM_OFF, "Meter only, drive nothing", "off"},
     {0, NULL, NULL}
   };
-  if (g_once_init_enter (&type)) {
-    GType t = g_enum_register_static ("GstAutoexposureAlgorithm", values);
-    g_once_init_leave (&type, t);
-  }
-  return type;
+  return ae_enum_type_once (&type, "GstAutoexposureAlgorithm", values);
 }
 
 GType
@@ -239,11 +236,7 @@ gst_autoexposure_metering_get_type (void)
         "centre-weighted"},
     {0, NULL, NULL}
   };
-  if (g_once_init_enter (&type)) {
-    GType t = g_enum_register_static ("GstAutoexposureMetering", values);
-    g_once_init_leave (&type, t);
-  }
-  return type;
+  return ae_enum_type_once (&type, "GstAutoexposureMetering", values);
 }
 
 GType
@@ -257,11 +250,7 @@ gst_autoexposure_probe_frames_get_type (void)
     {GST_AUTOEXPOSURE_PROBE_FRAMES_DROP, "Drop probe frames", "drop"},
     {0, NULL, NULL}
   };
-  if (g_once_init_enter (&type)) {
-    GType t = g_enum_register_static ("GstAutoexposureProbeFrames", values);
-    g_once_init_leave (&type, t);
-  }
-  return type;
+  return ae_enum_type_once (&type, "GstAutoexposureProbeFrames", values);
 }
 
 GType
@@ -276,11 +265,7 @@ gst_autoexposure_autofocus_get_type (void)
         "algorithm", "contrast"},
     {0, NULL, NULL}
   };
-  if (g_once_init_enter (&type)) {
-    GType t = g_enum_register_static ("GstAutoexposureAutofocus", values);
-    g_once_init_leave (&type, t);
-  }
-  return type;
+  return ae_enum_type_once (&type, "GstAutoexposureAutofocus", values);
 }
 
 static ae::Algorithm

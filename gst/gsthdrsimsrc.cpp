@@ -70,6 +70,7 @@
 #include "autoexposure/sim/scene_source.h"
 #include "autoexposure/sim/sensor_model.h"
 #include "gst/autoexposure/frame-settings-meta.h"
+#include "enum_type.h"
 #include "settings_warnings.h"
 
 namespace sim = autoexposure::sim;
@@ -247,11 +248,7 @@ gst_hdr_sim_src_response_get_type (void)
     {0, NULL, NULL},
   };
 
-  if (g_once_init_enter (&type)) {
-    GType t = g_enum_register_static ("GstHdrSimSrcResponse", values);
-    g_once_init_leave (&type, t);
-  }
-  return type;
+  return ae_enum_type_once (&type, "GstHdrSimSrcResponse", values);
 }
 
 GType
@@ -267,11 +264,7 @@ gst_hdr_sim_src_stack_mode_get_type (void)
     {0, NULL, NULL},
   };
 
-  if (g_once_init_enter (&type)) {
-    GType t = g_enum_register_static ("GstHdrSimSrcStackMode", values);
-    g_once_init_leave (&type, t);
-  }
-  return type;
+  return ae_enum_type_once (&type, "GstHdrSimSrcStackMode", values);
 }
 
 static sim::ResponseCurve

@@ -30,7 +30,7 @@ endif
 parameter_structure_src = files('parameter_structure.cpp')
 plugin_sources = files('plugin.cpp', 'gstautoexposure.cpp', 'source_actuator.cpp',
   'detection_store.cpp', 'image_view_from_buffer.cpp', 'gsthdrsimsrc.cpp',
-  'settings_warnings.cpp')
+  'settings_warnings.cpp', 'enum_type.cpp')
 plugin_sources += parameter_structure_src
 if apriltag_dep.found()
   plugin_sources += files('gstapriltag.cpp')
