@@ -223,22 +223,6 @@ decode_table_bytes (const apriltag_family_t * tf, int bits)
   return 3 * capacity * DECODE_TABLE_ENTRY_BYTES;
 }
 
-/* gst-launch sets properties before the element has a bus: the warning is
- * then kept and posted when the element starts (gst/settings_warnings.h). */
-static void
-warn_rejected (GstApriltag * self, const char *property, const std::string & why)
-{
-  GST_WARNING_OBJECT (self, "%s rejected, old value kept: %s", property, why.c_str ());
-  self->config->settings_warnings.warn (GST_ELEMENT (self), GST_LIBRARY_ERROR,
-      GST_LIBRARY_ERROR_SETTINGS, rejected_property_text (property, why));
-}
-
-static void
-post_deferred_warnings (GstApriltag * self)
-{
-  self->config->settings_warnings.post_pending (GST_ELEMENT (self));
-}
-
 static void
 gst_apriltag_set_property (GObject * object, guint prop_id, const GValue * value,
     GParamSpec * pspec)
@@ -319,8 +303,10 @@ gst_apriltag_set_property (GObject * object, guint prop_id, const GValue * value
   }
   GST_OBJECT_UNLOCK (self);
 
+  /* gst-launch sets properties before the element has a bus: the warning is
+   * then kept and posted when the element starts (gst/settings_warnings.h). */
   if (rejected)
-    warn_rejected (self, rejected, why);
+    c->settings_warnings.warn_rejected (GST_ELEMENT (self), GST_CAT_DEFAULT, rejected, why);
   if (notify)
     g_object_notify_by_pspec (object, pspec);
 }
@@ -445,7 +431,7 @@ gst_apriltag_start (GstBaseTransform * trans)
   GstApriltag *self = GST_APRILTAG (trans);
   destroy_detector (self->stream);
   *self->stream = AtStream ();
-  post_deferred_warnings (self);
+  self->config->settings_warnings.post_pending (GST_ELEMENT (self));
   /* Built now (0.2–1 s) rather than on the first frame of a live stream. */
   GST_OBJECT_LOCK (self);
   const GstApriltagFamily family = self->config->family;

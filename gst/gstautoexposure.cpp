@@ -312,22 +312,6 @@ parameters_fit (GstAutoexposureAlgorithm algorithm, GstAutoexposureAutofocus aut
   return c->parameters ().set (list, error);
 }
 
-/* gst-launch sets properties before the element has a bus: the warning is
- * then kept and posted when the element starts (gst/settings_warnings.h). */
-static void
-warn_rejected (GstAutoexposure * self, const char *property, const std::string & why)
-{
-  GST_WARNING_OBJECT (self, "%s rejected, old value kept: %s", property, why.c_str ());
-  self->config->settings_warnings.warn (GST_ELEMENT (self), GST_LIBRARY_ERROR,
-      GST_LIBRARY_ERROR_SETTINGS, rejected_property_text (property, why));
-}
-
-static void
-post_deferred_warnings (GstAutoexposure * self)
-{
-  self->config->settings_warnings.post_pending (GST_ELEMENT (self));
-}
-
 static void
 gst_autoexposure_set_property (GObject * object, guint prop_id, const GValue * value,
     GParamSpec * pspec)
@@ -509,8 +493,10 @@ gst_autoexposure_set_property (GObject * object, guint prop_id, const GValue * v
     c->generation++;
   GST_OBJECT_UNLOCK (self);
 
+  /* gst-launch sets properties before the element has a bus: the warning is
+   * then kept and posted when the element starts (gst/settings_warnings.h). */
   if (rejected)
-    warn_rejected (self, rejected, why);
+    c->settings_warnings.warn_rejected (GST_ELEMENT (self), GST_CAT_DEFAULT, rejected, why);
   if (notify)
     g_object_notify_by_pspec (object, pspec);
 }
@@ -791,7 +777,7 @@ gst_autoexposure_start (GstBaseTransform * trans)
   reset_stream (st);
   self->detections->clear ();
   st->history.reset (commanded);
-  post_deferred_warnings (self);
+  self->config->settings_warnings.post_pending (GST_ELEMENT (self));
   return TRUE;
 }
 

@@ -23,6 +23,16 @@ SettingsWarnings::warn (GstElement * element, GQuark domain, gint code, const st
 }
 
 void
+SettingsWarnings::warn_rejected (GstElement * element, GstDebugCategory * category,
+    const char *property, const std::string & why)
+{
+  GST_CAT_WARNING_OBJECT (category, element, "%s rejected, old value kept: %s", property,
+      why.c_str ());
+  warn (element, GST_LIBRARY_ERROR, GST_LIBRARY_ERROR_SETTINGS,
+      rejected_property_text (property, why));
+}
+
+void
 SettingsWarnings::post_pending (GstElement * element)
 {
   std::vector<Pending> pending;

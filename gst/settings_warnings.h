@@ -19,6 +19,10 @@ public:
   /* Posts @text as a GST_MESSAGE_WARNING of @domain / @code now when
    * @element has a bus, else keeps it for post_pending(). */
   void warn (GstElement * element, GQuark domain, gint code, const std::string & text);
+  /* warn() of rejected_property_text() as a GST_LIBRARY_ERROR_SETTINGS, also
+   * logged in @category: how the elements refuse a property value. */
+  void warn_rejected (GstElement * element, GstDebugCategory * category,
+      const char *property, const std::string & why);
   /* Posts the kept warnings, in the order they came. */
   void post_pending (GstElement * element);
 
