@@ -53,6 +53,7 @@
 
 #include "gst/autoexposure/detection-event.h"
 #include "settings_warnings.h"
+#include "store_changed.h"
 
 GST_DEBUG_CATEGORY (gst_apriltag_debug);
 #define GST_CAT_DEFAULT gst_apriltag_debug
@@ -235,12 +236,9 @@ gst_apriltag_set_property (GObject * object, guint prop_id, const GValue * value
 
   GST_OBJECT_LOCK (self);
   switch (prop_id) {
-    case PROP_FAMILY:{
-      auto f = (GstApriltagFamily) g_value_get_enum (value);
-      notify = f != c->family;
-      c->family = f;
+    case PROP_FAMILY:
+      notify = store_changed (&c->family, (GstApriltagFamily) g_value_get_enum (value));
       break;
-    }
     case PROP_DECIMATE:{
       const double d = g_value_get_double (value);
       if (!decimate_supported (d)) {
@@ -250,53 +248,31 @@ gst_apriltag_set_property (GObject * object, guint prop_id, const GValue * value
         why = text;
         g_free (text);
       } else {
-        notify = d != c->decimate;
-        c->decimate = d;
+        notify = store_changed (&c->decimate, d);
       }
       break;
     }
-    case PROP_BLUR:{
-      const double b = g_value_get_double (value);
-      notify = b != c->blur;
-      c->blur = b;
+    case PROP_BLUR:
+      notify = store_changed (&c->blur, g_value_get_double (value));
       break;
-    }
-    case PROP_THREADS:{
-      const int n = g_value_get_int (value);
-      notify = n != c->threads;
-      c->threads = n;
+    case PROP_THREADS:
+      notify = store_changed (&c->threads, g_value_get_int (value));
       break;
-    }
-    case PROP_REFINE_EDGES:{
-      const gboolean b = g_value_get_boolean (value);
-      notify = b != c->refine_edges;
-      c->refine_edges = b;
+    case PROP_REFINE_EDGES:
+      notify = store_changed (&c->refine_edges, g_value_get_boolean (value));
       break;
-    }
-    case PROP_MAX_HAMMING:{
-      const int n = g_value_get_int (value);
-      notify = n != c->max_hamming;
-      c->max_hamming = n;
+    case PROP_MAX_HAMMING:
+      notify = store_changed (&c->max_hamming, g_value_get_int (value));
       break;
-    }
-    case PROP_MIN_MARGIN:{
-      const double m = g_value_get_double (value);
-      notify = m != c->min_margin;
-      c->min_margin = m;
+    case PROP_MIN_MARGIN:
+      notify = store_changed (&c->min_margin, g_value_get_double (value));
       break;
-    }
-    case PROP_DRAW:{
-      const gboolean b = g_value_get_boolean (value);
-      notify = b != c->draw;
-      c->draw = b;
+    case PROP_DRAW:
+      notify = store_changed (&c->draw, g_value_get_boolean (value));
       break;
-    }
-    case PROP_SEND_DETECTIONS:{
-      const gboolean b = g_value_get_boolean (value);
-      notify = b != c->send_detections;
-      c->send_detections = b;
+    case PROP_SEND_DETECTIONS:
+      notify = store_changed (&c->send_detections, g_value_get_boolean (value));
       break;
-    }
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;

@@ -72,6 +72,7 @@
 #include "gst/autoexposure/frame-settings-meta.h"
 #include "enum_type.h"
 #include "settings_warnings.h"
+#include "store_changed.h"
 
 namespace sim = autoexposure::sim;
 
@@ -288,16 +289,15 @@ frames_to_time (const GstVideoInfo * info, guint64 n)
       GST_VIDEO_INFO_FPS_N (info));
 }
 
-/* Stores a double property; TRUE when it changed (the caller notifies). */
-static gboolean
-set_double_locked (GstHdrSimSrc * self, gdouble * field, const GValue * value)
+/* Stores a property under the object lock; TRUE when it changed (the caller
+ * notifies). */
+template < typename T > static gboolean
+set_locked (GstHdrSimSrc * self, T * field, T v)
 {
-  gdouble v = g_value_get_double (value);
   gboolean changed;
 
   GST_OBJECT_LOCK (self);
-  changed = *field != v;
-  *field = v;
+  changed = store_changed (field, v);
   GST_OBJECT_UNLOCK (self);
   return changed;
 }
@@ -398,19 +398,16 @@ gst_hdr_sim_src_set_property (GObject * object, guint prop_id,
       GST_OBJECT_UNLOCK (self);
       break;
     case PROP_EXPOSURE:
-      changed = set_double_locked (self, &self->exposure_us, value);
+      changed = set_locked (self, &self->exposure_us, g_value_get_double (value));
       break;
     case PROP_GAIN:
-      changed = set_double_locked (self, &self->gain_db, value);
+      changed = set_locked (self, &self->gain_db, g_value_get_double (value));
       break;
     case PROP_FOCUS:
-      changed = set_double_locked (self, &self->focus, value);
+      changed = set_locked (self, &self->focus, g_value_get_double (value));
       break;
     case PROP_CONTROL_DELAY:
-      GST_OBJECT_LOCK (self);
-      changed = self->control_delay != g_value_get_uint (value);
-      self->control_delay = g_value_get_uint (value);
-      GST_OBJECT_UNLOCK (self);
+      changed = set_locked (self, &self->control_delay, g_value_get_uint (value));
       break;
     case PROP_ILLUMINATION:
       changed = set_script (self, value, "illumination script",
@@ -439,34 +436,21 @@ gst_hdr_sim_src_set_property (GObject * object, guint prop_id,
       changed = gst_hdr_sim_src_set_case (self, g_value_get_string (value));
       break;
     case PROP_GROUND_TRUTH_LINES:
-      GST_OBJECT_LOCK (self);
-      changed = self->ground_truth_lines != g_value_get_boolean (value);
-      self->ground_truth_lines = g_value_get_boolean (value);
-      GST_OBJECT_UNLOCK (self);
+      changed = set_locked (self, &self->ground_truth_lines, g_value_get_boolean (value));
       break;
     case PROP_SEED:
-      GST_OBJECT_LOCK (self);
-      changed = self->seed != g_value_get_uint (value);
-      self->seed = g_value_get_uint (value);
-      GST_OBJECT_UNLOCK (self);
+      changed = set_locked (self, &self->seed, g_value_get_uint (value));
       break;
     case PROP_BIT_DEPTH:
-      GST_OBJECT_LOCK (self);
-      changed = self->bit_depth != g_value_get_int (value);
-      self->bit_depth = g_value_get_int (value);
-      GST_OBJECT_UNLOCK (self);
+      changed = set_locked (self, &self->bit_depth, g_value_get_int (value));
       break;
     case PROP_RESPONSE:
-      GST_OBJECT_LOCK (self);
-      changed = self->response != g_value_get_enum (value);
-      self->response = (GstHdrSimSrcResponse) g_value_get_enum (value);
-      GST_OBJECT_UNLOCK (self);
+      changed = set_locked (self, &self->response,
+          (GstHdrSimSrcResponse) g_value_get_enum (value));
       break;
     case PROP_STACK_MODE:
-      GST_OBJECT_LOCK (self);
-      changed = self->stack_mode != g_value_get_enum (value);
-      self->stack_mode = (GstHdrSimSrcStackMode) g_value_get_enum (value);
-      GST_OBJECT_UNLOCK (self);
+      changed = set_locked (self, &self->stack_mode,
+          (GstHdrSimSrcStackMode) g_value_get_enum (value));
       break;
     case PROP_CRF_FILE:
       GST_OBJECT_LOCK (self);
@@ -476,13 +460,13 @@ gst_hdr_sim_src_set_property (GObject * object, guint prop_id,
       GST_OBJECT_UNLOCK (self);
       break;
     case PROP_FULL_WELL:
-      changed = set_double_locked (self, &self->full_well_e, value);
+      changed = set_locked (self, &self->full_well_e, g_value_get_double (value));
       break;
     case PROP_READ_NOISE:
-      changed = set_double_locked (self, &self->read_noise_e, value);
+      changed = set_locked (self, &self->read_noise_e, g_value_get_double (value));
       break;
     case PROP_RADIANCE_SCALE:
-      changed = set_double_locked (self, &self->radiance_scale, value);
+      changed = set_locked (self, &self->radiance_scale, g_value_get_double (value));
       break;
     case PROP_IS_LIVE:
       changed = gst_base_src_is_live (GST_BASE_SRC (self)) !=
