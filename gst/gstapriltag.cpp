@@ -53,6 +53,7 @@
 
 #include "gst/autoexposure/detection-event.h"
 #include "settings_warnings.h"
+#include "store_changed.h"
 
 GST_DEBUG_CATEGORY (gst_apriltag_debug);
 #define GST_CAT_DEFAULT gst_apriltag_debug
@@ -223,22 +224,6 @@ decode_table_bytes (const apriltag_family_t * tf, int bits)
   return 3 * capacity * DECODE_TABLE_ENTRY_BYTES;
 }
 
-/* gst-launch sets properties before the element has a bus: the warning is
- * then kept and posted when the element starts (gst/settings_warnings.h). */
-static void
-warn_rejected (GstApriltag * self, const char *property, const std::string & why)
-{
-  GST_WARNING_OBJECT (self, "%s rejected, old value kept: %s", property, why.c_str ());
-  self->config->settings_warnings.warn (GST_ELEMENT (self), GST_LIBRARY_ERROR,
-      GST_LIBRARY_ERROR_SETTINGS, rejected_property_text (property, why));
-}
-
-static void
-post_deferred_warnings (GstApriltag * self)
-{
-  self->config->settings_warnings.post_pending (GST_ELEMENT (self));
-}
-
 static void
 gst_apriltag_set_property (GObject * object, guint prop_id, const GValue * value,
     GParamSpec * pspec)
@@ -251,12 +236,9 @@ gst_apriltag_set_property (GObject * object, guint prop_id, const GValue * value
 
   GST_OBJECT_LOCK (self);
   switch (prop_id) {
-    case PROP_FAMILY:{
-      auto f = (GstApriltagFamily) g_value_get_enum (value);
-      notify = f != c->family;
-      c->family = f;
+    case PROP_FAMILY:
+      notify = store_changed (&c->family, (GstApriltagFamily) g_value_get_enum (value));
       break;
-    }
     case PROP_DECIMATE:{
       const double d = g_value_get_double (value);
       if (!decimate_supported (d)) {
@@ -266,61 +248,41 @@ gst_apriltag_set_property (GObject * object, guint prop_id, const GValue * value
         why = text;
         g_free (text);
       } else {
-        notify = d != c->decimate;
-        c->decimate = d;
+        notify = store_changed (&c->decimate, d);
       }
       break;
     }
-    case PROP_BLUR:{
-      const double b = g_value_get_double (value);
-      notify = b != c->blur;
-      c->blur = b;
+    case PROP_BLUR:
+      notify = store_changed (&c->blur, g_value_get_double (value));
       break;
-    }
-    case PROP_THREADS:{
-      const int n = g_value_get_int (value);
-      notify = n != c->threads;
-      c->threads = n;
+    case PROP_THREADS:
+      notify = store_changed (&c->threads, g_value_get_int (value));
       break;
-    }
-    case PROP_REFINE_EDGES:{
-      const gboolean b = g_value_get_boolean (value);
-      notify = b != c->refine_edges;
-      c->refine_edges = b;
+    case PROP_REFINE_EDGES:
+      notify = store_changed (&c->refine_edges, g_value_get_boolean (value));
       break;
-    }
-    case PROP_MAX_HAMMING:{
-      const int n = g_value_get_int (value);
-      notify = n != c->max_hamming;
-      c->max_hamming = n;
+    case PROP_MAX_HAMMING:
+      notify = store_changed (&c->max_hamming, g_value_get_int (value));
       break;
-    }
-    case PROP_MIN_MARGIN:{
-      const double m = g_value_get_double (value);
-      notify = m != c->min_margin;
-      c->min_margin = m;
+    case PROP_MIN_MARGIN:
+      notify = store_changed (&c->min_margin, g_value_get_double (value));
       break;
-    }
-    case PROP_DRAW:{
-      const gboolean b = g_value_get_boolean (value);
-      notify = b != c->draw;
-      c->draw = b;
+    case PROP_DRAW:
+      notify = store_changed (&c->draw, g_value_get_boolean (value));
       break;
-    }
-    case PROP_SEND_DETECTIONS:{
-      const gboolean b = g_value_get_boolean (value);
-      notify = b != c->send_detections;
-      c->send_detections = b;
+    case PROP_SEND_DETECTIONS:
+      notify = store_changed (&c->send_detections, g_value_get_boolean (value));
       break;
-    }
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
   }
   GST_OBJECT_UNLOCK (self);
 
+  /* gst-launch sets properties before the element has a bus: the warning is
+   * then kept and posted when the element starts (gst/settings_warnings.h). */
   if (rejected)
-    warn_rejected (self, rejected, why);
+    c->settings_warnings.warn_rejected (GST_ELEMENT (self), GST_CAT_DEFAULT, rejected, why);
   if (notify)
     g_object_notify_by_pspec (object, pspec);
 }
@@ -445,7 +407,7 @@ gst_apriltag_start (GstBaseTransform * trans)
   GstApriltag *self = GST_APRILTAG (trans);
   destroy_detector (self->stream);
   *self->stream = AtStream ();
-  post_deferred_warnings (self);
+  self->config->settings_warnings.post_pending (GST_ELEMENT (self));
   /* Built now (0.2–1 s) rather than on the first frame of a live stream. */
   GST_OBJECT_LOCK (self);
   const GstApriltagFamily family = self->config->family;

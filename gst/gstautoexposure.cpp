@@ -41,6 +41,7 @@
 #include "autoexposure/metering.h"
 #include "gst/autoexposure/frame-settings-meta.h"
 #include "detection_store.h"
+#include "enum_type.h"
 #include "gst/autoexposure/detection-event.h"
 #include "image_view_from_buffer.h"
 #include "parameter_structure.h"
@@ -222,11 +223,7 @@ gst_autoexposure_algorithm_get_type (void)
     {GST_AUTOEXPOSURE_ALGORITHM_OFF, "Meter only, drive nothing", "off"},
     {0, NULL, NULL}
   };
-  if (g_once_init_enter (&type)) {
-    GType t = g_enum_register_static ("GstAutoexposureAlgorithm", values);
-    g_once_init_leave (&type, t);
-  }
-  return type;
+  return ae_enum_type_once (&type, "GstAutoexposureAlgorithm", values);
 }
 
 GType
@@ -239,11 +236,7 @@ gst_autoexposure_metering_get_type (void)
         "centre-weighted"},
     {0, NULL, NULL}
   };
-  if (g_once_init_enter (&type)) {
-    GType t = g_enum_register_static ("GstAutoexposureMetering", values);
-    g_once_init_leave (&type, t);
-  }
-  return type;
+  return ae_enum_type_once (&type, "GstAutoexposureMetering", values);
 }
 
 GType
@@ -257,11 +250,7 @@ gst_autoexposure_probe_frames_get_type (void)
     {GST_AUTOEXPOSURE_PROBE_FRAMES_DROP, "Drop probe frames", "drop"},
     {0, NULL, NULL}
   };
-  if (g_once_init_enter (&type)) {
-    GType t = g_enum_register_static ("GstAutoexposureProbeFrames", values);
-    g_once_init_leave (&type, t);
-  }
-  return type;
+  return ae_enum_type_once (&type, "GstAutoexposureProbeFrames", values);
 }
 
 GType
@@ -276,11 +265,7 @@ gst_autoexposure_autofocus_get_type (void)
         "algorithm", "contrast"},
     {0, NULL, NULL}
   };
-  if (g_once_init_enter (&type)) {
-    GType t = g_enum_register_static ("GstAutoexposureAutofocus", values);
-    g_once_init_leave (&type, t);
-  }
-  return type;
+  return ae_enum_type_once (&type, "GstAutoexposureAutofocus", values);
 }
 
 static ae::Algorithm
@@ -325,22 +310,6 @@ parameters_fit (GstAutoexposureAlgorithm algorithm, GstAutoexposureAutofocus aut
   if (!c)
     return TRUE;
   return c->parameters ().set (list, error);
-}
-
-/* gst-launch sets properties before the element has a bus: the warning is
- * then kept and posted when the element starts (gst/settings_warnings.h). */
-static void
-warn_rejected (GstAutoexposure * self, const char *property, const std::string & why)
-{
-  GST_WARNING_OBJECT (self, "%s rejected, old value kept: %s", property, why.c_str ());
-  self->config->settings_warnings.warn (GST_ELEMENT (self), GST_LIBRARY_ERROR,
-      GST_LIBRARY_ERROR_SETTINGS, rejected_property_text (property, why));
-}
-
-static void
-post_deferred_warnings (GstAutoexposure * self)
-{
-  self->config->settings_warnings.post_pending (GST_ELEMENT (self));
 }
 
 static void
@@ -524,8 +493,10 @@ gst_autoexposure_set_property (GObject * object, guint prop_id, const GValue * v
     c->generation++;
   GST_OBJECT_UNLOCK (self);
 
+  /* gst-launch sets properties before the element has a bus: the warning is
+   * then kept and posted when the element starts (gst/settings_warnings.h). */
   if (rejected)
-    warn_rejected (self, rejected, why);
+    c->settings_warnings.warn_rejected (GST_ELEMENT (self), GST_CAT_DEFAULT, rejected, why);
   if (notify)
     g_object_notify_by_pspec (object, pspec);
 }
@@ -806,7 +777,7 @@ gst_autoexposure_start (GstBaseTransform * trans)
   reset_stream (st);
   self->detections->clear ();
   st->history.reset (commanded);
-  post_deferred_warnings (self);
+  self->config->settings_warnings.post_pending (GST_ELEMENT (self));
   return TRUE;
 }
 
