@@ -167,35 +167,17 @@ GammaController::GammaController(Update update) : update_(update)
 			 "share of black samples above which a frame whose γ̂ < 1 steps up by max-step"},
 			&dark_share_);
 
-	parameters_.add({"global-sweep", 0.0, 1.0, 1.0,
-			 "1: the first frame starts a pipelined sweep of measured M (γ = 1) instead of "
-			 "the γ search: one new exposure value per frame, global-ratio apart, a side "
-			 "stopping after global-falls falls in a row or at a probe clipped beyond "
-			 "global-saturated-share (black beyond dark-share), then a sweep of "
-			 "global-fine-ratio around its best probe whose estimate is held as after the "
-			 "refinement (not in the papers)"},
-			&global_sweep_);
-	parameters_.add({"global-ratio", 1.05, 16.0, 2.5,
-			 "exposure-value ratio between neighbouring probes of the global sweep"},
-			&global_ratio_);
-	parameters_.add({"global-probes", 1.0, 32.0, 10.0,
-			 "probes per side of the global sweep at most"},
-			&global_probes_);
-	parameters_.add({"global-falls", 1.0, 4.0, 3.0,
-			 "falls of M in a row that stop a side of the global sweep"},
-			&global_falls_);
-	parameters_.add({"global-drop", 0.0, 1.0, 0.6,
-			 "> 0: a probe of the global sweep that falls below this fraction of the best "
-			 "M so far ends its side at once (a cliff, not a dip); 0: only global-falls"},
-			&global_drop_);
-	parameters_.add({"global-fine-ratio", 0.0, 4.0, 1.15,
-			 "> 1: ratio of the second sweep around the global sweep's best probe (within "
-			 "one global-ratio step); 0: hold the coarse sweep's estimate"},
-			&global_fine_ratio_);
-	parameters_.add({"global-saturated-share", 0.0, 1.0, 0.9,
-			 "share of clipped samples beyond which a frame ends the global sweep's "
-			 "brighter side"},
-			&global_saturated_share_);
+	GlobalSweep::Options global;
+	global.description =
+		"1: the first frame starts a pipelined sweep of measured M (γ = 1) instead of "
+		"the γ search: one new exposure value per frame, global-ratio apart, a side "
+		"stopping after global-falls falls in a row or at a probe clipped beyond "
+		"global-saturated-share (black beyond dark-share), then a sweep of "
+		"global-fine-ratio around its best probe whose estimate is held as after the "
+		"refinement (not in the papers)";
+	global.dark_share = &dark_share_;
+	global.drop_default = 0.6;
+	global_.add_parameters(&parameters_, global);
 
 	const std::vector<double> &g = anchors();
 	unit_anchor_ = static_cast<std::size_t>(std::find(g.begin(), g.end(), 1.0) - g.begin());
@@ -214,25 +196,14 @@ void GammaController::configure(const ExposureLimits &limits, const ExposureSett
 	decisions_.reset();
 	search_.start(fast_start_ >= 0.5);
 	mode_ = Mode::Gamma;
-	global_pending_ = global_sweep_ >= 0.5;
-	global_coarse_ = global_fine_ = false;
+	global_.reset();
 }
 
-void GammaController::start_global_sweep(double log_ev, double metric)
+void GammaController::start_global_sweep(const GlobalSweep::Frame &start)
 {
-	/* Brighter than a mostly clipped frame, or darker than a mostly black
-	 * one, M only falls: that side is closed from the start. */
-	const double lower = working_.dark_fraction > dark_share_
-		? log_ev : std::log(allocator_.min_exposure_value_us());
-	const double upper = working_.saturated_fraction > global_saturated_share_
-		? log_ev : std::log(allocator_.max_exposure_value_us());
-	sweep_.set_drop(global_drop_);
-	sweep_.start(log_ev, metric, global_ratio_, static_cast<int>(global_probes_), lower, upper,
-		     static_cast<int>(global_falls_));
+	global_.start(&sweep_, start, std::log(allocator_.min_exposure_value_us()),
+		      std::log(allocator_.max_exposure_value_us()));
 	mode_ = Mode::Sweep;
-	global_coarse_ = true;
-	global_fine_ = false;
-	global_centre_ = log_ev;
 	search_.stop();
 }
 
@@ -249,26 +220,11 @@ ControllerOutput GammaController::refine_step(const FrameContext &frame, double 
 		return out;
 	};
 	if (mode_ == Mode::Sweep) {
-		sweep_.observe(x, metric, kMatchTolerance);
-		if (global_coarse_) {
-			/* A mostly clipped (black) probe ends its side: M = 0 beyond it,
-			 * and equal zeros never count as falls. */
-			if (x > global_centre_ + kMatchTolerance &&
-			    working_.saturated_fraction > global_saturated_share_)
-				sweep_.close(true);
-			if (x < global_centre_ - kMatchTolerance && working_.dark_fraction > dark_share_)
-				sweep_.close(false);
-			if (sweep_.done() && global_fine_ratio_ > 1.0) {
-				sweep_.refine_around_best(global_fine_ratio_,
-							  std::log(allocator_.min_exposure_value_us()),
-							  std::log(allocator_.max_exposure_value_us()));
-				global_coarse_ = false;
-				global_fine_ = true;
-			}
-		}
+		/* The global sweep's rules apply while it runs; the refinement's
+		 * sweep only scores its probes. */
+		global_.observe(&sweep_, global_frame(x, metric), kMatchTolerance);
 		if (!sweep_.done())
 			return request(sweep_.next(), ControllerState::Searching);
-		global_coarse_ = global_fine_ = false;
 		mode_ = Mode::Settle;
 		request_frame_ = frame.frame;
 		return request(sweep_.estimate(), ControllerState::Searching);
@@ -304,6 +260,11 @@ ControllerOutput GammaController::refine_step(const FrameContext &frame, double 
 		search_.start(fast_start_ >= 0.5);
 	}
 	return request(request_log_ev_, ControllerState::Converged);
+}
+
+GlobalSweep::Frame GammaController::global_frame(double log_ev, double metric) const
+{
+	return {log_ev, metric, working_.saturated_fraction, working_.dark_fraction};
 }
 
 double GammaController::frame_mean(const FrameContext &frame) const
@@ -411,10 +372,9 @@ ControllerOutput GammaController::process(const FrameContext &frame)
 	metric_params_.lambda = lambda_;
 	const double ev_us = exposure_value_us(frame.taken_with);
 
-	if (global_pending_ && ev_us > 0.0) {
-		global_pending_ = false;
-		start_global_sweep(std::log(ev_us), gradient_information(working_.luma, metric_params_));
-	}
+	if (global_.pending() && ev_us > 0.0)
+		start_global_sweep(global_frame(std::log(ev_us),
+						gradient_information(working_.luma, metric_params_)));
 	if (mode_ != Mode::Gamma) {
 		ControllerOutput r = refine_step(frame, gradient_information(working_.luma, metric_params_));
 		if (mode_ != Mode::Gamma)

@@ -188,41 +188,18 @@ GradientAscentController::GradientAscentController()
 	parameters_.add({"bins", 0.0, 65536.0, 4096.0,
 			 "histogram bins of the gradient ranking (0: exact sort, slow)"},
 			&bins_);
-	parameters_.add({"global-sweep", 0.0, 1.0, 1.0,
-			 "1: the first frame starts a pipelined sweep of measured M (one new exposure "
-			 "value per frame, global-ratio apart, a side stopping after global-falls falls of M "
-			 "in a row) and the "
-			 "search starts at its estimate, stepping at most by global-ratio (not in the "
-			 "paper)"},
-			&global_sweep_);
-	parameters_.add({"global-ratio", 1.05, 16.0, 2.5,
-			 "exposure-value ratio between neighbouring probes of the global sweep"},
-			&global_ratio_);
-	parameters_.add({"global-probes", 1.0, 32.0, 10.0,
-			 "probes per side of the global sweep at most"},
-			&global_probes_);
-	parameters_.add({"global-falls", 1.0, 4.0, 3.0,
-			 "falls of M in a row (each probe below the one nearer the centre) that stop "
-			 "a side of the global sweep"},
-			&global_falls_);
-	parameters_.add({"global-drop", 0.0, 1.0, 0.0,
-			 "> 0: a probe of the global sweep that falls below this fraction of the best "
-			 "score so far ends its side at once (a cliff, not a dip); 0: only global-falls"},
-			&global_drop_);
-	parameters_.add({"global-close", 0.0, 1.0, 1.0,
-			 "1: a probe of the global sweep clipped beyond saturated-share ends its "
-			 "brighter side, one black beyond dark-share its darker side"},
-			&global_close_);
-	parameters_.add({"global-fine-ratio", 0.0, 4.0, 1.15,
-			 "> 1: once the global sweep is done, a second pipelined sweep of this ratio "
-			 "around its best probe (a side stopping at a fall or at the peak its last "
-			 "three probes predict, no further than one global-ratio step) gives the "
-			 "estimate, which the capped update then tracks without a search; 0: off"},
-			&global_fine_ratio_);
-	parameters_.add({"global-fine-predict", 0.0, 1.0, 0.0,
-			 "1: a side of the fine sweep also stops at the peak its last three probes "
-			 "predict (ProbeSweep predict)"},
-			&global_fine_predict_);
+	GlobalSweep::Options global;
+	global.description =
+		"1: the first frame starts a pipelined sweep of measured M (one new exposure "
+		"value per frame, global-ratio apart, a side stopping after global-falls falls of M "
+		"in a row) and the "
+		"search starts at its estimate, stepping at most by global-ratio (not in the "
+		"paper)";
+	global.dark_share = &dark_share_;
+	global.saturated_share = &saturated_share_;
+	global.close_option = true;
+	global.fine_predict_option = true;
+	global_.add_parameters(&parameters_, global);
 	build_table();
 }
 
@@ -365,26 +342,9 @@ void GradientAscentController::configure(const ExposureLimits &limits,
 	last_ = Analysis{};
 	have_previous_ = false;
 	search_.start(fast_start_ >= 0.5);
-	sweep_pending_ = global_sweep_ >= 0.5;
-	sweeping_ = false;
+	global_.reset();
 	awaiting_estimate_ = false;
 	narrow_search_ = false;
-}
-
-void GradientAscentController::start_global_sweep(double log_ev)
-{
-	/* Brighter than a mostly clipped frame, or darker than a mostly black
-	 * one, M only falls: that side is closed from the start. */
-	const double lower = working_.dark_fraction > dark_share_
-		? log_ev : std::log(allocator_.min_exposure_value_us());
-	const double upper = working_.saturated_fraction > saturated_share_
-		? log_ev : std::log(allocator_.max_exposure_value_us());
-	sweep_.set_drop(global_drop_);
-	sweep_.start(log_ev, last_.metric, global_ratio_, static_cast<int>(global_probes_),
-		     lower, upper, static_cast<int>(global_falls_));
-	sweeping_ = true;
-	fine_ = false;
-	sweep_centre_ = log_ev;
 }
 
 ControllerOutput GradientAscentController::global_sweep_step(const FrameContext &frame,
@@ -393,33 +353,14 @@ ControllerOutput GradientAscentController::global_sweep_step(const FrameContext 
 	ControllerOutput out;
 	out.metric = last_.metric;
 	out.state = ControllerState::Searching;
-	sweep_.observe(log_ev, last_.metric, kProbeTolerance);
-	/* A probe mostly clipped (black) ends the brighter (darker) side: M only
-	 * falls beyond it, and equal zeros never count as falls. */
-	if (global_close_ >= 0.5 && !fine_ && log_ev > sweep_centre_ + kProbeTolerance &&
-	    working_.saturated_fraction > saturated_share_)
-		sweep_.close(true);
-	if (global_close_ >= 0.5 && !fine_ && log_ev < sweep_centre_ - kProbeTolerance &&
-	    working_.dark_fraction > dark_share_)
-		sweep_.close(false);
+	global_.observe(&sweep_, {log_ev, last_.metric, working_.saturated_fraction,
+				  working_.dark_fraction},
+			kProbeTolerance);
 	if (!sweep_.done()) {
 		request_exposure_value(allocator_, frame.taken_with, std::exp(sweep_.next()), &out);
 		return out;
 	}
 	/* Done: the probes still in flight lie beyond a fall. */
-	if (!fine_ && global_fine_ratio_ > 1.0) {
-		/* Around the best probe, within one coarse step each way. */
-		sweep_.refine_around_best(global_fine_ratio_, std::log(allocator_.min_exposure_value_us()),
-					  std::log(allocator_.max_exposure_value_us()),
-					  global_fine_predict_ >= 0.5);
-		fine_ = true;
-		if (!sweep_.done()) {
-			request_exposure_value(allocator_, frame.taken_with, std::exp(sweep_.next()),
-					       &out);
-			return out;
-		}
-	}
-	sweeping_ = false;
 	request_exposure_value(allocator_, frame.taken_with, std::exp(sweep_.estimate()), &out);
 	awaiting_estimate_ = true;
 	estimate_log_ev_ = std::log(exposure_value_us(out.request));
@@ -429,7 +370,7 @@ ControllerOutput GradientAscentController::global_sweep_step(const FrameContext 
 	decisions_.reset();
 	/* After a fine sweep the estimate is near the peak: the capped update
 	 * alone tracks it. */
-	search_.start(fast_start_ >= 0.5 && !fine_);
+	search_.start(fast_start_ >= 0.5 && !global_.refined());
 	narrow_search_ = true;
 	return out;
 }
@@ -445,12 +386,14 @@ ControllerOutput GradientAscentController::process(const FrameContext &frame)
 	const double ev_us = exposure_value_us(frame.taken_with);
 
 	/* The global sweep scores every frame with the probe it was taken with. */
-	if ((sweep_pending_ || sweeping_) && ev_us > 0.0) {
+	if ((global_.pending() || global_.running()) && ev_us > 0.0) {
 		last_ = analyse(working_, region);
-		if (sweep_pending_) {
-			sweep_pending_ = false;
-			start_global_sweep(std::log(ev_us));
-		}
+		if (global_.pending())
+			global_.start(&sweep_,
+				      {std::log(ev_us), last_.metric, working_.saturated_fraction,
+				       working_.dark_fraction},
+				      std::log(allocator_.min_exposure_value_us()),
+				      std::log(allocator_.max_exposure_value_us()));
 		return global_sweep_step(frame, std::log(ev_us));
 	}
 	if (awaiting_estimate_) {
@@ -473,7 +416,7 @@ ControllerOutput GradientAscentController::process(const FrameContext &frame)
 	last_ = analyse(working_, region);
 	out.metric = last_.metric;
 
-	const double search_log_cap = std::log(narrow_search_ ? std::min(search_max_step_, global_ratio_)
+	const double search_log_cap = std::log(narrow_search_ ? std::min(search_max_step_, global_.ratio())
 							       : search_max_step_);
 	const double update_log_cap = std::log(max_step_);
 	double log_step = 0.0;

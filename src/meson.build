@@ -11,6 +11,7 @@ core_sources = files(
   'detection_focus_controller.cpp',
   'bracket_search.cpp',
   'probe_sweep.cpp',
+  'global_sweep.cpp',
   'decision_memory.cpp',
   'gamma_controller.cpp',
   'camera_response.cpp',

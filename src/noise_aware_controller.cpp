@@ -108,21 +108,17 @@ NoiseAwareController::NoiseAwareController()
 			 "vertex through the best probe and its neighbours with a step of refine-step. "
 			 "0: Nelder-Mead from the frame at hand with the Appendix B step"},
 			&use_sweep_);
-	parameters_.add({"global-sweep", 0.0, 1.0, 1.0,
-			 "1: the first frame starts a sweep at once (no fallback towards mid-grey "
-			 "first), global-ratio apart, a side stopping after global-falls falls in a "
-			 "row or at a probe clipped beyond saturated-share / black beyond dark-share; "
-			 "Nelder-Mead then refines its estimate as after sweep"},
-			&global_sweep_);
-	parameters_.add({"global-ratio", 1.05, 16.0, 2.5,
-			 "exposure-value ratio between neighbouring probes of the global sweep"},
-			&global_ratio_);
-	parameters_.add({"global-falls", 1.0, 4.0, 3.0,
-			 "falls of the score in a row that stop a side of the global sweep"},
-			&global_falls_);
-	parameters_.add({"global-probes", 1.0, 32.0, 10.0,
-			 "probes per side of the global sweep at most"},
-			&global_probes_);
+	GlobalSweep::Options global;
+	global.description =
+		"1: the first frame starts a sweep at once (no fallback towards mid-grey "
+		"first), global-ratio apart, a side stopping after global-falls falls in a "
+		"row or at a probe clipped beyond saturated-share / black beyond dark-share; "
+		"Nelder-Mead then refines its estimate as after sweep";
+	global.dark_share = &dark_share_;
+	global.saturated_share = &saturated_share_;
+	global.drop = false;
+	global.fine = false;
+	global_.add_parameters(&parameters_, global);
 	parameters_.add({"sweep-ratio", 1.05, 16.0, 2.0,
 			 "exposure-value ratio r between neighbouring probes of the sweep"},
 			&sweep_ratio_);
@@ -210,8 +206,7 @@ void NoiseAwareController::configure(const ExposureLimits &limits, const Exposur
 	mode_ = Mode::Start;
 	pending_ = false;
 	searches_ = 0;
-	global_pending_ = global_sweep_ >= 0.5;
-	global_running_ = false;
+	global_.reset();
 	sweep_ended_ = false;
 	have_sweep_best_ = false;
 }
@@ -251,16 +246,10 @@ void NoiseAwareController::start_sweep(double log_ev, double score)
 ControllerOutput NoiseAwareController::sweep_step(const FrameContext &frame, double score)
 {
 	const double x = std::log(exposure_value_us(frame.taken_with));
-	sweep_.observe(x, score, match_tolerance_);
-	if (global_running_) {
-		/* Beyond a mostly clipped (black) probe the score only falls. */
-		if (x > global_centre_ + match_tolerance_ && working_.saturated_fraction > saturated_share_)
-			sweep_.close(true);
-		if (x < global_centre_ - match_tolerance_ && working_.dark_fraction > dark_share_)
-			sweep_.close(false);
-		if (sweep_.done())
-			global_running_ = false;
-	}
+	/* The global sweep's rules apply while it runs; the search's sweep only
+	 * scores its probes. */
+	global_.observe(&sweep_, {x, score, working_.saturated_fraction, working_.dark_fraction},
+			match_tolerance_);
 	if (sweep_.done()) {
 		if (!sweep_ended_) {
 			sweep_ended_ = true;
@@ -349,20 +338,15 @@ ControllerOutput NoiseAwareController::process(const FrameContext &frame)
 
 	const double mean = frame.meter.weight > 0.0 ? frame.meter.mean : cv::mean(working_.luma)[0];
 
-	if (global_pending_) {
+	if (global_.pending()) {
 		/* The first frame: a wide sweep from here, no fallback first. */
-		global_pending_ = false;
 		nm_.stop();
 		mode_ = Mode::Sweep;
 		searches_++;
 		refining_ = false;
-		sweep_.start(x, s, global_ratio_, static_cast<int>(global_probes_),
-			     working_.dark_fraction > dark_share_ ? x : std::log(allocator_.min_exposure_value_us()),
-			     working_.saturated_fraction > saturated_share_ ? x
-									: std::log(allocator_.max_exposure_value_us()),
-			     static_cast<int>(global_falls_));
-		global_running_ = true;
-		global_centre_ = x;
+		global_.start(&sweep_, {x, s, working_.saturated_fraction, working_.dark_fraction},
+			      std::log(allocator_.min_exposure_value_us()),
+			      std::log(allocator_.max_exposure_value_us()));
 		return sweep_step(frame, s);
 	}
 

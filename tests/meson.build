@@ -68,6 +68,7 @@ core_tests = {
   'test_delayed_settings' : files('core/test_delayed_settings.cpp'),
   'test_parameters' : files('core/test_parameters.cpp'),
   'test_mean_controller' : files('core/test_mean_controller.cpp'),
+  'test_global_sweep' : files('core/test_global_sweep.cpp'),
   'test_gamma_controller' : files('core/test_gamma_controller.cpp'),
   'test_camera_response' : files('core/test_camera_response.cpp'),
   'test_gradient_ascent_controller' : files('core/test_gradient_ascent_controller.cpp'),

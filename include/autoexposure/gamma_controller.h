@@ -8,6 +8,7 @@
 #include "autoexposure/controller.h"
 #include "autoexposure/decision_memory.h"
 #include "autoexposure/exposure_allocator.h"
+#include "autoexposure/global_sweep.h"
 #include "autoexposure/metrics/gradient_information.h"
 #include "autoexposure/metrics/working_image.h"
 #include "autoexposure/probe_sweep.h"
@@ -83,8 +84,10 @@ private:
 	double frame_mean(const FrameContext &frame) const;
 	/* The refinement's decision for @p frame with M (γ = 1) @p metric. */
 	ControllerOutput refine_step(const FrameContext &frame, double metric);
-	/* Starts the global start-up sweep at @p log_ev, M @p metric (global-sweep). */
-	void start_global_sweep(double log_ev, double metric);
+	/* The frame at @p log_ev with M (γ = 1) @p metric, as the global sweep sees it. */
+	GlobalSweep::Frame global_frame(double log_ev, double metric) const;
+	/* Starts the global start-up sweep at @p start (global-sweep). */
+	void start_global_sweep(const GlobalSweep::Frame &start);
 
 	Update update_;
 	ExposureAllocator allocator_{ExposureLimits{}};
@@ -104,12 +107,9 @@ private:
 	double reference_sum_ = 0.0;
 	int reference_frames_ = 0;
 	int below_frames_ = 0;
-	/* The global start-up sweep: pending until the first frame, then its
-	 * coarse stage (global_coarse_) and its fine one, in Mode::Sweep. */
-	bool global_pending_ = false;
-	bool global_coarse_ = false;
-	bool global_fine_ = false;
-	double global_centre_ = 0.0; /**< ln EV */
+	/* The global start-up sweep, on sweep_ in Mode::Sweep; its estimate is
+	 * held as the refinement's. */
+	GlobalSweep global_;
 
 	/* Tunables (see the parameter table for meaning and range). */
 	double delta_ = 0.06;
@@ -129,13 +129,6 @@ private:
 	double refine_drop_ = 0.2;
 	double saturated_share_ = 0.5;
 	double dark_share_ = 0.5;
-	double global_sweep_ = 1.0;
-	double global_ratio_ = 2.5;
-	double global_probes_ = 10.0;
-	double global_falls_ = 3.0;
-	double global_fine_ratio_ = 1.15;
-	double global_drop_ = 0.6;
-	double global_saturated_share_ = 0.9;
 };
 
 } /* namespace autoexposure */

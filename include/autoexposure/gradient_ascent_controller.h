@@ -11,6 +11,7 @@
 #include "autoexposure/controller.h"
 #include "autoexposure/decision_memory.h"
 #include "autoexposure/exposure_allocator.h"
+#include "autoexposure/global_sweep.h"
 #include "autoexposure/metrics/working_image.h"
 #include "autoexposure/probe_sweep.h"
 
@@ -66,7 +67,7 @@ namespace autoexposure {
  * white, flat) → towards mid-grey by the mean.
  *
  * With `global-sweep` (not in the paper), the first frame starts a pipelined
- * ProbeSweep of measured M instead (one new exposure value per frame, ratio
+ * sweep of measured M instead (GlobalSweep: one new exposure value per frame, ratio
  * `global-ratio`; no side brighter than a frame clipped beyond
  * `saturated-share`, none darker than one black beyond `dark-share`; a side
  * stops after `global-falls` falls in a row): M has
@@ -130,18 +131,13 @@ private:
 	std::vector<float> g_, w_;
 	Analysis last_;
 
-	/* Starts the global sweep at the frame analysed in last_ / working_. */
-	void start_global_sweep(double log_ev);
 	/* One frame of the global sweep: the next probe or, when done, its estimate. */
 	ControllerOutput global_sweep_step(const FrameContext &frame, double log_ev);
 
 	BracketSearch search_;
 	DecisionMemory decisions_;
 	ProbeSweep sweep_;
-	bool sweep_pending_ = false; /* the next analysed frame starts the sweep */
-	bool sweeping_ = false;
-	bool fine_ = false; /* the sweep running is the fine one */
-	double sweep_centre_ = 0.0; /* ln EV */
+	GlobalSweep global_; /* the start-up sweep on sweep_ */
 	/* After the sweep: the estimate asked for (ln EV) and since which frame;
 	 * frames taken otherwise are probes still in flight. */
 	bool awaiting_estimate_ = false;
@@ -172,14 +168,6 @@ private:
 	double saturated_share_ = 0.9;
 	double dark_share_ = 0.5;
 	double bins_ = 4096.0;
-	double global_sweep_ = 1.0;
-	double global_ratio_ = 2.5;
-	double global_probes_ = 10.0;
-	double global_falls_ = 3.0;
-	double global_close_ = 1.0;
-	double global_drop_ = 0.0;
-	double global_fine_ratio_ = 1.15;
-	double global_fine_predict_ = 0.0;
 };
 
 } /* namespace autoexposure */

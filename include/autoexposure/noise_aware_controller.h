@@ -8,6 +8,7 @@
 
 #include "autoexposure/controller.h"
 #include "autoexposure/exposure_allocator.h"
+#include "autoexposure/global_sweep.h"
 #include "autoexposure/metrics/working_image.h"
 #include "autoexposure/nelder_mead.h"
 #include "autoexposure/probe_sweep.h"
@@ -77,10 +78,10 @@ struct NoiseAwareScoreParams {
  * from the vertex of the parabola through the best probe and its neighbours
  * (ProbeSweep), with a step of refine-step. At a 3-frame delay the
  * paper's one vertex per setting change costs 3 frames each and could not
- * cover 100× in 20 frames (docs/benchmarks.md). With `global-sweep` (off)
- * the first frame starts a wider sweep at once (global-ratio, global-falls
- * falls in a row, a clipped / black probe ends its side) instead of first
- * stepping towards mid-grey.
+ * cover 100× in 20 frames (docs/benchmarks.md). With `global-sweep` (on by
+ * default) the first frame starts a wider sweep at once (GlobalSweep:
+ * global-ratio, global-falls falls in a row, a clipped / black probe ends
+ * its side) instead of first stepping towards mid-grey.
  *
  * One simplex vertex per frame: the controller asks the camera for the
  * vertex NelderMead::ask() names and gives the score of the first frame
@@ -163,11 +164,8 @@ private:
 	ControllerOutput pending_out_;
 
 	ProbeSweep sweep_;
-	/* The global start-up sweep: pending until the first frame; while it
-	 * runs, mostly clipped / black probes end their side. */
-	bool global_pending_ = false;
-	bool global_running_ = false;
-	double global_centre_ = 0.0; /* ln EV */
+	/* The global start-up sweep, on sweep_ (no fine stage: Nelder-Mead refines). */
+	GlobalSweep global_;
 	bool refining_ = false; /* the sweep's estimate is asked for; NM starts from its frame */
 	/* The sweep has ended: the frame it ended on, and whether probes still in
 	 * flight are being scored (their frames come anyway, with the control delay). */
@@ -220,10 +218,6 @@ private:
 	double sweep_ratio_ = 2.0;
 	double sweep_probes_ = 6.0;
 	double sweep_falls_ = 1.0;
-	double global_sweep_ = 1.0;
-	double global_ratio_ = 2.5;
-	double global_falls_ = 3.0;
-	double global_probes_ = 10.0;
 	double refine_step_ = 1.1;
 	double score_in_flight_ = 1.0;
 	double hold_best_probe_ = 1.0;

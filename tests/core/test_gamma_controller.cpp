@@ -374,42 +374,6 @@ TEST(GammaSearch, NeverStepsPastAnExposureSeenAskingTheOtherWay)
 }
 
 /*
- * The global start-up sweep (defaults: ratio 2.5): one new probe per frame,
- * without waiting for the frames in flight. From the room at 4000 µs the
- * probes alternate, x0·2.5 = 10000, x0/2.5 = 1600, x0·6.25 = 25000 µs; from a
- * white frame at 1000 µs (all clipped, share 1 > global-saturated-share 0.9)
- * only darker ones: 400, 160, 64 µs; from a black one (share 1 > dark-share
- * 0.5) only brighter ones: 2500, 6250, 15625 µs.
- */
-TEST(GammaGlobalSweep, OneNewProbePerFrameByHand)
-{
-	for (Update u : {Update::Linear, Update::Nonlinear}) {
-		{
-			Room room;
-			GammaController c(u);
-			c.configure(wide_limits(), shutter(4000.0));
-			const double expected[] = {10000.0, 1600.0, 25000.0};
-			for (std::uint64_t n = 0; n < 3; n++) {
-				const ControllerOutput out = room.process(c, n, shutter(4000.0));
-				EXPECT_NEAR(exposure_value_us(out.request), expected[n], 1e-3) << n;
-				EXPECT_EQ(out.state, ControllerState::Searching);
-			}
-		}
-		for (std::uint8_t level : {std::uint8_t{255}, std::uint8_t{0}}) {
-			GammaController c(u);
-			c.configure(wide_limits(), shutter(1000.0));
-			const double white[] = {400.0, 160.0, 64.0};
-			const double black[] = {2500.0, 6250.0, 15625.0};
-			for (std::uint64_t n = 0; n < 3; n++) {
-				const ControllerOutput out = process_uniform(c, level, 1000.0, n);
-				EXPECT_NEAR(exposure_value_us(out.request), level ? white[n] : black[n], 1e-3)
-					<< int(level) << " " << n;
-			}
-		}
-	}
-}
-
-/*
  * With a control delay the frames after a decision are still taken with the
  * old setting; they must repeat that decision exactly (not one perturbed by
  * their own noise), or the frames of the delay drift apart into separate

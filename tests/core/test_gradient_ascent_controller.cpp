@@ -402,57 +402,6 @@ TEST(GradientAscentDelay, FramesInFlightRepeatTheDecision)
 }
 
 /*
- * The global sweep (defaults: ratio 2.5): one new probe per frame, without
- * waiting for the frames in flight. From the room at 4000 µs (about 21 %
- * black, 12 % clipped) the probes alternate, x0·2.5 = 10000, x0/2.5 = 1600,
- * x0·6.25 = 25000 µs; from a white frame at 1000 µs (all clipped, share 1 >
- * saturated-share 0.9) only darker ones: 400, 160, 64 µs; from a black one
- * (dark share 1 > dark-share 0.5) only brighter ones: 2500, 6250, 15625 µs.
- */
-TEST(GradientAscentGlobalSweep, OneNewProbePerFrameByHand)
-{
-	static const MeteringSpec spec{};
-	struct Start {
-		int level; /* uniform level, or −1: the builtin room */
-		double x0;
-		double expected[3];
-	};
-	const Start starts[] = {
-		{-1, 4000.0, {10000.0, 1600.0, 25000.0}},
-		{255, 1000.0, {400.0, 160.0, 64.0}},
-		{0, 1000.0, {2500.0, 6250.0, 15625.0}},
-	};
-	Camera cam("builtin:default", 320, 240, 3);
-	ASSERT_TRUE(cam.ok()) << cam.error();
-	std::vector<std::uint8_t> px(64 * 48);
-	for (const Start &st : starts) {
-		const double x0 = st.x0;
-		GradientAscentController c;
-		c.configure(wide_limits(), shutter(x0));
-		for (std::uint64_t n = 0; n < 3; n++) {
-			ControllerOutput out;
-			if (st.level < 0) {
-				out = cam.process(c, n, shutter(x0));
-			} else {
-				std::fill(px.begin(), px.end(), static_cast<std::uint8_t>(st.level));
-				const ImageView view = ImageView::gray8(px.data(), 64, 48, 64);
-				FrameContext ctx;
-				ctx.frame = n;
-				ctx.image = &view;
-				ctx.taken_with = shutter(x0);
-				ctx.metering = &spec;
-				ctx.meter = meter(view, spec);
-				out = c.process(ctx);
-			}
-			ASSERT_TRUE(out.has_request);
-			EXPECT_NEAR(exposure_value_us(out.request), st.expected[n], 1e-3)
-				<< "level " << st.level << " frame " << n;
-			EXPECT_EQ(out.state, ControllerState::Searching);
-		}
-	}
-}
-
-/*
  * ProbeSweep::close() and best(), as the global sweep uses them (ratio e, so
  * offsets are ln EV): centre 0 scores 0.2; probe +1 scores 0.6, −1 scores
  * 0.1. best() is +1 (0.6). Closing the upper side (a clipped probe) leaves
