@@ -40,6 +40,8 @@
 #include "autoexposure/sim/closed_loop.h"
 #include "autoexposure/sim/scene_source.h"
 
+#include "../core/shutter_only.h"
+
 using namespace autoexposure;
 
 namespace {
@@ -181,24 +183,10 @@ std::string scene_spec(const Scene &s, std::string *why)
 	return "";
 }
 
-ExposureSettings shutter(double us)
-{
-	ExposureSettings s;
-	s.exposure_us = us;
-	s.gain_db = 0.0;
-	s.focus = 0.5;
-	return s;
-}
-
 /* Shutter only, wide enough for 100× of any oracle in the sweep. */
 ExposureLimits loop_limits()
 {
-	ExposureLimits l;
-	l.exposure_min_us = 0.1;
-	l.exposure_max_us = 1.0e9;
-	l.gain_min_db = 0.0;
-	l.gain_max_db = 0.0;
-	return l;
+	return shutter_limits(0.1, 1.0e9);
 }
 
 /* The oracle's sweep (gain 0 only): 48 shutters from 10 µs to 1 s, then a finer look around the best. */

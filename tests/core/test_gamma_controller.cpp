@@ -21,6 +21,8 @@
 #include "autoexposure/sim/frame_renderer.h"
 #include "autoexposure/sim/procedural_room_scene.h"
 
+#include "shutter_only.h"
+
 using namespace autoexposure;
 
 namespace {
@@ -82,21 +84,7 @@ private:
 
 ExposureLimits wide_limits()
 {
-	ExposureLimits l;
-	l.exposure_min_us = 1.0;
-	l.exposure_max_us = 1.0e7;
-	l.gain_min_db = 0.0;
-	l.gain_max_db = 0.0;
-	return l;
-}
-
-ExposureSettings shutter(double us)
-{
-	ExposureSettings s;
-	s.exposure_us = us;
-	s.gain_db = 0.0;
-	s.focus = 0.5;
-	return s;
+	return shutter_limits(1.0, 1.0e7);
 }
 
 } /* namespace */

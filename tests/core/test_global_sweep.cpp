@@ -22,6 +22,8 @@
 #include "autoexposure/sim/frame_renderer.h"
 #include "autoexposure/sim/scene_source.h"
 
+#include "shutter_only.h"
+
 using namespace autoexposure;
 
 namespace {
@@ -203,29 +205,6 @@ TEST(GlobalSweep, FallsAndBlackProbesCloseSidesByHand)
 	}
 }
 
-namespace {
-
-ExposureSettings shutter(double us)
-{
-	ExposureSettings s;
-	s.exposure_us = us;
-	s.gain_db = 0.0;
-	s.focus = 0.5;
-	return s;
-}
-
-ExposureLimits wide_limits()
-{
-	ExposureLimits l;
-	l.exposure_min_us = 1.0;
-	l.exposure_max_us = 1.0e7;
-	l.gain_min_db = 0.0;
-	l.gain_max_db = 0.0;
-	return l;
-}
-
-} /* namespace */
-
 /*
  * Through each controller (defaults: ratio 2.5), one new probe per frame
  * without waiting for the frames in flight. From the room at 4000 µs (about
@@ -257,7 +236,7 @@ TEST(GlobalSweepControllers, OneNewProbePerFrameByHand)
 		for (const Start &st : starts) {
 			std::unique_ptr<Controller> c = create_controller(a, &error);
 			ASSERT_TRUE(c) << error;
-			c->configure(wide_limits(), shutter(st.x0));
+			c->configure(shutter_limits(1.0, 1.0e7), shutter(st.x0));
 			sim::FrameRenderer renderer(scene);
 			renderer.set_format({sim::OutputFormat::Gray8, 320, 240});
 			renderer.set_seed(3);

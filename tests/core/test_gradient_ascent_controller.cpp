@@ -33,29 +33,17 @@
 #include "autoexposure/sim/frame_renderer.h"
 #include "autoexposure/sim/scene_source.h"
 
+#include "shutter_only.h"
+
 using namespace autoexposure;
 
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-ExposureSettings shutter(double us)
-{
-	ExposureSettings s;
-	s.exposure_us = us;
-	s.gain_db = 0.0;
-	s.focus = 0.5;
-	return s;
-}
-
 ExposureLimits wide_limits()
 {
-	ExposureLimits l;
-	l.exposure_min_us = 0.1;
-	l.exposure_max_us = 1.0e9;
-	l.gain_min_db = 0.0;
-	l.gain_max_db = 0.0;
-	return l;
+	return shutter_limits(0.1, 1.0e9);
 }
 
 /* A simulated GRAY8 camera on @p spec with a fixed noise seed. */
