@@ -21,6 +21,8 @@
 #include "autoexposure/sim/frame_renderer.h"
 #include "autoexposure/sim/procedural_room_scene.h"
 
+#include "shutter_only.h"
+
 using namespace autoexposure;
 
 namespace {
@@ -82,21 +84,7 @@ private:
 
 ExposureLimits wide_limits()
 {
-	ExposureLimits l;
-	l.exposure_min_us = 1.0;
-	l.exposure_max_us = 1.0e7;
-	l.gain_min_db = 0.0;
-	l.gain_max_db = 0.0;
-	return l;
-}
-
-ExposureSettings shutter(double us)
-{
-	ExposureSettings s;
-	s.exposure_us = us;
-	s.gain_db = 0.0;
-	s.focus = 0.5;
-	return s;
+	return shutter_limits(1.0, 1.0e7);
 }
 
 } /* namespace */
@@ -370,42 +358,6 @@ TEST(GammaSearch, NeverStepsPastAnExposureSeenAskingTheOtherWay)
 		EXPECT_NEAR(exposure_value_us(process_uniform(c, 0, 1000.0, 0).request), 4000.0, 1e-6);
 		const double next = exposure_value_us(process_uniform(c, 255, 2000.0, 1).request);
 		EXPECT_NEAR(next, fast_start > 0.5 ? std::sqrt(1000.0 * 2000.0) : 500.0, 1e-6);
-	}
-}
-
-/*
- * The global start-up sweep (defaults: ratio 2.5): one new probe per frame,
- * without waiting for the frames in flight. From the room at 4000 µs the
- * probes alternate, x0·2.5 = 10000, x0/2.5 = 1600, x0·6.25 = 25000 µs; from a
- * white frame at 1000 µs (all clipped, share 1 > global-saturated-share 0.9)
- * only darker ones: 400, 160, 64 µs; from a black one (share 1 > dark-share
- * 0.5) only brighter ones: 2500, 6250, 15625 µs.
- */
-TEST(GammaGlobalSweep, OneNewProbePerFrameByHand)
-{
-	for (Update u : {Update::Linear, Update::Nonlinear}) {
-		{
-			Room room;
-			GammaController c(u);
-			c.configure(wide_limits(), shutter(4000.0));
-			const double expected[] = {10000.0, 1600.0, 25000.0};
-			for (std::uint64_t n = 0; n < 3; n++) {
-				const ControllerOutput out = room.process(c, n, shutter(4000.0));
-				EXPECT_NEAR(exposure_value_us(out.request), expected[n], 1e-3) << n;
-				EXPECT_EQ(out.state, ControllerState::Searching);
-			}
-		}
-		for (std::uint8_t level : {std::uint8_t{255}, std::uint8_t{0}}) {
-			GammaController c(u);
-			c.configure(wide_limits(), shutter(1000.0));
-			const double white[] = {400.0, 160.0, 64.0};
-			const double black[] = {2500.0, 6250.0, 15625.0};
-			for (std::uint64_t n = 0; n < 3; n++) {
-				const ControllerOutput out = process_uniform(c, level, 1000.0, n);
-				EXPECT_NEAR(exposure_value_us(out.request), level ? white[n] : black[n], 1e-3)
-					<< int(level) << " " << n;
-			}
-		}
 	}
 }
 
