@@ -231,13 +231,18 @@ void NoiseAwareController::start_search(double log_ev, double score, double mean
 	searches_++;
 }
 
-void NoiseAwareController::start_sweep(double log_ev, double score)
+void NoiseAwareController::enter_sweep()
 {
 	nm_.stop();
 	mode_ = Mode::Sweep;
 	searches_++;
 	refining_ = false;
 	sweep_ended_ = false;
+}
+
+void NoiseAwareController::start_sweep(double log_ev, double score)
+{
+	enter_sweep();
 	sweep_.start(log_ev, score, sweep_ratio_, static_cast<int>(sweep_probes_),
 		     std::log(allocator_.min_exposure_value_us()),
 		     std::log(allocator_.max_exposure_value_us()), static_cast<int>(sweep_falls_));
@@ -340,10 +345,7 @@ ControllerOutput NoiseAwareController::process(const FrameContext &frame)
 
 	if (global_.pending()) {
 		/* The first frame: a wide sweep from here, no fallback first. */
-		nm_.stop();
-		mode_ = Mode::Sweep;
-		searches_++;
-		refining_ = false;
+		enter_sweep();
 		global_.start(&sweep_, {x, s, working_.saturated_fraction, working_.dark_fraction},
 			      std::log(allocator_.min_exposure_value_us()),
 			      std::log(allocator_.max_exposure_value_us()));
@@ -432,8 +434,8 @@ ControllerOutput NoiseAwareController::process(const FrameContext &frame)
 		nm_.tell(-s);
 		if (nm_.converged(tolerance_) || nm_.evaluations() >= static_cast<int>(max_evaluations_)) {
 			held_log_ev_ = nm_.best()[0];
-			/* A single frame's score is noisy, but one the sweep measured
-			 * clearly higher is not given up for a worse vertex. */
+			/* Not a vertex scoring below a probe the sweep already
+			 * measured (a narrow peak the simplex started beside). */
 			if (hold_best_probe_ >= 0.5 && have_sweep_best_ &&
 			    sweep_best_score_ > -nm_.best_value())
 				held_log_ev_ = sweep_best_log_ev_;

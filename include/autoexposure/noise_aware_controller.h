@@ -145,6 +145,8 @@ private:
 				    double metric);
 	bool matches(const ExposureSettings &taken_with, double log_ev) const;
 	void start_search(double log_ev, double score, double mean);
+	/* Leaves Nelder-Mead for a sweep (the search's or the global one). */
+	void enter_sweep();
 	void start_sweep(double log_ev, double score);
 	/* The sweep's next request, or its estimate once it is done. */
 	ControllerOutput sweep_step(const FrameContext &frame, double score);

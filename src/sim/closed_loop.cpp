@@ -109,9 +109,7 @@ Oracle find_oracle(SimulatedCamera &camera, Algorithm algorithm, const ExposureL
 		s.exposure_us = us;
 		s.gain_db = gain_db;
 		s.focus = kFocus;
-		const double m = sweep.noise_frames > 1
-					 ? mean_metric(camera, algorithm, limits, s, frame, sweep.noise_frames)
-					 : controller_metric(algorithm, limits, camera.take(frame, s), s);
+		const double m = mean_metric(camera, algorithm, limits, s, frame, sweep.noise_frames);
 		if (probes)
 			probes->push_back({s, m});
 		/* Strictly better only: ties keep the earlier (lower gain, shorter) setting. */

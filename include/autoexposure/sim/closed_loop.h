@@ -106,8 +106,8 @@ double mean_metric(SimulatedCamera &camera, Algorithm algorithm, const ExposureL
  * best meets the metric's goal. Settings carry focus 0.5. A scene of real
  * captures (an exposure stack in nearest mode) is searched over exactly the
  * settings it has images of, not by the sweep.
- * With OracleSweep::noise_frames > 1 each setting is scored by
- * mean_metric() from @p frame on.
+ * Each setting is scored by mean_metric() over OracleSweep::noise_frames
+ * frames from @p frame on (one: frame @p frame alone).
  * With @p probes, every setting tried and its metric, in the order tried
  * (the metric-against-exposure curve of a report).
  */
