@@ -66,6 +66,7 @@ core_tests = {
   'test_metering' : files('core/test_metering.cpp'),
   'test_exposure_allocator' : files('core/test_exposure_allocator.cpp'),
   'test_delayed_settings' : files('core/test_delayed_settings.cpp'),
+  'test_exposure_loop' : files('core/test_exposure_loop.cpp'),
   'test_parameters' : files('core/test_parameters.cpp'),
   'test_mean_controller' : files('core/test_mean_controller.cpp'),
   'test_global_sweep' : files('core/test_global_sweep.cpp'),

@@ -1,0 +1,313 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#include "autoexposure/exposure_loop.h"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <limits>
+
+namespace autoexposure {
+
+namespace {
+
+constexpr int kAgreeing = 2; /* measurements in a row that make a delay */
+
+double log_ev(const ExposureSettings &s)
+{
+	return std::log(exposure_value_us(s));
+}
+
+bool same_setting(const ExposureSettings &a, const ExposureSettings &b)
+{
+	return std::fabs(log_ev(a) - log_ev(b)) < 1e-6 && a.focus == b.focus;
+}
+
+} /* namespace */
+
+const char *delay_source_name(DelaySource source)
+{
+	switch (source) {
+	case DelaySource::Meta:
+		return "meta";
+	case DelaySource::Configured:
+		return "configured";
+	case DelaySource::Measured:
+		return "measured";
+	}
+	return "measured";
+}
+
+ExposureLimits limits_in_force(const ExposureLimits &user, const ExposureLimits *camera,
+			       double frame_period_us, std::string *warning)
+{
+	ExposureLimits l = user;
+	if (camera) {
+		const ExposureLimits both = l.intersect(*camera);
+		std::string why;
+		if (both.valid(&why)) {
+			l = both;
+		} else {
+			if (warning)
+				*warning = "The exposure limits do not overlap the camera's range (" + why +
+					   "); using the camera's.";
+			l = *camera;
+		}
+	}
+	if (frame_period_us > 0.0 && frame_period_us >= l.exposure_min_us)
+		l.exposure_max_us = std::fmin(l.exposure_max_us, frame_period_us);
+	return l;
+}
+
+ExposureLoop::ExposureLoop(unsigned control_delay_frames)
+{
+	set_control_delay(control_delay_frames);
+}
+
+void ExposureLoop::set_control_delay(unsigned frames)
+{
+	configured_ = std::min(frames, kMaxConfigured);
+	if (configured_ > 0) {
+		waiting_ = false;
+		pending_ = false;
+		source_ = DelaySource::Configured;
+		history_.set_control_delay(configured_);
+	} else {
+		remeasure();
+	}
+}
+
+unsigned ExposureLoop::control_delay() const
+{
+	if (source_ == DelaySource::Meta)
+		return meta_delay_;
+	return waiting_ ? measured_ : history_.control_delay();
+}
+
+ExposureSettings ExposureLoop::start(const ExposureSettings &start, bool camera_is_there)
+{
+	const ExposureSettings s = limits_.clamp(start);
+	started_ = true;
+	last_output_ = ControllerOutput();
+	history_.reset(s);
+	landed_ = s;
+	pending_ = false;
+	last_request_ = s;
+	sent_.fill(Sent());
+	if (!camera_is_there) {
+		/* The camera is somewhere else until a frame shows the start; the
+		 * frame about to be processed was taken before it was written. */
+		pending_ = waiting_;
+		pending_settings_ = s;
+		pending_after_ = frame_;
+		pending_before_ = FrameBrightness();
+		landed_step_unknown_ = true;
+		last_request_after_ = frame_;
+		sent_[next_sent_] = Sent{s, frame_, false};
+		next_sent_ = (next_sent_ + 1) % sent_.size();
+	}
+	if (controller_)
+		controller_->configure(limits_, s);
+	return s;
+}
+
+void ExposureLoop::reconfigure(const ExposureSettings &at)
+{
+	if (controller_)
+		controller_->configure(limits_, limits_.clamp(at));
+}
+
+void ExposureLoop::command(const ExposureSettings &settings)
+{
+	if (frame_ == 0) {
+		history_.reset(settings);
+		landed_ = settings;
+		pending_ = false;
+		return;
+	}
+	request(frame_ - 1, settings, previous_);
+}
+
+void ExposureLoop::request(std::uint64_t after_frame, const ExposureSettings &settings,
+			   const FrameBrightness &now)
+{
+	history_.push(after_frame, settings);
+	if (waiting_ && !same_setting(settings, pending_ ? pending_settings_ : landed_)) {
+		pending_ = true;
+		pending_settings_ = settings;
+		pending_after_ = after_frame;
+		pending_before_ = now;
+		landed_step_unknown_ = false;
+	}
+	if (!same_setting(settings, last_request_)) {
+		last_request_ = settings;
+		last_request_after_ = after_frame;
+		sent_[next_sent_] = Sent{settings, after_frame, false};
+		next_sent_ = (next_sent_ + 1) % sent_.size();
+	}
+}
+
+void ExposureLoop::remeasure()
+{
+	const std::uint64_t n = frame_;
+	const ExposureSettings believed = n > 0 ? history_.in_effect(n - 1) : landed_;
+	waiting_ = true;
+	agreeing_ = 0;
+	landed_ = believed;
+	/* A request still in flight is waited for from when it was made. */
+	pending_ = started_ && !same_setting(last_request_, believed);
+	if (pending_) {
+		pending_settings_ = last_request_;
+		pending_after_ = last_request_after_;
+		pending_before_ = FrameBrightness();
+		landed_step_unknown_ = true;
+	}
+	if (source_ != DelaySource::Meta)
+		source_ = DelaySource::Measured;
+	estimator_.reset();
+	cycles_.reset();
+}
+
+ExposureSettings ExposureLoop::pair(std::uint64_t n, const FrameBrightness &b, bool *settled)
+{
+	if (!waiting_) {
+		*settled = true;
+		return history_.in_effect(n);
+	}
+	if (pending_ && n <= pending_after_) {
+		/* Taken before the request was written. */
+		pending_before_ = b;
+		*settled = false;
+		return landed_;
+	}
+	if (pending_) {
+		const unsigned waited = static_cast<unsigned>(n - pending_after_);
+		const double step = landed_step_unknown_
+					    ? std::numeric_limits<double>::quiet_NaN()
+					    : log_ev(pending_settings_) - log_ev(landed_);
+		const StepResponse r = step_response(pending_before_, b, step, noise_log_mean_);
+		const unsigned timeout = std::max(kMaxMeasured, configured_);
+		const unsigned guess = measured_ ? measured_ : configured_ ? configured_ : timeout;
+		bool lands = false;
+		if (r == StepResponse::Shows) {
+			lands = true;
+			agreeing_ = waited == measured_ ? agreeing_ + 1 : 1;
+			measured_ = waited;
+			if (agreeing_ >= kAgreeing && measured_ <= kMaxMeasured) {
+				waiting_ = false;
+				history_.set_control_delay(measured_);
+			}
+		} else if (waited >= (r == StepResponse::Undecided ? guess : timeout)) {
+			/* Nothing can show it (or nothing did in time): assume it is there. */
+			lands = true;
+		}
+		if (lands) {
+			landed_ = pending_settings_;
+			pending_ = false;
+		}
+	}
+	*settled = !pending_;
+	return landed_;
+}
+
+LoopStep ExposureLoop::process(const LoopInput &input)
+{
+	LoopStep step;
+	const std::uint64_t n = frame_;
+	step.frame = n;
+	const bool metered = input.image && input.image->valid() && input.metering;
+	if (metered)
+		step.meter = meter(*input.image, *input.metering);
+	const FrameBrightness b = metered ? FrameBrightness::of(step.meter) : FrameBrightness();
+
+	bool settled = true;
+	bool unchanged = false; /* taken with the same setting as the frame before */
+	if (input.reported) {
+		step.taken_with = *input.reported;
+		source_ = DelaySource::Meta;
+		/* The newest request the frame shows, seen for the first time. */
+		for (std::size_t k = 1; k <= sent_.size(); k++) {
+			Sent &e = sent_[(next_sent_ + sent_.size() - k) % sent_.size()];
+			if (!e.seen && e.after < n && same_setting(step.taken_with, e.settings)) {
+				meta_delay_ = static_cast<unsigned>(n - e.after);
+				for (Sent &older : sent_)
+					if (older.after <= e.after)
+						older.seen = true;
+				break;
+			}
+		}
+		landed_ = step.taken_with;
+	} else {
+		if (source_ == DelaySource::Meta)
+			source_ = configured_ && !waiting_ ? DelaySource::Configured
+							   : DelaySource::Measured;
+		const ExposureSettings before = landed_;
+		const bool was_pending = pending_;
+		step.taken_with = pair(n, b, &settled);
+		unchanged = waiting_ ? !was_pending && same_setting(before, step.taken_with)
+				     : n > 0 && same_setting(history_.in_effect(n - 1), step.taken_with);
+		if (!waiting_)
+			landed_ = step.taken_with;
+	}
+
+	if (!input.reported && metered) {
+		if (unchanged && previous_.valid && b.valid)
+			noise_log_mean_ = std::clamp(0.9 * noise_log_mean_ +
+							     0.1 * std::fabs(b.log_mean - previous_.log_mean),
+						     0.002, 0.2);
+		estimator_.observe(n, b);
+		if (!waiting_ && estimator_.better_lag(control_delay()) != 0)
+			remeasure();
+		if (cycles_.observe(b)) {
+			if (!warned_cycle_) {
+				step.warning = "The exposure swings between two levels frame after frame "
+					       "(a limit cycle) with a control delay of " +
+					       std::to_string(control_delay()) + " frames (" +
+					       delay_source_name(source_) +
+					       "): waiting for each setting to show in the frames before the "
+					       "next, and measuring the delay again.";
+				warned_cycle_ = true;
+			}
+			remeasure();
+		}
+	}
+
+	ControllerOutput out;
+	if (!started_ || !controller_ || !metered) {
+		out.metric = step.meter.mean;
+		out.state = ControllerState::Locked;
+	} else if (!settled) {
+		out = last_output_;
+		out.has_request = false;
+		out.probe = false;
+	} else {
+		FrameContext ctx;
+		ctx.frame = n;
+		ctx.image = input.image;
+		ctx.taken_with = step.taken_with;
+		ctx.metering = input.metering;
+		ctx.meter = step.meter;
+		ctx.targets = input.targets;
+		try {
+			out = controller_->process(ctx);
+			step.ran = true;
+		} catch (const std::exception &e) {
+			step.warning = std::string("Controller failed: ") + e.what();
+			out = ControllerOutput();
+		}
+		last_output_ = out;
+	}
+	if (out.has_request) {
+		out.request = limits_.clamp(out.request);
+		request(n, out.request, b);
+	}
+	estimator_.record_request(n, log_ev(last_request_));
+
+	step.output = out;
+	step.control_delay = control_delay();
+	step.delay_source = source_;
+	previous_ = b;
+	frame_++;
+	return step;
+}
+
+} /* namespace autoexposure */
