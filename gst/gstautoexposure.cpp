@@ -37,7 +37,7 @@
 
 #include "autoexposure/contrast_autofocus.h"
 #include "autoexposure/controller.h"
-#include "autoexposure/delayed_settings.h"
+#include "autoexposure/exposure_loop.h"
 #include "autoexposure/metering.h"
 #include "gst/autoexposure/frame-settings-meta.h"
 #include "detection_store.h"
@@ -99,7 +99,7 @@ static void reset_stream (AeStream * st);
 #define DEFAULT_GAIN_MAX_DB 24.0
 #define FOCUS_RANGE 1.0e9
 #define DEFAULT_TARGET 0.4
-#define DEFAULT_CONTROL_DELAY 2
+#define DEFAULT_CONTROL_DELAY 0
 #define DEFAULT_MESSAGE_INTERVAL 1
 #define DEFAULT_DETECTION_TIMEOUT (500 * GST_MSECOND)
 #define DEFAULT_PROBE_FRAMES GST_AUTOEXPOSURE_PROBE_FRAMES_MARK
@@ -151,11 +151,9 @@ struct AeStream {
   guint bit_depth = 0;
   ae::ExposureLimits user_limits;
   gboolean limit_to_frame_period = TRUE;
-  ae::ExposureLimits limits;        /* in force: user ∩ camera ∩ frame period */
   gboolean have_camera_bounds = FALSE;
   ae::ExposureLimits camera_bounds;
-  ae::DelayedSettings history;
-  guint64 frame = 0;
+  ae::ExposureLoop loop;            /* pairing, limits in force, requests, delay */
   gboolean attach_tried = FALSE;
   gboolean prepared = FALSE;
   ae::ExposureSettings last_submitted;
@@ -165,6 +163,8 @@ struct AeStream {
   guint applied_crf_generation = 0;
   GstStructure *applied_parameters = nullptr;  /* what the controller was made with */
   gboolean warned_short_buffer = FALSE;
+  gboolean source_live = TRUE;      /* a non-live source waits for each write */
+  gboolean warned_slow_write = FALSE;
   guint64 detection_timeout = DEFAULT_DETECTION_TIMEOUT;
 };
 
@@ -606,25 +606,13 @@ static void
 update_limits (GstAutoexposure * self)
 {
   AeStream *st = self->stream;
-  ae::ExposureLimits l = st->user_limits;
-  if (st->have_camera_bounds) {
-    ae::ExposureLimits both = l.intersect (st->camera_bounds);
-    std::string why;
-    if (both.valid (&why)) {
-      l = both;
-    } else {
-      GST_ELEMENT_WARNING (self, LIBRARY, SETTINGS,
-          ("The exposure limits do not overlap the camera's range (%s); using the camera's.",
-              why.c_str ()), (NULL));
-      l = st->camera_bounds;
-    }
-  }
-  if (st->limit_to_frame_period && st->have_layout && st->layout.fps_n > 0) {
-    const double period_us = 1e6 * st->layout.fps_d / st->layout.fps_n;
-    if (period_us >= l.exposure_min_us)
-      l.exposure_max_us = std::fmin (l.exposure_max_us, period_us);
-  }
-  st->limits = l;
+  const double period_us = st->limit_to_frame_period && st->have_layout && st->layout.fps_n > 0 ?
+      1e6 * st->layout.fps_d / st->layout.fps_n : 0.0;
+  std::string warning;
+  st->loop.set_limits (ae::limits_in_force (st->user_limits,
+          st->have_camera_bounds ? &st->camera_bounds : nullptr, period_us, &warning));
+  if (!warning.empty ())
+    GST_ELEMENT_WARNING (self, LIBRARY, SETTINGS, ("%s", warning.c_str ()), (NULL));
 }
 
 static void
@@ -634,7 +622,7 @@ configure_controller (GstAutoexposure * self, const ae::ExposureSettings & start
   if (!st->controller)
     return;
   st->controller->set_target (st->target);
-  st->controller->configure (st->limits, st->limits.clamp (start));
+  st->loop.reconfigure (start);
 }
 
 static gboolean
@@ -654,6 +642,7 @@ make_controller (GstAutoexposure * self, GstAutoexposureAlgorithm algorithm,
   std::string why;
   st->controller = algorithm == GST_AUTOEXPOSURE_ALGORITHM_OFF ? nullptr :
       new_controller (algorithm, autofocus, &why);
+  st->loop.set_controller (st->controller.get ());
   if (!st->controller && algorithm != GST_AUTOEXPOSURE_ALGORITHM_OFF)
     GST_ELEMENT_WARNING (self, LIBRARY, SETTINGS,
         ("Algorithm unavailable: %s. Frames pass through unchanged.", why.c_str ()), (NULL));
@@ -718,8 +707,8 @@ sync_config (GstAutoexposure * self)
   st->detection_timeout = c->detection_timeout;
   st->user_limits = c->limits;
   st->limit_to_frame_period = c->limit_to_frame_period;
-  if (st->history.control_delay () != c->control_delay)
-    st->history.set_control_delay (c->control_delay);
+  if (st->loop.configured_delay () != c->control_delay)
+    st->loop.set_control_delay (c->control_delay);
   if (c->has_roi) {
     st->metering.mode = ae::MeteringMode::Rectangle;
     st->metering.rect = c->roi;
@@ -776,7 +765,7 @@ gst_autoexposure_start (GstBaseTransform * trans)
 
   reset_stream (st);
   self->detections->clear ();
-  st->history.reset (commanded);
+  st->loop.command (commanded);
   self->config->settings_warnings.post_pending (GST_ELEMENT (self));
   return TRUE;
 }
@@ -813,6 +802,7 @@ gst_autoexposure_sink_event (GstBaseTransform * trans, GstEvent * event)
       AeStream *st = self->stream;
       st->attach_tried = FALSE;
       st->prepared = FALSE;
+      st->loop.stop ();
       st->have_camera_bounds = FALSE;
       update_limits (self);
     }
@@ -895,10 +885,7 @@ record_application_command (GstAutoexposure * self)
   if (gen == st->seen_command_generation)
     return;
   st->seen_command_generation = gen;
-  if (st->frame == 0)
-    st->history.reset (commanded);
-  else
-    st->history.push (st->frame - 1, commanded);
+  st->loop.command (commanded);
 }
 
 /* First buffer: find the camera, bind to it and start the worker. */
@@ -939,6 +926,34 @@ attach_source (GstAutoexposure * self)
     return;
   }
   GST_INFO_OBJECT (self, "driving %s", self->actuator->description ().c_str ());
+
+  /* A source that is not live renders as fast as it is pulled: without
+   * waiting for the writes it would race ahead of them, and probes would
+   * land frames late, or be overwritten before any frame had them. */
+  GstQuery *q = gst_query_new_latency ();
+  gboolean live = TRUE;
+  if (gst_pad_peer_query (GST_BASE_TRANSFORM_SINK_PAD (self), q))
+    gst_query_parse_latency (q, &live, NULL, NULL);
+  gst_query_unref (q);
+  st->source_live = live;
+  GST_INFO_OBJECT (self, "the source is %slive", live ? "" : "not ");
+}
+
+/* Writes @req to the camera; a source that is not live waits for it. */
+static void
+submit_request (GstAutoexposure * self, const ae::ExposureSettings & req)
+{
+  AeStream *st = self->stream;
+  self->actuator->submit (req);
+  st->last_submitted = req;
+  st->submitted_any = TRUE;
+  if (!st->source_live && !self->actuator->wait_written (G_USEC_PER_SEC)
+      && !st->warned_slow_write) {
+    st->warned_slow_write = TRUE;
+    GST_ELEMENT_WARNING (self, RESOURCE, SETTINGS,
+        ("Writing the camera's settings took over a second; the source is not live, so "
+            "frames go on meanwhile and may be taken with older settings."), (NULL));
+  }
 }
 
 /* The worker has read the camera: adopt its bounds and its current settings. */
@@ -972,22 +987,30 @@ adopt_source_state (GstAutoexposure * self, const AeSourceState & s)
   st->camera_bounds = bounds;
   update_limits (self);
 
-  start = st->limits.clamp (start);
-  st->history.reset (start);
-  configure_controller (self, start);
+  /* Read back from the camera on every driven axis: no frame has to show it. */
+  const ae::ExposureLimits &limits = st->loop.limits ();
+  const ae::ExposureSettings clamped = limits.clamp (start);
+  const gboolean camera_is_there =
+      (!s.drives_exposure || (s.has_current_exposure
+              && clamped.exposure_us == s.current.exposure_us))
+      && (!s.drives_gain || (s.has_current_gain && clamped.gain_db == s.current.gain_db))
+      && (!s.drives_focus || (s.has_current_focus && clamped.focus == s.current.focus));
+  if (st->controller)
+    st->controller->set_target (st->target);
+  start = st->loop.start (start, camera_is_there);
   GST_INFO_OBJECT (self, "camera prepared: exposure %g..%g µs, gain %g..%g dB, start %g µs "
-      "%g dB", st->limits.exposure_min_us, st->limits.exposure_max_us,
-      st->limits.gain_min_db, st->limits.gain_max_db, start.exposure_us, start.gain_db);
-  self->actuator->submit (start);
-  st->last_submitted = start;
-  st->submitted_any = TRUE;
+      "%g dB", limits.exposure_min_us, limits.exposure_max_us,
+      limits.gain_min_db, limits.gain_max_db, start.exposure_us, start.gain_db);
+  submit_request (self, start);
 }
 
 static void
-post_message (GstAutoexposure * self, GstBuffer * buf, const ae::ExposureSettings & taken,
-    const ae::ControllerOutput & out, const ae::MeteringResult & m, guint n_targets,
-    guint64 process_ns)
+post_message (GstAutoexposure * self, GstBuffer * buf, const ae::LoopStep & step,
+    guint n_targets, guint64 process_ns)
 {
+  const ae::ExposureSettings & taken = step.taken_with;
+  const ae::ControllerOutput & out = step.output;
+  const ae::MeteringResult & m = step.meter;
   GstBaseTransform *trans = GST_BASE_TRANSFORM (self);
   AeStream *st = self->stream;
   guint64 rt = gst_segment_to_running_time (&trans->segment, GST_FORMAT_TIME,
@@ -997,7 +1020,7 @@ post_message (GstAutoexposure * self, GstBuffer * buf, const ae::ExposureSetting
 
   GstStructure *s = gst_structure_new ("autoexposure",
       "running-time", G_TYPE_UINT64, rt,
-      "frame", G_TYPE_UINT64, st->frame,
+      "frame", G_TYPE_UINT64, step.frame,
       "algorithm", G_TYPE_STRING, algorithm,
       "exposure", G_TYPE_DOUBLE, taken.exposure_us,
       "gain", G_TYPE_DOUBLE, taken.gain_db,
@@ -1011,7 +1034,9 @@ post_message (GstAutoexposure * self, GstBuffer * buf, const ae::ExposureSetting
       "state", G_TYPE_STRING, ae::controller_state_name (out.state),
       "targets", G_TYPE_UINT, n_targets,
       "probe", G_TYPE_BOOLEAN, (gboolean) out.probe,
-      "process-time", G_TYPE_UINT64, process_ns, NULL);
+      "process-time", G_TYPE_UINT64, process_ns,
+      "control-delay", G_TYPE_UINT, step.control_delay,
+      "delay-source", G_TYPE_STRING, ae::delay_source_name (step.delay_source), NULL);
   gst_element_post_message (GST_ELEMENT (self),
       gst_message_new_element (GST_OBJECT (self), s));
 }
@@ -1032,7 +1057,7 @@ gst_autoexposure_transform_ip (GstBaseTransform * trans, GstBuffer * buf)
   if (self->actuator->take_prepared (&source_state))
     adopt_source_state (self, source_state);
 
-  /* What this frame was taken with: the source's own word wins. */
+  /* The source's own word on what this frame was taken with wins. */
   GstAeFrameSettingsMeta *meta = gst_buffer_get_ae_frame_settings_meta (buf);
   ae::ExposureSettings from_meta;
   gboolean trust_meta = meta && (meta->flags & GST_AE_FRAME_SETTINGS_FLAG_FROM_SOURCE);
@@ -1041,19 +1066,19 @@ gst_autoexposure_transform_ip (GstBaseTransform * trans, GstBuffer * buf)
     from_meta.gain_db = meta->gain_db;
     from_meta.focus = meta->focus;
   }
-  const ae::ExposureSettings taken = st->history.paired (st->frame,
-      trust_meta ? &from_meta : nullptr);
   int bit_depth = st->bit_depth ? (int) st->bit_depth :
       (meta && meta->bit_depth ? (int) meta->bit_depth : 16);
 
-  ae::ControllerOutput out;
-  ae::MeteringResult m;
+  ae::LoopInput in;
+  in.reported = trust_meta ? &from_meta : nullptr;
+  in.metering = &st->metering;
   ae::TargetList targets;
+  ae::LoopStep step;
   GstMapInfo map;
   if (!gst_buffer_map (buf, &map, GST_MAP_READ)) {
     GST_ELEMENT_WARNING (self, STREAM, FAILED, ("Cannot read a buffer; it passes unmetered."),
         (NULL));
-    st->frame++;
+    st->loop.process (in);
     return GST_FLOW_OK;
   }
   ae::ImageView view = ae_image_view (&st->layout, buf, &map, bit_depth);
@@ -1063,46 +1088,29 @@ gst_autoexposure_transform_ip (GstBaseTransform * trans, GstBuffer * buf)
           ("A buffer of %" G_GSIZE_FORMAT " bytes is too small for the negotiated caps; such "
               "buffers pass through unmetered.", map.size), (NULL));
     st->warned_short_buffer = TRUE;
-    out.state = ae::ControllerState::Locked;
   } else {
-    m = ae::meter (view, st->metering);
     const GstClockTime now = gst_segment_to_running_time (&trans->segment, GST_FORMAT_TIME,
         GST_BUFFER_PTS (buf));
     targets = self->detections->fresh (now, st->detection_timeout);
     ae::TargetList upstream_targets = targets_from_roi_metas (buf, st->layout.width,
         st->layout.height);
     targets.insert (targets.end (), upstream_targets.begin (), upstream_targets.end ());
-    if (st->controller && st->prepared) {
-      ae::FrameContext ctx;
-      ctx.targets = &targets;
-      ctx.frame = st->frame;
-      ctx.image = &view;
-      ctx.taken_with = taken;
-      ctx.metering = &st->metering;
-      ctx.meter = m;
-      try {
-        out = st->controller->process (ctx);
-      } catch (const std::exception & e) {
-        GST_ELEMENT_WARNING (self, LIBRARY, FAILED, ("Controller failed: %s", e.what ()),
-            (NULL));
-        out = ae::ControllerOutput ();
-      }
-    } else {
-      out.metric = m.mean;
-      out.state = ae::ControllerState::Locked;
-    }
+    in.image = &view;
+    in.targets = &targets;
   }
+  /* Until the camera is prepared (loop.start ()) the loop only meters. */
+  step = st->loop.process (in);
   gst_buffer_unmap (buf, &map);
+  if (!step.warning.empty ())
+    GST_ELEMENT_WARNING (self, LIBRARY, FAILED, ("%s", step.warning.c_str ()), (NULL));
 
+  const ae::ControllerOutput &out = step.output;
+  const ae::ExposureSettings &taken = step.taken_with;
   if (out.has_request) {
-    const ae::ExposureSettings req = st->limits.clamp (out.request);
-    st->history.push (st->frame, req);
+    const ae::ExposureSettings &req = out.request;
     /* A request the camera did not keep is made again, even unchanged. */
-    if (!st->submitted_any || req != st->last_submitted || self->actuator->take_unconfirmed ()) {
-      self->actuator->submit (req);
-      st->last_submitted = req;
-      st->submitted_any = TRUE;
-    }
+    if (!st->submitted_any || req != st->last_submitted || self->actuator->take_unconfirmed ())
+      submit_request (self, req);
   }
 
   if (meta == NULL) {
@@ -1115,14 +1123,13 @@ gst_autoexposure_transform_ip (GstBaseTransform * trans, GstBuffer * buf)
   if (meta && out.probe && st->probe_frames == GST_AUTOEXPOSURE_PROBE_FRAMES_MARK)
     meta->flags |= GST_AE_FRAME_SETTINGS_FLAG_PROBE;
 
-  if (st->message_interval && st->frame % st->message_interval == 0) {
+  if (st->message_interval && step.frame % st->message_interval == 0) {
     struct timespec ts1;
     clock_gettime (CLOCK_MONOTONIC, &ts1);
     guint64 ns = (guint64) ((ts1.tv_sec - ts0.tv_sec) * 1000000000LL +
         (ts1.tv_nsec - ts0.tv_nsec));
-    post_message (self, buf, taken, out, m, (guint) targets.size (), ns);
+    post_message (self, buf, step, (guint) targets.size (), ns);
   }
-  st->frame++;
   if (out.probe && st->probe_frames == GST_AUTOEXPOSURE_PROBE_FRAMES_DROP)
     return GST_BASE_TRANSFORM_FLOW_DROPPED;
   return GST_FLOW_OK;
@@ -1244,7 +1251,8 @@ gst_autoexposure_class_init (GstAutoexposureClass * klass)
       "(e.g. 0.25,0.25,0.5,0.5); empty: use 'metering'", "", rw_playing);
   properties[PROP_CONTROL_DELAY] = g_param_spec_uint ("control-delay", "Control delay",
       "Frames between a request and the first frame taken with it, for sources that do not "
-      "attach a frame-settings meta (1: the next frame)", 1, 16, DEFAULT_CONTROL_DELAY,
+      "attach a frame-settings meta (1: the next frame); 0: measure it from the frames' "
+      "response to the requests, and keep checking it", 0, 16, DEFAULT_CONTROL_DELAY,
       rw_playing);
   properties[PROP_MESSAGE_INTERVAL] = g_param_spec_uint ("message-interval",
       "Message interval", "Post an 'autoexposure' element message every N frames; 0: never",

@@ -314,6 +314,7 @@ SourceActuator::SourceActuator ()
 {
   g_mutex_init (&lock_);
   g_cond_init (&cond_);
+  g_cond_init (&written_cond_);
   axes_ = new Axis[N_AXES];
 }
 
@@ -322,6 +323,7 @@ SourceActuator::~SourceActuator ()
   detach ();
   delete[] axes_;
   g_cond_clear (&cond_);
+  g_cond_clear (&written_cond_);
   g_mutex_clear (&lock_);
 }
 
@@ -414,6 +416,7 @@ SourceActuator::detach ()
   if (thread_ != NULL) {
     g_mutex_lock (&lock_);
     quit_ = TRUE;
+    g_cond_broadcast (&written_cond_);
     g_cond_signal (&cond_);
     g_mutex_unlock (&lock_);
     g_thread_join (thread_);
@@ -458,6 +461,21 @@ SourceActuator::submit (const ExposureSettings & settings)
   has_pending_ = TRUE;
   g_cond_signal (&cond_);
   g_mutex_unlock (&lock_);
+}
+
+gboolean
+SourceActuator::wait_written (gint64 timeout_us)
+{
+  const gint64 end = g_get_monotonic_time () + timeout_us;
+  g_mutex_lock (&lock_);
+  gboolean done = TRUE;
+  while (thread_ != NULL && !quit_ && (has_pending_ || writing_))
+    if (!g_cond_wait_until (&written_cond_, &lock_, end)) {
+      done = !has_pending_ && !writing_;
+      break;
+    }
+  g_mutex_unlock (&lock_);
+  return done;
 }
 
 gboolean
@@ -693,10 +711,13 @@ SourceActuator::worker_main (gpointer data)
       break;
     ExposureSettings s = self->pending_;
     self->has_pending_ = FALSE;
+    self->writing_ = TRUE;
     g_mutex_unlock (&self->lock_);
     self->write (s);
     const gboolean held = self->confirm (s);
     g_mutex_lock (&self->lock_);
+    self->writing_ = FALSE;
+    g_cond_broadcast (&self->written_cond_);
     /* A newer request supersedes this one; otherwise ask to write it again. */
     if (!held && !self->has_pending_)
       self->unconfirmed_ = TRUE;

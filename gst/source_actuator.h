@@ -65,6 +65,12 @@ public:
   /* Latest value wins; never blocks on the camera. */
   void submit (const autoexposure::ExposureSettings & settings);
 
+  /* Waits up to @timeout_us for the worker to have written every request
+   * submitted so far; FALSE when it had not by then. For sources that are
+   * not live: they would otherwise produce frames faster than the writes
+   * land. */
+  gboolean wait_written (gint64 timeout_us);
+
   /* TRUE on the worker thread while it writes settings. */
   static gboolean in_worker ();
 
@@ -94,6 +100,8 @@ private:
   GThread *thread_ = nullptr;
   GMutex lock_;
   GCond cond_;
+  GCond written_cond_;          /* signalled when a write has been made */
+  gboolean writing_ = FALSE;
   gboolean quit_ = FALSE;
   gboolean has_pending_ = FALSE;
   autoexposure::ExposureSettings pending_;

@@ -62,7 +62,11 @@ protected:
     gst_element_set_bus (h_->element, bus_);
     cam_ = TEST_CAMERA (g_object_new (TEST_TYPE_CAMERA, NULL));
     gst_object_ref_sink (cam_);
-    g_object_set (h_->element, "source", cam_, "algorithm", kDetectionFocus, NULL);
+    /* The pushed frames never respond to the exposure, so no delay can be
+     * measured from them (the default, control-delay=0, then waits up to 8
+     * frames for each request); the camera-path tests run the default. */
+    g_object_set (h_->element, "source", cam_, "algorithm", kDetectionFocus,
+        "control-delay", 1u, NULL);
     gst_harness_set_src_caps_str (h_, kGray8Caps);
   }
   void TearDown () override

@@ -135,7 +135,7 @@ TEST_F (ElementTest, DefaultsAreDocumented)
       "exposure-property", &exposure_property, "roi", &roi, "exposure-max", &exposure_max,
       NULL);
   EXPECT_DOUBLE_EQ (target, 0.4);
-  EXPECT_EQ (delay, 2u);
+  EXPECT_EQ (delay, 0u);  /* measured */
   EXPECT_STREQ (exposure_property, "exposure");
   EXPECT_STREQ (roi, "");
   EXPECT_DOUBLE_EQ (exposure_max, 1e6);
@@ -285,6 +285,11 @@ TEST_F (ElementTest, MessagesCarryEveryField)
     EXPECT_GT (ns, 0u);
     EXPECT_STREQ (gst_structure_get_string (s, "algorithm"), "off");
     EXPECT_NE (gst_structure_get_string (s, "state"), nullptr);
+    /* No meta and nothing requested yet: the delay is not measured. */
+    guint delay = 99;
+    EXPECT_TRUE (gst_structure_get_uint (s, "control-delay", &delay));
+    EXPECT_EQ (delay, 0u);
+    EXPECT_STREQ (gst_structure_get_string (s, "delay-source"), "measured");
   }
   free_all (msgs);
 
@@ -631,7 +636,8 @@ TEST_F (ElementTest, DrivesV4l2srcThroughExtraControls)
   GstStructure *user = gst_structure_from_string ("controls,brightness=7", NULL);
   g_object_set (v4l2, "extra-controls", user, NULL);
   gst_structure_free (user);
-  g_object_set (h_->element, "source", v4l2, "exposure", 3000.0, NULL);
+  /* Its frames are pushed here and never respond: a delay cannot be measured. */
+  g_object_set (h_->element, "source", v4l2, "exposure", 3000.0, "control-delay", 1u, NULL);
   gst_harness_set_src_caps_str (h_, kGray8Caps);
   gst_harness_push (h_, uniform_frame (0));
   gst_buffer_unref (gst_harness_pull (h_));
