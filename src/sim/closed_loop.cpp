@@ -140,7 +140,11 @@ std::vector<LoopFrame> run_closed_loop(SimulatedCamera &camera, Controller &cont
 				       const ExposureSettings &start, const LoopOptions &options,
 				       const FrameObserver &observe)
 {
-	controller.configure(options.limits, start);
+	ExposureLoop loop(options.loop_delay);
+	loop.set_controller(&controller);
+	loop.set_limits(options.limits);
+	/* The camera is at the start; what the controller is told is clamped. */
+	loop.start(start, true);
 	DelayedSettings pipeline(options.control_delay);
 	pipeline.reset(start);
 	const bool per_output = options.scene_clock == SceneClock::OutputFrames;
@@ -155,34 +159,46 @@ std::vector<LoopFrame> run_closed_loop(SimulatedCamera &camera, Controller &cont
 		const auto index = static_cast<std::uint64_t>(n);
 		if (!per_output)
 			scene_frame = index;
-		FrameContext ctx;
-		ctx.frame = index;
-		ctx.taken_with = pipeline.in_effect(index);
-		ctx.image = &camera.take(scene_frame, ctx.taken_with);
-		ctx.metering = &full_frame();
-		ctx.meter = meter(*ctx.image, full_frame());
-		ctx.targets = options.targets;
+		const ExposureSettings truth = pipeline.in_effect(index);
+		LoopInput in;
+		in.image = &camera.take(scene_frame, truth);
+		in.metering = &full_frame();
+		in.reported = options.report_settings ? &truth : nullptr;
+		in.targets = options.targets;
 
 		const double cpu0 = thread_cpu_us();
 		const auto t0 = std::chrono::steady_clock::now();
-		const ControllerOutput out = controller.process(ctx);
+		LoopStep step = loop.process(in);
 		const auto t1 = std::chrono::steady_clock::now();
 		const double cpu1 = thread_cpu_us();
 
 		LoopFrame f;
 		f.scene_frame = scene_frame;
-		f.taken_with = ctx.taken_with;
-		f.output = out;
-		f.mean = ctx.meter.mean;
+		f.taken_with = truth;
+		f.paired_with = step.taken_with;
+		f.output = step.output;
+		f.judged = step.ran;
+		f.control_delay = step.control_delay;
+		f.delay_source = step.delay_source;
+		f.mean = step.meter.mean;
 		f.process_us = std::chrono::duration<double, std::micro>(t1 - t0).count();
 		f.process_cpu_us = cpu1 - cpu0;
-		frames.push_back(f);
-		if (observe)
-			observe(ctx, out);
-		if (out.has_request)
-			pipeline.push(index, out.request);
-		if (per_output && !out.probe)
+		f.warning = std::move(step.warning);
+		if (observe) {
+			FrameContext ctx;
+			ctx.frame = index;
+			ctx.image = in.image;
+			ctx.taken_with = truth;
+			ctx.metering = in.metering;
+			ctx.meter = step.meter;
+			ctx.targets = options.targets;
+			observe(ctx, step.output);
+		}
+		if (step.output.has_request)
+			pipeline.push(index, step.output.request);
+		if (per_output && !step.output.probe)
 			scene_frame++;
+		frames.push_back(std::move(f));
 	}
 	return frames;
 }

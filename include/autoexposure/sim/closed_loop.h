@@ -5,9 +5,11 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "autoexposure/controller.h"
+#include "autoexposure/exposure_loop.h"
 #include "autoexposure/sim/frame_renderer.h"
 
 namespace autoexposure::sim {
@@ -131,7 +133,14 @@ enum class SceneClock {
 };
 
 struct LoopOptions {
-	unsigned control_delay = 3; /**< frames until a request takes effect */
+	unsigned control_delay = 3; /**< the camera's: frames until a request takes effect */
+	/**
+	 * The camera reports each frame's settings (hdrsimsrc's frame-settings
+	 * meta); false: it does not (aravissrc, v4l2src), and the loop pairs
+	 * frames by loop_delay or the delay it measures.
+	 */
+	bool report_settings = true;
+	unsigned loop_delay = 0; /**< the loop's control-delay; 0: measure it */
 	/** Frames in the run; with SceneClock::OutputFrames, frames that are not probes. */
 	int frames = 60;
 	SceneClock scene_clock = SceneClock::Frames;
@@ -147,11 +156,16 @@ struct LoopOptions {
 /** One frame of a closed-loop run. */
 struct LoopFrame {
 	std::uint64_t scene_frame = 0; /**< the scene instant it shows (SceneClock) */
-	ExposureSettings taken_with;
+	ExposureSettings taken_with;     /**< what the camera really took it with */
+	ExposureSettings paired_with;    /**< what the loop paired it with */
 	ControllerOutput output;         /**< output.probe: the frame was a probe */
+	bool judged = false;             /**< the controller saw it (ExposureLoop) */
+	unsigned control_delay = 0;      /**< the loop's, in use */
+	DelaySource delay_source = DelaySource::Meta;
 	double mean = 0.0;       /**< full-frame metered mean, 0..1 */
-	double process_us = 0.0;     /**< wall time of Controller::process() */
+	double process_us = 0.0;     /**< wall time of ExposureLoop::process() (metering, pairing, the controller) */
 	double process_cpu_us = 0.0; /**< its CPU time on this thread (not preempted time) */
+	std::string warning;         /**< the loop's, if any */
 };
 
 /** Sees every frame of a run while its image is valid (feature counts, traces);
@@ -159,10 +173,12 @@ struct LoopFrame {
 using FrameObserver = std::function<void(const FrameContext &, const ControllerOutput &)>;
 
 /**
- * Runs @p controller on @p camera from @p start: frame n is taken with the
- * settings requested control_delay frames earlier (DelayedSettings), focus
- * included, at the scene instant options.scene_clock gives, metered full
- * frame and processed. Configures the controller first.
+ * Runs @p controller on @p camera from @p start through the loop users run
+ * (ExposureLoop): frame n is taken with the settings requested
+ * control_delay frames earlier, focus included, at the scene instant
+ * options.scene_clock gives, and handed to the loop (with its settings when
+ * options.report_settings), which meters it full frame, pairs it and runs
+ * the controller. The loop configures the controller first.
  */
 std::vector<LoopFrame> run_closed_loop(SimulatedCamera &camera, Controller &controller,
 				       const ExposureSettings &start, const LoopOptions &options,
