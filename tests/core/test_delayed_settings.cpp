@@ -7,9 +7,9 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <ostream>
 
 #include "autoexposure/delayed_settings.h"
+#include "print_settings.h"
 
 using namespace autoexposure;
 
@@ -22,17 +22,6 @@ ExposureSettings S(double exposure_us)
 }
 
 } /* namespace */
-
-namespace autoexposure {
-
-/* Readable failure messages. */
-void PrintTo(const ExposureSettings &s, std::ostream *os);
-void PrintTo(const ExposureSettings &s, std::ostream *os)
-{
-	*os << "{" << s.exposure_us << " us, " << s.gain_db << " dB, focus " << s.focus << "}";
-}
-
-} /* namespace autoexposure */
 
 TEST(DelayedSettings, FramesBeforeAnyRequestGetTheInitialSettings)
 {
