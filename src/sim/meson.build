@@ -18,4 +18,5 @@ sim_sources = files(
   'frame_renderer.cpp',
   'paper_cases.cpp',
   'closed_loop.cpp',
+  'setting_latency.cpp',
 )

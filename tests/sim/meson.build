@@ -8,6 +8,7 @@ sim_core_tests = [
   'test_exposure_stack',
   'test_sim_focus',
   'test_sim_cases',
+  'test_setting_latency',
 ]
 
 foreach name : sim_core_tests
