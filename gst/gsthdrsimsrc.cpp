@@ -9,6 +9,10 @@
  * a response curve and defocus blur. The settings take effect after
  * #GstHdrSimSrc:control-delay frames, like a real sensor's, and every buffer
  * carries a #GstAeFrameSettingsMeta saying what it was really taken with.
+ * It can also misbehave like a real camera: #GstHdrSimSrc:report-settings
+ * off attaches no meta (like aravissrc and v4l2src), and
+ * #GstHdrSimSrc:delay-jitter and #GstHdrSimSrc:write-drop make a setting
+ * land a frame late or not at all, drawn from #GstHdrSimSrc:seed.
  *
  * The scene is #GstHdrSimSrc:scene — a radiance file (.exr, .hdr, .pfm) or
  * `builtin:default`, a procedural room with a bright window and a lamp
@@ -56,7 +60,6 @@
 
 #include <gst/video/video.h>
 
-#include "autoexposure/delayed_settings.h"
 #include "autoexposure/sim/box_script.h"
 #include "autoexposure/sim/defocus_blur.h"
 #include "autoexposure/sim/frame_renderer.h"
@@ -69,6 +72,7 @@
 #endif
 #include "autoexposure/sim/scene_source.h"
 #include "autoexposure/sim/sensor_model.h"
+#include "autoexposure/sim/setting_latency.h"
 #include "gst/autoexposure/frame-settings-meta.h"
 #include "enum_type.h"
 #include "settings_warnings.h"
@@ -99,6 +103,9 @@ GST_DEBUG_CATEGORY_STATIC (gst_hdr_sim_src_debug);
 #define DEFAULT_IS_LIVE TRUE
 #define DEFAULT_STACK_MODE GST_HDR_SIM_SRC_STACK_MODE_NEAREST
 #define DEFAULT_CRF_FILE ""
+#define DEFAULT_REPORT_SETTINGS TRUE
+#define DEFAULT_DELAY_JITTER 0.0
+#define DEFAULT_WRITE_DROP 0.0
 
 #define DEFAULT_WIDTH 640
 #define DEFAULT_HEIGHT 480
@@ -129,6 +136,9 @@ enum
   PROP_OBJECT,
   PROP_CASE,
   PROP_GROUND_TRUTH_LINES,
+  PROP_REPORT_SETTINGS,
+  PROP_DELAY_JITTER,
+  PROP_WRITE_DROP,
   N_PROPERTIES
 };
 
@@ -180,7 +190,7 @@ struct HdrSimState
   std::unique_ptr<sim::FrameRenderer> renderer;
   std::shared_ptr<const sim::IlluminationScript> applied_illumination;
   std::shared_ptr<const SimTarget> applied_target;
-  autoexposure::DelayedSettings delayed { DEFAULT_CONTROL_DELAY };
+  sim::SettingLatency latency;
 };
 
 struct _GstHdrSimSrc
@@ -208,12 +218,14 @@ struct _GstHdrSimSrc
   gchar *object;
   gchar *paper_case;
   gboolean ground_truth_lines;
+  gboolean report_settings;
+  gdouble delay_jitter;
+  gdouble write_drop;
 
   /* Streaming state. */
   GstVideoInfo info;
   guint64 n_frames;
   GstClockTime first_pts;       /* running time of frame 0, live mode */
-  guint applied_control_delay;
 
   /* Under the object lock: the pending clock wait, and unlock(). */
   GstClockID clock_id;
@@ -438,6 +450,15 @@ gst_hdr_sim_src_set_property (GObject * object, guint prop_id,
     case PROP_GROUND_TRUTH_LINES:
       changed = set_locked (self, &self->ground_truth_lines, g_value_get_boolean (value));
       break;
+    case PROP_REPORT_SETTINGS:
+      changed = set_locked (self, &self->report_settings, g_value_get_boolean (value));
+      break;
+    case PROP_DELAY_JITTER:
+      changed = set_locked (self, &self->delay_jitter, g_value_get_double (value));
+      break;
+    case PROP_WRITE_DROP:
+      changed = set_locked (self, &self->write_drop, g_value_get_double (value));
+      break;
     case PROP_SEED:
       changed = set_locked (self, &self->seed, g_value_get_uint (value));
       break;
@@ -545,6 +566,15 @@ gst_hdr_sim_src_get_property (GObject * object, guint prop_id,
       break;
     case PROP_GROUND_TRUTH_LINES:
       g_value_set_boolean (value, self->ground_truth_lines);
+      break;
+    case PROP_REPORT_SETTINGS:
+      g_value_set_boolean (value, self->report_settings);
+      break;
+    case PROP_DELAY_JITTER:
+      g_value_set_double (value, self->delay_jitter);
+      break;
+    case PROP_WRITE_DROP:
+      g_value_set_double (value, self->write_drop);
       break;
     case PROP_FULL_WELL:
       g_value_set_double (value, self->full_well_e);
@@ -882,8 +912,9 @@ struct FrameSnapshot
   std::shared_ptr<const SimTarget> target;
   std::shared_ptr<const sim::BoxScript> object;
   guint seed;
-  guint control_delay;
+  sim::LatencyModel latency;
   gboolean ground_truth_lines;
+  gboolean report_settings;
 };
 
 static FrameSnapshot
@@ -905,8 +936,12 @@ gst_hdr_sim_src_snapshot (GstHdrSimSrc * self)
   s.target = self->state->target;
   s.object = self->state->object;
   s.seed = self->seed;
-  s.control_delay = self->control_delay;
+  s.latency.delay_frames = self->control_delay;
+  s.latency.jitter = self->delay_jitter;
+  s.latency.write_drop = self->write_drop;
+  s.latency.seed = self->seed;
   s.ground_truth_lines = self->ground_truth_lines;
+  s.report_settings = self->report_settings;
   GST_OBJECT_UNLOCK (self);
   return s;
 }
@@ -977,27 +1012,23 @@ gst_hdr_sim_src_create (GstPushSrc * psrc, GstBuffer ** outbuf)
 
   FrameSnapshot snap = gst_hdr_sim_src_snapshot (self);
 
-  /* The current request was issued after frame n − 1: it reaches frame
-   * n − 1 + control_delay. */
+  /* The current request was written after frame n − 1: it reaches frame
+   * n − 1 + control_delay, a frame later on a jitter draw, never when its
+   * write is dropped. A changed latency applies to new writes only. */
   const guint64 n = self->n_frames;
-  if (n == 0) {
-    st->delayed.set_control_delay (snap.control_delay);
-    st->delayed.reset (snap.request);
-    self->applied_control_delay = snap.control_delay;
-  } else {
-    if (snap.control_delay != self->applied_control_delay) {
-      autoexposure::ExposureSettings current = st->delayed.in_effect (n - 1);
-      st->delayed.set_control_delay (snap.control_delay);
-      st->delayed.reset (current);
-      self->applied_control_delay = snap.control_delay;
-    }
-    st->delayed.push (n - 1, snap.request);
-  }
+  if (snap.latency != st->latency.model ())
+    st->latency.set_model (snap.latency);
+  if (n == 0)
+    st->latency.reset (snap.request);
+  else if (!st->latency.write (n - 1, snap.request))
+    GST_DEBUG_OBJECT (self, "dropped the write after frame %" G_GUINT64_FORMAT
+        " (%.0f us, %.2f dB, focus %.3f)", n - 1, snap.request.exposure_us,
+        snap.request.gain_db, snap.request.focus);
 
   sim::FrameRequest request;
   request.index = n;
   request.time_s = (gdouble) pts / GST_SECOND;
-  request.settings = st->delayed.in_effect (n);
+  request.settings = st->latency.in_effect (n);
 
   ret = gst_hdr_sim_src_new_buffer (self, &buf);
   if (ret != GST_FLOW_OK)
@@ -1049,12 +1080,15 @@ gst_hdr_sim_src_create (GstPushSrc * psrc, GstBuffer ** outbuf)
   GST_BUFFER_OFFSET_END (buf) = n + 1;
   if (n == 0)
     GST_BUFFER_FLAG_SET (buf, GST_BUFFER_FLAG_DISCONT);
-  GstAeFrameSettingsMeta *meta = gst_buffer_add_ae_frame_settings_meta (buf,
-      request.settings.exposure_us, request.settings.gain_db,
-      request.settings.focus, GST_AE_FRAME_SETTINGS_FLAG_FROM_SOURCE);
-  /* GRAY16_LE caps do not say how many of the 16 bits are used; the meta does. */
-  if (meta)
-    meta->bit_depth = (guint) st->renderer->sensor ().parameters ().bit_depth;
+  if (snap.report_settings) {
+    GstAeFrameSettingsMeta *meta = gst_buffer_add_ae_frame_settings_meta (buf,
+        request.settings.exposure_us, request.settings.gain_db,
+        request.settings.focus, GST_AE_FRAME_SETTINGS_FLAG_FROM_SOURCE);
+    /* GRAY16_LE caps do not say how many of the 16 bits are used; the meta
+     * does (and without it, nothing does, as with a real camera). */
+    if (meta)
+      meta->bit_depth = (guint) st->renderer->sensor ().parameters ().bit_depth;
+  }
 
   double corners[8];
   if (st->renderer->target_corners (n, corners))
@@ -1331,6 +1365,43 @@ gst_hdr_sim_src_class_init (GstHdrSimSrcClass * klass)
       "edges, the box's included; empty for radiance files and stacks",
       FALSE, playing);
 
+  /**
+   * GstHdrSimSrc:report-settings:
+   *
+   * Attach the frame-settings meta. Off, the buffers carry no record of
+   * their settings (nor of the GRAY16_LE bit depth), like aravissrc's and
+   * v4l2src's, and autoexposure pairs frames by its own control-delay.
+   */
+  properties[PROP_REPORT_SETTINGS] = g_param_spec_boolean ("report-settings",
+      "Report settings",
+      "Attach a frame-settings meta (exposure, gain, focus, bit depth) saying "
+      "what each frame was taken with; FALSE: no meta, like a real camera "
+      "(aravissrc, v4l2src)", DEFAULT_REPORT_SETTINGS, playing);
+
+  /**
+   * GstHdrSimSrc:delay-jitter:
+   *
+   * A register write that lands late, as over GigE or USB at high frame
+   * rates; drawn per changed value from #GstHdrSimSrc:seed.
+   */
+  properties[PROP_DELAY_JITTER] = g_param_spec_double ("delay-jitter",
+      "Delay jitter",
+      "Chance (0..1) that a changed exposure, gain or focus takes effect one "
+      "frame later than control-delay; deterministic for a seed",
+      0.0, 1.0, DEFAULT_DELAY_JITTER, playing);
+
+  /**
+   * GstHdrSimSrc:write-drop:
+   *
+   * A register write the camera ignores; drawn per changed value from
+   * #GstHdrSimSrc:seed.
+   */
+  properties[PROP_WRITE_DROP] = g_param_spec_double ("write-drop",
+      "Write drop",
+      "Chance (0..1) that a changed exposure, gain or focus is ignored: the "
+      "frames keep the previous setting until the next change; deterministic "
+      "for a seed", 0.0, 1.0, DEFAULT_WRITE_DROP, playing);
+
   g_object_class_install_properties (gobject_class, N_PROPERTIES, properties);
 
   gst_element_class_set_static_metadata (element_class,
@@ -1376,6 +1447,9 @@ gst_hdr_sim_src_init (GstHdrSimSrc * self)
   self->scene_depth = g_strdup (DEFAULT_SCENE_DEPTH);
   self->object = g_strdup (DEFAULT_OBJECT);
   self->paper_case = g_strdup (DEFAULT_CASE);
+  self->report_settings = DEFAULT_REPORT_SETTINGS;
+  self->delay_jitter = DEFAULT_DELAY_JITTER;
+  self->write_drop = DEFAULT_WRITE_DROP;
   self->first_pts = GST_CLOCK_TIME_NONE;
   gst_video_info_init (&self->info);
 

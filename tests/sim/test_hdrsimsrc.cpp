@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -17,6 +18,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "autoexposure/exposure_settings.h"
 #include "autoexposure/sim/frame_renderer.h"
 #include "autoexposure/sim/paper_cases.h"
 #include "gst/autoexposure/frame-settings-meta.h"
@@ -721,5 +723,176 @@ TEST(HdrSimSrc, BadSceneDepthFailsToStartWithAMessage)
 	gst_element_set_state(e, GST_STATE_NULL);
 	gst_element_set_bus(e, nullptr);
 	gst_object_unref(bus);
+	gst_object_unref(e);
+}
+
+namespace {
+
+/* What a frame of a live run carried and showed. */
+struct LiveFrame {
+	bool has_meta = false;
+	autoexposure::ExposureSettings meta; /**< when has_meta */
+	double mean = 0.0;
+	std::vector<guint8> bytes;
+};
+
+/*
+ * @p frames frames of a live hdrsimsrc on the test clock, 16-bit and short
+ * exposures so that the mean is linear in the exposure; @p between(e, i)
+ * sets properties after frame i, before frame i + 1 is made.
+ */
+std::vector<LiveFrame> live_run(const std::function<void(GstElement *)> &configure, int frames,
+				const std::function<void(GstElement *, int)> &between = {})
+{
+	GstHarness *h = new_harness("video/x-raw,format=GRAY16_LE,width=64,height=48,framerate=30/1", true);
+	gst_harness_use_testclock(h);
+	g_object_set(h->element, "exposure", 200.0, "bit-depth", 16, NULL);
+	configure(h->element);
+	gst_harness_play(h);
+	std::vector<LiveFrame> run;
+	for (int i = 0; i < frames; i++) {
+		EXPECT_TRUE(gst_harness_crank_single_clock_wait(h)) << "frame " << i;
+		GstBuffer *buf = gst_harness_pull(h);
+		if (!buf) {
+			ADD_FAILURE() << "no frame " << i;
+			break;
+		}
+		LiveFrame f;
+		if (GstAeFrameSettingsMeta *meta = gst_buffer_get_ae_frame_settings_meta(buf)) {
+			f.has_meta = true;
+			f.meta = { meta->exposure_us, meta->gain_db, meta->focus };
+		}
+		f.mean = buffer_mean16(buf);
+		f.bytes = buffer_bytes(buf);
+		run.push_back(f);
+		gst_buffer_unref(buf);
+		if (between)
+			between(h->element, i);
+	}
+	gst_harness_teardown(h);
+	return run;
+}
+
+} /* namespace */
+
+/* Like aravissrc and v4l2src: no record of the settings on any buffer. */
+TEST(HdrSimSrc, ReportSettingsOffAttachesNoMeta)
+{
+	const auto run = live_run([](GstElement *e) { g_object_set(e, "report-settings", FALSE, NULL); }, 12,
+				  [](GstElement *e, int i) {
+					  if (i == 3)
+						  g_object_set(e, "exposure", 50.0, NULL);
+				  });
+	ASSERT_EQ(run.size(), 12u);
+	for (std::size_t i = 0; i < run.size(); i++)
+		EXPECT_FALSE(run[i].has_meta) << "frame " << i;
+	/* The setting still takes effect, on frame 3 + control-delay. */
+	EXPECT_NEAR(run[4].mean / run[3].mean, 0.25, 0.02);
+}
+
+/*
+ * delay-jitter=1: every change lands one frame after control-delay. The
+ * truth is read from the pixels of a run without the meta, and the meta of
+ * an identical run that reports must agree with them.
+ */
+TEST(HdrSimSrc, FullJitterShowsSettingsAFrameLate)
+{
+	for (guint delay : { 1u, 2u }) {
+		const int k = 3, frames = 10;
+		auto between = [](GstElement *e, int i) {
+			if (i == k)
+				g_object_set(e, "exposure", 50.0, NULL);
+		};
+		const auto silent = live_run([delay](GstElement *e) {
+			g_object_set(e, "control-delay", delay, "delay-jitter", 1.0, "report-settings", FALSE, NULL);
+		}, frames, between);
+		const auto reporting = live_run([delay](GstElement *e) {
+			g_object_set(e, "control-delay", delay, "delay-jitter", 1.0, NULL);
+		}, frames, between);
+		ASSERT_EQ(silent.size(), std::size_t(frames));
+		ASSERT_EQ(reporting.size(), std::size_t(frames));
+
+		const int shows = k + int(delay) + 1;
+		for (int i = 0; i < frames; i++) {
+			EXPECT_FALSE(silent[i].has_meta);
+			ASSERT_TRUE(reporting[i].has_meta);
+			EXPECT_DOUBLE_EQ(reporting[i].meta.exposure_us, i < shows ? 200.0 : 50.0)
+				<< "delay " << delay << ", frame " << i;
+			EXPECT_EQ(silent[i].bytes, reporting[i].bytes)
+				<< "report-settings changes the meta only; frame " << i;
+		}
+		EXPECT_NEAR(silent[shows - 1].mean / silent[0].mean, 1.0, 0.02) << "delay " << delay;
+		EXPECT_NEAR(silent[shows].mean / silent[shows - 1].mean, 0.25, 0.02) << "delay " << delay;
+	}
+}
+
+/* write-drop=1: no change of exposure, gain or focus ever reaches a frame. */
+TEST(HdrSimSrc, FullWriteDropNeverShowsAChange)
+{
+	const int frames = 10;
+	const auto dropped = live_run([](GstElement *e) { g_object_set(e, "write-drop", 1.0, NULL); }, frames,
+				      [](GstElement *e, int i) {
+					      if (i == 2)
+						      g_object_set(e, "exposure", 50.0, NULL);
+					      if (i == 5)
+						      g_object_set(e, "gain", 6.0, "focus", 0.2, NULL);
+				      });
+	const auto untouched = live_run([](GstElement *) {}, frames);
+	ASSERT_EQ(dropped.size(), std::size_t(frames));
+	ASSERT_EQ(untouched.size(), std::size_t(frames));
+	for (int i = 0; i < frames; i++) {
+		ASSERT_TRUE(dropped[i].has_meta);
+		EXPECT_EQ(dropped[i].meta, (autoexposure::ExposureSettings{ 200.0, 0.0, 0.5 })) << "frame " << i;
+		EXPECT_EQ(dropped[i].bytes, untouched[i].bytes) << "frame " << i;
+	}
+}
+
+/* The draws come from the seed: the same seed, the same late and lost frames. */
+TEST(HdrSimSrc, LatencyDrawsFollowTheSeed)
+{
+	auto with_seed = [](guint seed, gdouble jitter, gdouble drop) {
+		return live_run([=](GstElement *e) {
+			g_object_set(e, "seed", seed, "delay-jitter", jitter, "write-drop", drop, NULL);
+		}, 40, [](GstElement *e, int i) { g_object_set(e, "exposure", 200.0 + 10.0 * (i + 1), NULL); });
+	};
+	auto shutters = [](const std::vector<LiveFrame> &run) {
+		std::vector<double> v;
+		for (const LiveFrame &f : run)
+			v.push_back(f.meta.exposure_us);
+		return v;
+	};
+	const auto a = shutters(with_seed(3, 0.5, 0.3)), b = shutters(with_seed(3, 0.5, 0.3));
+	const auto c = shutters(with_seed(4, 0.5, 0.3)), honest = shutters(with_seed(3, 0.0, 0.0));
+	EXPECT_EQ(a, b);
+	EXPECT_NE(a, c);
+	EXPECT_NE(a, honest);
+	for (std::size_t i = 0; i < honest.size(); i++)
+		EXPECT_DOUBLE_EQ(honest[i], 200.0 + 10.0 * i) << "without draws: control-delay 1";
+}
+
+/* Off by default, mutable while playing, notified only on a change. */
+TEST(HdrSimSrc, LatencyPropertiesDefaultsAndNotify)
+{
+	GstElement *e = gst_element_factory_make("hdrsimsrc", nullptr);
+	ASSERT_TRUE(e);
+	gboolean report = FALSE;
+	gdouble jitter = -1.0, drop = -1.0;
+	g_object_get(e, "report-settings", &report, "delay-jitter", &jitter, "write-drop", &drop, NULL);
+	EXPECT_TRUE(report);
+	EXPECT_EQ(jitter, 0.0);
+	EXPECT_EQ(drop, 0.0);
+
+	int notified = 0;
+	g_signal_connect_swapped(e, "notify", G_CALLBACK(+[](int *n, GParamSpec *, GObject *) { ++*n; }), &notified);
+	for (const char *name : { "report-settings", "delay-jitter", "write-drop" }) {
+		GParamSpec *pspec = g_object_class_find_property(G_OBJECT_GET_CLASS(e), name);
+		ASSERT_TRUE(pspec) << name;
+		EXPECT_TRUE(pspec->flags & GST_PARAM_MUTABLE_PLAYING) << name;
+		EXPECT_TRUE(pspec->flags & G_PARAM_EXPLICIT_NOTIFY) << name;
+	}
+	g_object_set(e, "report-settings", TRUE, "delay-jitter", 0.0, "write-drop", 0.0, NULL);
+	EXPECT_EQ(notified, 0) << "unchanged values";
+	g_object_set(e, "report-settings", FALSE, "delay-jitter", 0.25, "write-drop", 0.5, NULL);
+	EXPECT_EQ(notified, 3);
 	gst_object_unref(e);
 }
