@@ -6,7 +6,7 @@
 #include <cmath>
 #include <ctime>
 
-#include "autoexposure/delayed_settings.h"
+#include "autoexposure/sim/setting_latency.h"
 #include "autoexposure/mean_controller.h"
 
 namespace autoexposure::sim {
@@ -145,7 +145,12 @@ std::vector<LoopFrame> run_closed_loop(SimulatedCamera &camera, Controller &cont
 	loop.set_limits(options.limits);
 	/* The camera is at the start; what the controller is told is clamped. */
 	loop.start(start, true);
-	DelayedSettings pipeline(options.control_delay);
+	LatencyModel model;
+	model.delay_frames = options.control_delay;
+	model.jitter = options.delay_jitter;
+	model.write_drop = options.write_drop;
+	model.seed = options.latency_seed;
+	SettingLatency pipeline(model);
 	pipeline.reset(start);
 	const bool per_output = options.scene_clock == SceneClock::OutputFrames;
 	const long max_frames = !per_output         ? options.frames
@@ -195,7 +200,7 @@ std::vector<LoopFrame> run_closed_loop(SimulatedCamera &camera, Controller &cont
 			observe(ctx, step.output);
 		}
 		if (step.output.has_request)
-			pipeline.push(index, step.output.request);
+			pipeline.write(index, step.output.request);
 		if (per_output && !step.output.probe)
 			scene_frame++;
 		frames.push_back(std::move(f));

@@ -141,6 +141,9 @@ struct LoopOptions {
 	 */
 	bool report_settings = true;
 	unsigned loop_delay = 0; /**< the loop's control-delay; 0: measure it */
+	double delay_jitter = 0.0; /**< the camera's chance to take a setting one frame late */
+	double write_drop = 0.0;   /**< the camera's chance to ignore a write */
+	std::uint32_t latency_seed = 1; /**< for those draws */
 	/** Frames in the run; with SceneClock::OutputFrames, frames that are not probes. */
 	int frames = 60;
 	SceneClock scene_clock = SceneClock::Frames;
@@ -175,7 +178,8 @@ using FrameObserver = std::function<void(const FrameContext &, const ControllerO
 /**
  * Runs @p controller on @p camera from @p start through the loop users run
  * (ExposureLoop): frame n is taken with the settings requested
- * control_delay frames earlier, focus included, at the scene instant
+ * control_delay frames earlier (or one later, or never: SettingLatency with
+ * delay_jitter and write_drop), focus included, at the scene instant
  * options.scene_clock gives, and handed to the loop (with its settings when
  * options.report_settings), which meters it full frame, pairs it and runs
  * the controller. The loop configures the controller first.
