@@ -170,13 +170,26 @@ Result run(const Options &o)
 		do_timestamp = std::strcmp(env, "0") != 0;
 	g_object_set(src, "do-timestamp", do_timestamp, NULL);
 
-	GstCaps *caps = gst_caps_from_string("video/x-raw,format=GRAY8,width=512,height=512");
+	GstCaps *caps = gst_caps_from_string(o.caps.c_str());
+	if (caps == nullptr) {
+		res.error = "bad caps: " + o.caps;
+		for (GstElement *e : {pipeline, src, filter, ae, sink})
+			gst_object_unref(e);
+		return res;
+	}
 	g_object_set(filter, "caps", caps, NULL);
 	gst_caps_unref(caps);
 
-	gst_util_set_object_arg(G_OBJECT(ae), "algorithm", o.algorithm.c_str());
-	g_object_set(ae, "target", o.target, "control-delay", o.control_delay, "exposure",
-		     o.start_exposure_us, NULL);
+	/* Nothing else on autoexposure (its start exposure is the camera's
+	 * own), as in a user's pipeline. */
+	for (const auto &p : o.element_properties)
+		gst_util_set_object_arg(G_OBJECT(ae), p.first.c_str(), p.second.c_str());
+	std::optional<unsigned> control_delay = o.control_delay;
+	const char *delay_env = g_getenv("AE_ARAVIS_CONTROL_DELAY");
+	if (delay_env != nullptr && *delay_env != '\0')
+		control_delay = (unsigned)std::strtoul(delay_env, nullptr, 10);
+	if (control_delay)
+		g_object_set(ae, "control-delay", *control_delay, NULL);
 	g_object_set(sink, "sync", FALSE, NULL);
 
 	gst_bin_add_many(GST_BIN(pipeline), src, filter, ae, sink, NULL);
@@ -270,6 +283,9 @@ Result run(const Options &o)
 	} else if (res.error.empty()) {
 		res.error = "aravissrc has no camera at EOS";
 	}
+	guint delay = 0;
+	g_object_get(ae, "target", &res.target, "control-delay", &delay, NULL);
+	res.control_delay = delay;
 	res.exposure_auto = get_enum(G_OBJECT(src), "exposure-auto");
 	res.gain_auto = get_enum(G_OBJECT(src), "gain-auto");
 

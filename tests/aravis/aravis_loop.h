@@ -8,7 +8,9 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gst/gst.h>
@@ -37,6 +39,9 @@ bool wait_for_camera(const char *name, double seconds);
 
 struct Options {
 	std::string camera_name = "Fake_1";
+	/* Between aravissrc and autoexposure; the in-process fake camera
+	 * sends 512×512 when the caps leave the size open. */
+	std::string caps = "video/x-raw,format=GRAY8,width=512,height=512";
 	double start_exposure_us = 1000.0;
 	/* aravissrc's own exposure-auto / gain-auto left "on" before the start
 	 * (the camera starts at start_exposure_us through `features`): the
@@ -44,10 +49,15 @@ struct Options {
 	bool source_auto_on = true;
 	/* aravissrc do-timestamp (see run()): TRUE for closed-loop control. */
 	bool do_timestamp = true;
-	double target = 0.4;
-	unsigned control_delay = 1;
+	/* autoexposure's properties as a user sets them, name and value as in
+	 * a gst-launch line ("exposure-max", "20000"); anything not named
+	 * keeps the element's default, as it does for a user. */
+	std::vector<std::pair<std::string, std::string>> element_properties;
+	/* Unset: the element's default, which is what users run. Environment
+	 * AE_ARAVIS_CONTROL_DELAY overrides it, to check a test against a
+	 * delay set by hand. */
+	std::optional<unsigned> control_delay;
 	int num_buffers = 70;
-	std::string algorithm = "mean";
 	/* Whole-run limit; the loop stops with an error past it. */
 	double timeout_s = 60.0;
 };
@@ -67,6 +77,8 @@ struct Result {
 	std::vector<Record> records;
 	std::vector<std::string> warnings;
 	/* Read back at EOS, before the pipeline stops. */
+	double target = -1.0;                /* autoexposure "target" (0..1 of full scale) */
+	unsigned control_delay = 0;          /* autoexposure "control-delay" in force */
 	int exposure_auto = -1;              /* aravissrc "exposure-auto" enum value */
 	int gain_auto = -1;                  /* aravissrc "gain-auto" enum value */
 	int camera_gain_auto = -1;           /* ArvAuto from the camera, -1: not available */

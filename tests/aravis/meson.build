@@ -1,8 +1,11 @@
 # Aravis fake-camera integration tests: the closed loop through aravissrc on
 # the in-process fake camera (no network), and on the GigE Vision fake camera
-# inside a private network namespace. aravissrc comes from the system plugin
-# directory, which the test programs add to GST_PLUGIN_PATH_1_0 themselves
-# (from GST_PLUGIN_SYSTEM_DIR in test_env), with a registry of their own.
+# inside a private network namespace, through the README's and the examples'
+# pipelines with the element's defaults (AE_ARAVIS_CONTROL_DELAY=N in the
+# environment runs them with control-delay=N instead). aravissrc comes from
+# the system plugin directory, which the test programs add to
+# GST_PLUGIN_PATH_1_0 themselves (from GST_PLUGIN_SYSTEM_DIR in test_env),
+# with a registry of their own.
 if not aravis_dep.found()
   subdir_done()
 endif

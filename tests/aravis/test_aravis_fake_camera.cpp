@@ -1,12 +1,15 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 /*
  * Closed loop on Aravis's in-process fake camera (interface "Fake", camera
- * Fake_1; no network at all):
- *   aravissrc camera-name=Fake_1 ! video/x-raw,format=GRAY8,width=512,height=512
- *     ! autoexposure target=0.4 control-delay=1 ! fakesink
+ * Fake_1; no network at all), through the pipelines users are given, with
+ * the element's defaults (control-delay above all: issue 14):
+ *   README:   aravissrc camera-name=Fake_1 do-timestamp=true ! video/x-raw,format=GRAY8
+ *               ! autoexposure exposure-max=20000 gain-max=12 ! fakesink
+ *   embed.py: aravissrc camera-name=Fake_1 do-timestamp=true num-buffers=100
+ *               ! video/x-raw,format=GRAY8,width=512,height=512 ! autoexposure ! fakesink
  * Its image is pixel = clamp(((x+y+frame) mod 255) · (1 + gain + log10(exposure/10000))),
- * so the mean is 127 · (1 + log10(E/10 ms)) and the target 0.4 (mean 102)
- * lies near 6.35 ms; exposure changes show on the next frame.
+ * so the mean is 127 · (1 + log10(E/10 ms)) and the default target 0.4
+ * (mean 102) lies near 6.35 ms; exposure changes show on the next frame.
  */
 #include <cmath>
 #include <cstdio>
@@ -23,11 +26,30 @@ using aravis_loop::Result;
 
 namespace {
 
-constexpr double kTarget = 0.4;
-constexpr double kTolerance = 0.05;   /* converged: within 5 % of the target */
+constexpr double kTolerance = 0.05;   /* settled: within 5 % of the target */
 constexpr double kMaxWobble = 0.02;   /* then peak-to-peak under 2 % of the target */
-constexpr long kConvergeWithin = 30;  /* frames */
-constexpr size_t kHoldFrames = 30;    /* frames checked after convergence */
+constexpr long kSettleWithin = 15;    /* frames */
+constexpr size_t kHoldFrames = 30;    /* frames checked after settling */
+constexpr double kDefaultTarget = 0.4;
+
+/* The README's aravissrc line, with the fake camera and fakesink. */
+Options readme_pipeline(double start_us)
+{
+	Options o;
+	o.caps = "video/x-raw,format=GRAY8";
+	o.element_properties = {{"exposure-max", "20000"}, {"gain-max", "12"}};
+	o.start_exposure_us = start_us;
+	return o;
+}
+
+/* examples/embed.py --aravis-fake. */
+Options embed_py_pipeline(double start_us)
+{
+	Options o;
+	o.num_buffers = 100;
+	o.start_exposure_us = start_us;
+	return o;
+}
 
 class GstEnvironment : public ::testing::Environment
 {
@@ -68,11 +90,13 @@ bool have_elements(std::string *missing)
 
 void print_summary(const char *name, const Result &r, const Convergence &c)
 {
-	std::printf("[%s] %zu frames; first within 5%% at frame %ld, settled at frame %ld; next %zu frames: "
+	std::printf("[%s] control-delay %u, target %.3f; %zu frames; first within 5%% at frame %ld, "
+		    "settled at frame %ld; next %zu frames: "
 		    "max |error| %.2f %%, peak-to-peak %.2f %% of target; final mean %.4f at "
 		    "%.1f us; commanded %.1f us, camera %.1f us (bounds %g..%g); "
 		    "exposure-auto %d gain-auto %d camera GainAuto %d\n",
-		    name, r.records.size(), c.first_within, c.settled_at, c.window, 100 * c.max_abs_error,
+		    name, r.control_delay, r.target, r.records.size(), c.first_within, c.settled_at,
+		    c.window, 100 * c.max_abs_error,
 		    100 * c.peak_to_peak, c.final_mean, c.final_exposure_us,
 		    r.commanded_exposure_us, r.camera_exposure_us, r.camera_exposure_min_us,
 		    r.camera_exposure_max_us, r.exposure_auto, r.gain_auto, r.camera_gain_auto);
@@ -84,15 +108,15 @@ void expect_converged(const char *name, const Options &o)
 {
 	const Result r = aravis_loop::run(o);
 	ASSERT_TRUE(r.ok) << r.error << "\n" << aravis_loop::format_records(r.records);
-	const Convergence c = aravis_loop::analyse(r.records, kTarget, kTolerance, kHoldFrames);
+	const Convergence c = aravis_loop::analyse(r.records, r.target, kTolerance, kHoldFrames);
 	print_summary(name, r, c);
 	const std::string log = aravis_loop::format_records(r.records);
 
 	ASSERT_GE(c.settled_at, 0) << "never settles within 5 % of the target\n" << log;
-	EXPECT_LT(c.settled_at, kConvergeWithin) << "settles too late\n" << log;
+	EXPECT_LT(c.settled_at, kSettleWithin) << "settles too late\n" << log;
 	ASSERT_EQ(c.window, kHoldFrames) << log;
-	EXPECT_LE(c.peak_to_peak, kMaxWobble) << "oscillates after convergence\n" << log;
-	EXPECT_LE(c.max_abs_error, kTolerance) << "leaves the 5 % band after convergence\n" << log;
+	EXPECT_LE(c.peak_to_peak, kMaxWobble) << "oscillates after settling\n" << log;
+	EXPECT_LE(c.max_abs_error, kTolerance) << "leaves the 5 % band after settling\n" << log;
 	EXPECT_EQ(r.records.back().state, "converged") << log;
 
 	/* The camera's own loops were turned off (0 = "off" in GstArvAuto and
@@ -121,7 +145,7 @@ TEST(AravisFakeCamera, MeanIsSteadyAtFixedExposure)
 {
 	SKIP_WITHOUT_ELEMENTS();
 	Options o;
-	o.algorithm = "off";
+	o.element_properties = {{"algorithm", "off"}};
 	o.start_exposure_us = 6350.0;
 	o.source_auto_on = false;
 	o.num_buffers = 60;
@@ -134,26 +158,46 @@ TEST(AravisFakeCamera, MeanIsSteadyAtFixedExposure)
 		hi = std::fmax(hi, r.records[i].mean);
 	}
 	std::printf("[fixed 6350 us] mean %.4f..%.4f, peak-to-peak %.3f %% of target\n", lo, hi,
-		    100 * (hi - lo) / kTarget);
+		    100 * (hi - lo) / kDefaultTarget);
 	EXPECT_NEAR(lo, 101.46 / 255.0, 0.01);
-	EXPECT_LE((hi - lo) / kTarget, 0.002) << aravis_loop::format_records(r.records);
+	EXPECT_LE((hi - lo) / kDefaultTarget, 0.002) << aravis_loop::format_records(r.records);
 }
 
 /* From 1 ms, where the fake camera is black (mean 0). */
-TEST(AravisFakeCamera, ConvergesFromDarkStart)
+TEST(AravisFakeCamera, ReadmePipelineFromDarkStart)
 {
 	SKIP_WITHOUT_ELEMENTS();
-	Options o;
-	o.start_exposure_us = 1000.0;
-	expect_converged("start 1000 us", o);
+	expect_converged("README, start 1000 us", readme_pipeline(1000.0));
 }
 
 /* From 1 s, where the fake camera is bright (mean 212, partly clipped); the
- * element clamps its first request to the 40 ms frame period at 25 fps. */
-TEST(AravisFakeCamera, ConvergesFromBrightStart)
+ * element clamps its start to exposure-max. */
+TEST(AravisFakeCamera, ReadmePipelineFromBrightStart)
 {
 	SKIP_WITHOUT_ELEMENTS();
-	Options o;
-	o.start_exposure_us = 1e6;
-	expect_converged("start 1e6 us", o);
+	expect_converged("README, start 1e6 us", readme_pipeline(1e6));
+}
+
+/* The README pipeline from 1 ms with control-delay=1, the fake camera's
+ * real delay, set by hand: what a user who measured it would run. */
+TEST(AravisFakeCamera, ReadmePipelineControlDelaySetFromDarkStart)
+{
+	SKIP_WITHOUT_ELEMENTS();
+	Options o = readme_pipeline(1000.0);
+	o.control_delay = 1;
+	expect_converged("README control-delay=1, start 1000 us", o);
+}
+
+/* From 1 ms, through the pipeline of examples/embed.py --aravis-fake. */
+TEST(AravisFakeCamera, EmbedPyPipelineFromDarkStart)
+{
+	SKIP_WITHOUT_ELEMENTS();
+	expect_converged("embed.py, start 1000 us", embed_py_pipeline(1000.0));
+}
+
+/* The element clamps its start to the 40 ms frame period at 25 fps. */
+TEST(AravisFakeCamera, EmbedPyPipelineFromBrightStart)
+{
+	SKIP_WITHOUT_ELEMENTS();
+	expect_converged("embed.py, start 1e6 us", embed_py_pipeline(1e6));
 }
