@@ -120,7 +120,7 @@ int main(int argc, char **argv)
 
 	gchar *desc = g_strdup_printf("aravissrc name=camera camera-name=%s do-timestamp=true "
 																"! video/x-raw,format=GRAY8,width=512,height=512 "
-																"! autoexposure name=ae control-delay=1 ! fakesink sync=false",
+																"! autoexposure name=ae ! fakesink sync=false",
 																camera);
 	GError *err = nullptr;
 	GstElement *pipeline = gst_parse_launch(desc, &err);
