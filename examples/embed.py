@@ -6,7 +6,9 @@
     embed.py 'PIPELINE'          runs a gst-launch-1.0 style description instead
     embed.py --aravis-fake       drives Aravis' in-process fake camera (Fake_1),
                                  which needs arv_enable_interface("Fake") in this
-                                 process (gir1.2-aravis-0.8); a PIPELINE may follow
+                                 process (gir1.2-aravis-0.8); every other Aravis
+                                 interface is disabled, so no camera name can
+                                 start GigE Vision discovery; a PIPELINE may follow
 
 Run from a build tree with the plugin on the path:
     GST_PLUGIN_PATH=build/gst examples/embed.py
@@ -50,6 +52,19 @@ def describe(s):
     state = s.get_string("state") or "?"
     return (f"frame {frame:5d}  exposure {exposure_us:9.1f} us  gain {gain_db:5.2f} dB  "
             f"mean {mean:.3f}  {state:<9s}  {process_ns / 1000:7.1f} us")
+
+
+def enable_only_aravis_fake(aravis):
+    """Only the in-process Fake interface: a camera name it does not know (a
+    typo in a PIPELINE given here) would otherwise go on to GigE Vision,
+    which looks it up as a host name and then broadcasts discovery on every
+    network interface."""
+    for i in range(aravis.get_n_interfaces()):
+        interface_id = aravis.get_interface_id(i)
+        if interface_id == "Fake":
+            aravis.enable_interface(interface_id)
+        else:
+            aravis.disable_interface(interface_id)
 
 
 class App:
@@ -121,7 +136,7 @@ def main(argv):
     if args and args[0] == "--aravis-fake":
         gi.require_version("Aravis", "0.8")
         from gi.repository import Aravis
-        Aravis.enable_interface("Fake")
+        enable_only_aravis_fake(Aravis)
         args = args[1:]
         description = ARAVIS_FAKE_PIPELINE
     if len(args) > 1 or (args and args[0].startswith("-")):
