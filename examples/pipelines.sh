@@ -156,7 +156,10 @@ aravis_fake() {
   # so discovery never reaches a real network. Its image
   # brightens with log(exposure) and with GainRaw (0..10).
   # The in-process "Fake_1" camera needs arv_enable_interface("Fake") in the
-  # process itself: examples/embed.py --aravis-fake does that.
+  # process itself: examples/embed.py --aravis-fake does that. gst-launch-1.0
+  # cannot, so never give it camera-name=Fake_1 outside a namespace: with
+  # Fake off, Aravis looks the name up as a host name and then broadcasts
+  # GigE Vision discovery on every interface.
   # shellcheck disable=SC2016  # expanded by the inner shell
   exec unshare -rn bash -c '
     set -euo pipefail
