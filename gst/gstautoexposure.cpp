@@ -18,7 +18,7 @@
  * ## Example launch lines
  * |[
  * gst-launch-1.0 hdrsimsrc ! autoexposure ! videoconvert ! autovideosink
- * gst-launch-1.0 aravissrc camera-name=Fake_1 ! video/x-raw,format=GRAY8 ! autoexposure target=0.4 ! fakesink
+ * gst-launch-1.0 aravissrc camera-name=MY-CAMERA do-timestamp=true ! video/x-raw,format=GRAY8 ! autoexposure target=0.4 ! fakesink
  * gst-launch-1.0 v4l2src ! autoexposure roi=0.25,0.25,0.5,0.5 ! videoconvert ! autovideosink
  * ]|
  */
