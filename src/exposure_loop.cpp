@@ -11,6 +11,18 @@ namespace autoexposure {
 namespace {
 
 constexpr int kAgreeing = 2; /* measurements in a row that make a delay */
+/* A step that cannot show (into black or clipping) is assumed there after
+ * this many frames while no delay is measured (at least the configured
+ * one): as long as the longest delay of a camera we know of, so that the
+ * next request is not made before it has landed. */
+constexpr unsigned kUnshownGuess = 4;
+constexpr double kClearStep = 0.3;   /* ln EV: a step that measures the delay alone … */
+constexpr double kClearMargin = 2.0; /* … when it moves this much more than a step must */
+constexpr double kCheckedStep = 0.3; /* ln EV: steps a frame is checked against */
+constexpr int kMisses = 2;           /* of the last kChecks steps not seen: wrong delay */
+constexpr int kChecks = 6;
+constexpr int kAgreeingSuspect = 3;
+constexpr unsigned kLateFrames = 2;  /* frames a step may show late before it is taken as there */  /* after steps were missed: measurements that make a delay */
 
 double log_ev(const ExposureSettings &s)
 {
@@ -65,22 +77,27 @@ ExposureLoop::ExposureLoop(unsigned control_delay_frames)
 
 void ExposureLoop::set_control_delay(unsigned frames)
 {
+	/* A configured delay is checked like a measured one: the first step
+	 * that shows where it says confirms it. */
 	configured_ = std::min(frames, kMaxConfigured);
-	if (configured_ > 0) {
-		waiting_ = false;
-		pending_ = false;
-		source_ = DelaySource::Configured;
-		history_.set_control_delay(configured_);
-	} else {
-		remeasure();
-	}
+	remeasure();
+}
+
+DelaySource ExposureLoop::delay_source() const
+{
+	if (source_ == DelaySource::Meta)
+		return source_;
+	return configured_ && control_delay() == configured_ ? DelaySource::Configured
+							     : DelaySource::Measured;
 }
 
 unsigned ExposureLoop::control_delay() const
 {
 	if (source_ == DelaySource::Meta)
 		return meta_delay_;
-	return waiting_ ? measured_ : history_.control_delay();
+	if (!waiting_)
+		return history_.control_delay();
+	return measured_ ? measured_ : configured_;
 }
 
 ExposureSettings ExposureLoop::start(const ExposureSettings &start, bool camera_is_there)
@@ -146,23 +163,40 @@ void ExposureLoop::request(std::uint64_t after_frame, const ExposureSettings &se
 	}
 }
 
+bool ExposureLoop::misses_steps(std::uint64_t n, const FrameBrightness &b)
+{
+	/* The frame where the delay in use says a step lands must show it. */
+	if (n == 0)
+		return false;
+	const double step = log_ev(history_.in_effect(n)) - log_ev(history_.in_effect(n - 1));
+	if (std::fabs(step) < kCheckedStep)
+		return false;
+	const StepResponse r = step_response(previous_, b, step, noise_log_mean_);
+	if (r == StepResponse::Undecided)
+		return false;
+	checks_ = (checks_ << 1 | (r == StepResponse::NotYet ? 1u : 0u)) & ((1u << kChecks) - 1u);
+	int missed = 0;
+	for (unsigned c = checks_; c; c >>= 1)
+		missed += static_cast<int>(c & 1u);
+	if (missed < kMisses)
+		return false;
+	checks_ = 0;
+	return true;
+}
+
 void ExposureLoop::remeasure()
 {
 	const std::uint64_t n = frame_;
 	const ExposureSettings believed = n > 0 ? history_.in_effect(n - 1) : landed_;
 	waiting_ = true;
 	agreeing_ = 0;
+	checks_ = 0;
 	landed_ = believed;
-	/* A request still in flight is waited for from when it was made. */
-	pending_ = started_ && !same_setting(last_request_, believed);
-	if (pending_) {
-		pending_settings_ = last_request_;
-		pending_after_ = last_request_after_;
-		pending_before_ = FrameBrightness();
-		landed_step_unknown_ = true;
-	}
-	if (source_ != DelaySource::Meta)
-		source_ = DelaySource::Measured;
+	/* Requests made under the old delay may still be in flight, each
+	 * landing on a frame of its own: no frame tells which. Wait until the
+	 * newest has surely landed, and measure nothing meanwhile. */
+	pending_ = false;
+	quiet_until_ = started_ && n > 0 ? n + kMaxMeasured : 0;
 	estimator_.reset();
 	cycles_.reset();
 }
@@ -170,8 +204,46 @@ void ExposureLoop::remeasure()
 ExposureSettings ExposureLoop::pair(std::uint64_t n, const FrameBrightness &b, bool *settled)
 {
 	if (!waiting_) {
+		/* The delay says which request is in effect; the frame must
+		 * agree. A step it does not show has landed late: the frame is not
+		 * judged, for up to kLateFrames frames. */
+		const ExposureSettings predicted = history_.in_effect(n);
+		const double step = log_ev(predicted) - log_ev(landed_);
 		*settled = true;
-		return history_.in_effect(n);
+		const StepResponse r = n > 0 && std::fabs(step) >= kCheckedStep
+					       ? step_response(previous_, b, step, noise_log_mean_)
+					       : StepResponse::Shows;
+		/* Into clipping or black nothing shows: once writes were seen to
+		 * land late, it is taken as there a frame later (when a late write
+		 * has landed too). */
+		if (r == StepResponse::Undecided && late_seen_ && ++late_frames_ < kLateFrames) {
+			*settled = false;
+			return landed_;
+		}
+		if (r == StepResponse::NotYet) {
+			if (++late_frames_ <= kLateFrames) {
+				*settled = false;
+				return landed_;
+			}
+			/* Not seen in time: lost, or a response too weak to tell. The
+			 * frames go on being judged by the delay. */
+			late_frames_ = 0;
+			return predicted;
+		}
+		/* A step that showed a frame after it was due: this camera's
+		 * writes land late now and then. */
+		if (r == StepResponse::Shows && late_frames_ > 0)
+			late_seen_ = true;
+		late_frames_ = 0;
+		return predicted;
+	}
+	if (n < quiet_until_) {
+		*settled = false;
+		return landed_;
+	}
+	if (quiet_until_ != 0 && n == quiet_until_) {
+		landed_ = last_request_;
+		quiet_until_ = 0;
 	}
 	if (pending_ && n <= pending_after_) {
 		/* Taken before the request was written. */
@@ -186,13 +258,29 @@ ExposureSettings ExposureLoop::pair(std::uint64_t n, const FrameBrightness &b, b
 					    : log_ev(pending_settings_) - log_ev(landed_);
 		const StepResponse r = step_response(pending_before_, b, step, noise_log_mean_);
 		const unsigned timeout = std::max(kMaxMeasured, configured_);
-		const unsigned guess = measured_ ? measured_ : configured_ ? configured_ : timeout;
+		const unsigned guess = measured_ ? measured_ : std::max(configured_, kUnshownGuess);
 		bool lands = false;
 		if (r == StepResponse::Shows) {
 			lands = true;
+			/* Once steps were missed, measurements that disagree mean a
+			 * delay that varies (writes landing a frame late now and
+			 * then): no delay pairs such a camera's frames, so every
+			 * request waits to be seen from then on. */
+			if (suspect_ && measured_ != 0 && waited != measured_)
+				varying_ = true;
+			if (measured_ != 0 && (waited == measured_ + 1 || waited + 1 == measured_))
+				late_seen_ = true;
 			agreeing_ = waited == measured_ ? agreeing_ + 1 : 1;
 			measured_ = waited;
-			if (agreeing_ >= kAgreeing && measured_ <= kMaxMeasured) {
+			/* One step is enough when it is the configured delay, or clear:
+			 * a large step, seen well above what a step must move. */
+			const double moved = (step > 0.0 ? 1.0 : -1.0) *
+					     (b.log_mean - pending_before_.log_mean);
+			const bool clear = std::fabs(step) >= kClearStep &&
+					   moved >= kClearMargin * step_needed(step, noise_log_mean_);
+			const bool enough = suspect_ ? agreeing_ >= kAgreeingSuspect
+						     : agreeing_ >= kAgreeing || measured_ == configured_ || clear;
+			if (measured_ <= kMaxMeasured && !varying_ && enough) {
 				waiting_ = false;
 				history_.set_control_delay(measured_);
 			}
@@ -237,13 +325,11 @@ LoopStep ExposureLoop::process(const LoopInput &input)
 		}
 		landed_ = step.taken_with;
 	} else {
-		if (source_ == DelaySource::Meta)
-			source_ = configured_ && !waiting_ ? DelaySource::Configured
-							   : DelaySource::Measured;
+		source_ = DelaySource::Measured; /* or Configured: delay_source() */
 		const ExposureSettings before = landed_;
 		const bool was_pending = pending_;
 		step.taken_with = pair(n, b, &settled);
-		unchanged = waiting_ ? !was_pending && same_setting(before, step.taken_with)
+		unchanged = waiting_ ? !was_pending && settled && same_setting(before, step.taken_with)
 				     : n > 0 && same_setting(history_.in_effect(n - 1), step.taken_with);
 		if (!waiting_)
 			landed_ = step.taken_with;
@@ -255,8 +341,10 @@ LoopStep ExposureLoop::process(const LoopInput &input)
 							     0.1 * std::fabs(b.log_mean - previous_.log_mean),
 						     0.002, 0.2);
 		estimator_.observe(n, b);
-		if (!waiting_ && estimator_.better_lag(control_delay()) != 0)
+		if (!waiting_ && (estimator_.better_lag(control_delay()) != 0 || misses_steps(n, b))) {
+			suspect_ = true;
 			remeasure();
+		}
 		if (cycles_.observe(b)) {
 			if (!warned_cycle_) {
 				step.warning = "The exposure swings between two levels frame after frame "
@@ -304,7 +392,7 @@ LoopStep ExposureLoop::process(const LoopInput &input)
 
 	step.output = out;
 	step.control_delay = control_delay();
-	step.delay_source = source_;
+	step.delay_source = delay_source();
 	previous_ = b;
 	frame_++;
 	return step;

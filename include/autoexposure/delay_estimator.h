@@ -19,6 +19,8 @@ struct FrameBrightness {
 	double log_mean = 0.0; /**< ln of the metered mean, floored at 1e-3 (black) */
 	bool black = false;    /**< too dark for a shorter exposure to show */
 	bool clipped = false;  /**< too bright for a longer exposure to show */
+	double saturated = 0.0; /**< share of clipped samples: it moves where the mean hardly does */
+	double dark = 0.0;      /**< share of black samples */
 
 	static FrameBrightness of(const MeteringResult &m);
 };
@@ -33,6 +35,8 @@ struct FrameBrightness {
 enum class StepResponse { Shows, NotYet, Undecided };
 StepResponse step_response(const FrameBrightness &before, const FrameBrightness &now,
 			   double step_log_ev, double noise_log_mean);
+/** The change of ln mean a step of @p step_log_ev must make to show (step_response()). */
+double step_needed(double step_log_ev, double noise_log_mean);
 
 /**
  * Checks, while the loop pairs frames by a control delay, whether another
@@ -58,7 +62,7 @@ public:
 	 * exposure under that lag to tell.
 	 */
 	unsigned better_lag(unsigned in_use) const;
-	/** The correlation of lag @p lag so far (0 without data). */
+	/** The correlation of lag @p lag so far (0 without data, or while the brightness has hardly changed). */
 	double correlation(unsigned lag) const;
 
 private:

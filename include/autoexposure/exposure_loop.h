@@ -117,12 +117,17 @@ public:
 	std::uint64_t frames() const { return frame_; }
 	/** The delay in use: 0 until one is known. */
 	unsigned control_delay() const;
-	DelaySource delay_source() const { return source_; }
+	/** Meta while frames report their settings; Configured while the
+	 * delay in use is the configured one (measured to be, or not yet
+	 * contradicted); else Measured. */
+	DelaySource delay_source() const;
 
 private:
 	void request(std::uint64_t after_frame, const ExposureSettings &settings,
 		     const FrameBrightness &now);
 	void remeasure();
+	/** True when the last steps the delay in use says landed did not show. */
+	bool misses_steps(std::uint64_t n, const FrameBrightness &b);
 	ExposureSettings pair(std::uint64_t n, const FrameBrightness &b, bool *settled);
 
 	Controller *controller_ = nullptr;
@@ -146,7 +151,13 @@ private:
 	ExposureSettings landed_;        /* the newest setting seen in a frame */
 	unsigned measured_ = 0;          /* the last measurement, 0: none */
 	int agreeing_ = 0;               /* measurements in a row equal to measured_ */
-	double noise_log_mean_ = 0.01;   /* frame-to-frame change of ln mean at rest */
+	unsigned late_frames_ = 0;       /* frames the step due has not shown */
+	bool late_seen_ = false;         /* a step showed a frame after it was due */
+	bool suspect_ = false;           /* steps were missed under a delay in use */
+	bool varying_ = false;           /* then measured to vary: wait for every request */
+	double noise_log_mean_ = 0.003;  /* frame-to-frame change of ln mean at rest */
+	std::uint64_t quiet_until_ = 0;  /* after a change of delay: no frame is known before it */
+	unsigned checks_ = 0;            /* last steps checked, newest in bit 0: 1 = not seen */
 	FrameBrightness previous_;
 
 	DelaySource source_ = DelaySource::Measured;

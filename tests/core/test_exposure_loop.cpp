@@ -130,13 +130,18 @@ std::vector<LoopStep> run(ExposureLoop &loop, LinearCamera &camera, int frames,
 TEST(StepResponse, HandComputedCases)
 {
 	const double up = std::log(2.0);
-	/* 0.2 → 0.4 after ×2: moved ln 2 ≥ max(3 · 0.01, 0.15 · ln 2 = 0.104). */
+	/* 0.2 → 0.4 after ×2: moved ln 2 ≥ max(3 · 0.01, 0.015 · ln 2, 0.01) = 0.03. */
 	EXPECT_EQ(step_response(brightness(0.2), brightness(0.4), up, 0.01), StepResponse::Shows);
-	/* 0.2 → 0.21: moved 0.049 < 0.104. */
-	EXPECT_EQ(step_response(brightness(0.2), brightness(0.21), up, 0.01), StepResponse::NotYet);
+	/* A frame mostly clipped moves little, but it moves: 0.2 → 0.21 is ln 1.05 = 0.049. */
+	EXPECT_EQ(step_response(brightness(0.2), brightness(0.21), up, 0.01), StepResponse::Shows);
+	/* 0.2 → 0.205: 0.0247 < 0.03. */
+	EXPECT_EQ(step_response(brightness(0.2), brightness(0.205), up, 0.01), StepResponse::NotYet);
+	/* A step of ×1000 needs 0.015 · ln 1000 = 0.104: 0.2 → 0.215 (0.072) is not it. */
+	EXPECT_EQ(step_response(brightness(0.2), brightness(0.215), std::log(1000.0), 0.01),
+		  StepResponse::NotYet);
 	/* The wrong way is no sign of the step. */
 	EXPECT_EQ(step_response(brightness(0.2), brightness(0.1), up, 0.01), StepResponse::NotYet);
-	/* Noisy frames need more: 3 · 0.05 = 0.15 > 0.104; 0.2 → 0.23 moves 0.140. */
+	/* Noisy frames need more: 3 · 0.05 = 0.15; 0.2 → 0.23 moves 0.140. */
 	EXPECT_EQ(step_response(brightness(0.2), brightness(0.23), up, 0.05), StepResponse::NotYet);
 	EXPECT_EQ(step_response(brightness(0.2), brightness(0.24), up, 0.05), StepResponse::Shows);
 	/* Steps that cannot show. */
@@ -148,7 +153,7 @@ TEST(StepResponse, HandComputedCases)
 		  StepResponse::Undecided);
 	/* Out of black, any visible frame is the step. */
 	EXPECT_EQ(step_response(brightness(0.005), brightness(0.012), up, 0.01), StepResponse::Shows);
-	/* A step of unknown size and direction: any change of ≥ max(0.03, 0.03). */
+	/* A step of unknown size and direction: any change of ≥ max(3 · 0.01, 0.03). */
 	const double unknown = std::nan("");
 	EXPECT_EQ(step_response(brightness(0.2), brightness(0.19), unknown, 0.01), StepResponse::Shows);
 	EXPECT_EQ(step_response(brightness(0.2), brightness(0.198), unknown, 0.01),
