@@ -129,6 +129,13 @@ gradient_closed_loop_test = executable('test_gradient_closed_loop',
 test('test_gradient_closed_loop', gradient_closed_loop_test, env : test_env,
   suite : 'closedloop', timeout : 600)
 
+# Every method against cameras that lag and do not report their settings
+# (the core loop, ExposureLoop, as users run it).
+loop_matrix_test = executable('test_loop_matrix', 'closedloop/test_loop_matrix.cpp',
+  dependencies : [core_dep, gtest_dep])
+test('test_loop_matrix', loop_matrix_test, env : test_env, suite : 'closedloop',
+  timeout : 900)
+
 # ae-bench end to end (tools/ae-bench.cpp): its CSV, determinism, bad arguments,
 # the KLT columns under pan motion, --report with and without gnuplot.
 if get_option('tools') and opencv_bench_found and apriltag_dep.found()
