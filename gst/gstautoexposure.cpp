@@ -1036,7 +1036,8 @@ post_message (GstAutoexposure * self, GstBuffer * buf, const ae::LoopStep & step
       "probe", G_TYPE_BOOLEAN, (gboolean) out.probe,
       "process-time", G_TYPE_UINT64, process_ns,
       "control-delay", G_TYPE_UINT, step.control_delay,
-      "delay-source", G_TYPE_STRING, ae::delay_source_name (step.delay_source), NULL);
+      "delay-source", G_TYPE_STRING, ae::delay_source_name (step.delay_source),
+      "settled", G_TYPE_BOOLEAN, (gboolean) step.ran, NULL);
   gst_element_post_message (GST_ELEMENT (self),
       gst_message_new_element (GST_OBJECT (self), s));
 }

@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "gst/autoexposure/detection-event.h"
+#include "gst/autoexposure/frame-settings-meta.h"
 #include "test_camera_object.h"
 
 namespace {
@@ -62,11 +63,7 @@ protected:
     gst_element_set_bus (h_->element, bus_);
     cam_ = TEST_CAMERA (g_object_new (TEST_TYPE_CAMERA, NULL));
     gst_object_ref_sink (cam_);
-    /* The pushed frames never respond to the exposure, so no delay can be
-     * measured from them (the default, control-delay=0, then waits up to 8
-     * frames for each request); the camera-path tests run the default. */
-    g_object_set (h_->element, "source", cam_, "algorithm", kDetectionFocus,
-        "control-delay", 1u, NULL);
+    g_object_set (h_->element, "source", cam_, "algorithm", kDetectionFocus, NULL);
     gst_harness_set_src_caps_str (h_, kGray8Caps);
   }
   void TearDown () override
@@ -89,6 +86,13 @@ protected:
   Report push (guint64 index, void (*edit) (GstBuffer *) = nullptr)
   {
     GstBuffer *b = target_frame (index);
+    /* The pushed frames never respond to the exposure: they say what they
+     * were taken with, so that every frame is judged (a camera that does not
+     * say is the camera-path tests' subject). */
+    gdouble exposure = 0.0;
+    g_object_get (cam_, "exposure", &exposure, NULL);
+    gst_buffer_add_ae_frame_settings_meta (b, exposure, 0.0, 0.0,
+        GST_AE_FRAME_SETTINGS_FLAG_FROM_SOURCE);
     if (edit)
       edit (b);
     EXPECT_EQ (gst_harness_push (h_, b), GST_FLOW_OK);

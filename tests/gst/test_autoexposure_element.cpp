@@ -290,6 +290,9 @@ TEST_F (ElementTest, MessagesCarryEveryField)
     EXPECT_TRUE (gst_structure_get_uint (s, "control-delay", &delay));
     EXPECT_EQ (delay, 0u);
     EXPECT_STREQ (gst_structure_get_string (s, "delay-source"), "measured");
+    gboolean settled = TRUE;
+    EXPECT_TRUE (gst_structure_get_boolean (s, "settled", &settled));
+    EXPECT_FALSE (settled);  /* algorithm=off: no controller judges it */
   }
   free_all (msgs);
 
@@ -636,14 +639,17 @@ TEST_F (ElementTest, DrivesV4l2srcThroughExtraControls)
   GstStructure *user = gst_structure_from_string ("controls,brightness=7", NULL);
   g_object_set (v4l2, "extra-controls", user, NULL);
   gst_structure_free (user);
-  /* Its frames are pushed here and never respond: a delay cannot be measured. */
-  g_object_set (h_->element, "source", v4l2, "exposure", 3000.0, "control-delay", 1u, NULL);
+  g_object_set (h_->element, "source", v4l2, "exposure", 3000.0, NULL);
   gst_harness_set_src_caps_str (h_, kGray8Caps);
   gst_harness_push (h_, uniform_frame (0));
   gst_buffer_unref (gst_harness_pull (h_));
   g_usleep (30000);
-  gst_harness_push (h_, uniform_frame (0));
-  gst_buffer_unref (gst_harness_pull (h_));
+  /* The pushed frames stay black whatever the exposure: the loop waits for
+   * the start to show until it takes it as there (8 frames), then asks. */
+  for (int k = 0; k < 12; k++) {
+    gst_harness_push (h_, uniform_frame (0));
+    gst_buffer_unref (gst_harness_pull (h_));
+  }
 
   /* Black frame at the 3000 µs start: ×4 → 12000 µs = 120 units of 100 µs;
    * manual exposure mode set, the user's own control kept. */
