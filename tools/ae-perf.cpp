@@ -12,6 +12,8 @@
  *  - BM_Decision/…: one decision of the methods that spend several frames on
  *    it (particle-filter, sweep; mean side by side), and BM_DecisionFrame/…:
  *    one of their frames' measure alone, in ae-perf-decision.cpp.
+ *  - BM_Loop/…: the control loop's bookkeeping besides the controller, side by
+ *    side with the path before ExposureLoop, in ae-perf-loop.cpp.
  *
  * The plugin is loaded from the build tree unless GST_PLUGIN_PATH_1_0 (or
  * GST_PLUGIN_PATH) says otherwise; the system plugins are left out unless

@@ -4,7 +4,7 @@
 benchmark_dep = dependency('benchmark', required : false)
 # gstcheck_dep (top level) is looked up even with -Dtests=false.
 if benchmark_dep.found() and gstcheck_dep.found()
-  ae_perf = executable('ae-perf', 'ae-perf.cpp', 'ae-perf-decision.cpp',
+  ae_perf = executable('ae-perf', 'ae-perf.cpp', 'ae-perf-decision.cpp', 'ae-perf-loop.cpp',
     cpp_args : [
       # Defaults only: GST_PLUGIN_PATH_1_0 / GST_REGISTRY_1_0 override them at run time.
       '-DAE_PERF_PLUGIN_DIR="@0@"'.format(meson.project_build_root() / 'gst'),
