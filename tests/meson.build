@@ -124,6 +124,14 @@ closed_loop_test = executable('test_closed_loop', 'closedloop/test_closed_loop.c
 test('test_closed_loop', closed_loop_test, env : test_env, suite : 'closedloop',
   timeout : 600, depends : gst_plugin)
 
+# A slice of test_loop_matrix through the element: hdrsimsrc lagging, not
+# reporting, racing ahead, with autoexposure's defaults.
+element_lagging_test = executable('test_element_lagging_camera',
+  'closedloop/test_element_lagging_camera.cpp',
+  dependencies : [gstcheck_dep, gst_dep, gtest_own_main_dep])
+test('test_element_lagging_camera', element_lagging_test, env : test_env, suite : 'closedloop',
+  timeout : 600, depends : gst_plugin)
+
 gradient_closed_loop_test = executable('test_gradient_closed_loop',
   'closedloop/test_gradient_closed_loop.cpp', dependencies : [core_dep, gtest_dep])
 test('test_gradient_closed_loop', gradient_closed_loop_test, env : test_env,

@@ -1,0 +1,198 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+/*
+ * A slice of the lagging-camera matrix (test_loop_matrix, in the core)
+ * through the element as users run it: hdrsimsrc with its setting latency
+ * 1 or 3 frames, reporting its settings or not (report-settings), live or
+ * racing ahead (is-live=false), once with writes landing a frame late at
+ * random (delay-jitter=0.2) → autoexposure with its defaults (control-delay
+ * 0: measured). mean must bring the mean within 5 % of the target in 30
+ * frames (45 with jitter) and hold it; gamma-nonlinear and gradient-ascent
+ * must end at the exposure the reporting, live camera ends at (within
+ * ×1.15), reached within 30 frames (45) and held: met with a reporting
+ * camera, live or not; a known gap without reports (below).
+ */
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <gst/check/gstharness.h>
+#include <gst/gst.h>
+#include <gtest/gtest.h>
+
+namespace {
+
+constexpr double kTarget = 0.4;
+constexpr int kFrames = 60;
+
+struct Frame {
+  double mean = 0.0;
+  double exposure_us = 0.0;
+  guint delay = 0;
+  std::string source;
+};
+
+struct Camera {
+  unsigned delay;
+  bool reports;
+  bool live;
+  double jitter;
+};
+
+std::string
+camera_name (const Camera & c)
+{
+  return "delay " + std::to_string (c.delay) + (c.reports ? ", reporting" : ", not reporting") +
+      (c.live ? ", live" : ", not live") + (c.jitter > 0 ? ", jitter 0.2" : "");
+}
+
+/* The frames autoexposure saw, with its defaults but @algorithm. */
+std::vector<Frame>
+run (const char *algorithm, const Camera & c, double start_us)
+{
+  gchar *desc = g_strdup_printf ("hdrsimsrc scene=builtin:default seed=7 exposure=%f "
+      "control-delay=%u report-settings=%s is-live=%s delay-jitter=%f num-buffers=%d ! "
+      "autoexposure name=ae algorithm=%s gain-max=0", start_us, c.delay,
+      c.reports ? "true" : "false", c.live ? "true" : "false", c.jitter, kFrames, algorithm);
+  GstHarness *h = gst_harness_new_parse (desc);
+  g_free (desc);
+  if (c.live)
+    gst_harness_use_systemclock (h);
+  gst_harness_set_sink_caps_str (h,
+      "video/x-raw,format=GRAY8,width=320,height=240,framerate=30/1");
+  GstBus *bus = gst_bus_new ();
+  gst_element_set_bus (h->element, bus);
+  gst_harness_play (h);
+  for (int i = 0; i < kFrames; i++) {
+    GstBuffer *b = gst_harness_pull (h);
+    if (!b)
+      break;
+    gst_buffer_unref (b);
+  }
+  std::vector<Frame> out;
+  while (GstMessage * m = gst_bus_pop (bus)) {
+    const GstStructure *s = gst_message_get_structure (m);
+    if (GST_MESSAGE_TYPE (m) == GST_MESSAGE_ELEMENT && gst_structure_has_name (s, "autoexposure")) {
+      Frame f;
+      gst_structure_get_double (s, "mean", &f.mean);
+      gst_structure_get_double (s, "exposure", &f.exposure_us);
+      gst_structure_get_uint (s, "control-delay", &f.delay);
+      const gchar *src = gst_structure_get_string (s, "delay-source");
+      f.source = src ? src : "";
+      out.push_back (f);
+    } else if (GST_MESSAGE_TYPE (m) == GST_MESSAGE_ERROR) {
+      GError *err = nullptr;
+      gst_message_parse_error (m, &err, nullptr);
+      ADD_FAILURE () << "pipeline error: " << err->message;
+      g_error_free (err);
+    }
+    gst_message_unref (m);
+  }
+  gst_bus_set_flushing (bus, TRUE);
+  gst_element_set_bus (h->element, nullptr);
+  gst_object_unref (bus);
+  gst_harness_teardown (h);
+  return out;
+}
+
+std::string
+trace (const std::vector<Frame> & f)
+{
+  std::string t;
+  for (std::size_t i = 0; i < f.size (); i++) {
+    char line[128];
+    std::snprintf (line, sizeof (line), "%2zu: %9.1f µs mean %.3f delay %u %s\n", i,
+        f[i].exposure_us, f[i].mean, f[i].delay, f[i].source.c_str ());
+    t += line;
+  }
+  return t;
+}
+
+/* The first frame from which @in_band holds to the end, or −1. */
+template <typename F>
+int
+settled_from (const std::vector<Frame> & f, F in_band)
+{
+  int from = -1;
+  for (int i = (int) f.size () - 1; i >= 0 && in_band (f[i]); i--)
+    from = i;
+  return from;
+}
+
+const Camera kCameras[] = {
+  {1, true, true, 0.0}, {1, false, true, 0.0}, {3, false, true, 0.0},
+  {1, true, false, 0.0}, {1, false, false, 0.0}, {3, false, false, 0.0},
+  {2, false, true, 0.2},
+};
+
+TEST (ElementLaggingCamera, MeanSettlesWithTheDefaults)
+{
+  for (const Camera & c : kCameras)
+    for (double start_us : { 100.0, 100000.0 }) {
+      const std::vector<Frame> f = run ("mean", c, start_us);
+      SCOPED_TRACE (camera_name (c) + " from " + std::to_string (start_us) + " µs");
+      ASSERT_EQ ((int) f.size (), kFrames);
+      const int from = settled_from (f, [] (const Frame & x) {
+            return std::fabs (x.mean / kTarget - 1.0) <= 0.05;
+          });
+      EXPECT_GE (from, 0) << trace (f);
+      EXPECT_LE (from, c.jitter > 0 ? 45 : 30) << trace (f);
+      if (!c.reports) {
+        EXPECT_EQ (f.back ().source, "measured") << trace (f);
+      }
+    }
+}
+
+/*
+ * Known gap: through the element, with a camera that does not report its
+ * settings, the gradient methods do not all end where the reporting camera
+ * ends (the same methods meet the core matrix, test_loop_matrix). Those
+ * runs are counted and printed, not failed; the test fails the day they all
+ * meet it, so that this is removed.
+ */
+TEST (ElementLaggingCamera, GradientMethodsEndWhereTheHonestCameraEnds)
+{
+  int gap_runs = 0, gap_meeting = 0;
+  std::string gap_report;
+  for (const char *algorithm : { "gamma-nonlinear", "gradient-ascent" })
+    for (double start_us : { 300.0, 300000.0 }) {
+      const std::vector<Frame> honest = run (algorithm, kCameras[0], start_us);
+      ASSERT_EQ ((int) honest.size (), kFrames);
+      const double reference = honest.back ().exposure_us;
+      for (const Camera & c : kCameras) {
+        const std::vector<Frame> f = run (algorithm, c, start_us);
+        const std::string what = std::string (algorithm) + ", " + camera_name (c) + " from " +
+            std::to_string (start_us) + " µs; the reporting, live camera ends at " +
+            std::to_string (reference) + " µs";
+        SCOPED_TRACE (what);
+        ASSERT_EQ ((int) f.size (), kFrames);
+        const int from = settled_from (f, [&] (const Frame & x) {
+              return std::fabs (std::log (x.exposure_us / reference)) <= std::log (1.15);
+            });
+        const bool meets = from >= 0 && from <= (c.jitter > 0 ? 45 : 30);
+        if (!c.reports) {
+          gap_runs++;
+          gap_meeting += meets;
+          if (!meets)
+            gap_report += what + ": ends at " + std::to_string (f.back ().exposure_us) +
+                " µs\n";
+          continue;
+        }
+        EXPECT_TRUE (meets) << "settled from frame " << from << "\n" << trace (f);
+      }
+    }
+  std::printf ("known gap: %d of %d runs with a camera that does not report meet it\n%s",
+      gap_meeting, gap_runs, gap_report.c_str ());
+  EXPECT_LT (gap_meeting, gap_runs) << "every run meets it now: remove the known gap";
+}
+
+}  // namespace
+
+int
+main (int argc, char **argv)
+{
+  gst_init (&argc, &argv);
+  ::testing::InitGoogleTest (&argc, argv);
+  return RUN_ALL_TESTS ();
+}
