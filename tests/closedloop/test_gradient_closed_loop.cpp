@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "markdown_table.h"
+#include "scene_spec.h"
 #include "autoexposure/gamma_controller.h"
 #include "autoexposure/sim/closed_loop.h"
 #include "autoexposure/sim/scene_source.h"
@@ -62,11 +63,6 @@ constexpr std::uint32_t kSeed = 11;
 constexpr int kFinalFrames = 10;
 /* Noise draws a setting's metric is averaged over (the oracle's and the runs'). */
 constexpr int kNoiseFrames = 8;
-
-struct Scene {
-	const char *name;
-	const char *relative_path; /* under AE_SHARED_DATA; nullptr: builtin:default */
-};
 
 const Scene kScenes[] = {
 	{"builtin", nullptr},
@@ -162,25 +158,6 @@ std::unique_ptr<Controller> make_controller(Algorithm algorithm)
 {
 	std::string error;
 	return create_controller(algorithm, &error);
-}
-
-/* The scene spec for @p s, or "" with the reason in *why when its data is absent. */
-std::string scene_spec(const Scene &s, std::string *why)
-{
-	if (!s.relative_path)
-		return "builtin:default";
-	const char *data = std::getenv("AE_SHARED_DATA");
-	if (!data) {
-		*why = "AE_SHARED_DATA is not set: no real HDR scenes";
-		return "";
-	}
-	const std::string path = std::string(data) + "/" + s.relative_path;
-	if (FILE *f = std::fopen(path.c_str(), "rb")) {
-		std::fclose(f);
-		return path;
-	}
-	*why = path + " is absent (the shared data folder is not beside the project)";
-	return "";
 }
 
 /* Shutter only, wide enough for 100× of any oracle in the sweep. */

@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "markdown_table.h"
+#include "scene_spec.h"
 #include "autoexposure/cycle_detector.h"
 #include "autoexposure/setting_grid.h"
 #include "autoexposure/sim/closed_loop.h"
@@ -83,11 +84,6 @@ const CameraLag kCameraLags[] = {
 	{2, 0.2, 0.0}, {2, 0.0, 0.1},
 };
 
-struct Scene {
-	const char *name;
-	const char *relative_path; /* under AE_SHARED_DATA; nullptr: builtin:default */
-};
-
 const Scene kScenes[] = {
 	{"builtin", nullptr},
 	{"Desk", "hdr/openexr/ScanLines/Desk.exr"},
@@ -131,24 +127,6 @@ const char *known_gap(const char *scene, Algorithm a, const CameraLag &lag, bool
 		       "loop holds one frame for it, and a frame taken before it may be judged at "
 		       "the setting asked for (seen from 100×, and in the sweep's clipped cells)";
 	return nullptr;
-}
-
-std::string scene_spec(const Scene &s, std::string *why)
-{
-	if (!s.relative_path)
-		return "builtin:default";
-	const char *data = std::getenv("AE_SHARED_DATA");
-	if (!data) {
-		*why = "AE_SHARED_DATA is not set: no real HDR scenes";
-		return "";
-	}
-	const std::string path = std::string(data) + "/" + s.relative_path;
-	if (FILE *f = std::fopen(path.c_str(), "rb")) {
-		std::fclose(f);
-		return path;
-	}
-	*why = path + " is absent (the shared data folder is not beside the project)";
-	return "";
 }
 
 /* No gain; the grid methods: shutter 1 µs .. 10 s and the lens range of
