@@ -31,6 +31,7 @@ struct Frame {
   double exposure_us = 0.0;
   guint delay = 0;
   std::string source;
+  gboolean settled = FALSE; /* the controller judged it */
 };
 
 struct Camera {
@@ -80,6 +81,7 @@ run (const char *algorithm, const Camera & c, double start_us)
       gst_structure_get_uint (s, "control-delay", &f.delay);
       const gchar *src = gst_structure_get_string (s, "delay-source");
       f.source = src ? src : "";
+      gst_structure_get_boolean (s, "settled", &f.settled);
       out.push_back (f);
     } else if (GST_MESSAGE_TYPE (m) == GST_MESSAGE_ERROR) {
       GError *err = nullptr;
@@ -109,14 +111,19 @@ trace (const std::vector<Frame> & f)
   return t;
 }
 
-/* The first frame from which @in_band holds to the end, or −1. */
+/* Frames from the first the controller ran on (the worker prepares the
+ * camera first, in a frame or two, more on a loaded machine) until
+ * @in_band holds to the end; −1: it never does. */
 template <typename F>
 int
 settled_from (const std::vector<Frame> & f, F in_band)
 {
+  int first = 0;
+  while (first < (int) f.size () && !f[first].settled)
+    first++;
   int from = -1;
-  for (int i = (int) f.size () - 1; i >= 0 && in_band (f[i]); i--)
-    from = i;
+  for (int i = (int) f.size () - 1; i >= first && in_band (f[i]); i--)
+    from = i - first;
   return from;
 }
 
