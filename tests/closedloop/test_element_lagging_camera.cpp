@@ -154,9 +154,12 @@ TEST (ElementLaggingCamera, MeanSettlesWithTheDefaults)
 /*
  * Known gap: through the element, with a camera that does not report its
  * settings, the gradient methods do not all end where the reporting camera
- * ends (the same methods meet the core matrix, test_loop_matrix). Those
- * runs are counted and printed, not failed; the test fails the day they all
- * meet it, so that this is removed.
+ * ends. Those runs are counted and printed, not failed; the test fails the
+ * day they all meet it, so that this is removed. Part of it is the method:
+ * from 300 ms the loop waits for the start, clamped to the 33 ms frame
+ * period, to land, and gamma-nonlinear started at 33 ms holds 33 ms with a
+ * reporting camera too; the reporting run's first frame is at 300 ms. The
+ * rest (delay 3 from 0.3 ms) is the loop's measuring, slower than 30 frames.
  */
 TEST (ElementLaggingCamera, GradientMethodsEndWhereTheHonestCameraEnds)
 {
