@@ -7,13 +7,13 @@
  * random (delay-jitter=0.2) → autoexposure with its defaults (control-delay
  * 0: measured). mean must bring the mean within 5 % of the target in 30
  * frames (45 with jitter) and hold it; gamma-nonlinear and gradient-ascent
- * must end at the exposure the reporting, live camera ends at (within
- * ×1.15), reached within 30 frames (45) and held: met with a reporting
- * camera, live or not; a known gap without reports (below).
+ * must end at the exposure the reporting, live camera of the same delay
+ * ends at (within ×1.15), reached within 30 frames (45) and held.
  */
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -152,14 +152,10 @@ TEST (ElementLaggingCamera, MeanSettlesWithTheDefaults)
 }
 
 /*
- * Known gap: through the element, with a camera that does not report its
- * settings, the gradient methods do not all end where the reporting camera
- * ends. Those runs are counted and printed, not failed; the test fails the
- * day they all meet it, so that this is removed. Part of it is the method:
- * from 300 ms the loop waits for the start, clamped to the 33 ms frame
- * period, to land, and gamma-nonlinear started at 33 ms holds 33 ms with a
- * reporting camera too; the reporting run's first frame is at 300 ms. The
- * rest (delay 3 from 0.3 ms) is the loop's measuring, slower than 30 frames.
+ * Cameras that do not report, or are not live, against the honest camera
+ * of the same delay. Runs that do not meet it with a camera that does not
+ * report are a known gap: counted and printed, not failed; the test fails
+ * the day they all meet it, so that this is removed.
  */
 TEST (ElementLaggingCamera, GradientMethodsEndWhereTheHonestCameraEnds)
 {
@@ -167,14 +163,25 @@ TEST (ElementLaggingCamera, GradientMethodsEndWhereTheHonestCameraEnds)
   std::string gap_report;
   for (const char *algorithm : { "gamma-nonlinear", "gradient-ascent" })
     for (double start_us : { 300.0, 300000.0 }) {
-      const std::vector<Frame> honest = run (algorithm, kCameras[0], start_us);
-      ASSERT_EQ ((int) honest.size (), kFrames);
-      const double reference = honest.back ().exposure_us;
+      /* The honest camera of the same delay: reporting, live, no jitter.
+       * (The methods' own result depends on the delay: gamma-nonlinear
+       * from 0.3 ms ends at 21.8 ms with delay 1, at 2.7 ms with 3.) */
+      std::map<unsigned, double> reference_us;
       for (const Camera & c : kCameras) {
+        if (reference_us.count (c.delay))
+          continue;
+        const std::vector<Frame> honest = run (algorithm, {c.delay, true, true, 0.0}, start_us);
+        ASSERT_EQ ((int) honest.size (), kFrames);
+        reference_us[c.delay] = honest.back ().exposure_us;
+      }
+      for (const Camera & c : kCameras) {
+        if (c.reports && c.live && c.jitter == 0.0)
+          continue;  /* the reference itself */
+        const double reference = reference_us[c.delay];
         const std::vector<Frame> f = run (algorithm, c, start_us);
         const std::string what = std::string (algorithm) + ", " + camera_name (c) + " from " +
-            std::to_string (start_us) + " µs; the reporting, live camera ends at " +
-            std::to_string (reference) + " µs";
+            std::to_string (start_us) + " µs; the reporting, live camera of that delay ends "
+            "at " + std::to_string (reference) + " µs";
         SCOPED_TRACE (what);
         ASSERT_EQ ((int) f.size (), kFrames);
         const int from = settled_from (f, [&] (const Frame & x) {
