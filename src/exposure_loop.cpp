@@ -21,8 +21,8 @@ constexpr double kClearMargin = 2.0; /* … when it moves this much more than a 
 constexpr double kCheckedStep = 0.3; /* ln EV: steps a frame is checked against */
 constexpr int kMisses = 2;           /* of the last kChecks steps not seen: wrong delay */
 constexpr int kChecks = 6;
-constexpr int kAgreeingSuspect = 3;
-constexpr unsigned kLateFrames = 2;  /* frames a step may show late before it is taken as there */  /* after steps were missed: measurements that make a delay */
+constexpr int kAgreeingSuspect = 3;  /* after steps were missed: measurements that make a delay */
+constexpr unsigned kLateFrames = 2;  /* frames a step may show late before it is taken as there */
 
 double log_ev(const ExposureSettings &s)
 {

@@ -63,15 +63,17 @@ struct LoopStep {
  * setting is known, keeps the requests, and finds the control delay when
  * the camera does not report its settings.
  *
- * Pairing, in order: a frame's own record wins. Otherwise, with a delay
- * (configured, or measured), a request issued after frame n is in effect
- * from n + delay (DelayedSettings). Without one yet, the loop waits for each
- * request to show in the frames' brightness before the controller sees
- * another frame, and so measures the delay; two measurements that agree
- * make it the delay in use (delay_source Measured). It keeps checking: a
- * delay that fits clearly better (DelayEstimator) or a limit cycle
- * (CycleDetector) sends it back to waiting and measuring, with a warning
- * for the cycle. A configured delay is used as long as it does not cycle.
+ * Pairing, in order: a frame's own record wins. Otherwise, with a delay in
+ * use, a request issued after frame n is in effect from n + delay
+ * (DelayedSettings), and the frame must show the step that delay says lands
+ * on it (else it is taken as late and not judged). Without a delay yet, the
+ * loop waits for each request to show in the frames' brightness before the
+ * controller sees another frame, and so measures the delay: one clear
+ * measurement, two that agree, or one equal to the configured delay make it
+ * the delay in use. It keeps checking: missed steps, a lag that fits
+ * clearly better (DelayEstimator) or a limit cycle (CycleDetector, with a
+ * warning) send it back to measuring. docs/elements.md (Frame pairing) has
+ * the numbers.
  */
 class ExposureLoop
 {
