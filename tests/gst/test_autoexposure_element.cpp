@@ -644,25 +644,25 @@ TEST_F (ElementTest, DrivesV4l2srcThroughExtraControls)
   gst_harness_push (h_, uniform_frame (0));
   gst_buffer_unref (gst_harness_pull (h_));
   g_usleep (30000);
-  /* The pushed frames stay black whatever the exposure: the loop waits for
-   * the start to show until it takes it as there (8 frames), then asks. */
-  for (int k = 0; k < 12; k++) {
+  /* Black frame at the 3000 µs start: ×4 → 12000 µs = 120 units of 100 µs;
+   * manual exposure mode set, the user's own control kept. The pushed
+   * frames stay black whatever the exposure, so the loop takes each request
+   * as there only after waiting for it (8 frames): a frame at a time until
+   * the first request is seen, before a second (×4 again) could follow. */
+  gint exposure = 0, mode = 0, brightness = 0;
+  for (int frame = 0; frame < 24 && exposure != 120; frame++) {
     gst_harness_push (h_, uniform_frame (0));
     gst_buffer_unref (gst_harness_pull (h_));
-  }
-
-  /* Black frame at the 3000 µs start: ×4 → 12000 µs = 120 units of 100 µs;
-   * manual exposure mode set, the user's own control kept. */
-  gint exposure = 0, mode = 0, brightness = 0;
-  for (int k = 0; k < 500 && exposure != 120; k++) {
-    GstStructure *c = fake_v4l2src_controls (v4l2);
-    if (c) {
-      gst_structure_get_int (c, "exposure_time_absolute", &exposure);
-      gst_structure_get_int (c, "auto_exposure", &mode);
-      gst_structure_get_int (c, "brightness", &brightness);
-      gst_structure_free (c);
+    for (int k = 0; k < 50 && exposure != 120; k++) {
+      GstStructure *c = fake_v4l2src_controls (v4l2);
+      if (c) {
+        gst_structure_get_int (c, "exposure_time_absolute", &exposure);
+        gst_structure_get_int (c, "auto_exposure", &mode);
+        gst_structure_get_int (c, "brightness", &brightness);
+        gst_structure_free (c);
+      }
+      g_usleep (1000);
     }
-    g_usleep (1000);
   }
   EXPECT_EQ (exposure, 120);
   EXPECT_EQ (mode, 1);
