@@ -155,7 +155,6 @@ struct AeStream {
   ae::ExposureLimits camera_bounds;
   ae::ExposureLoop loop;            /* pairing, limits in force, requests, delay */
   gboolean attach_tried = FALSE;
-  gboolean prepared = FALSE;
   ae::ExposureSettings last_submitted;
   gboolean submitted_any = FALSE;
   guint seen_command_generation = 0;
@@ -801,7 +800,6 @@ gst_autoexposure_sink_event (GstBaseTransform * trans, GstEvent * event)
       self->actuator->detach ();
       AeStream *st = self->stream;
       st->attach_tried = FALSE;
-      st->prepared = FALSE;
       st->loop.stop ();
       st->have_camera_bounds = FALSE;
       update_limits (self);
@@ -982,7 +980,6 @@ adopt_source_state (GstAutoexposure * self, const AeSourceState & s)
   if (!s.drives_focus)
     bounds.focus_min = bounds.focus_max = start.focus;
 
-  st->prepared = TRUE;
   st->have_camera_bounds = TRUE;
   st->camera_bounds = bounds;
   update_limits (self);

@@ -85,15 +85,15 @@ void ExposureLoop::set_control_delay(unsigned frames)
 
 DelaySource ExposureLoop::delay_source() const
 {
-	if (source_ == DelaySource::Meta)
-		return source_;
+	if (reported_)
+		return DelaySource::Meta;
 	return configured_ && control_delay() == configured_ ? DelaySource::Configured
 							     : DelaySource::Measured;
 }
 
 unsigned ExposureLoop::control_delay() const
 {
-	if (source_ == DelaySource::Meta)
+	if (reported_)
 		return meta_delay_;
 	if (!waiting_)
 		return history_.control_delay();
@@ -118,9 +118,7 @@ ExposureSettings ExposureLoop::start(const ExposureSettings &start, bool camera_
 		pending_after_ = frame_;
 		pending_before_ = FrameBrightness();
 		landed_step_unknown_ = true;
-		last_request_after_ = frame_;
-		sent_[next_sent_] = Sent{s, frame_, false};
-		next_sent_ = (next_sent_ + 1) % sent_.size();
+		remember_sent(s, frame_);
 	}
 	if (controller_)
 		controller_->configure(limits_, s);
@@ -157,10 +155,14 @@ void ExposureLoop::request(std::uint64_t after_frame, const ExposureSettings &se
 	}
 	if (!same_setting(settings, last_request_)) {
 		last_request_ = settings;
-		last_request_after_ = after_frame;
-		sent_[next_sent_] = Sent{settings, after_frame, false};
-		next_sent_ = (next_sent_ + 1) % sent_.size();
+		remember_sent(settings, after_frame);
 	}
+}
+
+void ExposureLoop::remember_sent(const ExposureSettings &settings, std::uint64_t after_frame)
+{
+	sent_[next_sent_] = Sent{settings, after_frame, false};
+	next_sent_ = (next_sent_ + 1) % sent_.size();
 }
 
 bool ExposureLoop::misses_steps(std::uint64_t n, const FrameBrightness &b)
@@ -311,7 +313,7 @@ LoopStep ExposureLoop::process(const LoopInput &input)
 	bool unchanged = false; /* taken with the same setting as the frame before */
 	if (input.reported) {
 		step.taken_with = *input.reported;
-		source_ = DelaySource::Meta;
+		reported_ = true;
 		/* The newest request the frame shows, seen for the first time. */
 		for (std::size_t k = 1; k <= sent_.size(); k++) {
 			Sent &e = sent_[(next_sent_ + sent_.size() - k) % sent_.size()];
@@ -325,7 +327,7 @@ LoopStep ExposureLoop::process(const LoopInput &input)
 		}
 		landed_ = step.taken_with;
 	} else {
-		source_ = DelaySource::Measured; /* or Configured: delay_source() */
+		reported_ = false;
 		const ExposureSettings before = landed_;
 		const bool was_pending = pending_;
 		step.taken_with = pair(n, b, &settled);
@@ -350,7 +352,8 @@ LoopStep ExposureLoop::process(const LoopInput &input)
 				step.warning = "The exposure swings between two levels frame after frame "
 					       "(a limit cycle) with a control delay of " +
 					       std::to_string(control_delay()) + " frames (" +
-					       delay_source_name(source_) +
+					       delay_source_name(reported_ ? DelaySource::Meta
+										   : DelaySource::Measured) +
 					       "): waiting for each setting to show in the frames before the "
 					       "next, and measuring the delay again.";
 				warned_cycle_ = true;

@@ -131,6 +131,8 @@ private:
 	/** True when the last steps the delay in use says landed did not show. */
 	bool misses_steps(std::uint64_t n, const FrameBrightness &b);
 	ExposureSettings pair(std::uint64_t n, const FrameBrightness &b, bool *settled);
+	/** Records a request for telling, from reported settings, how long it took to show. */
+	void remember_sent(const ExposureSettings &settings, std::uint64_t after_frame);
 
 	Controller *controller_ = nullptr;
 	unsigned configured_ = 0;
@@ -162,9 +164,8 @@ private:
 	unsigned checks_ = 0;            /* last steps checked, newest in bit 0: 1 = not seen */
 	FrameBrightness previous_;
 
-	DelaySource source_ = DelaySource::Measured;
-	ExposureSettings last_request_; /* the newest request, and after which frame */
-	std::uint64_t last_request_after_ = 0;
+	bool reported_ = false;         /* the last frame reported its settings */
+	ExposureSettings last_request_; /* the newest request */
 
 	/* With frames that report their settings: the recent requests, to tell
 	 * how long each took to show (the delay reported). */
