@@ -352,8 +352,7 @@ LoopStep ExposureLoop::process(const LoopInput &input)
 				step.warning = "The exposure swings between two levels frame after frame "
 					       "(a limit cycle) with a control delay of " +
 					       std::to_string(control_delay()) + " frames (" +
-					       delay_source_name(reported_ ? DelaySource::Meta
-										   : DelaySource::Measured) +
+					       delay_source_name(delay_source()) +
 					       "): waiting for each setting to show in the frames before the "
 					       "next, and measuring the delay again.";
 				warned_cycle_ = true;

@@ -368,7 +368,8 @@ TEST(ExposureLoop, ALimitCycleIsWarnedOfOnceAndTheDelayMeasuredAgain)
 		if (!steps[n].warning.empty()) {
 			EXPECT_NE(steps[n].warning.find("limit cycle"), std::string::npos)
 				<< steps[n].warning;
-			EXPECT_NE(steps[n].warning.find("control delay of 1 frames"), std::string::npos)
+			EXPECT_NE(steps[n].warning.find("control delay of 1 frames (configured)"),
+				  std::string::npos)
 				<< steps[n].warning;
 			if (warnings++ == 0)
 				first = n;
