@@ -83,6 +83,7 @@ enum {
   PROP_DETECTION_TIMEOUT,
   PROP_PROBE_FRAMES,
   PROP_AUTOFOCUS,
+  PROP_RESTORE_ON_STOP,
   N_PROPERTIES
 };
 
@@ -104,6 +105,7 @@ static void reset_stream (AeStream * st);
 #define DEFAULT_DETECTION_TIMEOUT (500 * GST_MSECOND)
 #define DEFAULT_PROBE_FRAMES GST_AUTOEXPOSURE_PROBE_FRAMES_MARK
 #define DEFAULT_AUTOFOCUS GST_AUTOEXPOSURE_AUTOFOCUS_NONE
+#define DEFAULT_RESTORE_ON_STOP TRUE
 
 /* User-visible configuration, guarded by the object lock. */
 struct AeConfig {
@@ -134,6 +136,7 @@ struct AeConfig {
   guint64 detection_timeout = DEFAULT_DETECTION_TIMEOUT;
   GstAutoexposureProbeFrames probe_frames = DEFAULT_PROBE_FRAMES;
   GstAutoexposureAutofocus autofocus = DEFAULT_AUTOFOCUS;
+  gboolean restore_on_stop = DEFAULT_RESTORE_ON_STOP;
 };
 
 /* State of the streaming thread only. */
@@ -155,6 +158,8 @@ struct AeStream {
   ae::ExposureLimits camera_bounds;
   ae::ExposureLoop loop;            /* pairing, limits in force, requests, delay */
   gboolean attach_tried = FALSE;
+  gboolean warned_no_source = FALSE;  /* 'source-name' names nothing (yet) */
+  gboolean source_by_name = FALSE;    /* the camera driven was found by 'source-name' */
   ae::ExposureSettings last_submitted;
   gboolean submitted_any = FALSE;
   guint seen_command_generation = 0;
@@ -345,6 +350,9 @@ gst_autoexposure_set_property (GObject * object, guint prop_id, const GValue * v
       notify = TRUE;
       break;
     }
+    case PROP_RESTORE_ON_STOP:
+      c->restore_on_stop = g_value_get_boolean (value);
+      break;
     case PROP_EXPOSURE_PROPERTY:
     case PROP_GAIN_PROPERTY:
     case PROP_FOCUS_PROPERTY:{
@@ -517,6 +525,9 @@ gst_autoexposure_get_property (GObject * object, guint prop_id, GValue * value,
       break;
     case PROP_SOURCE_NAME:
       g_value_set_string (value, c->source_name.c_str ());
+      break;
+    case PROP_RESTORE_ON_STOP:
+      g_value_set_boolean (value, c->restore_on_stop);
       break;
     case PROP_EXPOSURE_PROPERTY:
       g_value_set_string (value, c->drive.exposure.c_str ());
@@ -779,6 +790,19 @@ gst_autoexposure_stop (GstBaseTransform * trans)
   return TRUE;
 }
 
+/* Lets go of the camera driven; the next buffer looks for one again. */
+static void
+forget_source (GstAutoexposure * self, const char *why)
+{
+  GST_INFO_OBJECT (self, "%s; looking for the camera again", why);
+  self->actuator->detach ();
+  AeStream *st = self->stream;
+  st->attach_tried = FALSE;
+  st->loop.stop ();
+  st->have_camera_bounds = FALSE;
+  update_limits (self);
+}
+
 /*
  * A new stream may come from a new camera: a source replaced while PLAYING
  * sends its own stream-start. The one found upstream (neither 'source' nor
@@ -795,15 +819,8 @@ gst_autoexposure_sink_event (GstBaseTransform * trans, GstEvent * event)
         && self->config->source_name.empty ();
     const std::string exposure_name = self->config->drive.exposure;
     GST_OBJECT_UNLOCK (self);
-    if (found_upstream && self->actuator->source_replaced (GST_ELEMENT (self), exposure_name)) {
-      GST_INFO_OBJECT (self, "the camera upstream changed; driving the new one");
-      self->actuator->detach ();
-      AeStream *st = self->stream;
-      st->attach_tried = FALSE;
-      st->loop.stop ();
-      st->have_camera_bounds = FALSE;
-      update_limits (self);
-    }
+    if (found_upstream && self->actuator->source_replaced (GST_ELEMENT (self), exposure_name))
+      forget_source (self, "the camera upstream changed");
   }
   return GST_BASE_TRANSFORM_CLASS (gst_autoexposure_parent_class)->sink_event (trans, event);
 }
@@ -886,7 +903,9 @@ record_application_command (GstAutoexposure * self)
   st->loop.command (commanded);
 }
 
-/* First buffer: find the camera, bind to it and start the worker. */
+/* First buffer: find the camera, bind to it and start the worker. An
+ * element named by 'source-name' that is not there (yet) is looked for
+ * again with every buffer. */
 static void
 attach_source (GstAutoexposure * self)
 {
@@ -898,24 +917,39 @@ attach_source (GstAutoexposure * self)
       GST_ELEMENT (gst_object_ref (self->config->source)) : NULL;
   std::string source_name = self->config->source_name;
   AeDriveNames names = self->config->drive;
+  const gboolean restore = self->config->restore_on_stop;
   GST_OBJECT_UNLOCK (self);
 
-  if (source == NULL && !source_name.empty ()) {
+  const gboolean by_name = source == NULL && !source_name.empty ();
+  if (by_name) {
     GstObject *parent = gst_object_get_parent (GST_OBJECT (self));
     if (parent && GST_IS_BIN (parent))
       source = gst_bin_get_by_name_recurse_up (GST_BIN (parent), source_name.c_str ());
     if (parent)
       gst_object_unref (parent);
     if (source == NULL) {
-      GST_ELEMENT_WARNING (self, RESOURCE, NOT_FOUND,
-          ("No element named '%s' to drive; frames pass through unchanged.",
-              source_name.c_str ()), (NULL));
+      st->attach_tried = FALSE;
+      if (!st->warned_no_source)
+        GST_ELEMENT_WARNING (self, RESOURCE, NOT_FOUND,
+            ("No element named '%s' to drive; frames pass through unchanged until one is "
+                "added.", source_name.c_str ()), (NULL));
+      st->warned_no_source = TRUE;
       return;
     }
   }
+  if (source == GST_ELEMENT (self)) {
+    gst_object_unref (source);
+    GST_ELEMENT_WARNING (self, RESOURCE, SETTINGS,
+        ("'%s' names this autoexposure element itself, which has no camera to drive; name "
+            "the camera instead. Frames pass through unchanged.",
+            by_name ? source_name.c_str () : "source"), (NULL));
+    return;
+  }
+  st->warned_no_source = FALSE;
+  st->source_by_name = by_name;
 
   std::string why;
-  gboolean ok = self->actuator->attach (GST_ELEMENT (self), source, names, &why);
+  gboolean ok = self->actuator->attach (GST_ELEMENT (self), source, names, restore, &why);
   if (source)
     gst_object_unref (source);
   if (!ok) {
@@ -1049,6 +1083,8 @@ gst_autoexposure_transform_ip (GstBaseTransform * trans, GstBuffer * buf)
 
   sync_config (self);
   record_application_command (self);
+  if (st->attach_tried && st->source_by_name && self->actuator->source_removed ())
+    forget_source (self, "the camera driven was removed from the pipeline");
   if (!st->attach_tried)
     attach_source (self);
   AeSourceState source_state;
@@ -1281,6 +1317,12 @@ gst_autoexposure_class_init (GstAutoexposureClass * klass)
       "algorithm drives exposure and gain; ignored with a warning for algorithms that "
       "search focus themselves (particle-filter, sweep). Its tunables (af-*) go into "
       "'parameters'", GST_TYPE_AUTOEXPOSURE_AUTOFOCUS, DEFAULT_AUTOFOCUS, rw_playing);
+  properties[PROP_RESTORE_ON_STOP] = g_param_spec_boolean ("restore-on-stop",
+      "Restore on stop",
+      "When the element stops (or lets go of a camera), write back the exposure, gain and "
+      "focus the source had when it was first driven. The source's own auto modes "
+      "(exposure-auto, gain-auto, v4l2 auto_exposure), turned off while driving, are put "
+      "back either way", DEFAULT_RESTORE_ON_STOP, rw_playing);
   g_object_class_install_properties (gobject_class, N_PROPERTIES, properties);
 
   gst_element_class_set_static_metadata (element_class, "Auto exposure",

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include <gst/base/gstbasesrc.h>
 
@@ -22,11 +23,10 @@ struct SourceActuator::Axis {
   GParamSpec *pspec = nullptr;
   double scale = 1.0;                   /* element units → source units */
   const char *v4l2_control = nullptr;   /* set: written into extra-controls */
-  GBinding *binding = nullptr;
   /* aravissrc exposure/gain: written to its ArvCamera, not its property. */
-  gulong camera_handler = 0;
-  GObject *source = nullptr;            /* the aravissrc, for its camera */
-  gint camera_write_failed = 0;         /* atomic: the camera refused the last write */
+  GObject *camera_source = nullptr;     /* the aravissrc, for its camera */
+  gboolean camera_write_failed = FALSE; /* the camera refused the last write */
+  gulong notify_handler = 0;            /* the application's changes, on the element */
 };
 
 namespace {
@@ -117,13 +117,13 @@ get_numeric (GObject * obj, GParamSpec * p, double *out)
   return ok;
 }
 
-gboolean
-transform_to_source (GBinding * binding, const GValue * from, GValue * to, gpointer data)
+/* Writes @v (element units) to @axis's property on the source. */
+void
+write_to_source (SourceActuator::Axis * axis, double v)
 {
-  (void) binding;
-  auto *axis = static_cast<SourceActuator::Axis *> (data);
-  const double v = g_value_get_double (from) * axis->scale;
-
+  v *= axis->scale;
+  GValue to = G_VALUE_INIT;
+  g_value_init (&to, axis->pspec->value_type);
   if (axis->v4l2_control) {
     /* Keep the user's other controls; only this one changes. */
     GstStructure *controls = NULL;
@@ -132,30 +132,29 @@ transform_to_source (GBinding * binding, const GValue * from, GValue * to, gpoin
       controls = gst_structure_new_empty ("controls");
     gst_structure_set (controls, axis->v4l2_control, G_TYPE_INT,
         (gint) std::lround (std::fmax (v, 1.0)), NULL);
-    g_value_take_boxed (to, controls);
-    return TRUE;
+    g_value_take_boxed (&to, controls);
+  } else {
+    set_numeric (&to, axis->pspec, v);
   }
-  set_numeric (to, axis->pspec, v);
-  return TRUE;
+  g_object_set_property (axis->target, axis->pspec->name, &to);
+  g_value_unset (&to);
 }
 
 #ifdef HAVE_ARAVIS
 /*
- * Stands in for the binding on aravissrc's exposure and gain: aravissrc holds
- * its object lock in create() for the whole wait for the next frame, and its
- * set_property takes that lock, so a property write lands one or two frames
- * late, at random. The ArvCamera itself is not behind that lock: writing to
- * it takes effect on the next frame the camera starts.
+ * aravissrc's exposure and gain go to its ArvCamera, not its properties:
+ * aravissrc holds its object lock in create() for the whole wait for the
+ * next frame, and its set_property takes that lock, so a property write
+ * lands one or two frames late, at random. The ArvCamera itself is not
+ * behind that lock: writing to it takes effect on the next frame the
+ * camera starts.
  */
 void
-write_to_arv_camera (GObject * self, GParamSpec * pspec, gpointer data)
+write_to_arv_camera (GstElement * self, SourceActuator::Axis * axis, double v)
 {
-  auto *axis = static_cast<SourceActuator::Axis *> (data);
-  double v = 0.0;
-  g_object_get (self, pspec->name, &v, NULL);
   v *= axis->scale;
   ArvCamera *camera = NULL;
-  g_object_get (axis->source, "camera", &camera, NULL);
+  g_object_get (axis->camera_source, "camera", &camera, NULL);
   if (camera == NULL)
     return;
   GError *err = NULL;
@@ -168,8 +167,8 @@ write_to_arv_camera (GObject * self, GParamSpec * pspec, gpointer data)
         err->message);
     g_error_free (err);
   }
-  /* Seen by the worker once its write returns: the write is retried. */
-  g_atomic_int_set (&axis->camera_write_failed, err != NULL);
+  /* Seen by confirm(): the write is retried. */
+  axis->camera_write_failed = err != NULL;
   g_object_unref (camera);
 }
 #endif
@@ -283,53 +282,227 @@ find_upstream_source (GstElement * self, const std::string & exposure_name)
   return NULL;
 }
 
-/* Sets a source's own auto mode off, whatever type the property has. */
+/* A property value found on the source, to be put back on stop. */
+struct SavedProperty {
+  GObject *owner = nullptr;     /* a reference */
+  std::string name;
+  GValue value = G_VALUE_INIT;
+};
+
 void
-turn_off_auto (GObject * obj, const char *name)
+clear_saved (std::vector<SavedProperty> * saved)
+{
+  for (SavedProperty &p : *saved) {
+    g_value_unset (&p.value);
+    g_object_unref (p.owner);
+  }
+  saved->clear ();
+}
+
+/* Saves @name of @obj into @saved; FALSE when it cannot be read. */
+gboolean
+save_property (GObject * obj, GParamSpec * p, std::vector<SavedProperty> * saved)
+{
+  if (!(p->flags & G_PARAM_READABLE) || !(p->flags & G_PARAM_WRITABLE))
+    return FALSE;
+  SavedProperty s;
+  s.owner = G_OBJECT (g_object_ref (obj));
+  s.name = p->name;
+  g_value_init (&s.value, p->value_type);
+  g_object_get_property (obj, p->name, &s.value);
+  saved->push_back (s);
+  return TRUE;
+}
+
+/* Sets a source's own auto mode off, whatever type the property has; what
+ * it was goes into @saved when it changes. */
+void
+turn_off_auto (GObject * obj, const char *name, std::vector<SavedProperty> * saved)
 {
   GParamSpec *p = g_object_class_find_property (G_OBJECT_GET_CLASS (obj), name);
   if (p == NULL || !(p->flags & G_PARAM_WRITABLE))
     return;
+  GValue off = G_VALUE_INIT;
+  g_value_init (&off, p->value_type);
   if (G_IS_PARAM_SPEC_BOOLEAN (p)) {
-    g_object_set (obj, name, FALSE, NULL);
+    g_value_set_boolean (&off, FALSE);
   } else if (G_IS_PARAM_SPEC_ENUM (p)) {
     GEnumClass *k = G_PARAM_SPEC_ENUM (p)->enum_class;
-    GEnumValue *off = g_enum_get_value_by_nick (k, "off");
-    if (off == NULL)
-      off = g_enum_get_value_by_nick (k, "manual");
-    if (off != NULL)
-      g_object_set (obj, name, off->value, NULL);
-    else
+    GEnumValue *v = g_enum_get_value_by_nick (k, "off");
+    if (v == NULL)
+      v = g_enum_get_value_by_nick (k, "manual");
+    if (v == NULL) {
       GST_WARNING_OBJECT (obj, "cannot turn %s off: no 'off' value", name);
-    return;
+      g_value_unset (&off);
+      return;
+    }
+    g_value_set_enum (&off, v->value);
   } else {
+    g_value_unset (&off);
     return;
   }
+  GValue was = G_VALUE_INIT;
+  g_value_init (&was, p->value_type);
+  if (p->flags & G_PARAM_READABLE)
+    g_object_get_property (obj, name, &was);
+  if ((p->flags & G_PARAM_READABLE) && g_param_values_cmp (p, &was, &off) != 0) {
+    SavedProperty s;
+    s.owner = G_OBJECT (g_object_ref (obj));
+    s.name = name;
+    g_value_init (&s.value, p->value_type);
+    g_value_copy (&was, &s.value);
+    saved->push_back (s);
+  }
+  g_value_unset (&was);
+  g_object_set_property (obj, name, &off);
+  g_value_unset (&off);
   GST_INFO_OBJECT (obj, "turned %s off", name);
+}
+
+/* v4l2's auto_exposure menu: 1 manual, 3 aperture priority (the UVC
+ * default, put back when the user's controls did not say). */
+constexpr int kV4l2AutoExposureManual = 1;
+constexpr int kV4l2AutoExposureAperturePriority = 3;
+
+}  // namespace
+
+struct SourceActuator::Link {
+  Link ()
+  {
+    g_mutex_init (&lock);
+    g_cond_init (&cond);
+    g_cond_init (&written_cond);
+    g_cond_init (&done_cond);
+  }
+  ~Link ()
+  {
+    for (Axis &a : axes) {
+      if (a.camera_source)
+        g_object_unref (a.camera_source);
+      if (a.target)
+        g_object_unref (a.target);
+    }
+    clear_saved (&saved_auto);
+    clear_saved (&saved_settings);
+    if (saved_v4l2_controls)
+      gst_structure_free (saved_v4l2_controls);
+    if (source)
+      gst_object_unref (source);
+    if (self)
+      gst_object_unref (self);
+    g_cond_clear (&cond);
+    g_cond_clear (&written_cond);
+    g_cond_clear (&done_cond);
+    g_mutex_clear (&lock);
+  }
+  Link (const Link &) = delete;
+  Link & operator= (const Link &) = delete;
+
+  void unref ()
+  {
+    if (g_atomic_int_dec_and_test (&refs))
+      delete this;
+  }
+
+  void prepare ();
+  void write (const ExposureSettings & s);
+  gboolean confirm (const ExposureSettings & s);
+  void restore ();
+  gboolean quitting ()
+  {
+    g_mutex_lock (&lock);
+    const gboolean q = quit;
+    g_mutex_unlock (&lock);
+    return q;
+  }
+  void set_activity (const char *what)
+  {
+    g_mutex_lock (&lock);
+    activity = what;
+    g_mutex_unlock (&lock);
+  }
+
+  gint refs = 2;                /* the actuator's and the worker's */
+  GstElement *self = nullptr;   /* references: an abandoned worker */
+  GstElement *source = nullptr; /* still uses both */
+  Axis axes[N_AXES];
+  gboolean is_aravis = FALSE;
+  gboolean is_v4l2 = FALSE;
+  gboolean restore_settings = FALSE;
+  gboolean had_parent = FALSE;  /* was in a bin when attached */
+
+  GMutex lock;
+  GCond cond;
+  GCond written_cond;           /* signalled when a write has been made */
+  GCond done_cond;              /* signalled when the worker ends */
+  gboolean writing = FALSE;
+  gboolean quit = FALSE;
+  gboolean abandoned = FALSE;   /* detach gave up waiting: put nothing back */
+  gboolean finished = FALSE;
+  const char *activity = "read";  /* what the worker is doing, for the warning */
+  gboolean has_pending = FALSE;
+  ExposureSettings pending;
+  gboolean prepared = FALSE;
+  gboolean prepared_taken = FALSE;
+  gboolean unconfirmed = FALSE;
+  gboolean warned_unconfirmed = FALSE;
+  AeSourceState state;
+
+  /* Found on the source by prepare(), put back by restore(). */
+  std::vector<SavedProperty> saved_auto;
+  std::vector<SavedProperty> saved_settings;
+  gboolean saved_camera_exposure = FALSE;
+  gboolean saved_camera_gain = FALSE;
+  double camera_exposure_us = 0.0;
+  double camera_gain = 0.0;
+  gboolean set_v4l2_manual = FALSE;
+  GstStructure *saved_v4l2_controls = nullptr;
+};
+
+namespace {
+
+/* The application set the element's exposure, gain or focus: write it. */
+void
+on_element_setting (GObject * self, GParamSpec * pspec, gpointer data)
+{
+  (void) pspec;
+  if (worker_writing)
+    return;
+  auto *l = static_cast<SourceActuator::Link *> (data);
+  ExposureSettings s;
+  g_object_get (self, "exposure", &s.exposure_us, "gain", &s.gain_db, "focus", &s.focus, NULL);
+  g_mutex_lock (&l->lock);
+  l->pending = s;
+  l->has_pending = TRUE;
+  g_cond_signal (&l->cond);
+  g_mutex_unlock (&l->lock);
+}
+
+void
+unref_link (gpointer data, GClosure * closure)
+{
+  (void) closure;
+  static_cast<SourceActuator::Link *> (data)->unref ();
 }
 
 }  // namespace
 
-SourceActuator::SourceActuator ()
-{
-  g_mutex_init (&lock_);
-  g_cond_init (&cond_);
-  g_cond_init (&written_cond_);
-  axes_ = new Axis[N_AXES];
-}
+SourceActuator::SourceActuator () = default;
 
 SourceActuator::~SourceActuator ()
 {
   detach ();
-  delete[] axes_;
-  g_cond_clear (&cond_);
-  g_cond_clear (&written_cond_);
-  g_mutex_clear (&lock_);
+}
+
+GstElement *
+SourceActuator::source () const
+{
+  return link_ ? link_->source : NULL;
 }
 
 gboolean
 SourceActuator::attach (GstElement * self, GstElement * source, const AeDriveNames & names,
-    std::string * error)
+    gboolean restore_settings, std::string * error)
 {
   detach ();
   if (names.exposure.empty () && names.gain.empty () && names.focus.empty ()) {
@@ -347,23 +520,27 @@ SourceActuator::attach (GstElement * self, GstElement * source, const AeDriveNam
     }
   }
 
-  self_ = self;
-  source_ = source;
-  is_aravis_ = g_str_equal (G_OBJECT_TYPE_NAME (source), "GstAravis");
-  is_v4l2_ = is_v4l2src (source);
+  Link *l = new Link ();
+  l->self = GST_ELEMENT (gst_object_ref (self));
+  l->source = source;
+  l->restore_settings = restore_settings;
+  GST_OBJECT_LOCK (source);
+  l->had_parent = GST_OBJECT_PARENT (source) != NULL;
+  GST_OBJECT_UNLOCK (source);
+  l->is_aravis = g_str_equal (G_OBJECT_TYPE_NAME (source), "GstAravis");
+  l->is_v4l2 = is_v4l2src (source);
 
   const std::string *wanted[N_AXES] = { &names.exposure, &names.gain, &names.focus };
   const char *self_names[N_AXES] = { "exposure", "gain", "focus" };
   description_.clear ();
   int bound = 0;
   for (int i = 0; i < N_AXES; i++) {
-    Axis &a = axes_[i];
-    a = Axis ();
+    Axis &a = l->axes[i];
     a.self_property = self_names[i];
     if (wanted[i]->empty ())
       continue;
     if (!find_numeric_property (source, *wanted[i], &a.target, &a.pspec)) {
-      if (is_v4l2_ && i == AXIS_EXPOSURE) {
+      if (l->is_v4l2 && i == AXIS_EXPOSURE) {
         a.target = G_OBJECT (gst_object_ref (source));
         a.pspec = g_object_class_find_property (G_OBJECT_GET_CLASS (source),
             "extra-controls");
@@ -376,16 +553,18 @@ SourceActuator::attach (GstElement * self, GstElement * source, const AeDriveNam
       }
     }
 #ifdef HAVE_ARAVIS
-    if (is_aravis_ && (i == AXIS_EXPOSURE || i == AXIS_GAIN)
-        && g_str_equal (a.pspec->name, self_names[i])) {
-      a.source = G_OBJECT (gst_object_ref (source));
-      std::string signal = std::string ("notify::") + a.self_property;
-      a.camera_handler = g_signal_connect (self, signal.c_str (),
-          G_CALLBACK (write_to_arv_camera), &a);
-    } else
+    if (l->is_aravis && (i == AXIS_EXPOSURE || i == AXIS_GAIN)
+        && g_str_equal (a.pspec->name, self_names[i]))
+      a.camera_source = G_OBJECT (gst_object_ref (source));
 #endif
-    a.binding = g_object_bind_property_full (self, a.self_property, a.target,
-        a.pspec->name, G_BINDING_DEFAULT, transform_to_source, NULL, &a, NULL);
+    /* The application's own settings reach the camera through the worker
+     * too: a write made on the caller's thread, inside the element's notify
+     * emission, would hold every later notification of the element for as
+     * long as the camera blocks (GObject does not emit notify recursively). */
+    const std::string signal = std::string ("notify::") + a.self_property;
+    g_atomic_int_inc (&l->refs);  /* the handler's, dropped after any emission in progress */
+    a.notify_handler = g_signal_connect_data (self, signal.c_str (),
+        G_CALLBACK (on_element_setting), l, unref_link, (GConnectFlags) 0);
     description_ += std::string (bound ? ", " : "") + a.self_property + " → " +
         GST_OBJECT_NAME (source) + "." + (a.v4l2_control ? "extra-controls/" : "") +
         (a.v4l2_control ? a.v4l2_control : a.pspec->name);
@@ -394,139 +573,188 @@ SourceActuator::attach (GstElement * self, GstElement * source, const AeDriveNam
   if (bound == 0) {
     *error = std::string ("none of the properties to drive exist on ") +
         GST_OBJECT_NAME (source);
-    detach ();
+    description_.clear ();
+    l->refs = 1;
+    l->unref ();
     return FALSE;
   }
-
-  g_mutex_lock (&lock_);
-  quit_ = FALSE;
-  has_pending_ = FALSE;
-  prepared_ = FALSE;
-  prepared_taken_ = FALSE;
-  unconfirmed_ = FALSE;
-  warned_unconfirmed_ = FALSE;
-  g_mutex_unlock (&lock_);
-  thread_ = g_thread_new ("ae-actuator", worker_main, this);
+  link_ = l;
+  thread_ = g_thread_new ("ae-actuator", worker_main, l);
   return TRUE;
 }
 
 void
 SourceActuator::detach ()
 {
-  if (thread_ != NULL) {
-    g_mutex_lock (&lock_);
-    quit_ = TRUE;
-    g_cond_broadcast (&written_cond_);
-    g_cond_signal (&cond_);
-    g_mutex_unlock (&lock_);
-    g_thread_join (thread_);
-    thread_ = NULL;
-  }
-  for (int i = 0; i < N_AXES; i++) {
-    Axis &a = axes_[i];
-    if (a.binding)
-      g_binding_unbind (a.binding);
-    if (a.camera_handler)
-      g_signal_handler_disconnect (self_, a.camera_handler);
-    if (a.source)
-      g_object_unref (a.source);
-    if (a.target)
-      g_object_unref (a.target);
-    a = Axis ();
-  }
-  if (source_ != NULL)
-    gst_object_unref (source_);
-  source_ = NULL;
-  self_ = NULL;
+  Link *l = link_;
+  if (l == NULL)
+    return;
+  link_ = NULL;
   description_.clear ();
+
+  const gint64 end = g_get_monotonic_time () + kDetachTimeoutUs;
+  g_mutex_lock (&l->lock);
+  l->quit = TRUE;
+  g_cond_broadcast (&l->written_cond);
+  g_cond_signal (&l->cond);
+  while (!l->finished)
+    if (!g_cond_wait_until (&l->done_cond, &l->lock, end))
+      break;
+  const gboolean finished = l->finished;
+  const char *activity = l->activity;
+  if (!finished)
+    l->abandoned = TRUE;
+  g_mutex_unlock (&l->lock);
+
+  if (finished) {
+    g_thread_join (thread_);
+  } else {
+    /* The camera has not answered: waiting longer would hold the pipeline's
+     * state change (for good, for a camera unplugged mid-write). */
+    g_thread_unref (thread_);
+    GST_ELEMENT_WARNING (l->self, RESOURCE, SETTINGS,
+        ("%s did not answer within %d ms while its settings were being %s; stopping "
+            "without waiting for it. Its auto modes and settings are not put back.",
+            GST_OBJECT_NAME (l->source), (int) (kDetachTimeoutUs / 1000), activity), (NULL));
+  }
+  thread_ = NULL;
+
+  /* No later change of the element's properties reaches the camera. */
+  for (Axis &a : l->axes) {
+    if (a.notify_handler)
+      g_signal_handler_disconnect (l->self, a.notify_handler);
+    a.notify_handler = 0;
+  }
+  l->unref ();
 }
 
 gboolean
 SourceActuator::source_replaced (GstElement * self, const std::string & exposure_name)
 {
-  if (source_ == NULL)
+  if (link_ == NULL)
     return FALSE;
   GstElement *now = find_upstream_source (self, exposure_name);
-  const gboolean replaced = now != source_;
+  const gboolean replaced = now != link_->source;
   if (now)
     gst_object_unref (now);
   return replaced;
 }
 
+gboolean
+SourceActuator::source_removed () const
+{
+  if (link_ == NULL || !link_->had_parent)
+    return FALSE;
+  GST_OBJECT_LOCK (link_->source);
+  const gboolean removed = GST_OBJECT_PARENT (link_->source) == NULL;
+  GST_OBJECT_UNLOCK (link_->source);
+  return removed;
+}
+
 void
 SourceActuator::submit (const ExposureSettings & settings)
 {
-  g_mutex_lock (&lock_);
-  pending_ = settings;
-  has_pending_ = TRUE;
-  g_cond_signal (&cond_);
-  g_mutex_unlock (&lock_);
+  Link *l = link_;
+  if (l == NULL)
+    return;
+  g_mutex_lock (&l->lock);
+  l->pending = settings;
+  l->has_pending = TRUE;
+  g_cond_signal (&l->cond);
+  g_mutex_unlock (&l->lock);
 }
 
 gboolean
 SourceActuator::wait_written (gint64 timeout_us)
 {
+  Link *l = link_;
+  if (l == NULL)
+    return TRUE;
   const gint64 end = g_get_monotonic_time () + timeout_us;
-  g_mutex_lock (&lock_);
+  g_mutex_lock (&l->lock);
   gboolean done = TRUE;
-  while (thread_ != NULL && !quit_ && (has_pending_ || writing_))
-    if (!g_cond_wait_until (&written_cond_, &lock_, end)) {
-      done = !has_pending_ && !writing_;
+  while (!l->quit && (l->has_pending || l->writing))
+    if (!g_cond_wait_until (&l->written_cond, &l->lock, end)) {
+      done = !l->has_pending && !l->writing;
       break;
     }
-  g_mutex_unlock (&lock_);
+  g_mutex_unlock (&l->lock);
   return done;
 }
 
 gboolean
 SourceActuator::take_prepared (AeSourceState * state)
 {
-  g_mutex_lock (&lock_);
-  gboolean now = prepared_ && !prepared_taken_;
+  Link *l = link_;
+  if (l == NULL)
+    return FALSE;
+  g_mutex_lock (&l->lock);
+  gboolean now = l->prepared && !l->prepared_taken;
   if (now) {
-    *state = state_;
-    prepared_taken_ = TRUE;
+    *state = l->state;
+    l->prepared_taken = TRUE;
   }
-  g_mutex_unlock (&lock_);
+  g_mutex_unlock (&l->lock);
   return now;
+}
+
+gboolean
+SourceActuator::take_unconfirmed ()
+{
+  Link *l = link_;
+  if (l == NULL)
+    return FALSE;
+  g_mutex_lock (&l->lock);
+  gboolean was = l->unconfirmed;
+  l->unconfirmed = FALSE;
+  g_mutex_unlock (&l->lock);
+  return was;
 }
 
 /* Runs on the worker: may block on the camera. */
 void
-SourceActuator::prepare ()
+SourceActuator::Link::prepare ()
 {
   AeSourceState st;
-  GObject *src = G_OBJECT (source_);
-  st.drives_exposure = axes_[AXIS_EXPOSURE].target != NULL;
-  st.drives_gain = axes_[AXIS_GAIN].target != NULL;
-  st.drives_focus = axes_[AXIS_FOCUS].target != NULL;
+  GObject *src = G_OBJECT (source);
+  st.drives_exposure = axes[AXIS_EXPOSURE].target != NULL;
+  st.drives_gain = axes[AXIS_GAIN].target != NULL;
+  st.drives_focus = axes[AXIS_FOCUS].target != NULL;
+
+  /* As found, before anything is changed. aravissrc's exposure and gain
+   * are the camera's (below); its properties hold only the last request. */
+  for (Axis &a : axes)
+    if (a.target && !a.v4l2_control && !a.camera_source)
+      save_property (a.target, a.pspec, &saved_settings);
 
   /* The source's own loop would fight ours: off on the source and on
    * every child object a driven property lives on. */
   GObject *owners[1 + N_AXES] = { src, NULL, NULL, NULL };
   for (int i = 0; i < N_AXES; i++)
-    if (axes_[i].target && axes_[i].target != src)
-      owners[1 + i] = axes_[i].target;
+    if (axes[i].target && axes[i].target != src)
+      owners[1 + i] = axes[i].target;
   for (int i = 0; i < 1 + N_AXES; i++) {
     if (owners[i] == NULL || (i > 1 && owners[i] == owners[i - 1]))
       continue;
-    turn_off_auto (owners[i], "exposure-auto");
-    turn_off_auto (owners[i], "gain-auto");
-    turn_off_auto (owners[i], "auto-exposure");
+    turn_off_auto (owners[i], "exposure-auto", &saved_auto);
+    turn_off_auto (owners[i], "gain-auto", &saved_auto);
+    turn_off_auto (owners[i], "auto-exposure", &saved_auto);
   }
-  if (is_v4l2_ && axes_[AXIS_EXPOSURE].v4l2_control) {
+  if (is_v4l2 && axes[AXIS_EXPOSURE].v4l2_control) {
     GstStructure *controls = NULL;
     g_object_get (src, "extra-controls", &controls, NULL);
     if (controls == NULL)
       controls = gst_structure_new_empty ("controls");
-    gst_structure_set (controls, "auto_exposure", G_TYPE_INT, 1 /* manual */ , NULL);
+    saved_v4l2_controls = gst_structure_copy (controls);
+    gst_structure_set (controls, "auto_exposure", G_TYPE_INT, kV4l2AutoExposureManual, NULL);
     g_object_set (src, "extra-controls", controls, NULL);
     gst_structure_free (controls);
+    set_v4l2_manual = TRUE;
   }
 
   /* Bounds of the generic properties' ranges, in element units. */
   for (int i = 0; i < N_AXES; i++) {
-    Axis &a = axes_[i];
+    Axis &a = axes[i];
     if (a.target == NULL || a.v4l2_control)
       continue;
     double lo, hi, cur = 0.0;
@@ -558,13 +786,13 @@ SourceActuator::prepare ()
   }
   /* aravissrc's property ranges (−1..1e8) mean nothing, and reading its
    * properties returns the last request: ask the camera itself. */
-  if (is_aravis_) {
+  if (is_aravis) {
     /* Without do-timestamp, aravissrc stamps frames with camera time since
      * acquisition started and its base class holds each one until then: they
      * arrive late by however long the pipeline took to reach PLAYING, a
      * number of frames no control-delay can describe. */
-    if (!gst_base_src_get_do_timestamp (GST_BASE_SRC (source_)))
-      GST_ELEMENT_WARNING (self_, RESOURCE, SETTINGS,
+    if (!gst_base_src_get_do_timestamp (GST_BASE_SRC (source)))
+      GST_ELEMENT_WARNING (self, RESOURCE, SETTINGS,
           ("aravissrc runs without do-timestamp=true: its frames arrive a varying number of "
               "frames late, so they cannot be paired with the settings they were taken "
               "with. Set do-timestamp=true on aravissrc."), (NULL));
@@ -596,31 +824,72 @@ SourceActuator::prepare ()
         }
       }
       if (err != NULL)
-        GST_WARNING_OBJECT (self_, "reading camera bounds: %s", err->message);
+        GST_WARNING_OBJECT (self, "reading camera bounds: %s", err->message);
       g_clear_error (&err);
       g_object_unref (camera);
+      saved_camera_exposure = st.has_current_exposure && axes[AXIS_EXPOSURE].camera_source;
+      camera_exposure_us = st.current.exposure_us;
+      saved_camera_gain = st.has_current_gain && axes[AXIS_GAIN].camera_source;
+      camera_gain = st.current.gain_db;
     } else {
-      GST_WARNING_OBJECT (self_, "aravissrc has no camera yet; using property ranges");
+      GST_WARNING_OBJECT (self, "aravissrc has no camera yet; using property ranges");
     }
 #else
-    GST_WARNING_OBJECT (self_, "built without Aravis: camera bounds unknown");
+    GST_WARNING_OBJECT (self, "built without Aravis: camera bounds unknown");
 #endif
   }
 
-  g_mutex_lock (&lock_);
-  state_ = st;
-  prepared_ = TRUE;
-  g_mutex_unlock (&lock_);
+  g_mutex_lock (&lock);
+  state = st;
+  prepared = TRUE;
+  g_mutex_unlock (&lock);
 }
 
-gboolean
-SourceActuator::take_unconfirmed ()
+/* Runs on the worker when it stops: the camera as it was found. Settings
+ * first, then the auto modes, which may take over from them. */
+void
+SourceActuator::Link::restore ()
 {
-  g_mutex_lock (&lock_);
-  gboolean was = unconfirmed_;
-  unconfirmed_ = FALSE;
-  g_mutex_unlock (&lock_);
-  return was;
+  if (restore_settings) {
+    for (SavedProperty &p : saved_settings)
+      g_object_set_property (p.owner, p.name.c_str (), &p.value);
+#ifdef HAVE_ARAVIS
+    if (saved_camera_exposure || saved_camera_gain) {
+      ArvCamera *camera = NULL;
+      g_object_get (source, "camera", &camera, NULL);
+      if (camera != NULL) {
+        GError *err = NULL;
+        if (saved_camera_exposure)
+          arv_camera_set_exposure_time (camera, camera_exposure_us, &err);
+        if (err == NULL && saved_camera_gain)
+          arv_camera_set_gain (camera, camera_gain, &err);
+        g_object_unref (camera);
+        if (err != NULL) {
+          /* A camera that does not take this will not take the rest:
+           * every further write would wait out its timeout too. */
+          GST_WARNING_OBJECT (self, "not putting the camera back: %s", err->message);
+          g_error_free (err);
+          return;
+        }
+      }
+    }
+#endif
+  }
+  for (SavedProperty &p : saved_auto)
+    g_object_set_property (p.owner, p.name.c_str (), &p.value);
+  if (set_v4l2_manual) {
+    /* v4l2src cannot read a control back: its auto_exposure as the user's
+     * controls had it, else the UVC default. The exposure written stays
+     * unless those controls name one. */
+    GstStructure *controls = gst_structure_copy (saved_v4l2_controls);
+    if (!gst_structure_has_field (controls, "auto_exposure"))
+      gst_structure_set (controls, "auto_exposure", G_TYPE_INT,
+          kV4l2AutoExposureAperturePriority, NULL);
+    g_object_set (source, "extra-controls", controls, NULL);
+    gst_structure_free (controls);
+  }
+  GST_INFO_OBJECT (self, "put back %s's auto modes%s", GST_OBJECT_NAME (source),
+      restore_settings ? " and settings" : "");
 }
 
 /*
@@ -631,17 +900,18 @@ SourceActuator::take_unconfirmed ()
  * otherwise never be made again.
  */
 gboolean
-SourceActuator::confirm (const ExposureSettings & s)
+SourceActuator::Link::confirm (const ExposureSettings & s)
 {
   const double wanted[N_AXES] = { s.exposure_us, s.gain_db, s.focus };
   gboolean ok = TRUE;
   for (int i = 0; i < N_AXES; i++) {
-    Axis &a = axes_[i];
-    if (a.camera_handler && g_atomic_int_get (&a.camera_write_failed)) {
-      ok = FALSE;
+    Axis &a = axes[i];
+    if (a.camera_source) {
+      if (a.camera_write_failed)
+        ok = FALSE;
       continue;
     }
-    if (a.binding == NULL || a.v4l2_control || !(a.pspec->flags & G_PARAM_READABLE))
+    if (a.target == NULL || a.v4l2_control || !(a.pspec->flags & G_PARAM_READABLE))
       continue;
     /* The value as the source's type holds it (clamped, rounded), against
      * what it reads back. */
@@ -659,15 +929,15 @@ SourceActuator::confirm (const ExposureSettings & s)
     if (std::fabs (got - w) <= 1e-3 * std::fmax (std::fabs (w), 1.0))
       continue;
     ok = FALSE;
-    g_mutex_lock (&lock_);
-    const gboolean warn = !warned_unconfirmed_;
-    warned_unconfirmed_ = TRUE;
-    g_mutex_unlock (&lock_);
+    g_mutex_lock (&lock);
+    const gboolean warn = !warned_unconfirmed;
+    warned_unconfirmed = TRUE;
+    g_mutex_unlock (&lock);
     if (warn)
-      GST_ELEMENT_WARNING (self_, RESOURCE, SETTINGS,
+      GST_ELEMENT_WARNING (self, RESOURCE, SETTINGS,
           ("%s does not keep the %s written: %s was set to %g and reads back %g. The "
               "request is written again with every frame until it holds.",
-              GST_OBJECT_NAME (source_), a.self_property, a.pspec->name, w, got), (NULL));
+              GST_OBJECT_NAME (source), a.self_property, a.pspec->name, w, got), (NULL));
   }
   return ok;
 }
@@ -679,49 +949,64 @@ SourceActuator::in_worker ()
 }
 
 void
-SourceActuator::write (const ExposureSettings & s)
+SourceActuator::Link::write (const ExposureSettings & s)
 {
+  /* The element's properties show the request (not an application
+   * setting: in_worker); then each driven axis is written, one at a time,
+   * so a worker abandoned in a blocked write writes nothing more once the
+   * camera returns. */
   worker_writing = TRUE;
-  /* Through the element's own properties: the bindings convert and write.
-   * A property that already holds the value does not notify, yet the
-   * source may differ from it (it had its own value when it was bound), so
-   * that one is notified by hand. */
-  ExposureSettings before;
-  g_object_get (self_, "exposure", &before.exposure_us, "gain", &before.gain_db, "focus",
-      &before.focus, NULL);
-  g_object_set (self_, "exposure", s.exposure_us, "gain", s.gain_db, "focus", s.focus, NULL);
-  const double wanted[N_AXES] = { s.exposure_us, s.gain_db, s.focus };
-  const double had[N_AXES] = { before.exposure_us, before.gain_db, before.focus };
-  for (int i = 0; i < N_AXES; i++)
-    if ((axes_[i].binding || axes_[i].camera_handler) && wanted[i] == had[i])
-      g_object_notify (G_OBJECT (self_), axes_[i].self_property);
+  g_object_set (self, "exposure", s.exposure_us, "gain", s.gain_db, "focus", s.focus, NULL);
   worker_writing = FALSE;
+  const double wanted[N_AXES] = { s.exposure_us, s.gain_db, s.focus };
+  for (int i = 0; i < N_AXES && !quitting (); i++) {
+    Axis &a = axes[i];
+    if (a.target == NULL)
+      continue;
+#ifdef HAVE_ARAVIS
+    if (a.camera_source) {
+      write_to_arv_camera (self, &a, wanted[i]);
+      continue;
+    }
+#endif
+    write_to_source (&a, wanted[i]);
+  }
 }
 
 gpointer
 SourceActuator::worker_main (gpointer data)
 {
-  auto *self = static_cast<SourceActuator *> (data);
-  self->prepare ();
-  g_mutex_lock (&self->lock_);
+  auto *l = static_cast<Link *> (data);
+  l->prepare ();
+  g_mutex_lock (&l->lock);
   for (;;) {
-    while (!self->quit_ && !self->has_pending_)
-      g_cond_wait (&self->cond_, &self->lock_);
-    if (self->quit_)
+    while (!l->quit && !l->has_pending)
+      g_cond_wait (&l->cond, &l->lock);
+    if (l->quit)
       break;
-    ExposureSettings s = self->pending_;
-    self->has_pending_ = FALSE;
-    self->writing_ = TRUE;
-    g_mutex_unlock (&self->lock_);
-    self->write (s);
-    const gboolean held = self->confirm (s);
-    g_mutex_lock (&self->lock_);
-    self->writing_ = FALSE;
-    g_cond_broadcast (&self->written_cond_);
+    ExposureSettings s = l->pending;
+    l->has_pending = FALSE;
+    l->writing = TRUE;
+    l->activity = "written";
+    g_mutex_unlock (&l->lock);
+    l->write (s);
+    const gboolean held = l->confirm (s);
+    g_mutex_lock (&l->lock);
+    l->writing = FALSE;
+    g_cond_broadcast (&l->written_cond);
     /* A newer request supersedes this one; otherwise ask to write it again. */
-    if (!held && !self->has_pending_)
-      self->unconfirmed_ = TRUE;
+    if (!held && !l->has_pending)
+      l->unconfirmed = TRUE;
   }
-  g_mutex_unlock (&self->lock_);
+  const gboolean put_back = !l->abandoned;
+  l->activity = "put back";
+  g_mutex_unlock (&l->lock);
+  if (put_back)
+    l->restore ();
+  g_mutex_lock (&l->lock);
+  l->finished = TRUE;
+  g_cond_broadcast (&l->done_cond);
+  g_mutex_unlock (&l->lock);
+  l->unref ();
   return NULL;
 }

@@ -35,10 +35,17 @@ struct AeSourceState {
  * sources such as aravissrc hold their object lock while waiting for a
  * frame, so a write can block for a frame period or longer. The streaming
  * thread only ever posts the latest request.
+ *
+ * Each attachment is a Link shared by the actuator and its worker, so a
+ * worker stuck in a camera write can be left behind on detach: it keeps
+ * the element and the camera alive until the write returns, then ends.
  */
 class SourceActuator
 {
 public:
+  /* How long detach waits for the worker (restoring included). */
+  static constexpr gint64 kDetachTimeoutUs = 500 * G_TIME_SPAN_MILLISECOND;
+
   SourceActuator ();
   ~SourceActuator ();
   SourceActuator (const SourceActuator &) = delete;
@@ -46,19 +53,26 @@ public:
 
   /*
    * Binds @self's properties to @source, or to the nearest upstream element
-   * of @self that has the exposure property when @source is NULL. FALSE with
+   * of @self that has the exposure property when @source is NULL. With
+   * @restore_settings, detach writes back the exposure, gain and focus the
+   * source had when it was prepared (its auto modes always are). FALSE with
    * a reason in *error when there is nothing to drive.
    */
   gboolean attach (GstElement * self, GstElement * source, const AeDriveNames & names,
-      std::string * error);
-  /* Stops the worker and removes the bindings. */
+      gboolean restore_settings, std::string * error);
+  /* Stops the worker, puts back what it changed on the source, and removes
+   * the bindings, within kDetachTimeoutUs whatever the camera does: a
+   * worker still blocked in the camera then is abandoned with a warning on
+   * the bus, and puts nothing back. */
   void detach ();
 
   /* TRUE when attached to a source that is no longer the nearest upstream
    * element of @self with the @exposure_name property (it was replaced). */
   gboolean source_replaced (GstElement * self, const std::string & exposure_name);
+  /* TRUE when the source driven was in a bin and has been removed from it. */
+  gboolean source_removed () const;
 
-  GstElement *source () const { return source_; }
+  GstElement *source () const;
   /* "exposure=ExposureTime gain=…": what is bound to what, for logs. */
   const std::string & description () const { return description_; }
 
@@ -83,31 +97,12 @@ public:
   gboolean take_unconfirmed ();
 
   struct Axis;  /* one driven property; public for the binding transform */
+  struct Link;  /* one attachment, shared with its worker */
 
 private:
   static gpointer worker_main (gpointer data);
-  void prepare ();
-  void write (const autoexposure::ExposureSettings & s);
-  gboolean confirm (const autoexposure::ExposureSettings & s);
 
-  GstElement *self_ = nullptr;
-  GstElement *source_ = nullptr;
-  std::string description_;
-  Axis *axes_ = nullptr;        /* exposure, gain, focus */
-  gboolean is_aravis_ = FALSE;
-  gboolean is_v4l2_ = FALSE;
-
+  Link *link_ = nullptr;
   GThread *thread_ = nullptr;
-  GMutex lock_;
-  GCond cond_;
-  GCond written_cond_;          /* signalled when a write has been made */
-  gboolean writing_ = FALSE;
-  gboolean quit_ = FALSE;
-  gboolean has_pending_ = FALSE;
-  autoexposure::ExposureSettings pending_;
-  gboolean prepared_ = FALSE;
-  gboolean prepared_taken_ = FALSE;
-  gboolean unconfirmed_ = FALSE;
-  gboolean warned_unconfirmed_ = FALSE;
-  AeSourceState state_;
+  std::string description_;
 };

@@ -24,10 +24,12 @@ fi
 
 # The tests that run threads: the actuation worker, property changes and
 # upstream events from other threads while streaming (element), settings
-# written from another thread while hdrsimsrc streams. The Aravis test is
-# not among them (docs/reliability.md says why).
-tsan_tests=(test_autoexposure_element test_hdrsimsrc)
-tsan_targets=(gst/libgstautoexposure.so tests/test_autoexposure_element tests/sim/test_hdrsimsrc)
+# written from another thread while hdrsimsrc streams, a worker abandoned in
+# a camera that does not answer (camera lifecycle). The Aravis test is not
+# among them (docs/reliability.md says why).
+tsan_tests=(test_autoexposure_element test_hdrsimsrc test_camera_lifecycle)
+tsan_targets=(gst/libgstautoexposure.so tests/test_autoexposure_element tests/sim/test_hdrsimsrc
+  tests/faults/test_camera_lifecycle)
 
 # Runs meson test in build dir $1 with the remaining arguments; each Google
 # Test binary also writes its cases as XML there, so cases are counted, not

@@ -199,6 +199,17 @@ Result run(const Options &o)
 		return res;
 	}
 
+	/* The camera as the element finds it (aravissrc opened it above). */
+	{
+		ArvCamera *start_camera = nullptr;
+		g_object_get(src, "camera", &start_camera, NULL);
+		if (start_camera != nullptr) {
+			GError *err = nullptr;
+			res.started_camera_gain = arv_camera_get_gain(start_camera, &err);
+			g_clear_error(&err);
+			g_object_unref(start_camera);
+		}
+	}
 	GstBus *bus = gst_element_get_bus(pipeline);
 	if (gst_element_set_state(pipeline, GST_STATE_PLAYING) == GST_STATE_CHANGE_FAILURE)
 		res.error = "the pipeline does not start";
@@ -279,7 +290,6 @@ Result run(const Options &o)
 				res.camera_gain_auto = (int)a;
 			g_clear_error(&err);
 		}
-		g_object_unref(camera);
 	} else if (res.error.empty()) {
 		res.error = "aravissrc has no camera at EOS";
 	}
@@ -290,6 +300,17 @@ Result run(const Options &o)
 	res.gain_auto = get_enum(G_OBJECT(src), "gain-auto");
 
 	gst_element_set_state(pipeline, GST_STATE_NULL);
+	res.stopped_exposure_auto = get_enum(G_OBJECT(src), "exposure-auto");
+	res.stopped_gain_auto = get_enum(G_OBJECT(src), "gain-auto");
+	if (camera != nullptr) {
+		/* aravissrc has let go of it; the device object is still ours. */
+		GError *err = nullptr;
+		res.stopped_camera_exposure_us = arv_camera_get_exposure_time(camera, &err);
+		g_clear_error(&err);
+		res.stopped_camera_gain = arv_camera_get_gain(camera, &err);
+		g_clear_error(&err);
+		g_object_unref(camera);
+	}
 	gst_object_unref(bus);
 	gst_object_unref(pipeline);
 	res.ok = res.error.empty() && eos;

@@ -86,6 +86,12 @@ struct Result {
 	double camera_exposure_us = -1.0;    /* arv_camera_get_exposure_time */
 	double camera_exposure_min_us = -1.0;
 	double camera_exposure_max_us = -1.0;
+	/* Read once the pipeline is back in NULL: what the element left. */
+	int stopped_exposure_auto = -1;
+	int stopped_gain_auto = -1;
+	double stopped_camera_exposure_us = -1.0;
+	double stopped_camera_gain = -1.0;
+	double started_camera_gain = -1.0;   /* arv_camera_get_gain before PLAYING */
 };
 
 Result run(const Options &options);

@@ -135,6 +135,22 @@ void expect_converged(const char *name, const Options &o)
 	/* The real bounds were read from the camera, not aravissrc's −1..1e8. */
 	EXPECT_DOUBLE_EQ(r.camera_exposure_min_us, 10.0);
 	EXPECT_DOUBLE_EQ(r.camera_exposure_max_us, 1e7);
+
+	/* Stopped, the camera is as it was found (restore-on-stop, the
+	 * default): its own loops back on (2 = "on"), its exposure and gain
+	 * back. */
+	std::printf("[%s] after stop: exposure-auto %d gain-auto %d, camera %.1f us gain %.2f "
+		    "(found at %.1f us gain %.2f)\n", name, r.stopped_exposure_auto,
+		    r.stopped_gain_auto, r.stopped_camera_exposure_us, r.stopped_camera_gain,
+		    o.start_exposure_us, r.started_camera_gain);
+	if (o.source_auto_on) {
+		EXPECT_EQ(r.stopped_exposure_auto, 2) << "aravissrc exposure-auto not put back";
+		EXPECT_EQ(r.stopped_gain_auto, 2) << "aravissrc gain-auto not put back";
+	}
+	EXPECT_NEAR(r.stopped_camera_exposure_us, o.start_exposure_us, 1.0)
+	    << "the camera's exposure not put back";
+	EXPECT_NEAR(r.stopped_camera_gain, r.started_camera_gain, 1e-3)
+	    << "the camera's gain not put back";
 }
 
 } /* namespace */

@@ -9,6 +9,12 @@ faults_element_test = executable('test_faults_element', 'test_faults_element.cpp
 test('test_faults_element', faults_element_test, env : test_env_full_stacks, suite : 'faults',
   timeout : 240, depends : gst_plugin)
 
+camera_lifecycle_test = executable('test_camera_lifecycle', 'test_camera_lifecycle.cpp',
+  '../gst/test_camera_object.c', include_directories : include_directories('../gst'),
+  dependencies : [gstcheck_dep, gst_dep, gtest_own_main_dep])
+test('test_camera_lifecycle', camera_lifecycle_test, env : test_env_full_stacks,
+  suite : 'faults', timeout : 120, depends : gst_plugin)
+
 faults_pipeline_test = executable('test_faults_pipeline', 'test_faults_pipeline.cpp',
   dependencies : [gst_dep, gtest_own_main_dep, thread_dep])
 test('test_faults_pipeline', faults_pipeline_test, env : test_env_full_stacks, suite : 'faults',

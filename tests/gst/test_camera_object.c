@@ -13,10 +13,16 @@ test_camera_set_property (GObject * object, guint id, const GValue * value, GPar
   switch (id) {
     case PROP_EXPOSURE:{
       guint delay_ms = self->write_delay_ms;
+      const gint64 end = g_get_monotonic_time () + 20 * G_TIME_SPAN_SECOND;
       GST_OBJECT_UNLOCK (self);
       if (delay_ms)
         g_usleep (delay_ms * 1000);
       GST_OBJECT_LOCK (self);
+      self->blocked++;
+      while (self->block_writes)
+        if (!g_cond_wait_until (&self->released, GST_OBJECT_GET_LOCK (self), end))
+          break;
+      self->blocked--;
       self->writes++;
       if (self->write_mode == TEST_CAMERA_WRITES_IGNORED) {
         self->ignored++;
@@ -65,9 +71,26 @@ test_camera_get_property (GObject * object, guint id, GValue * value, GParamSpec
   GST_OBJECT_UNLOCK (self);
 }
 
+void
+test_camera_release_writes (TestCamera * cam)
+{
+  GST_OBJECT_LOCK (cam);
+  cam->block_writes = FALSE;
+  g_cond_broadcast (&cam->released);
+  GST_OBJECT_UNLOCK (cam);
+}
+
+static void
+test_camera_finalize (GObject * object)
+{
+  g_cond_clear (&TEST_CAMERA (object)->released);
+  G_OBJECT_CLASS (test_camera_parent_class)->finalize (object);
+}
+
 static void
 test_camera_init (TestCamera * self)
 {
+  g_cond_init (&self->released);
   self->exposure_us = 1000;
   self->gain_db = 0.0f;
   self->exposure_auto = TRUE;
@@ -79,6 +102,7 @@ test_camera_class_init (TestCameraClass * klass)
   GObjectClass *o = G_OBJECT_CLASS (klass);
   o->set_property = test_camera_set_property;
   o->get_property = test_camera_get_property;
+  o->finalize = test_camera_finalize;
   g_object_class_install_property (o, PROP_EXPOSURE, g_param_spec_int ("exposure", "", "",
           1, 1000000, 1000, G_PARAM_READWRITE));
   g_object_class_install_property (o, PROP_GAIN, g_param_spec_float ("gain", "", "",

@@ -28,7 +28,15 @@ struct _TestCamera {
   TestCameraWriteMode write_mode;  /* guarded by the object lock */
   gint real_max_us;      /* TEST_CAMERA_WRITES_CLAMPED: longest exposure it really takes */
   guint ignored;         /* exposure and gain writes dropped or clamped */
+  /* Each exposure write blocks until test_camera_release_writes() (or
+   * 20 s), like a GigE camera unplugged mid-write. */
+  gboolean block_writes;
+  guint blocked;         /* writes blocked now */
+  GCond released;
 };
+
+/* Lets every blocked exposure write return and later ones go through. */
+void test_camera_release_writes (TestCamera * cam);
 
 /* A type named like v4l2src's, with its extra-controls property: the
  * element must drive it through controls, not properties. */
