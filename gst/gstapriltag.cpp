@@ -52,6 +52,7 @@
 #include <apriltag/tagStandard52h13.h>
 
 #include "gst/autoexposure/detection-event.h"
+#include "image_view_from_buffer.h"
 #include "settings_warnings.h"
 #include "store_changed.h"
 
@@ -164,6 +165,7 @@ struct AtStream {
   std::vector<guint8> scratch;  /* a copy of the Y plane when the library would write to it */
   guint64 frame = 0;
   gboolean warned_map = FALSE;
+  gboolean warned_layout = FALSE;
   gboolean warned_draw = FALSE;
 };
 
@@ -802,10 +804,24 @@ process_frame (GstApriltag * self, GstBuffer * buf)
       GST_VIDEO_FRAME_PLANE_STRIDE (&frame, 0), GST_VIDEO_FRAME_COMP_WIDTH (&frame, 0),
       GST_VIDEO_FRAME_COMP_HEIGHT (&frame, 0)
     };
-    tags = detect (self, s, y, &process_ns);
-    if (writable)
-      for (const Tag &t : tags)
-        draw_tag (y, t);
+    /* gst_video_frame_map() takes a GstVideoMeta's stride and offset as
+     * they come; libapriltag would read wherever they point. */
+    if (!ae_video_frame_plane_fits (&frame, 0, (gsize) y.width)) {
+      if (!st->warned_layout) {
+        GstVideoMeta *vmeta = gst_buffer_get_video_meta (buf);
+        GST_ELEMENT_WARNING (self, STREAM, FORMAT,
+            ("A buffer's video meta (offset %" G_GSIZE_FORMAT ", stride %d) does not fit its "
+                "%" G_GSIZE_FORMAT " bytes at %dx%d; such buffers pass through unsearched.",
+                vmeta ? vmeta->offset[0] : (gsize) 0, y.stride, gst_buffer_get_size (buf),
+                y.width, y.height), (NULL));
+        st->warned_layout = TRUE;
+      }
+    } else {
+      tags = detect (self, s, y, &process_ns);
+      if (writable)
+        for (const Tag &t : tags)
+          draw_tag (y, t);
+    }
     gst_video_frame_unmap (&frame);
   }
 

@@ -96,6 +96,33 @@ ae_frame_layout_from_caps (const GstCaps * caps, AeFrameLayout * layout,
   return TRUE;
 }
 
+gboolean
+ae_plane_fits (gsize size, gsize offset, gint stride, gsize row_bytes, gint rows)
+{
+  if (stride <= 0 || rows <= 0 || row_bytes == 0 || offset > size)
+    return FALSE;
+  /* The last row only needs its pixels, not a whole stride. */
+  gsize room = size - offset;
+  if (row_bytes > room)
+    return FALSE;
+  room -= row_bytes;
+  return (gsize) (rows - 1) <= room / (gsize) stride;
+}
+
+gboolean
+ae_video_frame_plane_fits (const GstVideoFrame * frame, guint plane, gsize row_bytes)
+{
+  if (plane >= GST_VIDEO_FRAME_N_PLANES (frame))
+    return FALSE;
+  /* Without a meta every plane is in map[0]; with one, each has its own. */
+  const GstMapInfo *m = frame->meta ? &frame->map[plane] : &frame->map[0];
+  const guint8 *data = (const guint8 *) frame->data[plane];
+  if (m->data == NULL || data < m->data)
+    return FALSE;
+  return ae_plane_fits (m->size, (gsize) (data - m->data), GST_VIDEO_FRAME_PLANE_STRIDE (frame,
+          plane), row_bytes, GST_VIDEO_FRAME_COMP_HEIGHT (frame, plane));
+}
+
 ImageView
 ae_image_view (const AeFrameLayout * layout, GstBuffer * buffer,
     const GstMapInfo * map, int bit_depth)
@@ -116,12 +143,11 @@ ae_image_view (const AeFrameLayout * layout, GstBuffer * buffer,
   v.stride_bytes = stride;
   v.bit_depth = layout->format == PixelFormat::Gray16 ? bit_depth : 8;
 
-  /* The last row only needs its pixels, not a whole stride. */
   const gsize bpp = layout->format == PixelFormat::Gray16 ? 2 :
       layout->format == PixelFormat::Rgb24 || layout->format == PixelFormat::Bgr24 ? 3 :
       layout->format == PixelFormat::Gray8 || layout->format == PixelFormat::Bayer8 ? 1 : 4;
-  const gsize needed = offset + (gsize) stride * (layout->height - 1) + bpp * layout->width;
-  if (stride <= 0 || map->size < needed)
+  if (layout->width <= 0 || !ae_plane_fits (map->size, offset, stride,
+          bpp * (gsize) layout->width, layout->height))
     return ImageView ();
   v.data = map->data + offset;
   return v;

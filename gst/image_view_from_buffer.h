@@ -35,6 +35,21 @@ gboolean ae_frame_layout_from_caps (const GstCaps * caps, AeFrameLayout * layout
     std::string * error);
 
 /*
+ * TRUE when @rows rows of @row_bytes bytes, the first at @offset and each
+ * @stride bytes after the last, lie inside @size bytes of mapped memory.
+ * Any values (a GstVideoMeta's come from anyone) give an answer, no overflow;
+ * a stride of 0 or less is refused.
+ */
+gboolean ae_plane_fits (gsize size, gsize offset, gint stride, gsize row_bytes, gint rows);
+
+/*
+ * The same for @plane of a frame mapped by gst_video_frame_map(), whose
+ * data pointer and stride come from a GstVideoMeta unchecked: TRUE when
+ * the plane's rows of @row_bytes lie inside the memory mapped for it.
+ */
+gboolean ae_video_frame_plane_fits (const GstVideoFrame * frame, guint plane, gsize row_bytes);
+
+/*
  * A view of the metered plane of mapped buffer memory; a GstVideoMeta on the
  * buffer (custom offset or stride) wins over the caps. @bit_depth is used for
  * GRAY16_LE. Returns an invalid view when the memory is too small.

@@ -119,6 +119,12 @@ detections_test = executable('test_autoexposure_detections',
 test('test_autoexposure_detections', detections_test, env : test_env_full_stacks, suite : 'gst',
   timeout : 120, depends : gst_plugin)
 
+# Video metas that do not fit their memory, into every element that maps frames.
+buffer_layouts_test = executable('test_buffer_layouts', 'gst/test_buffer_layouts.cpp',
+  dependencies : [gstcheck_dep, gst_dep, gstvideo_dep, dependency('gtest')])
+test('test_buffer_layouts', buffer_layouts_test, env : test_env_full_stacks, suite : 'gst',
+  timeout : 120, depends : gst_plugin)
+
 closed_loop_test = executable('test_closed_loop', 'closedloop/test_closed_loop.cpp',
   dependencies : [gstcheck_dep, gst_dep, gtest_own_main_dep])
 test('test_closed_loop', closed_loop_test, env : test_env, suite : 'closedloop',
