@@ -35,10 +35,14 @@ void fill_quad(const double px[4], const double py[4], cv::Mat *out)
 	if (!(std::fabs(area2) > 1e-12))
 		return;
 	const double sign = area2 > 0.0 ? 1.0 : -1.0;
-	const int x0 = std::max(0, static_cast<int>(std::floor(*std::min_element(px, px + 4))));
-	const int x1 = std::min(out->cols - 1, static_cast<int>(std::ceil(*std::max_element(px, px + 4))));
-	const int y0 = std::max(0, static_cast<int>(std::floor(*std::min_element(py, py + 4))));
-	const int y1 = std::min(out->rows - 1, static_cast<int>(std::ceil(*std::max_element(py, py + 4))));
+	/* Clamped as doubles: a quad far larger than the patch has corners
+	 * beyond any int. */
+	const int x0 = static_cast<int>(std::max(0.0, std::floor(*std::min_element(px, px + 4))));
+	const int x1 = static_cast<int>(
+		std::min(out->cols - 1.0, std::ceil(*std::max_element(px, px + 4))));
+	const int y0 = static_cast<int>(std::max(0.0, std::floor(*std::min_element(py, py + 4))));
+	const int y1 = static_cast<int>(
+		std::min(out->rows - 1.0, std::ceil(*std::max_element(py, py + 4))));
 	for (int y = y0; y <= y1; y++) {
 		float *row = out->ptr<float>(y);
 		const double sy = y + 0.5;
@@ -54,6 +58,67 @@ void fill_quad(const double px[4], const double py[4], cv::Mat *out)
 				row[x] = 1.0f;
 		}
 	}
+}
+
+/* Clips the polygon (x, y) of @n vertices to [0, w] × [0, h]
+ * (Sutherland–Hodgman); returns the vertex count left (0: no overlap).
+ * The outputs hold at least n + 4 vertices. */
+int clip_to_frame(const double *x, const double *y, int n, double w, double h, double *ox,
+		  double *oy)
+{
+	double ax[8], ay[8], bx[8], by[8];
+	std::copy(x, x + n, ax);
+	std::copy(y, y + n, ay);
+	for (int edge = 0; edge < 4 && n > 0; edge++) {
+		/* Signed distance inside the edge: ≥ 0 is kept. */
+		auto dist = [edge, w, h](double px, double py) {
+			switch (edge) {
+			case 0: return px;
+			case 1: return w - px;
+			case 2: return py;
+			default: return h - py;
+			}
+		};
+		int m = 0;
+		for (int i = 0; i < n; i++) {
+			const int j = (i + 1) % n;
+			const double di = dist(ax[i], ay[i]), dj = dist(ax[j], ay[j]);
+			if (di >= 0.0 && m < 8) {
+				bx[m] = ax[i];
+				by[m++] = ay[i];
+			}
+			if ((di >= 0.0) != (dj >= 0.0) && m < 8) {
+				const double t = di / (di - dj);
+				bx[m] = ax[i] + t * (ax[j] - ax[i]);
+				by[m++] = ay[i] + t * (ay[j] - ay[i]);
+			}
+		}
+		n = m;
+		std::copy(bx, bx + n, ax);
+		std::copy(by, by + n, ay);
+	}
+	std::copy(ax, ax + n, ox);
+	std::copy(ay, ay + n, oy);
+	return n;
+}
+
+/* Blurs @patch (zero outside it) with σ as cv::GaussianBlur does, but with
+ * the kernel cut to what can reach from one side of the patch to the other:
+ * the same values, at a cost bounded by the patch rather than by σ. */
+void blur_patch(cv::Mat *patch, double sigma)
+{
+	const int ksize = cvRound(sigma * 4 * 2 + 1) | 1; /* GaussianBlur's for CV_32F */
+	const int radius = ksize / 2;
+	if (radius < patch->cols && radius < patch->rows) {
+		cv::GaussianBlur(*patch, *patch, cv::Size(0, 0), sigma, sigma, cv::BORDER_CONSTANT);
+		return;
+	}
+	const cv::Mat k = cv::getGaussianKernel(ksize, sigma, CV_32F);
+	const int rx = std::min(radius, patch->cols - 1);
+	const int ry = std::min(radius, patch->rows - 1);
+	const cv::Mat kx = k.rowRange(radius - rx, radius + rx + 1);
+	const cv::Mat ky = k.rowRange(radius - ry, radius + ry + 1);
+	cv::sepFilter2D(*patch, *patch, CV_32F, kx, ky, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
 }
 
 } /* namespace */
@@ -73,41 +138,60 @@ bool draw_target_mask(const TargetList &targets, const TargetMaskShape &shape, i
 	cv::Rect drawn;
 	cv::Mat patch;
 	for (const TargetQuad &t : targets) {
+		/* Corners a million frames away are no detection: clamped there,
+		 * every product below stays finite. NaN is no position at all. */
+		constexpr double kFar = 1e6;
+		double qx[4], qy[4];
 		double cx = 0.0, cy = 0.0;
+		bool finite = true;
 		for (int i = 0; i < 4; i++) {
-			cx += t.corners[2 * i] / 4.0;
-			cy += t.corners[2 * i + 1] / 4.0;
+			finite = finite && !std::isnan(t.corners[2 * i]) && !std::isnan(t.corners[2 * i + 1]);
+			qx[i] = std::clamp(t.corners[2 * i], -kFar, kFar);
+			qy[i] = std::clamp(t.corners[2 * i + 1], -kFar, kFar);
+			cx += qx[i] / 4.0;
+			cy += qy[i] / 4.0;
 		}
 		double px[4], py[4];
-		double side_px = 0.0;
 		for (int i = 0; i < 4; i++) {
-			px[i] = (cx + shape.enlarge * (t.corners[2 * i] - cx)) * width;
-			py[i] = (cy + shape.enlarge * (t.corners[2 * i + 1] - cy)) * height;
+			px[i] = (cx + shape.enlarge * (qx[i] - cx)) * width;
+			py[i] = (cy + shape.enlarge * (qy[i] - cy)) * height;
+			finite = finite && std::isfinite(px[i]) && std::isfinite(py[i]);
 		}
-		for (int i = 0; i < 4; i++) {
-			const int j = (i + 1) % 4;
-			side_px += std::hypot(px[j] - px[i], py[j] - py[i]) / 4.0;
+		if (!finite)
+			continue;
+		/* The target is the part of it in the frame, as metric_region()
+		 * has it for the other methods: its size sets the blur, and the
+		 * work is bounded by the frame, not by the quad. */
+		double vx[8], vy[8];
+		const int n = clip_to_frame(px, py, 4, width, height, vx, vy);
+		if (n < 3)
+			continue;
+		double side_px = 0.0;
+		for (int i = 0; i < n; i++) {
+			const int j = (i + 1) % n;
+			side_px += std::hypot(vx[j] - vx[i], vy[j] - vy[i]) / 4.0;
 		}
 		const double sigma = shape.blur * side_px;
 		/* Work on the quad's neighbourhood only: the blur reaches 4σ. */
-		const int margin = sigma >= 0.3 ? static_cast<int>(std::ceil(4.0 * sigma)) + 1 : 1;
-		const int x0 = static_cast<int>(std::floor(*std::min_element(px, px + 4))) - margin;
-		const int y0 = static_cast<int>(std::floor(*std::min_element(py, py + 4))) - margin;
-		const int x1 = static_cast<int>(std::ceil(*std::max_element(px, px + 4))) + margin;
-		const int y1 = static_cast<int>(std::ceil(*std::max_element(py, py + 4))) + margin;
-		if (x1 <= 0 || y1 <= 0 || x0 >= width || y0 >= height)
+		const double margin = sigma >= 0.3 ? std::ceil(4.0 * sigma) + 1.0 : 1.0;
+		const double x0 = std::max(0.0, std::floor(*std::min_element(vx, vx + n)) - margin);
+		const double y0 = std::max(0.0, std::floor(*std::min_element(vy, vy + n)) - margin);
+		const double x1 = std::min(width - 1.0, std::ceil(*std::max_element(vx, vx + n)) + margin);
+		const double y1 = std::min(height - 1.0, std::ceil(*std::max_element(vy, vy + n)) + margin);
+		if (x1 < x0 || y1 < y0)
 			continue;
-		const cv::Rect around(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
+		const cv::Rect around(static_cast<int>(x0), static_cast<int>(y0),
+				      static_cast<int>(x1 - x0) + 1, static_cast<int>(y1 - y0) + 1);
 		patch.create(around.height, around.width, CV_32FC1);
 		patch.setTo(0.0f);
 		double lx[4], ly[4];
 		for (int i = 0; i < 4; i++) {
-			lx[i] = px[i] - x0;
-			ly[i] = py[i] - y0;
+			lx[i] = px[i] - around.x;
+			ly[i] = py[i] - around.y;
 		}
 		fill_quad(lx, ly, &patch);
 		if (sigma >= 0.3)
-			cv::GaussianBlur(patch, patch, cv::Size(0, 0), sigma, sigma, cv::BORDER_CONSTANT);
+			blur_patch(&patch, sigma);
 		const cv::Rect inside = around & frame;
 		cv::Mat dst = (*mask)(inside);
 		cv::max(dst, patch(inside - around.tl()), dst);

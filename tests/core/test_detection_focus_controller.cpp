@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "autoexposure/controller.h"
 #include "autoexposure/delayed_settings.h"
@@ -118,6 +120,69 @@ TEST(TargetMask, EnlargedBlurredAndClipped)
 	EXPECT_EQ(cv::countNonZero(outside), 0);
 	EXPECT_TRUE(draw_target_mask({square(0.9, 0.9, 0.2)}, {1.0, 0.0}, kWidth, kHeight, &outside));
 	EXPECT_NEAR(cv::sum(outside)[0], 16.0 * 12.0, 16.0 * 12.0 * 0.1); /* the part inside */
+}
+
+/* A box that covers the frame many times over, a wrong frame size, or
+ * corners at ±1e300 or DBL_MAX: the mask is the one of the part in the
+ * frame, drawn in time bounded by the frame (it took 18 s for ±1000 px
+ * around a 64×48 frame, and ±1e300 overflowed an int into OpenCV). */
+TEST(TargetMask, HugeQuadsDrawThePartInTheFrameInBoundedTime)
+{
+	const TargetMaskShape shape; /* the element's defaults */
+	for (const cv::Size size : {cv::Size(64, 48), cv::Size(320, 240)}) {
+		const int w = size.width, h = size.height;
+		/* Enlarged by 1.2 about its centre, this box still covers the frame. */
+		cv::Mat clipped;
+		ASSERT_TRUE(draw_target_mask({square(0.0, 0.0, 1.0)}, shape, w, h, &clipped));
+		const double huge[] = {1000.0 / 64, 3000.0 / 64, 1e6, 1e300, DBL_MAX / 4, DBL_MAX,
+				       HUGE_VAL};
+		for (double r : huge) {
+			TargetQuad q = square(0.0, 0.0, 1.0);
+			const double c[8] = {-r, -r, r, -r, r, r, -r, r};
+			std::copy(c, c + 8, q.corners);
+			cv::Mat mask;
+			cv::Rect support;
+			const int64 t0 = cv::getTickCount();
+			ASSERT_TRUE(draw_target_mask({q}, shape, w, h, &mask, &support)) << r;
+			const double s = (cv::getTickCount() - t0) / cv::getTickFrequency();
+			EXPECT_LT(s, 0.5) << r << " at " << w << "x" << h;
+			EXPECT_EQ(support, cv::Rect(0, 0, w, h));
+			EXPECT_LE(cv::norm(mask, clipped, cv::NORM_INF), 1e-6) << r;
+		}
+		/* A sender that thought the frame 10× smaller (box 10..400 px of "64×48"). */
+		TargetQuad wrong;
+		const double c[8] = {10.0 / 64, 10.0 / 48, 400.0 / 64, 10.0 / 48, 400.0 / 64, 400.0 / 48,
+				     10.0 / 64, 400.0 / 48};
+		std::copy(c, c + 8, wrong.corners);
+		cv::Mat mask;
+		const int64 t0 = cv::getTickCount();
+		ASSERT_TRUE(draw_target_mask({wrong}, shape, w, h, &mask));
+		EXPECT_LT((cv::getTickCount() - t0) / cv::getTickFrequency(), 0.5);
+		EXPECT_LE(cv::norm(mask, clipped, cv::NORM_INF), 1e-6);
+
+		/* NaN is no position: nothing drawn, nothing thrown. */
+		TargetQuad nan_quad = square(0.2, 0.2, 0.5);
+		nan_quad.corners[3] = std::nan("");
+		EXPECT_FALSE(draw_target_mask({nan_quad}, shape, w, h, &mask));
+		EXPECT_EQ(cv::countNonZero(mask), 0);
+	}
+}
+
+/* The widest blur (2 × the side) of a frame-sized target: the kernel, far
+ * longer than the frame, is cut to the frame — with the same values as the
+ * whole kernel over a zero border. */
+TEST(TargetMask, KernelLongerThanTheFrameGivesTheFullBlur)
+{
+	const int w = 64, h = 48;
+	const TargetMaskShape shape{1.0, 2.0};
+	cv::Mat mask;
+	ASSERT_TRUE(draw_target_mask({square(0.0, 0.0, 1.0)}, shape, w, h, &mask));
+	const double sigma = 2.0 * (w + h) / 2.0;
+	const int pad = cvRound(sigma * 8 + 1) / 2 + 1;
+	cv::Mat canvas = cv::Mat::zeros(h + 2 * pad, w + 2 * pad, CV_32FC1);
+	canvas(cv::Rect(pad, pad, w, h)).setTo(1.0f);
+	cv::GaussianBlur(canvas, canvas, cv::Size(0, 0), sigma, sigma, cv::BORDER_CONSTANT);
+	EXPECT_LE(cv::norm(mask, canvas(cv::Rect(pad, pad, w, h)), cv::NORM_INF), 1e-5);
 }
 
 TEST(DetectionFocus, MetersTheTargetNotTheFrame)

@@ -21,19 +21,21 @@ namespace {
 
 constexpr int kWidth = 64;
 constexpr int kHeight = 48;
-const char *kGray8Caps = "video/x-raw,format=GRAY8,width=64,height=48,framerate=30/1";
 constexpr guint kDetectionFocus = 1;
 
-/* A bright frame (200) with a dark 16×12 square (20) at (24, 18). */
+/* A bright frame (200) with a dark 16×12 square (20) at (24, 18), scaled
+ * to @width × @height. */
 GstBuffer *
-target_frame (guint64 index)
+target_frame (guint64 index, int width = kWidth, int height = kHeight)
 {
-  GstBuffer *b = gst_buffer_new_allocate (nullptr, kWidth * kHeight, nullptr);
+  GstBuffer *b = gst_buffer_new_allocate (nullptr, (gsize) width * height, nullptr);
   GstMapInfo map;
   gst_buffer_map (b, &map, GST_MAP_WRITE);
-  for (int y = 0; y < kHeight; y++)
-    for (int x = 0; x < kWidth; x++)
-      map.data[y * kWidth + x] = (x >= 24 && x < 40 && y >= 18 && y < 30) ? 20 : 200;
+  for (int y = 0; y < height; y++)
+    for (int x = 0; x < width; x++) {
+      const int sx = x * kWidth / width, sy = y * kHeight / height;
+      map.data[y * width + x] = (sx >= 24 && sx < 40 && sy >= 18 && sy < 30) ? 20 : 200;
+    }
   gst_buffer_unmap (b, &map);
   GST_BUFFER_PTS (b) = index * GST_SECOND / 30;
   GST_BUFFER_DURATION (b) = GST_SECOND / 30;
@@ -64,7 +66,9 @@ protected:
     cam_ = TEST_CAMERA (g_object_new (TEST_TYPE_CAMERA, NULL));
     gst_object_ref_sink (cam_);
     g_object_set (h_->element, "source", cam_, "algorithm", kDetectionFocus, NULL);
-    gst_harness_set_src_caps_str (h_, kGray8Caps);
+    const std::string caps = "video/x-raw,format=GRAY8,width=" + std::to_string (width_) +
+        ",height=" + std::to_string (height_) + ",framerate=30/1";
+    gst_harness_set_src_caps_str (h_, caps.c_str ());
   }
   void TearDown () override
   {
@@ -85,7 +89,7 @@ protected:
   /* Pushes frame @index (optionally changed by @edit) and returns what its message said. */
   Report push (guint64 index, void (*edit) (GstBuffer *) = nullptr)
   {
-    GstBuffer *b = target_frame (index);
+    GstBuffer *b = target_frame (index, width_, height_);
     /* The pushed frames never respond to the exposure: they say what they
      * were taken with, so that every frame is judged (a camera that does not
      * say is the camera-path tests' subject). */
@@ -148,6 +152,8 @@ protected:
     return i;
   }
 
+  int width_ = kWidth;
+  int height_ = kHeight;
   GstHarness *h_ = nullptr;
   GstBus *bus_ = nullptr;
   TestCamera *cam_ = nullptr;
@@ -239,6 +245,82 @@ TEST_F (DetectionsTest, RoiMetaOnTheInputIsATarget)
     gst_buffer_add_video_region_of_interest_meta (b, "apriltag", 100, 100, 16, 12);
   });
   EXPECT_EQ (r.targets, 0u);
+}
+
+/* One box x0..x1 × y0..y1 in pixels of a @fw × @fh frame. */
+GstEvent *
+box_event (GstClockTime running_time, guint fw, guint fh, double x0, double y0, double x1,
+    double y1)
+{
+  GstAeDetectionBox box = { { x0, y0, x1, y0, x1, y1, x0, y1 }, 0.8, 5 };
+  GstAeDetections d = { running_time, running_time, fw, fh, 1, &box };
+  return gst_ae_detections_event_new (&d);
+}
+
+/* Boxes that reach far past the frame (valid: they overlap it) are metered
+ * as the part in the frame, in time bounded by the frame. They took 18 s a
+ * frame (±1000 px), more than 50 s (±3000), 9.6 s (a sender thinking the
+ * 640×480 frame 64×48), and ±1e300 failed every frame in OpenCV. */
+class HugeBoxes : public DetectionsTest
+{
+protected:
+  /* Sends @event, pushes frame @n; its report in *@r, its time returned. */
+  double push_timed (GstEvent * event, guint64 n, Report * r)
+  {
+    EXPECT_TRUE (gst_harness_push_upstream_event (h_, event));
+    const gint64 t0 = g_get_monotonic_time ();
+    *r = push (n);
+    return (g_get_monotonic_time () - t0) / 1e6;
+  }
+  void run ()
+  {
+    guint64 n = warm_up ();
+    warnings ();
+    const GstClockTime dt = GST_SECOND / 30;
+    /* The reference: the whole frame, as the clipped boxes all come out. */
+    Report clipped;
+    push_timed (box_event (n * dt, kWidth, kHeight, 0, 0, kWidth, kHeight), n, &clipped);
+    n++;
+    ASSERT_EQ (clipped.targets, 1u);
+    struct Box { const char *name; double x0, y0, x1, y1; } boxes[] = {
+      {"+-1000 px", -1000, -1000, 1000, 1000},
+      {"+-3000 px", -3000, -3000, 3000, 3000},
+      {"10..400 px of a 64x48 frame", 10, 10, 400, 400},
+      {"+-1e300 px", -1e300, -1e300, 1e300, 1e300},
+      {"+-DBL_MAX px", -G_MAXDOUBLE, -G_MAXDOUBLE, G_MAXDOUBLE, G_MAXDOUBLE},
+    };
+    for (const Box &b : boxes) {
+      for (int repeat = 0; repeat < 2; repeat++, n++) {
+        Report r;
+        const double s = push_timed (box_event (n * dt, kWidth, kHeight, b.x0, b.y0, b.x1, b.y1),
+            n, &r);
+        EXPECT_LT (s, 0.5) << b.name << " at " << width_ << "x" << height_;
+        EXPECT_EQ (r.targets, 1u) << b.name;
+        EXPECT_NEAR (r.metric, clipped.metric, 1e-6) << b.name;
+      }
+    }
+    EXPECT_EQ (warnings (), 0u) << last_warning_;
+  }
+};
+
+class HugeBoxes640 : public HugeBoxes
+{
+protected:
+  HugeBoxes640 ()
+  {
+    width_ = 640;
+    height_ = 480;
+  }
+};
+
+TEST_F (HugeBoxes, MeteredAsTheirPartInTheFrameInBoundedTime)
+{
+  run ();
+}
+
+TEST_F (HugeBoxes640, MeteredAsTheirPartInTheFrameInBoundedTime)
+{
+  run ();
 }
 
 /* The event of a detector behind queue ! videoconvert ! tee reaches autoexposure. */
