@@ -26,12 +26,14 @@ if apriltag_dep.found()
   plugin_cpp_args += ['-DHAVE_APRILTAG=1']
 endif
 
-# The `parameters` structure reader, also built into its fuzz target (tests/fuzz).
+# The `parameters` structure reader, the frame-layout checks and the
+# detections store, also built into their fuzz targets (tests/fuzz).
 parameter_structure_src = files('parameter_structure.cpp')
+image_view_src = files('image_view_from_buffer.cpp')
+detection_store_src = files('detection_store.cpp')
 plugin_sources = files('plugin.cpp', 'gstautoexposure.cpp', 'source_actuator.cpp',
-  'detection_store.cpp', 'image_view_from_buffer.cpp', 'gsthdrsimsrc.cpp',
-  'settings_warnings.cpp', 'enum_type.cpp')
-plugin_sources += parameter_structure_src
+  'gsthdrsimsrc.cpp', 'settings_warnings.cpp', 'enum_type.cpp')
+plugin_sources += parameter_structure_src + image_view_src + detection_store_src
 if apriltag_dep.found()
   plugin_sources += files('gstapriltag.cpp')
 endif

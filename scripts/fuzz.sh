@@ -22,6 +22,8 @@ all_targets=(
 	metrics
 	soft_percentile
 	exposure_stack
+	buffer_path
+	detection_focus
 )
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=("${all_targets[@]}")

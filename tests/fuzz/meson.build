@@ -33,6 +33,14 @@ fuzz_targets = {
     'sources' : files('fuzz_exposure_stack.cpp'),
     'deps' : [core_dep],
   },
+  'buffer_path' : {
+    'sources' : files('fuzz_buffer_path.cpp') + image_view_src,
+    'deps' : [gst_dep, gstvideo_dep, core_dep],
+  },
+  'detection_focus' : {
+    'sources' : files('fuzz_detection_focus.cpp') + detection_store_src,
+    'deps' : [gst_dep, gstvideo_dep, gstae_dep, core_dep],
+  },
   'soft_percentile' : {
     'sources' : files('fuzz_soft_percentile.cpp'),
     'deps' : [core_dep],
