@@ -75,6 +75,7 @@
 #include "autoexposure/sim/setting_latency.h"
 #include "gst/autoexposure/frame-settings-meta.h"
 #include "enum_type.h"
+#include "image_view_from_buffer.h"
 #include "settings_warnings.h"
 #include "store_changed.h"
 
@@ -191,6 +192,7 @@ struct HdrSimState
   std::shared_ptr<const sim::IlluminationScript> applied_illumination;
   std::shared_ptr<const SimTarget> applied_target;
   sim::SettingLatency latency;
+  bool warned_layout = false;
 };
 
 struct _GstHdrSimSrc
@@ -780,6 +782,7 @@ gst_hdr_sim_src_start (GstBaseSrc * src)
   }
 
   self->state->applied_illumination.reset ();
+  self->state->warned_layout = false;
   self->n_frames = 0;
   self->first_pts = GST_CLOCK_TIME_NONE;
   gst_video_info_init (&self->info);
@@ -1033,8 +1036,32 @@ gst_hdr_sim_src_create (GstPushSrc * psrc, GstBuffer ** outbuf)
   ret = gst_hdr_sim_src_new_buffer (self, &buf);
   if (ret != GST_FLOW_OK)
     return ret;
-  if (!gst_video_frame_map (&frame, &self->info, buf, GST_MAP_WRITE)) {
+  /* A downstream pool's GstVideoMeta is taken by gst_video_frame_map() as
+   * it comes; the renderer would write wherever it points. */
+  const gsize row_bytes = (gsize) GST_VIDEO_INFO_COMP_PSTRIDE (&self->info, 0) *
+      GST_VIDEO_INFO_WIDTH (&self->info);
+  gboolean mapped = gst_video_frame_map (&frame, &self->info, buf, GST_MAP_WRITE);
+  if (mapped && !ae_video_frame_plane_fits (&frame, 0, row_bytes)) {
+    gst_video_frame_unmap (&frame);
+    mapped = FALSE;
+  }
+  if (!mapped && gst_buffer_get_video_meta (buf)) {
+    if (!st->warned_layout) {
+      GstVideoMeta *vmeta = gst_buffer_get_video_meta (buf);
+      GST_ELEMENT_WARNING (self, STREAM, FORMAT,
+          ("A downstream buffer's video meta (offset %" G_GSIZE_FORMAT ", stride %d) does "
+              "not fit its %" G_GSIZE_FORMAT " bytes; frames are rendered into buffers of "
+              "the source's own instead.", vmeta->offset[0], vmeta->stride[0],
+              gst_buffer_get_size (buf)), (NULL));
+      st->warned_layout = true;
+    }
     gst_buffer_unref (buf);
+    buf = gst_buffer_new_allocate (NULL, GST_VIDEO_INFO_SIZE (&self->info), NULL);
+    mapped = buf && gst_video_frame_map (&frame, &self->info, buf, GST_MAP_WRITE);
+  }
+  if (!mapped) {
+    if (buf)
+      gst_buffer_unref (buf);
     GST_ELEMENT_ERROR (self, RESOURCE, WRITE, (NULL),
         ("could not map the output buffer"));
     return GST_FLOW_ERROR;

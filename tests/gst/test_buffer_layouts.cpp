@@ -165,6 +165,88 @@ TEST_P (BadLayout, AutoexposurePassesItUnmetered)
   expect_passed_with_one_warning ("autoexposure", GetParam ());
 }
 
+/* A downstream pool whose buffers carry @layout's video meta: what
+ * hdrsimsrc, which renders into downstream's buffers, is given. */
+struct BadPool {
+  GstBufferPool parent;
+  Layout layout;
+};
+struct BadPoolClass {
+  GstBufferPoolClass parent_class;
+};
+G_DEFINE_TYPE (BadPool, bad_pool, GST_TYPE_BUFFER_POOL)
+
+GstFlowReturn
+bad_pool_alloc (GstBufferPool * pool, GstBuffer ** buf, GstBufferPoolAcquireParams *)
+{
+  *buf = bad_buffer (((BadPool *) pool)->layout);
+  return GST_FLOW_OK;
+}
+
+void
+bad_pool_class_init (BadPoolClass * klass)
+{
+  GST_BUFFER_POOL_CLASS (klass)->alloc_buffer = bad_pool_alloc;
+}
+
+void
+bad_pool_init (BadPool *)
+{
+}
+
+GstPadProbeReturn
+offer_bad_pool (GstPad *, GstPadProbeInfo * info, gpointer data)
+{
+  GstQuery *q = GST_PAD_PROBE_INFO_QUERY (info);
+  if (GST_QUERY_TYPE (q) == GST_QUERY_ALLOCATION) {
+    BadPool *pool = (BadPool *) g_object_new (bad_pool_get_type (), NULL);
+    pool->layout = *(const Layout *) data;
+    gst_query_add_allocation_pool (q, GST_BUFFER_POOL (pool), kWidth * kHeight, 0, 0);
+    gst_query_add_allocation_meta (q, GST_VIDEO_META_API_TYPE, NULL);
+    gst_object_unref (pool);
+  }
+  return GST_PAD_PROBE_OK;
+}
+
+TEST_P (BadLayout, HdrsimsrcRendersIntoBuffersOfItsOwn)
+{
+  GstElementFactory *f = gst_element_factory_find ("hdrsimsrc");
+  if (!f)
+    GTEST_SKIP () << "hdrsimsrc is not built";
+  gst_object_unref (f);
+  static Layout layout;
+  layout = GetParam ();
+  GstHarness *h = gst_harness_new ("hdrsimsrc");
+  g_object_set (h->element, "is-live", FALSE, NULL);
+  GstBus *bus = gst_bus_new ();
+  gst_element_set_bus (h->element, bus);
+  GstPad *src = gst_element_get_static_pad (h->element, "src");
+  gst_pad_add_probe (src, GST_PAD_PROBE_TYPE_QUERY_DOWNSTREAM, offer_bad_pool, &layout, NULL);
+  gst_object_unref (src);
+  gst_harness_set_sink_caps_str (h, "video/x-raw,format=GRAY8,width=64,height=48,"
+      "framerate=30/1");
+  gst_harness_play (h);
+  for (int i = 0; i < 3; i++) {
+    GstBuffer *out = gst_harness_pull (h);
+    ASSERT_NE (out, nullptr) << layout.name;
+    /* Rendered into a buffer of the source's own, not the pool's. */
+    EXPECT_EQ (gst_buffer_get_video_meta (out), nullptr) << layout.name;
+    EXPECT_GE (gst_buffer_get_size (out), (gsize) kWidth * kHeight);
+    gst_buffer_unref (out);
+  }
+  int warnings = 0, errors = 0;
+  while (GstMessage * m = gst_bus_pop (bus)) {
+    warnings += GST_MESSAGE_TYPE (m) == GST_MESSAGE_WARNING;
+    errors += GST_MESSAGE_TYPE (m) == GST_MESSAGE_ERROR;
+    gst_message_unref (m);
+  }
+  EXPECT_EQ (warnings, 1) << layout.name;
+  EXPECT_EQ (errors, 0) << layout.name;
+  gst_element_set_bus (h->element, nullptr);
+  gst_object_unref (bus);
+  gst_harness_teardown (h);
+}
+
 INSTANTIATE_TEST_SUITE_P (Layouts, BadLayout, ::testing::ValuesIn (kBadLayouts),
     [](const ::testing::TestParamInfo<Layout> &p) {
       std::string n;
