@@ -122,6 +122,14 @@ TEST(TargetMask, EnlargedBlurredAndClipped)
 	EXPECT_NEAR(cv::sum(outside)[0], 16.0 * 12.0, 16.0 * 12.0 * 0.1); /* the part inside */
 }
 
+/* Per frame; instrumented code is several times slower, and the stall
+ * this bounds took 10–50 s, so a sanitizer build keeps a looser bound. */
+#ifdef AE_SANITIZED
+constexpr double kFrameBoundS = 5.0;
+#else
+constexpr double kFrameBoundS = 0.5;
+#endif
+
 /* A box that covers the frame many times over, a wrong frame size, or
  * corners at ±1e300 or DBL_MAX: the mask is the one of the part in the
  * frame, drawn in time bounded by the frame (it took 18 s for ±1000 px
@@ -145,7 +153,7 @@ TEST(TargetMask, HugeQuadsDrawThePartInTheFrameInBoundedTime)
 			const int64 t0 = cv::getTickCount();
 			ASSERT_TRUE(draw_target_mask({q}, shape, w, h, &mask, &support)) << r;
 			const double s = (cv::getTickCount() - t0) / cv::getTickFrequency();
-			EXPECT_LT(s, 0.5) << r << " at " << w << "x" << h;
+			EXPECT_LT(s, kFrameBoundS) << r << " at " << w << "x" << h;
 			EXPECT_EQ(support, cv::Rect(0, 0, w, h));
 			EXPECT_LE(cv::norm(mask, clipped, cv::NORM_INF), 1e-6) << r;
 		}
@@ -157,7 +165,7 @@ TEST(TargetMask, HugeQuadsDrawThePartInTheFrameInBoundedTime)
 		cv::Mat mask;
 		const int64 t0 = cv::getTickCount();
 		ASSERT_TRUE(draw_target_mask({wrong}, shape, w, h, &mask));
-		EXPECT_LT((cv::getTickCount() - t0) / cv::getTickFrequency(), 0.5);
+		EXPECT_LT((cv::getTickCount() - t0) / cv::getTickFrequency(), kFrameBoundS);
 		EXPECT_LE(cv::norm(mask, clipped, cv::NORM_INF), 1e-6);
 
 		/* NaN is no position: nothing drawn, nothing thrown. */

@@ -247,6 +247,14 @@ TEST_F (DetectionsTest, RoiMetaOnTheInputIsATarget)
   EXPECT_EQ (r.targets, 0u);
 }
 
+/* Per frame; instrumented code is several times slower, and the stall
+ * this bounds took 10–50 s, so a sanitizer build keeps a looser bound. */
+#ifdef AE_SANITIZED
+constexpr double kFrameBoundS = 5.0;
+#else
+constexpr double kFrameBoundS = 0.5;
+#endif
+
 /* One box x0..x1 × y0..y1 in pixels of a @fw × @fh frame. */
 GstEvent *
 box_event (GstClockTime running_time, guint fw, guint fh, double x0, double y0, double x1,
@@ -294,7 +302,7 @@ protected:
         Report r;
         const double s = push_timed (box_event (n * dt, kWidth, kHeight, b.x0, b.y0, b.x1, b.y1),
             n, &r);
-        EXPECT_LT (s, 0.5) << b.name << " at " << width_ << "x" << height_;
+        EXPECT_LT (s, kFrameBoundS) << b.name << " at " << width_ << "x" << height_;
         EXPECT_EQ (r.targets, 1u) << b.name;
         EXPECT_NEAR (r.metric, clipped.metric, 1e-6) << b.name;
       }
