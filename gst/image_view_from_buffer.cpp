@@ -65,6 +65,12 @@ ae_frame_layout_from_caps (const GstCaps * caps, AeFrameLayout * layout,
       *error = "Bayer caps need width, height and an 8-bit format";
       return FALSE;
     }
+    /* Caps from negotiation are within AE_SUPPORTED_CAPS; others may hold
+     * any int, and the rounding below must not overflow. */
+    if (l.width <= 0 || l.height <= 0 || l.width > G_MAXINT - 3) {
+      *error = "Bayer caps need a width and height of at least 1";
+      return FALSE;
+    }
     l.format = PixelFormat::Bayer8;
     /* As bayer2rgb and the camera sources lay it out: rows 4-byte aligned. */
     l.stride = GST_ROUND_UP_4 (l.width);
