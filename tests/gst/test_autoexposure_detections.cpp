@@ -356,9 +356,9 @@ TEST (DetectionsPipeline, EventTravelsThroughQueueVideoconvertTee)
   auto push_and_report = [&](guint64 index) -> guint {
     GstFlowReturn ret;
     /* The push-buffer signal takes a reference of its own. */
-    GstBuffer *frame = target_frame (index);
-    g_signal_emit_by_name (src, "push-buffer", frame, &ret);
-    gst_buffer_unref (frame);
+    GstBuffer *buffer = target_frame (index);
+    g_signal_emit_by_name (src, "push-buffer", buffer, &ret);
+    gst_buffer_unref (buffer);
     EXPECT_EQ (ret, GST_FLOW_OK);
     /* Wait (bounded) for this frame's message. */
     guint targets = G_MAXUINT;
