@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -121,6 +122,87 @@ void blur_patch(cv::Mat *patch, double sigma)
 	cv::sepFilter2D(*patch, *patch, CV_32F, kx, ky, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
 }
 
+/* One target laid out on the grid: its enlarged quad in pixels, its blur
+ * and the patch that holds both. */
+struct TargetPlan {
+	double px[4], py[4];
+	double sigma;
+	cv::Rect around;
+};
+
+bool plan_target(const TargetQuad &t, const TargetMaskShape &shape, int width, int height,
+		 TargetPlan *plan)
+{
+	/* Corners a million frames away are no detection: clamped there,
+	 * every product below stays finite. NaN is no position at all. */
+	constexpr double kFar = 1e6;
+	double qx[4], qy[4];
+	double cx = 0.0, cy = 0.0;
+	bool finite = true;
+	for (int i = 0; i < 4; i++) {
+		finite = finite && !std::isnan(t.corners[2 * i]) && !std::isnan(t.corners[2 * i + 1]);
+		qx[i] = std::clamp(t.corners[2 * i], -kFar, kFar);
+		qy[i] = std::clamp(t.corners[2 * i + 1], -kFar, kFar);
+		cx += qx[i] / 4.0;
+		cy += qy[i] / 4.0;
+	}
+	double *px = plan->px, *py = plan->py;
+	for (int i = 0; i < 4; i++) {
+		px[i] = (cx + shape.enlarge * (qx[i] - cx)) * width;
+		py[i] = (cy + shape.enlarge * (qy[i] - cy)) * height;
+		finite = finite && std::isfinite(px[i]) && std::isfinite(py[i]);
+	}
+	if (!finite)
+		return false;
+	/* The target is the part of it in the frame, as metric_region()
+	 * has it for the other methods: its size sets the blur, and the
+	 * work is bounded by the frame, not by the quad. */
+	double vx[8], vy[8];
+	const int n = clip_to_frame(px, py, 4, width, height, vx, vy);
+	if (n < 3)
+		return false;
+	double side_px = 0.0;
+	for (int i = 0; i < n; i++) {
+		const int j = (i + 1) % n;
+		side_px += std::hypot(vx[j] - vx[i], vy[j] - vy[i]) / 4.0;
+	}
+	plan->sigma = shape.blur * side_px;
+	/* Work on the quad's neighbourhood only: the blur reaches 4σ. */
+	const double margin = plan->sigma >= 0.3 ? std::ceil(4.0 * plan->sigma) + 1.0 : 1.0;
+	const double x0 = std::max(0.0, std::floor(*std::min_element(vx, vx + n)) - margin);
+	const double y0 = std::max(0.0, std::floor(*std::min_element(vy, vy + n)) - margin);
+	const double x1 = std::min(width - 1.0, std::ceil(*std::max_element(vx, vx + n)) + margin);
+	const double y1 = std::min(height - 1.0, std::ceil(*std::max_element(vy, vy + n)) + margin);
+	if (x1 < x0 || y1 < y0)
+		return false;
+	plan->around = cv::Rect(static_cast<int>(x0), static_cast<int>(y0),
+				static_cast<int>(x1 - x0) + 1, static_cast<int>(y1 - y0) + 1);
+	return true;
+}
+
+/* Pixel-taps of drawing @p: the patch filled and combined (about 16 taps
+ * a pixel), then blurred; a kernel cut to the patch (blur_patch) runs
+ * about half as fast a tap as cv::GaussianBlur's. */
+double plan_cost(const TargetPlan &p)
+{
+	double taps = 16.0;
+	if (p.sigma >= 0.3) {
+		const double ksize = 8.0 * p.sigma + 1.0;
+		const bool cut = ksize / 2 >= p.around.width || ksize / 2 >= p.around.height;
+		taps += (cut ? 2.0 : 1.0) * (std::min(ksize, double(p.around.width)) +
+					     std::min(ksize, double(p.around.height)));
+	}
+	return double(p.around.area()) * taps;
+}
+
+/* What drawing every target exactly may cost, in pixel-taps (about
+ * 30–40 ms on one core): many large targets, or one that fills a large
+ * frame with a wide blur, are drawn on a coarser grid instead. Ordinary
+ * frames (a few tags) stay far below it and are drawn exactly. */
+constexpr double kExactBudget = 3e8;
+/* The coarse grid never goes below this many pixels across. */
+constexpr int kCoarseMinSide = 16;
+
 } /* namespace */
 
 bool draw_target_mask(const TargetList &targets, const TargetMaskShape &shape, int width,
@@ -133,65 +215,61 @@ bool draw_target_mask(const TargetList &targets, const TargetMaskShape &shape, i
 	if (width <= 0 || height <= 0)
 		return false;
 
+	std::vector<TargetPlan> plans;
+	plans.reserve(targets.size());
+	double cost = 0.0;
+	for (const TargetQuad &t : targets) {
+		TargetPlan p;
+		if (plan_target(t, shape, width, height, &p)) {
+			plans.push_back(p);
+			cost += plan_cost(p);
+		}
+	}
+	if (plans.empty())
+		return false;
+
+	/* Over budget: draw at a scale where it fits and resize. The cost
+	 * goes with the scale cubed (area × blur taps); the blur is relative
+	 * to the target's size, so the mask is the same up to the grid. */
+	const double scale = std::cbrt(kExactBudget / cost);
+	if (scale < 1.0) {
+		const int cw = std::max(std::min(width, kCoarseMinSide), int(std::lround(width * scale)));
+		const int ch = std::max(std::min(height, kCoarseMinSide), int(std::lround(height * scale)));
+		if (cw < width || ch < height) {
+			cv::Mat coarse;
+			cv::Rect coarse_support;
+			const bool any = draw_target_mask(targets, shape, cw, ch, &coarse, &coarse_support);
+			if (!any)
+				return false;
+			cv::resize(coarse, *mask, cv::Size(width, height), 0.0, 0.0, cv::INTER_LINEAR);
+			if (support) {
+				const double sx = double(width) / cw, sy = double(height) / ch;
+				const int x0 = int(std::floor((coarse_support.x - 1) * sx));
+				const int y0 = int(std::floor((coarse_support.y - 1) * sy));
+				const int x1 = int(std::ceil((coarse_support.br().x + 1) * sx));
+				const int y1 = int(std::ceil((coarse_support.br().y + 1) * sy));
+				*support = cv::Rect(x0, y0, x1 - x0, y1 - y0) & cv::Rect(0, 0, width, height);
+			}
+			return true;
+		}
+	}
+
 	const cv::Rect frame(0, 0, width, height);
 	bool any = false;
 	cv::Rect drawn;
 	cv::Mat patch;
-	for (const TargetQuad &t : targets) {
-		/* Corners a million frames away are no detection: clamped there,
-		 * every product below stays finite. NaN is no position at all. */
-		constexpr double kFar = 1e6;
-		double qx[4], qy[4];
-		double cx = 0.0, cy = 0.0;
-		bool finite = true;
-		for (int i = 0; i < 4; i++) {
-			finite = finite && !std::isnan(t.corners[2 * i]) && !std::isnan(t.corners[2 * i + 1]);
-			qx[i] = std::clamp(t.corners[2 * i], -kFar, kFar);
-			qy[i] = std::clamp(t.corners[2 * i + 1], -kFar, kFar);
-			cx += qx[i] / 4.0;
-			cy += qy[i] / 4.0;
-		}
-		double px[4], py[4];
-		for (int i = 0; i < 4; i++) {
-			px[i] = (cx + shape.enlarge * (qx[i] - cx)) * width;
-			py[i] = (cy + shape.enlarge * (qy[i] - cy)) * height;
-			finite = finite && std::isfinite(px[i]) && std::isfinite(py[i]);
-		}
-		if (!finite)
-			continue;
-		/* The target is the part of it in the frame, as metric_region()
-		 * has it for the other methods: its size sets the blur, and the
-		 * work is bounded by the frame, not by the quad. */
-		double vx[8], vy[8];
-		const int n = clip_to_frame(px, py, 4, width, height, vx, vy);
-		if (n < 3)
-			continue;
-		double side_px = 0.0;
-		for (int i = 0; i < n; i++) {
-			const int j = (i + 1) % n;
-			side_px += std::hypot(vx[j] - vx[i], vy[j] - vy[i]) / 4.0;
-		}
-		const double sigma = shape.blur * side_px;
-		/* Work on the quad's neighbourhood only: the blur reaches 4σ. */
-		const double margin = sigma >= 0.3 ? std::ceil(4.0 * sigma) + 1.0 : 1.0;
-		const double x0 = std::max(0.0, std::floor(*std::min_element(vx, vx + n)) - margin);
-		const double y0 = std::max(0.0, std::floor(*std::min_element(vy, vy + n)) - margin);
-		const double x1 = std::min(width - 1.0, std::ceil(*std::max_element(vx, vx + n)) + margin);
-		const double y1 = std::min(height - 1.0, std::ceil(*std::max_element(vy, vy + n)) + margin);
-		if (x1 < x0 || y1 < y0)
-			continue;
-		const cv::Rect around(static_cast<int>(x0), static_cast<int>(y0),
-				      static_cast<int>(x1 - x0) + 1, static_cast<int>(y1 - y0) + 1);
+	for (const TargetPlan &p : plans) {
+		const cv::Rect &around = p.around;
 		patch.create(around.height, around.width, CV_32FC1);
 		patch.setTo(0.0f);
 		double lx[4], ly[4];
 		for (int i = 0; i < 4; i++) {
-			lx[i] = px[i] - around.x;
-			ly[i] = py[i] - around.y;
+			lx[i] = p.px[i] - around.x;
+			ly[i] = p.py[i] - around.y;
 		}
 		fill_quad(lx, ly, &patch);
-		if (sigma >= 0.3)
-			blur_patch(&patch, sigma);
+		if (p.sigma >= 0.3)
+			blur_patch(&patch, p.sigma);
 		const cv::Rect inside = around & frame;
 		cv::Mat dst = (*mask)(inside);
 		cv::max(dst, patch(inside - around.tl()), dst);

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -191,6 +192,37 @@ TEST(TargetMask, KernelLongerThanTheFrameGivesTheFullBlur)
 	canvas(cv::Rect(pad, pad, w, h)).setTo(1.0f);
 	cv::GaussianBlur(canvas, canvas, cv::Size(0, 0), sigma, sigma, cv::BORDER_CONSTANT);
 	EXPECT_LE(cv::norm(mask, canvas(cv::Rect(pad, pad, w, h)), cv::NORM_INF), 1e-5);
+}
+
+/* The most an event may carry (256 boxes), each covering the frame, at the
+ * default blur and the widest: one frame's mask in bounded time (16 of them
+ * took 1.1 s at 640×480 with the widest blur when every target was drawn at
+ * full resolution), and close to the one target they nearly are: drawn on
+ * a coarse grid and resized, within 3 % at any pixel, 0.5 % on average. */
+TEST(TargetMask, ManyFrameSizedTargetsInBoundedTime)
+{
+	const int w = 640, h = 480;
+	for (const double blur : {0.1, 2.0, 0.0}) {
+		const TargetMaskShape shape{1.2, blur};
+		cv::Mat one;
+		ASSERT_TRUE(draw_target_mask({square(0.0, 0.0, 1.0)}, shape, w, h, &one));
+		TargetList many;
+		for (int i = 0; i < 256; i++) {
+			TargetQuad q = square(0.0, 0.0, 1.0);
+			q.corners[0] += i * 1e-5; /* all different, all the frame */
+			many.push_back(q);
+		}
+		cv::Mat mask;
+		cv::Rect support;
+		const int64 t0 = cv::getTickCount();
+		ASSERT_TRUE(draw_target_mask(many, shape, w, h, &mask, &support)) << blur;
+		const double s = (cv::getTickCount() - t0) / cv::getTickFrequency();
+		std::printf("[256 frame-sized targets, blur %.1f] %.3f s\n", blur, s);
+		EXPECT_LT(s, kFrameBoundS) << "blur " << blur;
+		EXPECT_EQ(support, cv::Rect(0, 0, w, h));
+		EXPECT_LE(cv::norm(mask, one, cv::NORM_INF), 0.03) << "blur " << blur;
+		EXPECT_NEAR(cv::mean(mask)[0] / cv::mean(one)[0], 1.0, 0.005) << "blur " << blur;
+	}
 }
 
 TEST(DetectionFocus, MetersTheTargetNotTheFrame)
