@@ -18,6 +18,8 @@ packages=(
   gnuplot-nox
   python3-gi gir1.2-gstreamer-1.0 gir1.2-gst-plugins-base-1.0
   iproute2 util-linux
+  # The locale tests compile de_DE.UTF-8 with localedef from its sources.
+  locales
   # The sanitizer runs of scripts/test.sh: GCC 12's ASan, UBSan and TSan.
   libgcc-12-dev libasan8 libubsan1 libtsan2
 )

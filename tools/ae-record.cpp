@@ -63,7 +63,7 @@ main (int argc, char **argv)
       csv = argv[first + 1];
       first += 2;
     } else if (!std::strcmp (argv[first], "--timeout") && first + 1 < argc) {
-      timeout_s = std::atof (argv[first + 1]);
+      timeout_s = g_ascii_strtod (argv[first + 1], NULL);
       first += 2;
     } else {
       usage ();

@@ -1,7 +1,9 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 #include "autoexposure/sim/radiance_file_scene.h"
 
+#include <cctype>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -149,12 +151,17 @@ SceneLayers RadianceFileScene::render(int width, int height) const
 
 bool RadianceFileScene::set_depth(const std::string &spec, std::string *error)
 {
-	/* A number is a distance; anything else is a file. */
-	char *end = nullptr;
-	errno = 0;
-	const double metres = std::strtod(spec.c_str(), &end);
-	if (!spec.empty() && end && *end == '\0') {
-		if (errno != 0 || !std::isfinite(metres) || metres <= 0.0) {
+	/* A number is a distance; anything else is a file. from_chars, not
+	 * strtod: "2.5" is a number whatever setlocale() chose. */
+	const char *begin = spec.data(), *end = begin + spec.size();
+	while (begin < end && std::isspace(static_cast<unsigned char>(*begin)))
+		begin++;
+	if (end - begin > 1 && *begin == '+' && begin[1] != '-')
+		begin++;
+	double metres = 0.0;
+	const auto number = std::from_chars(begin, end, metres);
+	if (begin != end && number.ptr == end) {
+		if (number.ec != std::errc() || !std::isfinite(metres) || metres <= 0.0) {
 			*error = "scene depth \"" + spec + "\" must be a distance in metres > 0 or a depth image";
 			return false;
 		}

@@ -3,9 +3,8 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
+#include <charconv>
 #include <cmath>
-#include <cstdlib>
 #include <sstream>
 
 namespace autoexposure::sim {
@@ -54,6 +53,23 @@ std::string strip_type_cast(const std::string &value)
 }
 
 } /* namespace */
+
+bool parse_number(const std::string &text, double *value)
+{
+	/* from_chars, not strtod: a decimal point whatever setlocale() chose. */
+	const char *begin = text.data();
+	const char *end = begin + text.size();
+	while (begin < end && std::isspace(static_cast<unsigned char>(*begin)))
+		begin++;
+	if (end - begin > 1 && *begin == '+' && begin[1] != '-')
+		begin++;
+	double v = 0.0;
+	const auto r = std::from_chars(begin, end, v);
+	if (begin == end || r.ec != std::errc() || r.ptr != end || !std::isfinite(v))
+		return false;
+	*value = v;
+	return true;
+}
 
 bool parse_spec_list(const std::string &text, std::vector<SpecTerm> *terms,
 		     std::string *error)
@@ -122,11 +138,8 @@ bool SpecFieldReader::number(const char *key, double *value, double min_value,
 		return !required;
 	}
 
-	const char *begin = text->c_str();
-	char *end = nullptr;
-	errno = 0;
-	double v = std::strtod(begin, &end);
-	if (end == begin || *end != '\0' || errno == ERANGE || !std::isfinite(v)) {
+	double v = 0.0;
+	if (!parse_number(*text, &v)) {
 		*error = term_.name + ": " + key + "=" + *text + " is not a number";
 		return false;
 	}

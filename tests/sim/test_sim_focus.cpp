@@ -17,6 +17,7 @@
 #include "autoexposure/sim/illumination_script.h"
 #include "autoexposure/sim/radiance_file_scene.h"
 #include "autoexposure/sim/scene_source.h"
+#include "comma_locale.h"
 #include "stack_dir.h"
 
 using namespace autoexposure;
@@ -315,6 +316,27 @@ TEST(SceneDepth, BadDepthIsRefusedWithAReason)
 		EXPECT_FALSE(SceneSource::open(c.scene, &error, o)) << c.depth;
 		EXPECT_NE(error.find(c.words), std::string::npos) << c.depth << ": " << error;
 	}
+}
+
+/* scene-depth=2.5 is a distance under a comma-decimal locale too, not a file name. */
+TEST(SceneDepth, DistanceIgnoresTheProcessLocale)
+{
+	stack_test::TempDir dir;
+	const std::string path = dir / "flat.pfm";
+	ASSERT_TRUE(cv::imwrite(path, cv::Mat(48, 64, CV_32FC3, cv::Scalar::all(0.2))));
+	locale_test::CommaLocale comma;
+	if (!comma.active())
+		GTEST_SKIP() << comma.why_not();
+
+	std::string error;
+	SceneOptions o;
+	o.depth = "2.5";
+	std::shared_ptr<SceneSource> s = SceneSource::open(path, &error, o);
+	ASSERT_TRUE(s) << error;
+	EXPECT_FLOAT_EQ(s->depth(64, 48).at<float>(10, 10), 2.5f);
+	o.depth = "1e-400";
+	EXPECT_FALSE(SceneSource::open(path, &error, o));
+	EXPECT_NE(error.find("> 0"), std::string::npos) << "out of range is still a number: " << error;
 }
 
 /* The procedural room carries depth: the back wall where focus 0.5 is sharp. */

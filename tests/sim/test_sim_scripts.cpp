@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Illumination, motion, object and target scripts: syntax, errors and values. */
 #include <cmath>
+#include <cstdlib>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 #include "autoexposure/sim/motion_path.h"
 #include "autoexposure/sim/spec_parser.h"
 #include "autoexposure/sim/target_script.h"
+#include "comma_locale.h"
 
 using namespace autoexposure::sim;
 
@@ -52,6 +54,38 @@ TEST(SpecParser, SplitsTermsAndFields)
 		EXPECT_FALSE(parse_spec_list(bad, &terms, &error)) << bad;
 		EXPECT_FALSE(error.empty());
 	}
+}
+
+/* An application that called setlocale(LC_ALL, "") under de_DE: "8.5" is
+ * still eight and a half, as GStreamer's own g_ascii_strtod reads it. */
+TEST(SpecParser, NumbersIgnoreTheProcessLocale)
+{
+	std::string error;
+	const IlluminationScript sunset = parse_ok("sunset,frames=300,stops=8.5");
+	MotionPath pan;
+	TargetScript tag;
+	BoxScript box;
+	ASSERT_TRUE(MotionPath::parse("pan,speed=2.5", &pan, &error)) << error;
+	ASSERT_TRUE(TargetScript::parse("tag,size=0.25,x=0.4", &tag, &error)) << error;
+	ASSERT_TRUE(BoxScript::parse("box,x=0.4", &box, &error)) << error;
+
+	locale_test::CommaLocale comma;
+	if (!comma.active())
+		GTEST_SKIP() << comma.why_not();
+	ASSERT_EQ(std::strtod("8.5", nullptr), 8.0) << "the comma locale is not in force";
+
+	const IlluminationScript sunset_comma = parse_ok("sunset,frames=300,stops=8.5");
+	for (std::uint64_t f : { 0, 100, 299, 300 })
+		EXPECT_EQ(day(sunset_comma, f), day(sunset, f)) << "frame " << f;
+	MotionPath pan_comma;
+	TargetScript tag_comma;
+	BoxScript box_comma;
+	EXPECT_TRUE(MotionPath::parse("pan,speed=2.5", &pan_comma, &error)) << error;
+	EXPECT_EQ(pan_comma, pan);
+	EXPECT_TRUE(TargetScript::parse("tag,size=0.25,x=0.4", &tag_comma, &error)) << error;
+	EXPECT_EQ(tag_comma, tag);
+	EXPECT_TRUE(BoxScript::parse("box,x=0.4", &box_comma, &error)) << error;
+	EXPECT_EQ(box_comma, box);
 }
 
 TEST(IlluminationScript, ConstantIsIdentity)

@@ -19,6 +19,12 @@ struct SpecTerm {
 };
 
 /**
+ * The whole of @p text (leading blanks and a '+' allowed) as a finite
+ * number with a decimal point, whatever the process locale; false otherwise.
+ */
+bool parse_number(const std::string &text, double *value);
+
+/**
  * Splits "name,key=value,…;name,…" into terms. Blank terms (a trailing ';')
  * are skipped. False and a reason in *error on an empty name, a field without
  * '=', or a key given twice.
