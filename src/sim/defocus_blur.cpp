@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 #include "autoexposure/sim/defocus_blur.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
@@ -38,7 +39,8 @@ double defocus_sigma_px(double focus, int width_px)
 
 void defocus_blur(const cv::Mat &src, cv::Mat *dst, double sigma_px)
 {
-	if (sigma_px < kSharpSigmaPx) {
+	/* Written so that NaN is no blur, not a box of lround(NaN). */
+	if (!(sigma_px >= kSharpSigmaPx)) {
 		src.copyTo(*dst);
 		return;
 	}
@@ -47,10 +49,18 @@ void defocus_blur(const cv::Mat &src, cv::Mat *dst, double sigma_px)
 		return;
 	}
 
-	/* Three box passes of width w have variance 3·(w² − 1)/12 = σ². */
-	int w = static_cast<int>(std::lround(std::sqrt(4.0 * sigma_px * sigma_px + 1.0)));
-	w |= 1;
-	const cv::Size k(w, w);
+	/*
+	 * Three box passes of width w have variance 3·(w² − 1)/12 = σ². A box
+	 * 2n + 1 wide averages a whole period of the reflected image (2n) and
+	 * leaves it flat; wider ones only cost more and flatten less. Capped
+	 * there, per axis, before σ² can overflow (an infinite or 1e200 px σ
+	 * was a box of lround(inf), 1 px wide: no blur at all).
+	 */
+	const double cap_x = 2.0 * src.cols + 1.0, cap_y = 2.0 * src.rows + 1.0;
+	const double w = sigma_px < std::max(cap_x, cap_y) ?
+				 std::sqrt(4.0 * sigma_px * sigma_px + 1.0) : std::max(cap_x, cap_y);
+	const cv::Size k(static_cast<int>(std::lround(std::min(w, cap_x))) | 1,
+			 static_cast<int>(std::lround(std::min(w, cap_y))) | 1);
 	cv::boxFilter(src, *dst, -1, k, cv::Point(-1, -1), true, cv::BORDER_REFLECT);
 	cv::boxFilter(*dst, *dst, -1, k, cv::Point(-1, -1), true, cv::BORDER_REFLECT);
 	cv::boxFilter(*dst, *dst, -1, k, cv::Point(-1, -1), true, cv::BORDER_REFLECT);

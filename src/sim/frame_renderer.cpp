@@ -40,7 +40,9 @@ constexpr double kSigmaTolerance = 0.1;
 /* How far a blur of σ reaches (the Gaussian's 4σ, the three boxes' ≈ 3σ). */
 int blur_reach_px(double sigma_px)
 {
-	return sigma_px < kSharpSigmaPx ? 0 : static_cast<int>(std::ceil(4.0 * sigma_px)) + 2;
+	/* Bounded so that a huge σ cannot overflow the int: the frame is far smaller. */
+	return !(sigma_px >= kSharpSigmaPx) ? 0 :
+		static_cast<int>(std::min(std::ceil(4.0 * sigma_px), 1e9)) + 2;
 }
 
 /*
@@ -251,7 +253,7 @@ void FrameRenderer::prepare_planes()
 		int *idx = index.ptr<int>(y);
 		for (int x = 0; x < width; x++) {
 			/* Bad depths (≤ 0, NaN) are taken as far away rather than crash. */
-			const double d = z[x] > 0.0f ? std::min(1.0 / z[x], 1e3) : 0.0;
+			const double d = z[x] > 0.0f ? std::min(1.0 / z[x], kMaxDioptres) : 0.0;
 			idx[x] = static_cast<int>(std::lround(d / kPlaneStepDioptres));
 			Bin &b = bins[idx[x]];
 			b.sum += d;

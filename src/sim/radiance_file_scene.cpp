@@ -16,6 +16,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "autoexposure/sim/defocus_blur.h"
 #include "autoexposure/sim/illumination_script.h"
 #include "autoexposure/sim/radiance_statistics.h"
 
@@ -210,7 +211,8 @@ bool RadianceFileScene::set_depth(const std::string &spec, std::string *error)
 		for (int x = 0; x < metres_map.cols; x++) {
 			if (std::isnan(z[x]) || z[x] <= 0.0f)
 				bad++;
-			d[x] = z[x] > 0.0f ? 1.0f / z[x] : 0.0f; /* +Inf → 0 dioptres */
+			/* +Inf → 0 dioptres; under 1 mm (1/z may be +Inf) → 1 mm. */
+			d[x] = z[x] > 0.0f ? std::min(1.0f / z[x], static_cast<float>(kMaxDioptres)) : 0.0f;
 		}
 	}
 	if (bad) {
@@ -225,8 +227,10 @@ bool RadianceFileScene::set_depth(const std::string &spec, std::string *error)
 
 cv::Mat RadianceFileScene::depth(int width, int height) const
 {
+	/* Not below 1 mm: 1e-50 m as a float is 0, which reads as far away. */
 	if (depth_m_ > 0.0)
-		return cv::Mat(height, width, CV_32FC1, cv::Scalar(depth_m_));
+		return cv::Mat(height, width, CV_32FC1,
+			       cv::Scalar(std::max(depth_m_, 1.0 / kMaxDioptres)));
 	if (dioptres_.empty())
 		return cv::Mat();
 	/* Resampled in dioptres, the quantity the blur is linear in. */

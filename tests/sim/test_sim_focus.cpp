@@ -2,6 +2,8 @@
 /* Focus and depth: the thin lens, depth planes, scene depth, the moving box. */
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -316,6 +318,79 @@ TEST(SceneDepth, BadDepthIsRefusedWithAReason)
 		EXPECT_FALSE(SceneSource::open(c.scene, &error, o)) << c.depth;
 		EXPECT_NE(error.find(c.words), std::string::npos) << c.depth << ": " << error;
 	}
+}
+
+/*
+ * With the lens at 2 m, a nearer scene never blurs less: down to 1e-300 m
+ * (as a float 0, which read as far away: 1e-50 m blurred like 1 m) and in
+ * a depth image whose 1/z overflows a float. Below 1 mm all blur alike.
+ */
+TEST(SceneDepth, NearerNeverBlursLess)
+{
+	stack_test::TempDir dir;
+	cv::Mat img(48, 64, CV_32FC3);
+	for (int y = 0; y < img.rows; y++)
+		for (int x = 0; x < img.cols; x++) {
+			const float v = (x / 8 + y / 8) % 2 ? 0.5f : 0.05f;
+			img.at<cv::Vec3f>(y, x) = cv::Vec3f(v, v, v);
+		}
+	const std::string path = dir / "checker.pfm";
+	ASSERT_TRUE(cv::imwrite(path, img));
+	const cv::Rect all(0, 0, 64, 48);
+	auto energy = [&](const std::string &depth) {
+		std::string error;
+		SceneOptions o;
+		o.depth = depth;
+		std::shared_ptr<SceneSource> s = SceneSource::open(path, &error, o);
+		EXPECT_TRUE(s) << depth << ": " << error;
+		if (!s)
+			return -1.0;
+		FrameRenderer r(s);
+		r.set_format({ OutputFormat::Gray16, 64, 48 });
+		r.set_sensor(quiet_sensor());
+		return gradient_energy(render(r, 0.5), all);
+	};
+	const char *depths[] = { "1", "0.5", "0.1", "0.01", "1e-3", "1e-5", "1e-38", "1e-45",
+				 "1e-50", "1e-100", "1e-200", "1e-300" };
+	double previous = energy("2");
+	const double at_1mm = energy("1e-3");
+	for (const char *d : depths) {
+		const double e = energy(d);
+		EXPECT_LE(e, previous * (1.0 + 1e-9)) << d << " m blurs less than the depth before it";
+		previous = e;
+		if (std::strtod(d, nullptr) <= 1e-3) {
+			EXPECT_EQ(e, at_1mm) << d << " m";
+		}
+	}
+
+	/* A float depth image of 1e-40 m (1/z = +Inf as a float) is 1 mm too. */
+	const std::string tiny = dir / "tiny.pfm";
+	ASSERT_TRUE(cv::imwrite(tiny, cv::Mat(48, 64, CV_32FC1, cv::Scalar(1e-40))));
+	EXPECT_EQ(energy(tiny), at_1mm);
+}
+
+/* However large σ gets (inf included), defocus_blur never blurs less than a
+ * smaller σ: the box was lround(inf) = 1 px wide, i.e. no blur. */
+TEST(DefocusBlur, HugeSigmaNeverBlursLess)
+{
+	cv::Mat noise(64, 96, CV_32FC1);
+	cv::RNG rng(7);
+	rng.fill(noise, cv::RNG::UNIFORM, 0.0, 1.0);
+	const cv::Rect all(0, 0, 96, 64);
+	double previous = gradient_energy(noise, all);
+	for (double sigma : { 0.5, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 96.0, 200.0, 1e3, 1e51, 1e155,
+			      1e200, std::numeric_limits<double>::infinity() }) {
+		cv::Mat out;
+		defocus_blur(noise, &out, sigma);
+		ASSERT_EQ(out.size(), noise.size());
+		const double e = gradient_energy(out, all);
+		EXPECT_TRUE(std::isfinite(e)) << sigma;
+		EXPECT_LE(e, previous * (1.0 + 1e-6)) << "σ " << sigma << " blurs less than the one before";
+		previous = e;
+	}
+	cv::Mat out;
+	defocus_blur(noise, &out, std::numeric_limits<double>::quiet_NaN());
+	EXPECT_EQ(cv::norm(out, noise, cv::NORM_INF), 0.0) << "NaN: no blur";
 }
 
 /* scene-depth=2.5 is a distance under a comma-decimal locale too, not a file name. */

@@ -48,9 +48,16 @@ double defocus_sigma_px(double focus, int width_px);
 
 /**
  * Gaussian blur of σ = @p sigma_px (reflecting borders). Large σ use three
- * box passes, whose cost does not grow with σ.
+ * box passes, whose cost does not grow with σ, at most twice the image
+ * wide (where the image is flat). NaN is no blur.
  */
 void defocus_blur(const cv::Mat &src, cv::Mat *dst, double sigma_px);
+
+/**
+ * The nearest depth rendered, in dioptres (1 mm): nearer points, even
+ * 1e-300 m, blur as much as 1 mm does, never less.
+ */
+constexpr double kMaxDioptres = 1e3;
 
 /** Below this σ the blur is invisible and skipped. */
 constexpr double kSharpSigmaPx = 0.25;
