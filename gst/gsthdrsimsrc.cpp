@@ -73,6 +73,7 @@
 #include "autoexposure/sim/scene_source.h"
 #include "autoexposure/sim/sensor_model.h"
 #include "autoexposure/sim/setting_latency.h"
+#include "autoexposure/text_excerpt.h"
 #include "gst/autoexposure/frame-settings-meta.h"
 #include "enum_type.h"
 #include "settings_warnings.h"
@@ -341,13 +342,13 @@ set_script (GstHdrSimSrc * self, const GValue * value, const char *what,
     text = default_text;
   try {
     if (!Script::parse (text, parsed.get (), &error)) {
-      warn_settings (self, std::string ("Invalid ") + what + " \"" + text + "\": " +
-          error + "; keeping the previous one");
+      warn_settings (self, std::string ("Invalid ") + what + " \"" +
+          autoexposure::text_excerpt (text) + "\": " + error + "; keeping the previous one");
       return FALSE;
     }
   } catch (const std::exception & e) {
-    warn_settings (self, std::string ("Invalid ") + what + " \"" + text + "\": " +
-        e.what () + "; keeping the previous one");
+    warn_settings (self, std::string ("Invalid ") + what + " \"" +
+        autoexposure::text_excerpt (text) + "\": " + e.what () + "; keeping the previous one");
     return FALSE;
   }
 

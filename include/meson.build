@@ -19,6 +19,7 @@ install_headers(
   'autoexposure/gradient_ascent_controller.h',
   'autoexposure/nelder_mead.h',
   'autoexposure/noise_aware_controller.h',
+  'autoexposure/text_excerpt.h',
   subdir : 'autoexposure')
 install_subdir('autoexposure/metrics', install_dir : get_option('includedir') / 'autoexposure')
 install_subdir('autoexposure/sim', install_dir : get_option('includedir') / 'autoexposure')

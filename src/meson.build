@@ -28,6 +28,7 @@ core_sources = files(
   'particle_filter.cpp',
   'particle_filter_controller.cpp',
   'contrast_autofocus.cpp',
+  'text_excerpt.cpp',
 )
 
 # The float metric loops want FMA contraction and the vectoriser at any -O

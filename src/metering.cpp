@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 #include "autoexposure/metering.h"
+#include "autoexposure/text_excerpt.h"
 #include "vector_clones.h"
 
 #include <algorithm>
@@ -36,7 +37,8 @@ bool NormalizedRect::parse(const std::string &text, NormalizedRect *out, std::st
 		auto [next, ec] = std::from_chars(p, end, v[i]);
 		if (ec != std::errc()) {
 			if (error)
-				*error = "expected four numbers \"x,y,width,height\", got \"" + text + "\"";
+				*error = "expected four numbers \"x,y,width,height\", got \"" +
+					 text_excerpt(text) + "\"";
 			return false;
 		}
 		p = next;
@@ -46,7 +48,7 @@ bool NormalizedRect::parse(const std::string &text, NormalizedRect *out, std::st
 			if (p == end || *p != ',') {
 				if (error)
 					*error = "expected four comma-separated numbers "
-						 "\"x,y,width,height\", got \"" + text + "\"";
+						 "\"x,y,width,height\", got \"" + text_excerpt(text) + "\"";
 				return false;
 			}
 			p++;
@@ -54,7 +56,8 @@ bool NormalizedRect::parse(const std::string &text, NormalizedRect *out, std::st
 	}
 	if (p != end) {
 		if (error)
-			*error = "trailing characters after \"x,y,width,height\" in \"" + text + "\"";
+			*error = "trailing characters after \"x,y,width,height\" in \"" +
+				 text_excerpt(text) + "\"";
 		return false;
 	}
 	NormalizedRect r{v[0], v[1], v[2], v[3]};

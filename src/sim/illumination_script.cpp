@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "autoexposure/text_excerpt.h"
+
 namespace autoexposure::sim {
 
 const char *const kLayerDaylight = "daylight";
@@ -94,7 +96,7 @@ bool IlluminationScript::parse_term(const SpecTerm &spec, Term *term, std::strin
 		     r.number("phase", &phase_deg, -360.0, 360.0, false, error);
 		t.start = phase_deg * kPi / 180.0;
 	} else {
-		*error = "unknown illumination term \"" + spec.name +
+		*error = "unknown illumination term \"" + text_excerpt(spec.name) +
 			 "\" (constant, ramp, step, sunset, sunrise, square, flicker)";
 		return false;
 	}

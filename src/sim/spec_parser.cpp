@@ -1,11 +1,13 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 #include "autoexposure/sim/spec_parser.h"
+#include "autoexposure/text_excerpt.h"
 
 #include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
 #include <sstream>
+#include <string_view>
 
 namespace autoexposure::sim {
 
@@ -52,6 +54,29 @@ std::string strip_type_cast(const std::string &value)
 	return value;
 }
 
+/*
+ * The index of the first field whose key an earlier field has, or
+ * fields.size(). Sorted views, one allocation: 100 000 keys take
+ * milliseconds (comparing each with all before took 12 s; a hash set's
+ * 100 000 nodes cost a second under ASan).
+ */
+std::size_t first_repeated_key(const std::vector<std::pair<std::string, std::string>> &fields)
+{
+	std::vector<std::pair<std::string_view, std::size_t>> keys;
+	keys.reserve(fields.size());
+	for (std::size_t i = 0; i < fields.size(); i++)
+		keys.emplace_back(fields[i].first, i);
+	std::sort(keys.begin(), keys.end());
+	std::size_t first = fields.size();
+	/* Sorted by index within a key: the least index that follows its own key
+	 * is the first repeat in the text. */
+	for (std::size_t i = 1; i < keys.size(); i++) {
+		if (keys[i].first == keys[i - 1].first)
+			first = std::min(first, keys[i].second);
+	}
+	return first;
+}
+
 } /* namespace */
 
 bool parse_number(const std::string &text, double *value)
@@ -85,25 +110,27 @@ bool parse_spec_list(const std::string &text, std::vector<SpecTerm> *terms,
 		SpecTerm term;
 		term.name = trim(parts[0]);
 		if (!is_identifier(term.name)) {
-			*error = "\"" + term_text + "\": expected a name first, as in \"name,key=value\"";
+			*error = "\"" + text_excerpt(term_text) +
+				 "\": expected a name first, as in \"name,key=value\"";
 			return false;
 		}
+		term.fields.reserve(parts.size() - 1);
 		for (std::size_t i = 1; i < parts.size(); i++) {
 			std::string field = trim(parts[i]);
 			std::size_t eq = field.find('=');
 			std::string key = eq == std::string::npos ? field : trim(field.substr(0, eq));
 			if (eq == std::string::npos || !is_identifier(key)) {
-				*error = "\"" + field + "\" in \"" + term_text +
+				*error = "\"" + text_excerpt(field) + "\" in \"" + text_excerpt(term_text) +
 					 "\": expected key=value";
 				return false;
 			}
-			for (const auto &f : term.fields) {
-				if (f.first == key) {
-					*error = "\"" + key + "\" given twice in \"" + term_text + "\"";
-					return false;
-				}
-			}
 			term.fields.emplace_back(key, strip_type_cast(trim(field.substr(eq + 1))));
+		}
+		const std::size_t repeat = first_repeated_key(term.fields);
+		if (repeat < term.fields.size()) {
+			*error = "\"" + text_excerpt(term.fields[repeat].first) + "\" given twice in \"" +
+				 text_excerpt(term_text) + "\"";
+			return false;
 		}
 		out.push_back(std::move(term));
 	}
@@ -134,18 +161,19 @@ bool SpecFieldReader::number(const char *key, double *value, double min_value,
 	const std::string *text = find(key);
 	if (!text) {
 		if (required)
-			*error = term_.name + ": missing " + key + "=";
+			*error = text_excerpt(term_.name) + ": missing " + key + "=";
 		return !required;
 	}
 
 	double v = 0.0;
 	if (!parse_number(*text, &v)) {
-		*error = term_.name + ": " + key + "=" + *text + " is not a number";
+		*error = text_excerpt(term_.name) + ": " + key + "=" + text_excerpt(*text) +
+			 " is not a number";
 		return false;
 	}
 	if (v < min_value || v > max_value) {
 		std::ostringstream s;
-		s << term_.name << ": " << key << "=" << *text << " is outside ["
+		s << text_excerpt(term_.name) << ": " << key << "=" << text_excerpt(*text) << " is outside ["
 		  << min_value << ", " << max_value << "]";
 		*error = s.str();
 		return false;
@@ -164,7 +192,8 @@ bool SpecFieldReader::word(const char *key, std::string *value,
 		std::string list;
 		for (const std::string &a : allowed)
 			list += (list.empty() ? "" : "|") + a;
-		*error = term_.name + ": " + key + "=" + *text + " is not one of " + list;
+		*error = text_excerpt(term_.name) + ": " + key + "=" + text_excerpt(*text) +
+			 " is not one of " + list;
 		return false;
 	}
 	*value = *text;
@@ -175,7 +204,8 @@ bool SpecFieldReader::all_used(std::string *error) const
 {
 	for (std::size_t i = 0; i < used_.size(); i++) {
 		if (!used_[i]) {
-			*error = term_.name + ": unknown field \"" + term_.fields[i].first + "\"";
+			*error = text_excerpt(term_.name) + ": unknown field \"" +
+				 text_excerpt(term_.fields[i].first) + "\"";
 			return false;
 		}
 	}
@@ -209,7 +239,8 @@ bool parse_none_or_term(
 		if (!read_fields(spec, r, error))
 			return false;
 	} else if (spec.name != "none") {
-		*error = std::string("unknown ") + what + " \"" + spec.name + "\" (none, " + kind + ")";
+		*error = std::string("unknown ") + what + " \"" + text_excerpt(spec.name) + "\" (none, " +
+			 kind + ")";
 		return false;
 	}
 	return r.all_used(error);

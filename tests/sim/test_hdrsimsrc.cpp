@@ -2,6 +2,7 @@
 /* The hdrsimsrc element in a GstHarness: caps, meta, latency, properties. */
 #include <algorithm>
 #include <atomic>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <functional>
@@ -895,4 +896,70 @@ TEST(HdrSimSrc, LatencyPropertiesDefaultsAndNotify)
 	g_object_set(e, "report-settings", FALSE, "delay-jitter", 0.25, "write-drop", 0.5, NULL);
 	EXPECT_EQ(notified, 3);
 	gst_object_unref(e);
+}
+
+namespace {
+
+/* The messages of the warnings on @p bus, one a line. */
+std::string pop_warnings(GstBus *bus)
+{
+	std::string all;
+	while (GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_WARNING)) {
+		GError *w = nullptr;
+		gst_message_parse_warning(m, &w, nullptr);
+		all += std::string(w->message) + "\n";
+		g_error_free(w);
+		gst_message_unref(m);
+	}
+	return all;
+}
+
+/* An element with a bus of its own, so that warnings are posted at once. */
+struct BusElement {
+	BusElement() : e(gst_element_factory_make("hdrsimsrc", nullptr)), bus(gst_bus_new())
+	{
+		gst_element_set_bus(e, bus);
+	}
+	~BusElement()
+	{
+		gst_bus_set_flushing(bus, TRUE);
+		gst_element_set_bus(e, nullptr);
+		gst_object_unref(bus);
+		gst_object_unref(e);
+	}
+	GstElement *e;
+	GstBus *bus;
+};
+
+} /* namespace */
+
+/*
+ * A script of 100 000 distinct keys (1.1 MB) is refused in well under a
+ * second (the duplicate-key check was quadratic: 9.4 s), and so is one
+ * whose last key repeats the first; the warning quotes 200 bytes of the
+ * script and an ellipsis, not the megabyte.
+ */
+TEST(HdrSimSrc, HugeScriptIsRefusedQuicklyWithAShortWarning)
+{
+	std::string distinct = "sunset,frames=300";
+	for (int i = 0; i < 100000; i++)
+		distinct += ",key" + std::to_string(i) + "=1";
+	const std::string repeated = distinct + ",key0=2";
+	const std::string *scripts[] = { &distinct, &repeated };
+	for (const std::string *script : scripts) {
+		BusElement b;
+		const gint64 t0 = g_get_monotonic_time();
+		g_object_set(b.e, "illumination", script->c_str(), NULL);
+		const double seconds = (g_get_monotonic_time() - t0) / 1e6;
+		const std::string warnings = pop_warnings(b.bus);
+		std::printf("[%zu-byte script] refused in %.3f s, a %zu-byte warning\n", script->size(),
+			    seconds, warnings.size());
+		EXPECT_LT(seconds, 0.5);
+		EXPECT_NE(warnings.find("Invalid illumination script \"sunset,frames=300,key0=1,"),
+			  std::string::npos)
+			<< warnings.substr(0, 400);
+		EXPECT_NE(warnings.find("… ("), std::string::npos) << warnings.substr(0, 400);
+		EXPECT_LT(warnings.size(), 1000u) << warnings.substr(0, 400);
+		EXPECT_EQ(string_property(b.e, "illumination"), "constant");
+	}
 }
