@@ -73,7 +73,6 @@
 #include "autoexposure/sim/scene_source.h"
 #include "autoexposure/sim/sensor_model.h"
 #include "autoexposure/sim/setting_latency.h"
-#include "autoexposure/text_excerpt.h"
 #include "gst/autoexposure/frame-settings-meta.h"
 #include "enum_type.h"
 #include "settings_warnings.h"
@@ -320,7 +319,7 @@ set_locked (GstHdrSimSrc * self, T * field, T v)
 static void
 warn_settings (GstHdrSimSrc * self, const std::string & text)
 {
-  GST_WARNING_OBJECT (self, "%s", text.c_str ());
+  GST_WARNING_OBJECT (self, "%s", ae_printable_text (text).c_str ());
   self->state->settings_warnings.warn (GST_ELEMENT (self), GST_RESOURCE_ERROR,
       GST_RESOURCE_ERROR_SETTINGS, text);
 }
@@ -342,13 +341,13 @@ set_script (GstHdrSimSrc * self, const GValue * value, const char *what,
     text = default_text;
   try {
     if (!Script::parse (text, parsed.get (), &error)) {
-      warn_settings (self, std::string ("Invalid ") + what + " \"" +
-          autoexposure::text_excerpt (text) + "\": " + error + "; keeping the previous one");
+      warn_settings (self, std::string ("Invalid ") + what + " \"" + ae_quoted_input (text) +
+          "\": " + error + "; keeping the previous one");
       return FALSE;
     }
   } catch (const std::exception & e) {
-    warn_settings (self, std::string ("Invalid ") + what + " \"" +
-        autoexposure::text_excerpt (text) + "\": " + e.what () + "; keeping the previous one");
+    warn_settings (self, std::string ("Invalid ") + what + " \"" + ae_quoted_input (text) +
+        "\": " + e.what () + "; keeping the previous one");
     return FALSE;
   }
 
@@ -375,7 +374,7 @@ gst_hdr_sim_src_set_case (GstHdrSimSrc * self, const gchar * name)
   if (name && *name) {
     c = sim::find_paper_case (name);
     if (!c) {
-      warn_settings (self, std::string ("Unknown case \"") + name + "\" (" +
+      warn_settings (self, std::string ("Unknown case \"") + ae_quoted_input (name) + "\" (" +
           sim::paper_case_names () + "); keeping the current settings");
       return FALSE;
     }
@@ -767,16 +766,18 @@ gst_hdr_sim_src_start (GstBaseSrc * src)
     std::shared_ptr<const sim::SceneSource> scene =
         sim::SceneSource::open (spec, &error, options);
     if (!scene) {
+      /* The scene and the core's reason may quote a user's bytes. */
       GST_ELEMENT_ERROR (self, RESOURCE, OPEN_READ,
-          ("Could not load scene \"%s\"", spec.c_str ()), ("%s",
-              error.c_str ()));
+          ("Could not load scene \"%s\"", ae_quoted_input (spec.c_str ()).c_str ()), ("%s",
+              ae_printable_text (error).c_str ()));
       return FALSE;
     }
     GST_INFO_OBJECT (self, "scene %s", scene->description ().c_str ());
     self->state->renderer = std::make_unique<sim::FrameRenderer> (scene);
   } catch (const std::exception & e) {
     GST_ELEMENT_ERROR (self, RESOURCE, OPEN_READ,
-        ("Could not load scene \"%s\"", spec.c_str ()), ("%s", e.what ()));
+        ("Could not load scene \"%s\"", ae_quoted_input (spec.c_str ()).c_str ()), ("%s",
+            ae_printable_text (e.what ()).c_str ()));
     return FALSE;
   }
 

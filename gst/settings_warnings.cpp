@@ -1,12 +1,44 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 #include "settings_warnings.h"
 
+#include <cstdio>
+
+#include "autoexposure/text_excerpt.h"
+
+std::string
+ae_printable_text (const std::string & text)
+{
+  std::string out;
+  const gchar *p = text.data ();
+  const gchar *const end = p + text.size ();
+  while (p < end) {
+    const gchar *bad = NULL;
+    if (g_utf8_validate_len (p, end - p, &bad)) {
+      out.append (p, end);
+      break;
+    }
+    out.append (p, bad);
+    char hex[8];
+    std::snprintf (hex, sizeof (hex), "\\x%02X", (unsigned) (guchar) * bad);
+    out += hex;
+    p = bad + 1;
+  }
+  return out;
+}
+
+std::string
+ae_quoted_input (const char *text)
+{
+  return ae_printable_text (autoexposure::text_excerpt (text ? text : ""));
+}
+
 static void
 post_warning (GstElement * element, GQuark domain, gint code, const std::string & text)
 {
-  /* gst_element_message_full takes ownership of both strings. */
+  /* gst_element_message_full takes ownership of both strings. Every
+   * warning may quote a user's bytes: made valid UTF-8 here, once. */
   gst_element_message_full (element, GST_MESSAGE_WARNING, domain, code,
-      g_strdup (text.c_str ()), NULL, __FILE__, GST_FUNCTION, __LINE__);
+      g_strdup (ae_printable_text (text).c_str ()), NULL, __FILE__, GST_FUNCTION, __LINE__);
 }
 
 void
@@ -27,7 +59,7 @@ SettingsWarnings::warn_rejected (GstElement * element, GstDebugCategory * catego
     const char *property, const std::string & why)
 {
   GST_CAT_WARNING_OBJECT (category, element, "%s rejected, old value kept: %s", property,
-      why.c_str ());
+      ae_printable_text (why).c_str ());
   warn (element, GST_LIBRARY_ERROR, GST_LIBRARY_ERROR_SETTINGS,
       rejected_property_text (property, why));
 }

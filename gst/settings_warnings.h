@@ -37,5 +37,13 @@ private:
   std::vector<Pending> pending_;
 };
 
+/* @text with each byte that is not valid UTF-8 (and NUL) as \xNN: GError
+ * messages must be UTF-8 (Python's parse_warning raises on anything else). */
+std::string ae_printable_text (const std::string & text);
+
+/* How a message quotes a user's string: printable, and at most
+ * autoexposure::kExcerptBytes of it, with an ellipsis when longer. */
+std::string ae_quoted_input (const char *text);
+
 /* "Invalid value for property 'NAME': WHY. The previous value is kept." */
 std::string rejected_property_text (const char *property, const std::string & why);

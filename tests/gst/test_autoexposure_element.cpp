@@ -196,6 +196,19 @@ TEST_F (ElementTest, CrfFileIsLoadedOrRefused)
   g_free (path);
 }
 
+/* Bytes that are not UTF-8 in a string property are quoted as \xNN: a
+ * GError message must be UTF-8 (Python's parse_warning raised on them). */
+TEST_F (ElementTest, InvalidUtf8IsEscapedInTheWarning)
+{
+  for (const char *property : { "roi", "crf-file" }) {
+    g_object_set (h_->element, property, "0.1,\xff\xfe,0.5,0.5", NULL);
+    const std::string w = warnings_text ();
+    EXPECT_NE (w.find (property), std::string::npos) << w;
+    EXPECT_TRUE (g_utf8_validate (w.c_str (), -1, NULL)) << property << ": " << w;
+    EXPECT_NE (w.find ("\\xFF\\xFE"), std::string::npos) << property << ": " << w;
+  }
+}
+
 TEST_F (ElementTest, InvertedLimitPairIsRejected)
 {
   g_object_set (h_->element, "exposure-min", 100.0, "exposure-max", 5000.0, NULL);

@@ -963,3 +963,23 @@ TEST(HdrSimSrc, HugeScriptIsRefusedQuicklyWithAShortWarning)
 		EXPECT_EQ(string_property(b.e, "illumination"), "constant");
 	}
 }
+
+/* Bytes that are not UTF-8 are quoted as \xNN in warnings and errors: a
+ * GError message must be UTF-8 (Python's parse_warning raised on them). */
+TEST(HdrSimSrc, InvalidUtf8IsEscapedInWarningsAndErrors)
+{
+	BusElement b;
+	g_object_set(b.e, "illumination", "sunset,frames=\xff", "motion", "pan,sp\xfe" "ed=1",
+		     "case", "\xff\xfe", NULL);
+	const std::string warnings = pop_warnings(b.bus);
+	EXPECT_TRUE(g_utf8_validate(warnings.c_str(), -1, nullptr)) << warnings;
+	EXPECT_NE(warnings.find("frames=\\xFF"), std::string::npos) << warnings;
+	EXPECT_NE(warnings.find("pan,sp\\xFEed=1"), std::string::npos) << warnings;
+	EXPECT_NE(warnings.find("Unknown case \"\\xFF\\xFE\""), std::string::npos) << warnings;
+
+	const StartError e = start_error("/nonexistent-dir/sc\xe9ne.exr");
+	EXPECT_TRUE(e.failed);
+	EXPECT_TRUE(g_utf8_validate(e.message.c_str(), -1, nullptr)) << e.message;
+	EXPECT_TRUE(g_utf8_validate(e.debug.c_str(), -1, nullptr)) << e.debug;
+	EXPECT_NE(e.message.find("sc\\xE9ne.exr"), std::string::npos) << e.message;
+}
