@@ -854,6 +854,34 @@ gst_autoexposure_set_caps (GstBaseTransform * trans, GstCaps * incaps, GstCaps *
   return TRUE;
 }
 
+/* The frame sides AE_SUPPORTED_CAPS allows. */
+#define AE_MIN_FRAME_SIDE 2
+#define AE_MAX_FRAME_SIDE 32768
+
+/* TRUE when @caps would be metered but for their width or height (given
+ * in *width, *height): the refusal should then name the size, not the
+ * formats. */
+static gboolean
+size_is_the_problem (GstCaps * caps, gint * width, gint * height)
+{
+  if (caps == NULL || gst_caps_get_size (caps) != 1)
+    return FALSE;
+  const GstStructure *st = gst_caps_get_structure (caps, 0);
+  if (!gst_structure_get_int (st, "width", width) || !gst_structure_get_int (st, "height", height))
+    return FALSE;
+  if (*width >= AE_MIN_FRAME_SIDE && *width <= AE_MAX_FRAME_SIDE
+      && *height >= AE_MIN_FRAME_SIDE && *height <= AE_MAX_FRAME_SIDE)
+    return FALSE;
+  GstCaps *sized = gst_caps_copy (caps);
+  gst_caps_set_simple (sized, "width", G_TYPE_INT, AE_MIN_FRAME_SIDE, "height", G_TYPE_INT,
+      AE_MIN_FRAME_SIDE, NULL);
+  GstCaps *supported = gst_caps_from_string (AE_SUPPORTED_CAPS);
+  const gboolean fits = gst_caps_can_intersect (sized, supported);
+  gst_caps_unref (supported);
+  gst_caps_unref (sized);
+  return fits;
+}
+
 static gboolean
 gst_autoexposure_accept_caps (GstBaseTransform * trans, GstPadDirection direction,
     GstCaps * caps)
@@ -862,9 +890,16 @@ gst_autoexposure_accept_caps (GstBaseTransform * trans, GstPadDirection directio
       direction, caps);
   if (!ok && direction == GST_PAD_SINK) {
     gchar *s = gst_caps_to_string (caps);
-    GST_ELEMENT_WARNING (trans, STREAM, FORMAT,
-        ("autoexposure cannot meter %s; supported formats: %s", s,
-            AE_SUPPORTED_FORMATS_TEXT), (NULL));
+    gint width = 0, height = 0;
+    if (size_is_the_problem (caps, &width, &height))
+      GST_ELEMENT_WARNING (trans, STREAM, FORMAT,
+          ("autoexposure cannot meter %s: a %dx%d frame is outside the sizes metered, "
+              "%d..%d pixels in width and in height", s, width, height, AE_MIN_FRAME_SIDE,
+              AE_MAX_FRAME_SIDE), (NULL));
+    else
+      GST_ELEMENT_WARNING (trans, STREAM, FORMAT,
+          ("autoexposure cannot meter %s; supported formats: %s", s,
+              AE_SUPPORTED_FORMATS_TEXT), (NULL));
     g_free (s);
   }
   return ok;

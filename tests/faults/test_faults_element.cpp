@@ -465,6 +465,41 @@ TEST (Caps, OneByOneIsRefusedCleanly)
   }
 }
 
+/* Refused for their size (the format is fine): the warning says the size
+ * and the sizes metered, not only the formats; a format not metered still
+ * lists the formats. Each rig then streams 2×2, as after any refusal. */
+TEST (Caps, SizeOutsideTheRangeIsNamedInTheRefusal)
+{
+  const struct {
+    const char *caps;
+    const char *words;
+  } cases[] = {
+    {"video/x-raw,format=GRAY8,width=1,height=1,framerate=30/1",
+        "a 1x1 frame is outside the sizes metered, 2..32768 pixels"},
+    {"video/x-raw,format=GRAY16_LE,width=32769,height=2,framerate=30/1",
+        "a 32769x2 frame is outside the sizes metered, 2..32768 pixels"},
+    {"video/x-bayer,format=rggb,width=2,height=40000,framerate=30/1",
+        "a 2x40000 frame is outside the sizes metered"},
+    {"video/x-raw,format=YUY2,width=64,height=48,framerate=30/1", "supported formats: GRAY8"},
+  };
+  for (const auto &c : cases) {
+    Rig rig ("mean");
+    gst_harness_set_src_caps_str (rig.h, c.caps);
+    GstBuffer *b = gst_buffer_new_allocate (nullptr, 4, nullptr);
+    gst_buffer_memset (b, 0, 0, 4);
+    EXPECT_EQ (rig.push (b), GST_FLOW_NOT_NEGOTIATED) << c.caps;
+    EXPECT_NE (rig.warnings.find (c.words), std::string::npos) << rig.warnings;
+    if (std::string (c.caps).find ("YUY2") != std::string::npos) {
+      EXPECT_EQ (rig.warnings.find ("sizes metered"), std::string::npos) << rig.warnings;
+    }
+    gst_harness_set_src_caps_str (rig.h, "video/x-raw,format=GRAY8,width=2,height=2,framerate=30/1");
+    std::mt19937 rng (2);
+    EXPECT_EQ (rig.push (frame_for_caps ("video/x-raw,format=GRAY8,width=2,height=2", Fill::Noise,
+                &rng)), GST_FLOW_OK);
+    EXPECT_EQ (rig.audit.problems, "");
+  }
+}
+
 /* 8192×8192 (64 MiB GRAY8, 128 MiB GRAY16) for every algorithm: finite,
  * within limits, and in bounded time. */
 TEST (Caps, VeryLargeFramesInBoundedTime)
