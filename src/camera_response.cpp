@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 #include "autoexposure/camera_response.h"
+#include "file_kind.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -501,6 +502,12 @@ bool CameraResponse::parse(std::istream &in, const std::string &source,
 
 bool CameraResponse::load(const std::string &path, CameraResponse *out, std::string *error)
 {
+	/* A directory opens as an empty file, a FIFO blocks the open: say what it is. */
+	const std::string kind = non_regular_kind(path);
+	if (!kind.empty()) {
+		set_error(error, path + ": is " + kind + ", not a camera response file");
+		return false;
+	}
 	std::ifstream in(path, std::ios::binary);
 	if (!in) {
 		set_error(error, path + ": cannot open camera response file (" +

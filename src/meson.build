@@ -29,6 +29,7 @@ core_sources = files(
   'particle_filter_controller.cpp',
   'contrast_autofocus.cpp',
   'text_excerpt.cpp',
+  'file_kind.cpp',
 )
 
 # The float metric loops want FMA contraction and the vectoriser at any -O

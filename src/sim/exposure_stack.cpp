@@ -25,6 +25,7 @@
 #include "autoexposure/sim/illumination_script.h"
 #include "autoexposure/sim/radiance_file_scene.h"
 #include "autoexposure/sim/sensor_model.h"
+#include "file_kind.h"
 
 namespace autoexposure::sim {
 
@@ -153,6 +154,12 @@ bool ExposureStack::load(const std::string &dir, ExposureStack *out, std::string
 		return false;
 	}
 	const std::string list = join(dir, kListName);
+	/* Before opening: a FIFO would block the open until a writer comes. */
+	const std::string list_kind = non_regular_kind(list);
+	if (!list_kind.empty()) {
+		*error = list + ": is " + list_kind + ", not a regular file";
+		return false;
+	}
 	std::ifstream in(list);
 	if (!in) {
 		const int err = errno;
@@ -266,6 +273,11 @@ bool ExposureStack::parse(const std::string &dir, const std::string &text, Expos
 	for (StackImage &image : stack.images) {
 		const std::string path = join(dir, image.file);
 		const std::string listed = " (listed on line " + std::to_string(image.line) + ")";
+		const std::string kind = non_regular_kind(path);
+		if (!kind.empty()) {
+			*error = path + ": is " + kind + ", not an image" + listed;
+			return false;
+		}
 		if (!std::ifstream(path)) {
 			*error = path + ": missing image" + listed + ": " + std::strerror(errno);
 			return false;

@@ -19,6 +19,7 @@
 #include "autoexposure/sim/defocus_blur.h"
 #include "autoexposure/sim/illumination_script.h"
 #include "autoexposure/sim/radiance_statistics.h"
+#include "file_kind.h"
 
 namespace autoexposure::sim {
 
@@ -94,8 +95,10 @@ std::unique_ptr<RadianceFileScene> RadianceFileScene::load(const std::string &pa
 		*error = "scene file \"" + path + "\": " + std::strerror(errno);
 		return nullptr;
 	}
-	if (S_ISDIR(st.st_mode)) {
-		*error = "scene file \"" + path + "\" is a directory";
+	/* Before imread: a FIFO would block it until a writer comes. */
+	const std::string kind = non_regular_kind(path);
+	if (!kind.empty()) {
+		*error = "scene file \"" + path + "\" is " + kind + ", not a regular file";
 		return nullptr;
 	}
 
@@ -175,6 +178,11 @@ bool RadianceFileScene::set_depth(const std::string &spec, std::string *error)
 	struct stat st;
 	if (stat(spec.c_str(), &st) != 0) {
 		*error = what + ": " + std::strerror(errno);
+		return false;
+	}
+	const std::string kind = non_regular_kind(spec);
+	if (!kind.empty()) {
+		*error = what + " is " + kind + ", not a regular file";
 		return false;
 	}
 	enable_openexr();

@@ -7,6 +7,10 @@
 #include <thread>
 #include <vector>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <gst/check/gstharness.h>
 #include <glib/gstdio.h>
 #include <gst/gst.h>
@@ -207,6 +211,42 @@ TEST_F (ElementTest, InvalidUtf8IsEscapedInTheWarning)
     EXPECT_TRUE (g_utf8_validate (w.c_str (), -1, NULL)) << property << ": " << w;
     EXPECT_NE (w.find ("\\xFF\\xFE"), std::string::npos) << property << ": " << w;
   }
+}
+
+/* A crf-file that is a directory says so, not "empty file"; a FIFO is
+ * refused without opening it (its open blocked until a writer came). */
+TEST_F (ElementTest, CrfFileThatIsNotAFileSaysWhatItIs)
+{
+  gchar *dir = g_dir_make_tmp ("ae-crf-XXXXXX", NULL);
+  ASSERT_TRUE (dir);
+  g_object_set (h_->element, "crf-file", dir, NULL);
+  std::string w = warnings_text ();
+  EXPECT_NE (w.find ("is a directory"), std::string::npos) << w;
+
+  gchar *fifo = g_build_filename (dir, "response.fifo", NULL);
+  ASSERT_EQ (mkfifo (fifo, 0600), 0);
+  std::atomic<bool> done {false};
+  std::thread set ([&] {
+    g_object_set (h_->element, "crf-file", fifo, NULL);
+    done = true;
+  });
+  for (int i = 0; i < 200 && !done; i++)
+    g_usleep (10000);
+  const bool blocked = !done;
+  if (blocked) {
+    /* Let the blocked open return: a writer that leaves at once. */
+    int fd = open (fifo, O_WRONLY | O_NONBLOCK);
+    if (fd >= 0)
+      close (fd);
+  }
+  set.join ();
+  EXPECT_FALSE (blocked) << "set_property blocked for 2 s opening a FIFO";
+  w = warnings_text ();
+  EXPECT_NE (w.find ("is a FIFO"), std::string::npos) << w;
+  g_unlink (fifo);
+  g_rmdir (dir);
+  g_free (fifo);
+  g_free (dir);
 }
 
 TEST_F (ElementTest, InvertedLimitPairIsRejected)

@@ -397,6 +397,7 @@ TEST(ExposureStack, BadStacksSayWhatIsWrong)
 	const Case cases[] = {
 		{"a.png 0.001\nmissing.png 0.002\n", "missing.png: missing image (listed on line 2)"},
 		{"a.png 0.001\nbad.png 0.002\n", "bad.png: unreadable image (listed on line 2)"},
+		{"a.png 0.001\nsub.png 0.002\n", "sub.png: is a directory, not an image (listed on line 2)"},
 		{"a.png 0.001\nbig.png 0.002\n", "is 64x48 with 1 channel(s) but a.png is 32x24"},
 		{"# c\na.png 0\n", ":2: exposure 0 s of a.png is not positive"},
 		{"a.png -0.01\n", ":1: exposure -0.01 s of a.png is not positive"},
@@ -421,6 +422,7 @@ TEST(ExposureStack, BadStacksSayWhatIsWrong)
 		write_png(dir / "b.png", 32, 24, 20);
 		write_png(dir / "big.png", 64, 48, 20);
 		write_text(dir / "bad.png", "not a png");
+		ASSERT_EQ(mkdir((dir / "sub.png").c_str(), 0700), 0);
 		write_text(dir / "exposures.txt", c.list);
 		const std::string error = open_error("stack:" + dir.path());
 		EXPECT_NE(error.find(c.want), std::string::npos)

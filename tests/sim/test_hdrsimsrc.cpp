@@ -10,6 +10,8 @@
 #include <thread>
 #include <vector>
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <gst/check/gstharness.h>
@@ -982,4 +984,32 @@ TEST(HdrSimSrc, InvalidUtf8IsEscapedInWarningsAndErrors)
 	EXPECT_TRUE(g_utf8_validate(e.message.c_str(), -1, nullptr)) << e.message;
 	EXPECT_TRUE(g_utf8_validate(e.debug.c_str(), -1, nullptr)) << e.debug;
 	EXPECT_NE(e.message.find("sc\\xE9ne.exr"), std::string::npos) << e.message;
+}
+
+/* A FIFO (or any file that is not a regular one) as the scene is refused
+ * at start with what it is; its open blocked until a writer came. */
+TEST(HdrSimSrc, FifoSceneIsRefusedWithoutBlocking)
+{
+	stack_test::TempDir dir;
+	const std::string fifo = dir / "scene.exr";
+	ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+	std::atomic<bool> done{ false };
+	StartError e;
+	std::thread start([&] {
+		e = start_error(fifo);
+		done = true;
+	});
+	for (int i = 0; i < 200 && !done; i++)
+		g_usleep(10000);
+	const bool blocked = !done;
+	if (blocked) {
+		/* Let the blocked open return: a writer that leaves at once. */
+		const int fd = open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+		if (fd >= 0)
+			close(fd);
+	}
+	start.join();
+	EXPECT_FALSE(blocked) << "the start blocked for 2 s opening a FIFO";
+	EXPECT_TRUE(e.failed);
+	EXPECT_NE(e.debug.find("is a FIFO (named pipe), not a regular file"), std::string::npos) << e.debug;
 }

@@ -309,6 +309,7 @@ TEST(SceneDepth, BadDepthIsRefusedWithAReason)
 		{ path, eight, "8-bit" },
 		{ path, holes, "8 pixels" },
 		{ path, path + ".txt", "No such file" },
+		{ path, dir.path(), "is a directory, not a regular file" },
 		{ "builtin:default", "2", "only to radiance-file scenes" },
 	};
 	for (const auto &c : cases) {
