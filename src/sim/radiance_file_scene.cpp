@@ -5,8 +5,12 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <mutex>
 
@@ -80,6 +84,105 @@ double mid_grey_factor(const cv::Mat &bgr)
 	return n ? kMidGreyRadiance / std::exp(log_sum / n) : 1.0;
 }
 
+/* Little-endian integers of an OpenEXR header. */
+std::uint64_t read_le(const std::string &b, std::size_t at, int bytes)
+{
+	std::uint64_t v = 0;
+	for (int i = bytes - 1; i >= 0; i--)
+		v = v << 8 | static_cast<unsigned char>(b[at + i]);
+	return v;
+}
+
+/*
+ * Why an OpenEXR file OpenCV could not decode is short, from its header:
+ * where the file ends against where its header, offset table or last
+ * line block ends. Empty when it looks whole (or is tiled or multi-part,
+ * not checked).
+ */
+std::string exr_truncation(const std::string &b)
+{
+	const std::string size = std::to_string(b.size()) + " bytes";
+	std::size_t at = 8;
+	int compression = -1;
+	std::int64_t y_min = 0, y_max = -1;
+	for (;;) {
+		const std::size_t name_end = b.find('\0', at);
+		if (name_end == std::string::npos)
+			return "it ends inside its header (" + size + ")";
+		if (name_end == at) {
+			at++;
+			break;
+		}
+		const std::string name = b.substr(at, name_end - at);
+		const std::size_t type_end = b.find('\0', name_end + 1);
+		if (type_end == std::string::npos || type_end + 5 > b.size())
+			return "it ends inside its header (" + size + ")";
+		const std::uint64_t len = read_le(b, type_end + 1, 4);
+		const std::size_t value = type_end + 5;
+		if (len > b.size() - value)
+			return "it ends inside its header's \"" + name + "\" (" + size + ")";
+		if (name == "compression" && len == 1)
+			compression = static_cast<unsigned char>(b[value]);
+		if (name == "dataWindow" && len == 16) {
+			y_min = static_cast<std::int32_t>(read_le(b, value + 4, 4));
+			y_max = static_cast<std::int32_t>(read_le(b, value + 12, 4));
+		}
+		at = value + len;
+	}
+	const std::uint32_t flags = static_cast<std::uint32_t>(read_le(b, 4, 4));
+	if ((flags & 0x1A00) != 0 || compression < 0 || compression > 9 || y_max < y_min)
+		return "";
+	/* Scan lines per chunk of each compression (none, RLE, ZIPS, ZIP, PIZ,
+	 * PXR24, B44, B44A, DWAA, DWAB). */
+	static const int kLines[] = { 1, 1, 1, 16, 32, 16, 32, 32, 32, 256 };
+	const std::uint64_t chunks = (static_cast<std::uint64_t>(y_max - y_min) + kLines[compression]) /
+				     kLines[compression];
+	if (chunks > (b.size() - at) / 8)
+		return size + ", but its header and offset table of " + std::to_string(chunks) +
+		       " line blocks need " + std::to_string(at + 8 * chunks);
+	for (std::uint64_t k = 0; k < chunks; k++) {
+		const std::uint64_t offset = read_le(b, at + 8 * k, 8);
+		if (offset > b.size() || b.size() - offset < 8 ||
+		    read_le(b, offset + 4, 4) > b.size() - offset - 8)
+			return size + ", but its line block " + std::to_string(k + 1) + " of " +
+			       std::to_string(chunks) + " lies beyond that";
+	}
+	return "";
+}
+
+/*
+ * Why OpenCV could not decode @p path, which it says only on stderr: an
+ * empty file, a truncated OpenEXR or PFM (the size against the header's),
+ * or no format OpenCV knows. Empty when none of these.
+ */
+std::string undecodable_reason(const std::string &path)
+{
+	std::ifstream in(path, std::ios::binary);
+	const std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+	if (b.empty())
+		return "the file is empty";
+	if (b.size() >= 8 && b.compare(0, 4, "\x76\x2f\x31\x01") == 0) {
+		const std::string why = exr_truncation(b);
+		return why.empty() ? "" : "a truncated OpenEXR file: " + why;
+	}
+	int w = 0, h = 0;
+	char kind = 0;
+	int header = 0;
+	if (std::sscanf(b.c_str(), "P%c %d %d %*s%n", &kind, &w, &h, &header) == 3 && header > 0 &&
+	    (kind == 'F' || kind == 'f') && w > 0 && h > 0 && w <= (1 << 20) && h <= (1 << 20)) {
+		const std::uint64_t need = static_cast<std::uint64_t>(header) + 1 +
+					   std::uint64_t(4) * w * h * (kind == 'F' ? 3 : 1);
+		if (b.size() < need)
+			return "a truncated PFM file: " + std::to_string(b.size()) + " bytes, but a " +
+			       std::to_string(w) + "x" + std::to_string(h) + " image needs " +
+			       std::to_string(need);
+		return "";
+	}
+	if (!cv::haveImageReader(path))
+		return "no image format OpenCV reads starts like this file";
+	return "";
+}
+
 } /* namespace */
 
 RadianceFileScene::RadianceFileScene(std::string path, cv::Mat bgr, double normalisation)
@@ -111,8 +214,10 @@ std::unique_ptr<RadianceFileScene> RadianceFileScene::load(const std::string &pa
 		return nullptr;
 	}
 	if (raw.empty()) {
+		const std::string why = undecodable_reason(path);
 		*error = "scene file \"" + path +
-			 "\" could not be decoded as a radiance image (.exr, .hdr, .pfm)";
+			 "\" could not be decoded as a radiance image (.exr, .hdr, .pfm)" +
+			 (why.empty() ? "" : ": " + why);
 		return nullptr;
 	}
 
@@ -194,7 +299,9 @@ bool RadianceFileScene::set_depth(const std::string &spec, std::string *error)
 		return false;
 	}
 	if (raw.empty()) {
-		*error = what + " could not be decoded (.exr, .pfm, .tiff in metres; 16-bit .png in mm)";
+		const std::string why = undecodable_reason(spec);
+		*error = what + " could not be decoded (.exr, .pfm, .tiff in metres; 16-bit .png in mm)" +
+			 (why.empty() ? "" : ": " + why);
 		return false;
 	}
 	if (raw.cols != bgr_.cols || raw.rows != bgr_.rows) {

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <string>
 
@@ -130,6 +131,41 @@ TEST(SceneSource, OpensBuiltinAndReportsErrors)
 	std::ofstream(junk) << "not an image";
 	EXPECT_FALSE(SceneSource::open(junk, &error));
 	EXPECT_NE(error.find(junk), std::string::npos) << error;
+	std::remove(junk.c_str());
+}
+
+/* A truncated file says why it cannot be decoded: OpenCV says it only on
+ * stderr ("can't read header: unknown exception"). */
+TEST(RadianceFileScene, TruncatedFileSaysWhy)
+{
+	setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
+	const cv::Mat img(48, 64, CV_32FC3, cv::Scalar::all(0.3));
+	for (const char *ext : { "exr", "pfm" }) {
+		const std::string whole = temp_path(std::string("whole.") + ext);
+		ASSERT_TRUE(cv::imwrite(whole, img)) << ext;
+		std::ifstream in(whole, std::ios::binary);
+		const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+		std::remove(whole.c_str());
+		const std::string cut = temp_path(std::string("cut.") + ext);
+		for (std::size_t size : { bytes.size() - 1, bytes.size() / 2, std::size_t(20) }) {
+			std::ofstream(cut, std::ios::binary).write(bytes.data(), size);
+			std::string error;
+			EXPECT_FALSE(RadianceFileScene::load(cut, &error));
+			const std::string words = std::string("a truncated ") +
+						  (ext[0] == 'e' ? "OpenEXR file: " : "PFM file: ");
+			EXPECT_NE(error.find(words), std::string::npos) << size << " bytes: " << error;
+		}
+		std::ofstream(cut, std::ios::binary).write(bytes.data(), 0);
+		std::string error;
+		EXPECT_FALSE(RadianceFileScene::load(cut, &error));
+		EXPECT_NE(error.find("the file is empty"), std::string::npos) << error;
+		std::remove(cut.c_str());
+	}
+	const std::string junk = temp_path("junk.hdr");
+	std::ofstream(junk) << "not an image";
+	std::string error;
+	EXPECT_FALSE(RadianceFileScene::load(junk, &error));
+	EXPECT_NE(error.find("no image format OpenCV reads"), std::string::npos) << error;
 	std::remove(junk.c_str());
 }
 
