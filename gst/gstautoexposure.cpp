@@ -967,7 +967,7 @@ attach_source (GstAutoexposure * self)
       if (!st->warned_no_source)
         GST_ELEMENT_WARNING (self, RESOURCE, NOT_FOUND,
             ("No element named '%s' to drive; frames pass through unchanged until one is "
-                "added.", source_name.c_str ()), (NULL));
+                "added.", ae_quoted_input (source_name.c_str ()).c_str ()), (NULL));
       st->warned_no_source = TRUE;
       return;
     }
@@ -977,7 +977,7 @@ attach_source (GstAutoexposure * self)
     GST_ELEMENT_WARNING (self, RESOURCE, SETTINGS,
         ("'%s' names this autoexposure element itself, which has no camera to drive; name "
             "the camera instead. Frames pass through unchanged.",
-            by_name ? source_name.c_str () : "source"), (NULL));
+            by_name ? ae_quoted_input (source_name.c_str ()).c_str () : "source"), (NULL));
     return;
   }
   st->warned_no_source = FALSE;
@@ -989,7 +989,8 @@ attach_source (GstAutoexposure * self)
     gst_object_unref (source);
   if (!ok) {
     GST_ELEMENT_WARNING (self, RESOURCE, NOT_FOUND,
-        ("Nothing to drive: %s. Frames pass through unchanged.", why.c_str ()), (NULL));
+        ("Nothing to drive: %s. Frames pass through unchanged.",
+            ae_printable_text (why).c_str ()), (NULL));
     return;
   }
   GST_INFO_OBJECT (self, "driving %s", self->actuator->description ().c_str ());

@@ -349,6 +349,22 @@ TEST (CameraLifecycle, SourceNameNamingItselfIsReported)
   gst_object_unref (bin);
 }
 
+/* A source-name that is not UTF-8 is quoted as \xNN in the warning
+ * (a GError message must be UTF-8). */
+TEST (CameraLifecycle, SourceNameNotUtf8IsEscaped)
+{
+  GstElement *bin = GST_ELEMENT (gst_object_ref_sink (gst_bin_new ("pipe")));
+  Element e (bin);
+  g_object_set (e.h->element, "source-name", "cam\xff\xfe", NULL);
+  e.push (1);
+  const std::string w = warnings (e.bus);
+  EXPECT_TRUE (g_utf8_validate (w.c_str (), -1, NULL)) << w;
+  EXPECT_NE (w.find ("No element named 'cam\\xFF\\xFE'"), std::string::npos) << w;
+  gst_harness_teardown (e.h);
+  e.h = nullptr;
+  gst_object_unref (bin);
+}
+
 int
 main (int argc, char **argv)
 {
