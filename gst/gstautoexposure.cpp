@@ -1109,6 +1109,17 @@ post_message (GstAutoexposure * self, GstBuffer * buf, const ae::LoopStep & step
       gst_message_new_element (GST_OBJECT (self), s));
 }
 
+/* Properties a GstController drives take their value for this buffer's
+ * stream time before it is metered. */
+static void
+gst_autoexposure_before_transform (GstBaseTransform * trans, GstBuffer * buf)
+{
+  const GstClockTime stream_time = gst_segment_to_stream_time (&trans->segment,
+      GST_FORMAT_TIME, GST_BUFFER_PTS (buf));
+  if (GST_CLOCK_TIME_IS_VALID (stream_time))
+    gst_object_sync_values (GST_OBJECT (trans), stream_time);
+}
+
 static GstFlowReturn
 gst_autoexposure_transform_ip (GstBaseTransform * trans, GstBuffer * buf)
 {
@@ -1248,6 +1259,8 @@ gst_autoexposure_class_init (GstAutoexposureClass * klass)
   const GParamFlags rw = (GParamFlags) (G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
       G_PARAM_EXPLICIT_NOTIFY);
   const GParamFlags rw_playing = (GParamFlags) (rw | GST_PARAM_MUTABLE_PLAYING);
+  /* Numbers a GstController may drive over time (synced per buffer). */
+  const GParamFlags rw_controllable = (GParamFlags) (rw_playing | GST_PARAM_CONTROLLABLE);
 
   gobject_class->set_property = gst_autoexposure_set_property;
   gobject_class->get_property = gst_autoexposure_get_property;
@@ -1277,42 +1290,42 @@ gst_autoexposure_class_init (GstAutoexposureClass * klass)
   properties[PROP_EXPOSURE] = g_param_spec_double ("exposure", "Exposure",
       "Commanded exposure time in µs, bound to the source; with algorithm=off the manual "
       "setting, otherwise the start value (default: the source's own)",
-      0.001, 1e8, DEFAULT_EXPOSURE_US, rw_playing);
+      0.001, 1e8, DEFAULT_EXPOSURE_US, rw_controllable);
   properties[PROP_GAIN] = g_param_spec_double ("gain", "Gain",
       "Commanded gain in dB, bound to the source; with algorithm=off the manual setting",
-      -100.0, 100.0, 0.0, rw_playing);
+      -100.0, 100.0, 0.0, rw_controllable);
   properties[PROP_FOCUS] = g_param_spec_double ("focus", "Focus",
       "Commanded focus position (source units), bound to the source when focus-property is set",
-      -FOCUS_RANGE, FOCUS_RANGE, 0.0, rw_playing);
+      -FOCUS_RANGE, FOCUS_RANGE, 0.0, rw_controllable);
   properties[PROP_EXPOSURE_MIN] = g_param_spec_double ("exposure-min", "Exposure min",
       "Shortest exposure the controller may ask for, µs (also bounded by the camera)",
-      0.001, 1e8, DEFAULT_EXPOSURE_MIN_US, rw_playing);
+      0.001, 1e8, DEFAULT_EXPOSURE_MIN_US, rw_controllable);
   properties[PROP_EXPOSURE_MAX] = g_param_spec_double ("exposure-max", "Exposure max",
       "Longest exposure the controller may ask for, µs (also bounded by the camera and, with "
       "limit-to-frame-period, by the frame period); gain is added only beyond it",
-      0.001, 1e8, DEFAULT_EXPOSURE_MAX_US, rw_playing);
+      0.001, 1e8, DEFAULT_EXPOSURE_MAX_US, rw_controllable);
   properties[PROP_GAIN_MIN] = g_param_spec_double ("gain-min", "Gain min",
       "Lowest gain the controller may ask for, dB", -100.0, 100.0, DEFAULT_GAIN_MIN_DB,
-      rw_playing);
+      rw_controllable);
   properties[PROP_GAIN_MAX] = g_param_spec_double ("gain-max", "Gain max",
       "Highest gain the controller may ask for, dB", -100.0, 100.0, DEFAULT_GAIN_MAX_DB,
-      rw_playing);
+      rw_controllable);
   properties[PROP_FOCUS_MIN] = g_param_spec_double ("focus-min", "Focus min",
       "Lowest focus position the controller may ask for", -FOCUS_RANGE, FOCUS_RANGE,
-      -FOCUS_RANGE, rw_playing);
+      -FOCUS_RANGE, rw_controllable);
   properties[PROP_FOCUS_MAX] = g_param_spec_double ("focus-max", "Focus max",
       "Highest focus position the controller may ask for", -FOCUS_RANGE, FOCUS_RANGE,
-      FOCUS_RANGE, rw_playing);
+      FOCUS_RANGE, rw_controllable);
   properties[PROP_FLICKER_PERIOD] = g_param_spec_double ("flicker-period", "Flicker period",
       "Mains flicker period in µs (10000 at 50 Hz, 8333 at 60 Hz): shutters longer than it "
-      "are whole multiples of it; 0: off", 0.0, 1e6, 0.0, rw_playing);
+      "are whole multiples of it; 0: off", 0.0, 1e6, 0.0, rw_controllable);
   properties[PROP_LIMIT_TO_FRAME_PERIOD] = g_param_spec_boolean ("limit-to-frame-period",
       "Limit to frame period",
       "Never ask for an exposure longer than one frame period of the negotiated framerate",
       TRUE, rw_playing);
   properties[PROP_TARGET] = g_param_spec_double ("target", "Target",
       "Mean brightness wanted by the mean methods, fraction 0..1 of the output range",
-      0.0, 1.0, DEFAULT_TARGET, rw_playing);
+      0.0, 1.0, DEFAULT_TARGET, rw_controllable);
   properties[PROP_METERING] = g_param_spec_enum ("metering", "Metering",
       "Weighting of the frame for the mean (ignored while roi is set)",
       GST_TYPE_AUTOEXPOSURE_METERING, GST_AUTOEXPOSURE_METERING_FRAME, rw_playing);
@@ -1372,6 +1385,7 @@ gst_autoexposure_class_init (GstAutoexposureClass * klass)
   trans_class->stop = GST_DEBUG_FUNCPTR (gst_autoexposure_stop);
   trans_class->set_caps = GST_DEBUG_FUNCPTR (gst_autoexposure_set_caps);
   trans_class->accept_caps = GST_DEBUG_FUNCPTR (gst_autoexposure_accept_caps);
+  trans_class->before_transform = GST_DEBUG_FUNCPTR (gst_autoexposure_before_transform);
   trans_class->transform_ip = GST_DEBUG_FUNCPTR (gst_autoexposure_transform_ip);
   trans_class->src_event = GST_DEBUG_FUNCPTR (gst_autoexposure_src_event);
   trans_class->sink_event = GST_DEBUG_FUNCPTR (gst_autoexposure_sink_event);

@@ -97,9 +97,10 @@ subdir('sim')
 subdir('aravis')
 subdir('faults')
 
+gstcontroller_dep = dependency('gstreamer-controller-1.0', version : gst_req)
 element_test = executable('test_autoexposure_element',
   'gst/test_autoexposure_element.cpp', 'gst/test_camera_object.c',
-  dependencies : [gstcheck_dep, gst_dep, gstae_dep, gtest_own_main_dep])
+  dependencies : [gstcheck_dep, gst_dep, gstae_dep, gstcontroller_dep, gtest_own_main_dep])
 test('test_autoexposure_element', element_test, env : test_env_full_stacks, suite : 'gst',
   timeout : 120, depends : gst_plugin)
 

@@ -12,6 +12,8 @@
 #include <unistd.h>
 
 #include <gst/check/gstharness.h>
+#include <gst/controller/gstdirectcontrolbinding.h>
+#include <gst/controller/gstinterpolationcontrolsource.h>
 #include <glib/gstdio.h>
 #include <gst/gst.h>
 #include <gtest/gtest.h>
@@ -602,6 +604,53 @@ TEST_F (ElementTest, DrivesABoundCameraObjectToTheTarget)
   EXPECT_FALSE (cam_auto (cam));  /* the camera's own AE was turned off */
   EXPECT_GT (cam_writes (cam), 1u);
   EXPECT_NEAR (cam_exposure (cam), 16000, 800);
+  gst_object_unref (cam);
+}
+
+/* A GstController drives `target` over stream time (0.2, then 0.6 from
+ * 2 s): each buffer sees the controlled value, and the loop, with every
+ * other property at its default, brings the linear camera's mean to it. */
+TEST_F (ElementTest, TargetFollowsAGstController)
+{
+  GParamSpec *p = g_object_class_find_property (G_OBJECT_GET_CLASS (h_->element), "target");
+  ASSERT_TRUE (p->flags & GST_PARAM_CONTROLLABLE);
+  TestCamera *cam = TEST_CAMERA (g_object_new (TEST_TYPE_CAMERA, NULL));
+  gst_object_ref_sink (cam);
+  g_object_set (h_->element, "source", cam, NULL);
+  GstControlSource *cs = gst_interpolation_control_source_new ();
+  g_object_set (cs, "mode", GST_INTERPOLATION_MODE_NONE, NULL);
+  GstTimedValueControlSource *tv = GST_TIMED_VALUE_CONTROL_SOURCE (cs);
+  gst_timed_value_control_source_set (tv, 0, 0.2);
+  gst_timed_value_control_source_set (tv, 2 * GST_SECOND, 0.6);
+  ASSERT_TRUE (gst_object_add_control_binding (GST_OBJECT (h_->element),
+          gst_direct_control_binding_new_absolute (GST_OBJECT (h_->element), "target", cs)));
+  gst_object_unref (cs);
+  gst_harness_set_src_caps_str (h_, kGray8Caps);
+
+  double last_means[2][5] = {};
+  for (int i = 0; i < 120; i++) {
+    const int phase = i < 60 ? 0 : 1;  /* frame 60 is at 2 s */
+    GST_OBJECT_LOCK (cam);
+    const double e = cam->exposure_us, g = cam->gain_db;
+    GST_OBJECT_UNLOCK (cam);
+    ASSERT_EQ (gst_harness_push (h_, camera_frame (e, g)), GST_FLOW_OK);
+    gst_buffer_unref (gst_harness_pull (h_));
+    double target = 0;
+    g_object_get (h_->element, "target", &target, NULL);
+    ASSERT_DOUBLE_EQ (target, phase ? 0.6 : 0.2) << "frame " << i;
+    auto msgs = ae_messages ();
+    ASSERT_EQ (msgs.size (), 1u);
+    double mean = 0;
+    gst_structure_get_double (msgs[0], "mean", &mean);
+    free_all (msgs);
+    const int k = i % 60;
+    if (k >= 55)
+      last_means[phase][k - 55] = mean;
+    g_usleep (3000);  /* the worker writes */
+  }
+  for (int phase = 0; phase < 2; phase++)
+    for (double m : last_means[phase])
+      EXPECT_NEAR (m, phase ? 0.6 : 0.2, 0.03) << "phase " << phase;
   gst_object_unref (cam);
 }
 
