@@ -94,6 +94,9 @@ struct Element {
   }
   ~Element ()
   {
+    /* Messages naming the element, left on the bus it holds, would keep
+     * both alive. */
+    gst_bus_set_flushing (bus, TRUE);
     if (h)
       gst_harness_teardown (h);
     gst_object_unref (bus);

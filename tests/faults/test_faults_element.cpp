@@ -101,6 +101,10 @@ public:
   {
     drain ();
     gst_harness_teardown (h);
+    /* The state changes of the teardown left messages naming the element
+     * on its bus, which the element holds: dropped, or the two keep each
+     * other alive. */
+    gst_bus_set_flushing (bus, TRUE);
     gst_object_unref (bus);
     gst_object_unref (cam_);
   }
