@@ -22,6 +22,7 @@ core_sources = files(
   'nelder_mead.cpp',
   'noise_aware_controller.cpp',
   'setting_grid.cpp',
+  'probe_budget.cpp',
   'probe_schedule.cpp',
   'grid_search_controller.cpp',
   'sweep_controller.cpp',

@@ -85,6 +85,7 @@ core_tests = {
   'test_particle_filter' : files('core/test_particle_filter.cpp'),
   'test_setting_grid' : files('core/test_setting_grid.cpp'),
   'test_grid_search_controllers' : files('core/test_grid_search_controllers.cpp'),
+  'test_probe_budget' : files('core/test_probe_budget.cpp'),
   'test_contrast_autofocus' : files('core/test_contrast_autofocus.cpp'),
 }
 
