@@ -44,6 +44,17 @@ GridSearchController::GridSearchController()
 	parameters_.add({"seed", 0.0, 4294967295.0, 1.0,
 			 "seed of the random draws (particle filter), so runs repeat"},
 			&seed_);
+	parameters_.add({"budget-frames", 1.0, 100000.0, kDefaultProbeBudgetFrames,
+			 "frames of the sliding window probe-budget is kept over"},
+			&budget_frames_);
+}
+
+void GridSearchController::set_probe_budget(double share)
+{
+	if (share == probe_budget_)
+		return; /* the element repeats it on every property change: keep the window */
+	probe_budget_ = share;
+	budget_.configure(probe_budget_, static_cast<int>(budget_frames_));
 }
 
 CellMeasure GridSearchController::measure(const cv::Mat &luma01) const
@@ -61,6 +72,8 @@ void GridSearchController::configure(const ExposureLimits &limits, const Exposur
 	estimate_ = limits.clamp(start);
 	log_.clear();
 	round_.clear();
+	budget_.configure(probe_budget_, static_cast<int>(budget_frames_));
+	seen_probes_.configure(1.0, static_cast<int>(budget_frames_));
 	mode_ = Mode::Round;
 	held_ = 0;
 	decisions_ = 0;
@@ -92,6 +105,7 @@ ControllerOutput GridSearchController::request(const ExposureSettings &s, bool p
 	out.request = s;
 	out.state = state;
 	log_.push(frame, s, probe);
+	budget_.record(probe);
 	last_request_ = s;
 	last_probe_ = probe;
 	has_last_request_ = true;
@@ -126,6 +140,7 @@ ControllerOutput GridSearchController::process(const FrameContext &frame)
 					 match_tolerance_ * std::fabs(focus_step) + 1e-12);
 	if (probe)
 		probe_frames_++;
+	seen_probes_.record(probe);
 	const int cell = grid_.cell_of(frame.taken_with, match_tolerance_);
 
 	if (!round_.started())
@@ -137,10 +152,13 @@ ControllerOutput GridSearchController::process(const FrameContext &frame)
 			if (held_frame(last_measure_))
 				held_ = static_cast<int>(hold_frames_);
 		}
-		if (held_ < static_cast<int>(hold_frames_)) {
-			out = request(estimate_, false, frame.frame, ControllerState::Converged);
+		const bool watch = keep_holding();
+		if (held_ < static_cast<int>(hold_frames_) || watch) {
+			out = request(estimate_, false, frame.frame,
+				      watch ? ControllerState::Locked : ControllerState::Converged);
 			out.metric = last_measure_.entropy;
 			out.probe = probe;
+			out.probe_share = seen_probes_.share_used();
 			return out;
 		}
 		begin_round(frame.frame);
@@ -159,16 +177,19 @@ ControllerOutput GridSearchController::process(const FrameContext &frame)
 			begin_round(frame.frame + 1);
 		out = request(estimate_, false, frame.frame, ControllerState::Converged);
 	} else {
-		const int next = round_.next(frame.frame);
+		/* Over budget, the frame is not spent on a probe: the estimate is held. */
+		const bool limited = probes_limited();
+		const int next = !limited || budget_.allows() ? round_.next(frame.frame) : -1;
 		if (next >= 0)
 			out = request(grid_.cell_settings(next), true, frame.frame, ControllerState::Probing);
-		else if (has_last_request_)
+		else if (has_last_request_ && !limited)
 			out = request(last_request_, last_probe_, frame.frame, ControllerState::Probing);
 		else
 			out = request(estimate_, false, frame.frame, ControllerState::Probing);
 	}
 	out.metric = last_measure_.entropy;
 	out.probe = probe;
+	out.probe_share = seen_probes_.share_used();
 	return out;
 }
 

@@ -38,6 +38,8 @@ struct ControllerOutput {
 	 * skip it. Counted per decision by the benchmarks.
 	 */
 	bool probe = false;
+	/** Share of probe frames over the probe budget's window (0 for methods that never probe). */
+	double probe_share = 0.0;
 };
 
 /**
@@ -62,6 +64,12 @@ public:
 
 	/** The camera's inverse response, for methods that differentiate through it. */
 	virtual void set_response(const CameraResponse &response) { (void)response; }
+
+	/**
+	 * The largest share of frames, 0..1, a search may spend on probes over a
+	 * sliding window (methods that probe: particle-filter, sweep); 1: no limit.
+	 */
+	virtual void set_probe_budget(double share) { (void)share; }
 
 	ParameterTable &parameters() { return parameters_; }
 	const ParameterTable &parameters() const { return parameters_; }

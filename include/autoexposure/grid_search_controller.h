@@ -6,6 +6,7 @@
 
 #include "autoexposure/controller.h"
 #include "autoexposure/metrics/working_image.h"
+#include "autoexposure/probe_budget.h"
 #include "autoexposure/probe_schedule.h"
 #include "autoexposure/setting_grid.h"
 
@@ -23,6 +24,10 @@ namespace autoexposure {
  * The metric of every output is the frame's entropy of Sobel gradient
  * (bits over `bins` bins of the magnitude, full scale 4√2, at the working
  * width). States: Probing during a round, Converged while holding.
+ *
+ * With a probe budget below 1 (set_probe_budget()), every round after the
+ * first asks for a probe only when ProbeBudget allows one and holds the
+ * estimate on the other frames: a round takes longer instead.
  */
 class GridSearchController : public Controller
 {
@@ -31,6 +36,7 @@ public:
 
 	void configure(const ExposureLimits &limits, const ExposureSettings &start) override;
 	ControllerOutput process(const FrameContext &frame) override;
+	void set_probe_budget(double share) override;
 
 	const SettingGrid &grid() const { return grid_; }
 	/** Decisions (rounds finished) so far. */
@@ -58,6 +64,11 @@ protected:
 	virtual bool held_frame(const CellMeasure &m) { (void)m; return false; }
 	/** Called from configure() after the grid is set. */
 	virtual void reset() {}
+	/** True: hold the estimate past hold-frames, without probes (state Locked). */
+	virtual bool keep_holding() const { return false; }
+
+	/** Rounds after the first are kept within a probe budget below 1. */
+	bool probes_limited() const { return budget_.limited() && decisions_ > 0; }
 
 	/** The best measured cell of @p round by entropy, or −1. */
 	static int best_cell(const ProbeSchedule &round);
@@ -78,6 +89,9 @@ private:
 	ProbeSchedule round_;
 	RequestLog log_;
 	CellMeasure last_measure_;
+	ProbeBudget budget_;      /**< probe requests */
+	ProbeBudget seen_probes_; /**< frames flagged probe, for ControllerOutput::probe_share */
+	double probe_budget_ = 1.0;
 	Mode mode_ = Mode::Round;
 	bool configured_ = false;
 	int held_ = 0;
@@ -97,6 +111,7 @@ private:
 	double bins_ = 256.0;
 	double hold_frames_ = 5.0;
 	double match_tolerance_ = 0.25;
+	double budget_frames_ = kDefaultProbeBudgetFrames;
 };
 
 } /* namespace autoexposure */

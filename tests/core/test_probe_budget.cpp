@@ -110,3 +110,33 @@ TEST(ProbeBudget, EveryWindowWithinItsShareAndProbesSpread)
 	}
 	EXPECT_DOUBLE_EQ(all.share_used(), 1.0);
 }
+
+/* The element's default budget beside 1 (the library's default, the paper's runs). */
+TEST(ProbeBudget, GridSearchesStayWithinItOnEveryWindow)
+{
+	for (int sweep = 0; sweep < 2; sweep++) {
+		for (double budget : {kDefaultProbeBudget, 1.0}) {
+			std::unique_ptr<GridSearchController> c;
+			if (sweep)
+				c = std::make_unique<SweepController>();
+			else
+				c = std::make_unique<ParticleFilterController>();
+			c->set_probe_budget(budget);
+			/* A full scan at 0.1 takes 2100 frames: let the sweep finish its second. */
+			const std::vector<sim::LoopFrame> frames = run(*c, sweep ? 2600 : 2000);
+			const std::size_t first = after_first_scan(frames);
+			ASSERT_LT(first, frames.size() - 2 * kWindow) << c->name();
+			const int worst = max_probes_per_window(frames, first);
+			std::printf("%s at budget %.2f: at most %d probes in %d frames after the first scan "
+				    "(frame %zu), %d decisions\n",
+				    c->name(), budget, worst, kWindow, first, c->decisions());
+			if (budget < 1.0) {
+				EXPECT_LE(worst, static_cast<int>(budget * kWindow + 1e-9)) << c->name();
+				EXPECT_GE(c->decisions(), 2) << c->name() << ": no round after the first";
+				EXPECT_LE(frames.back().output.probe_share, budget + 1e-12);
+			} else {
+				EXPECT_GT(worst, 50) << c->name() << ": budget 1 must keep today's rounds";
+			}
+		}
+	}
+}
