@@ -48,6 +48,11 @@ ParticleFilterController::ParticleFilterController()
 			 "the paper's camera takes discrete levels and only cells were measured; "
 			 "0: the weighted mean itself (fractional levels interpolated)"},
 			&round_estimate_);
+	parameters_.add({"settle-rounds", 0.0, 1000.0, 2.0,
+			 "with a probe budget below 1: particle rounds in a row holding the same cell "
+			 "after which the filter stops probing until held frames change beyond the "
+			 "rescan thresholds (0: never stops)"},
+			&settle_rounds_);
 }
 
 void ParticleFilterController::reset()
@@ -57,6 +62,8 @@ void ParticleFilterController::reset()
 	scans_ = 0;
 	off_frames_ = 0;
 	decision_ = 0;
+	same_rounds_ = 0;
+	watching_ = false;
 	appearance_.clear();
 }
 
@@ -103,6 +110,8 @@ void ParticleFilterController::finish_round(const ProbeSchedule &round)
 		appearance_ = round.measure(best)->histogram;
 		appearance_entropy_ = round.measure(best)->entropy;
 		estimate_ = grid_.cell_settings(best);
+		same_rounds_ = 0;
+		watching_ = false;
 		return;
 	}
 
@@ -140,6 +149,7 @@ void ParticleFilterController::finish_round(const ProbeSchedule &round)
 		appearance_entropy_ = top->entropy;
 	}
 	filter_.resample();
+	const ExposureSettings previous = estimate_;
 	/* eq. 8 above used the continuous mean; the held setting is a cell unless asked. */
 	if (round_estimate_ >= 0.5)
 		estimate_ = grid_.settings(std::round(e), std::round(f));
@@ -148,6 +158,12 @@ void ParticleFilterController::finish_round(const ProbeSchedule &round)
 	decision_++;
 	if (1.0 - best_bc > rescan_threshold_)
 		rescan_ = true;
+	const bool same = std::fabs(exposure_value_us(estimate_) / exposure_value_us(previous) - 1.0) < 1e-6 &&
+			  std::fabs(estimate_.focus - previous.focus) < 1e-9;
+	same_rounds_ = same ? same_rounds_ + 1 : 0;
+	/* Only under a budget: at 1 the rounds go on, as in the paper. */
+	watching_ = probes_limited() && settle_rounds_ >= 1.0 && !rescan_ &&
+		    same_rounds_ >= static_cast<int>(settle_rounds_);
 }
 
 bool ParticleFilterController::held_frame(const CellMeasure &m)
@@ -161,8 +177,18 @@ bool ParticleFilterController::held_frame(const CellMeasure &m)
 	else
 		off_frames_ = 0;
 	if (off_frames_ >= static_cast<int>(rescan_frames_)) {
-		rescan_ = true;
 		off_frames_ = 0;
+		if (probes_limited()) {
+			/* Under a budget a full scan takes 1/budget times as long: track the
+			 * scene from here, by what it looks like now, with particle rounds
+			 * (finish_round still rescans when no particle comes near). */
+			watching_ = false;
+			same_rounds_ = 0;
+			appearance_ = m.histogram;
+			appearance_entropy_ = m.entropy;
+			return true;
+		}
+		rescan_ = true;
 		return true;
 	}
 	return false;

@@ -37,6 +37,14 @@ namespace autoexposure {
  * gradient histograms alike in BC while the entropy halves); or when no
  * particle's cell reaches BC ≥ 1 − rescan-threshold (the scene changed
  * beyond what the particles can follow).
+ * Watching (probe budget below 1 only, so the paper's runs are unchanged):
+ * once settle-rounds particle rounds in a row held the same cell, the
+ * scene counts as still and the estimate is held without probes (state
+ * Locked) until held frames move beyond the same rescan thresholds. Under
+ * a budget such held frames (watching or not) make the held frame's
+ * histogram the appearance model and particle rounds resume from the
+ * estimate, instead of a full scan (1/budget times longer); a full scan
+ * only when no particle comes near.
  * Deterministic given `seed`.
  */
 class ParticleFilterController : public GridSearchController
@@ -56,6 +64,7 @@ protected:
 	void finish_round(const ProbeSchedule &round) override;
 	bool held_frame(const CellMeasure &m) override;
 	void reset() override;
+	bool keep_holding() const override { return watching_; }
 
 private:
 	int particle_cell(const Particle &p) const;
@@ -68,6 +77,8 @@ private:
 	int scans_ = 0;
 	int off_frames_ = 0;
 	int decision_ = 0;
+	int same_rounds_ = 0; /**< particle rounds in a row that held the same cell */
+	bool watching_ = false;
 
 	double count_ = 40.0;
 	double sigma_e_ = 2.0;
@@ -79,6 +90,7 @@ private:
 	double rescan_frames_ = 2.0;
 	double rescan_entropy_drop_ = 0.2;
 	double round_estimate_ = 1.0;
+	double settle_rounds_ = 2.0;
 };
 
 } /* namespace autoexposure */

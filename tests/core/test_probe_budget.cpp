@@ -140,3 +140,67 @@ TEST(ProbeBudget, GridSearchesStayWithinItOnEveryWindow)
 		}
 	}
 }
+
+TEST(ProbeBudget, StillSceneStopsProbingOnceSettled)
+{
+	ParticleFilterController pf;
+	pf.set_probe_budget(kDefaultProbeBudget);
+	const std::vector<sim::LoopFrame> frames = run(pf, 3000);
+	std::size_t settled = 0;
+	while (settled < frames.size() && frames[settled].output.state != ControllerState::Locked)
+		settled++;
+	ASSERT_LT(settled, frames.size() / 2) << "the filter never settled on a still scene";
+	int probes = 0;
+	for (std::size_t i = settled; i < frames.size(); i++)
+		probes += frames[i].output.probe;
+	const double share = static_cast<double>(probes) / static_cast<double>(frames.size() - settled);
+	std::printf("settled at frame %zu; %d probe frames of the %zu after (%.2f %%)\n", settled,
+		    probes, frames.size() - settled, 100.0 * share);
+	EXPECT_LE(share, 0.02);
+	EXPECT_NEAR(pf.estimate().focus, sim::kInFocusPosition, 0.1 + 1e-9);
+
+	/* Budget 1 (the paper's runs) never stops probing. */
+	ParticleFilterController paper;
+	const std::vector<sim::LoopFrame> all = run(paper, 1000);
+	for (const sim::LoopFrame &f : all)
+		EXPECT_NE(f.output.state, ControllerState::Locked);
+}
+
+namespace {
+
+/* Frames from the light's fall (×1/16 at frame 600) until the held exposure has risen 4×. */
+int reconverge_frames(double budget)
+{
+	ParticleFilterController pf;
+	pf.set_probe_budget(budget);
+	double ev_before = 0.0;
+	int done = -1;
+	run(pf, 4000, "step,frame=600,factor=0.0625",
+	    [&](const FrameContext &f, const ControllerOutput &) {
+		    if (f.frame == 599)
+			    ev_before = exposure_value_us(pf.estimate());
+		    if (done < 0 && f.frame >= 600 && exposure_value_us(pf.estimate()) > 4.0 * ev_before)
+			    done = static_cast<int>(f.frame) - 600;
+	    });
+	return done;
+}
+
+} /* namespace */
+
+TEST(ProbeBudget, ReconvergesAfterTheLightFalls)
+{
+	/* The budgets of docs/benchmarks.md's table; the default's is checked. */
+	int live = -1;
+	for (double budget : {1.0, 0.25, kDefaultProbeBudget, 0.05}) {
+		const int frames = reconverge_frames(budget);
+		std::printf("probe budget %.2f: re-converged %d frames after the light fell\n", budget,
+			    frames);
+		if (budget == 1.0) {
+			EXPECT_GE(frames, 0) << "budget 1 never re-converged";
+		}
+		if (budget == kDefaultProbeBudget)
+			live = frames;
+	}
+	ASSERT_GE(live, 0) << "the default budget never re-converged";
+	EXPECT_LE(live, kReconvergeFramesAtDefault);
+}
