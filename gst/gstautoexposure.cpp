@@ -39,6 +39,7 @@
 #include "autoexposure/controller.h"
 #include "autoexposure/exposure_loop.h"
 #include "autoexposure/metering.h"
+#include "autoexposure/probe_budget.h"
 #include "gst/autoexposure/frame-settings-meta.h"
 #include "detection_store.h"
 #include "enum_type.h"
@@ -84,6 +85,7 @@ enum {
   PROP_PROBE_FRAMES,
   PROP_AUTOFOCUS,
   PROP_RESTORE_ON_STOP,
+  PROP_PROBE_BUDGET,
   N_PROPERTIES
 };
 
@@ -106,6 +108,7 @@ static void reset_stream (AeStream * st);
 #define DEFAULT_PROBE_FRAMES GST_AUTOEXPOSURE_PROBE_FRAMES_MARK
 #define DEFAULT_AUTOFOCUS GST_AUTOEXPOSURE_AUTOFOCUS_NONE
 #define DEFAULT_RESTORE_ON_STOP TRUE
+#define DEFAULT_PROBE_BUDGET ae::kDefaultProbeBudget
 
 /* User-visible configuration, guarded by the object lock. */
 struct AeConfig {
@@ -137,6 +140,7 @@ struct AeConfig {
   GstAutoexposureProbeFrames probe_frames = DEFAULT_PROBE_FRAMES;
   GstAutoexposureAutofocus autofocus = DEFAULT_AUTOFOCUS;
   gboolean restore_on_stop = DEFAULT_RESTORE_ON_STOP;
+  double probe_budget = DEFAULT_PROBE_BUDGET;
 };
 
 /* State of the streaming thread only. */
@@ -148,6 +152,7 @@ struct AeStream {
   GstAutoexposureAlgorithm controller_algorithm = GST_AUTOEXPOSURE_ALGORITHM_OFF;
   GstAutoexposureAutofocus controller_autofocus = DEFAULT_AUTOFOCUS;
   GstAutoexposureProbeFrames probe_frames = DEFAULT_PROBE_FRAMES;
+  double probe_budget = DEFAULT_PROBE_BUDGET;
   ae::MeteringSpec metering;
   double target = DEFAULT_TARGET;
   guint message_interval = DEFAULT_MESSAGE_INTERVAL;
@@ -491,6 +496,17 @@ gst_autoexposure_set_property (GObject * object, guint prop_id, const GValue * v
       }
       break;
     }
+    case PROP_PROBE_BUDGET:{
+      const double share = g_value_get_double (value);
+      if (!std::isfinite (share)) {   /* the pspec's range does not catch NaN */
+        rejected = "probe-budget";
+        why = "not a number";
+      } else if (share != c->probe_budget) {
+        c->probe_budget = share;
+        notify = TRUE;
+      }
+      break;
+    }
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -604,6 +620,9 @@ gst_autoexposure_get_property (GObject * object, guint prop_id, GValue * value,
     case PROP_CRF_FILE:
       g_value_set_string (value, c->crf_spec.c_str ());
       break;
+    case PROP_PROBE_BUDGET:
+      g_value_set_double (value, c->probe_budget);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -708,6 +727,7 @@ sync_config (GstAutoexposure * self)
   const GstAutoexposureAlgorithm algorithm = c->algorithm;
   const GstAutoexposureAutofocus autofocus = c->autofocus;
   st->probe_frames = c->probe_frames;
+  st->probe_budget = c->probe_budget;
   GstStructure *params = c->parameters ? gst_structure_copy (c->parameters) : NULL;
   const gboolean limits_changed = st->user_limits != c->limits
       || st->limit_to_frame_period != c->limit_to_frame_period;
@@ -750,6 +770,8 @@ sync_config (GstAutoexposure * self)
   } else if (st->controller) {
     st->controller->set_target (st->target);
   }
+  if (st->controller)
+    st->controller->set_probe_budget (st->probe_budget);
   st->configured = TRUE;
 }
 
@@ -1065,6 +1087,7 @@ post_message (GstAutoexposure * self, GstBuffer * buf, const ae::LoopStep & step
       "state", G_TYPE_STRING, ae::controller_state_name (out.state),
       "targets", G_TYPE_UINT, n_targets,
       "probe", G_TYPE_BOOLEAN, (gboolean) out.probe,
+      "probe-share", G_TYPE_DOUBLE, out.probe_share,
       "process-time", G_TYPE_UINT64, process_ns,
       "control-delay", G_TYPE_UINT, step.control_delay,
       "delay-source", G_TYPE_STRING, ae::delay_source_name (step.delay_source),
@@ -1323,6 +1346,12 @@ gst_autoexposure_class_init (GstAutoexposureClass * klass)
       "focus the source had when it was first driven. The source's own auto modes "
       "(exposure-auto, gain-auto, v4l2 auto_exposure), turned off while driving, are put "
       "back either way", DEFAULT_RESTORE_ON_STOP, rw_playing);
+  properties[PROP_PROBE_BUDGET] = g_param_spec_double ("probe-budget", "Probe budget",
+      "The largest share of frames particle-filter and sweep may spend on probes over a "
+      "sliding window of 100 frames (parameter budget-frames); a round takes longer "
+      "instead, the first full scan is exempt. Below 1 the particle filter also stops "
+      "probing on a still scene until the held frames change. 1: every frame may be a "
+      "probe (paper 000's experiment)", 0.0, 1.0, DEFAULT_PROBE_BUDGET, rw_playing);
   g_object_class_install_properties (gobject_class, N_PROPERTIES, properties);
 
   gst_element_class_set_static_metadata (element_class, "Auto exposure",

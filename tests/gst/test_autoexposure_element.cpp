@@ -256,6 +256,22 @@ TEST_F (ElementTest, UnsupportedCapsAreRefusedNamingTheFormats)
   EXPECT_NE (w.find ("YUY2"), std::string::npos) << w;
 }
 
+TEST_F (ElementTest, ProbeBudgetDefaultRangeAndNaNRefused)
+{
+  gdouble budget = -1.0;
+  g_object_get (h_->element, "probe-budget", &budget, NULL);
+  EXPECT_DOUBLE_EQ (budget, 0.1);
+  GParamSpecDouble *spec = G_PARAM_SPEC_DOUBLE (g_object_class_find_property (
+          G_OBJECT_GET_CLASS (h_->element), "probe-budget"));
+  EXPECT_EQ (spec->minimum, 0.0);
+  EXPECT_EQ (spec->maximum, 1.0);
+  EXPECT_TRUE (G_PARAM_SPEC (spec)->flags & GST_PARAM_MUTABLE_PLAYING);
+  g_object_set (h_->element, "probe-budget", 0.25, NULL);
+  g_object_set (h_->element, "probe-budget", NAN, NULL);
+  g_object_get (h_->element, "probe-budget", &budget, NULL);
+  EXPECT_DOUBLE_EQ (budget, 0.25) << "NaN must be refused, the old value kept";
+}
+
 TEST_F (ElementTest, MessagesCarryEveryField)
 {
   g_object_set (h_->element, "algorithm", 8 /* off */ , NULL);
@@ -293,6 +309,9 @@ TEST_F (ElementTest, MessagesCarryEveryField)
     gboolean settled = TRUE;
     EXPECT_TRUE (gst_structure_get_boolean (s, "settled", &settled));
     EXPECT_FALSE (settled);  /* algorithm=off: no controller judges it */
+    gdouble probe_share = -1.0;
+    EXPECT_TRUE (gst_structure_get_double (s, "probe-share", &probe_share));
+    EXPECT_EQ (probe_share, 0.0);
   }
   free_all (msgs);
 

@@ -15,6 +15,8 @@
 #include <gst/gst.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "gst/autoexposure/frame-settings-meta.h"
 
 namespace {
@@ -26,6 +28,7 @@ struct Frame {
   double mean = 0.0;
   double metric = 0.0;
   gboolean probe = FALSE;
+  double probe_share = -1.0;
   std::string state;
 };
 
@@ -89,6 +92,7 @@ run_pipeline (const std::string & ae_props, int frames)
       gst_structure_get_double (s, "mean", &f.mean);
       gst_structure_get_double (s, "metric", &f.metric);
       EXPECT_TRUE (gst_structure_get_boolean (s, "probe", &f.probe));
+      EXPECT_TRUE (gst_structure_get_double (s, "probe-share", &f.probe_share));
       f.state = gst_structure_get_string (s, "state");
       r.messages.push_back (f);
     } else if (GST_MESSAGE_TYPE (m) == GST_MESSAGE_WARNING
@@ -131,6 +135,25 @@ held (const PipelineRun & r)
   return out;
 }
 
+/* The most probes in any 100 messages after the first scan's last probe. */
+int
+max_probes_per_100_after_scan (const PipelineRun & r)
+{
+  std::size_t first = 0;
+  while (first < r.messages.size () && !r.messages[first].probe)
+    first++;
+  while (first < r.messages.size () && r.messages[first].probe)
+    first++;
+  int worst = 0, in_window = 0;
+  for (std::size_t i = first; i < r.messages.size (); i++) {
+    in_window += r.messages[i].probe;
+    if (i >= first + 100)
+      in_window -= r.messages[i - 100].probe;
+    worst = std::max (worst, in_window);
+  }
+  return worst;
+}
+
 }  /* namespace */
 
 TEST (FocusDriving, ParticleFilterFocusesAndMarksProbes)
@@ -156,6 +179,26 @@ TEST (FocusDriving, ParticleFilterFocusesAndMarksProbes)
   EXPECT_GT (last.mean, 0.1);
   EXPECT_LT (last.mean, 0.8);
   EXPECT_GT (last.metric, 2.5);
+}
+
+/* The default probe-budget (0.1) beside 1, the paper's experiment. */
+TEST (FocusDriving, ProbeBudgetBoundsEveryWindowAndTheMessageSaysSo)
+{
+  const PipelineRun live = run_pipeline ("algorithm=particle-filter", 2000);
+  ASSERT_EQ (live.messages.size (), 2000u) << live.warnings << live.errors;
+  EXPECT_LE (max_probes_per_100_after_scan (live), 10);
+  bool locked = false;
+  /* From a window past the first scan (210 frames + the delay), which is exempt. */
+  for (std::size_t i = 320; i < live.messages.size (); i++) {
+    EXPECT_LE (live.messages[i].probe_share, 0.1 + 1e-9) << "frame " << i;
+    locked |= live.messages[i].state == "locked";
+  }
+  EXPECT_TRUE (locked) << "the filter never settled on the still room";
+
+  const PipelineRun paper = run_pipeline ("algorithm=particle-filter probe-budget=1", 800);
+  ASSERT_EQ (paper.messages.size (), 800u);
+  EXPECT_GT (max_probes_per_100_after_scan (paper), 50);
+  EXPECT_GT (paper.messages.back ().probe_share, 0.5);
 }
 
 TEST (FocusDriving, DroppedProbesNeverReachTheSink)
