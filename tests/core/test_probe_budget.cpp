@@ -5,7 +5,9 @@
  * never exceed it over any window after their first scan (checked on every
  * frame of a long closed-loop run; at budget 1, today's behaviour, they
  * do); on a still scene the filter then stops probing (≤ 2 % of frames
- * after it has settled), and after the light changes it re-converges.
+ * after it has settled), after the light changes it re-converges, and on
+ * a pan the budget holds too. The figures printed at budgets 1, 0.25, 0.1
+ * and 0.05 are docs/benchmarks.md's (issue 22).
  */
 #include <gtest/gtest.h>
 
@@ -61,7 +63,7 @@ ExposureSettings start_settings()
 }
 
 std::vector<sim::LoopFrame> run(Controller &c, int frames, const char *light = nullptr,
-				const sim::FrameObserver &observe = {})
+				const sim::FrameObserver &observe = {}, const char *motion = nullptr)
 {
 	std::string error;
 	std::shared_ptr<const sim::SceneSource> scene = sim::SceneSource::open("builtin:default", &error);
@@ -71,6 +73,11 @@ std::vector<sim::LoopFrame> run(Controller &c, int frames, const char *light = n
 		sim::IlluminationScript script;
 		EXPECT_TRUE(sim::IlluminationScript::parse(light, &script, &error)) << error;
 		cam.renderer().set_illumination(script);
+	}
+	if (motion) {
+		sim::MotionPath path;
+		EXPECT_TRUE(sim::MotionPath::parse(motion, &path, &error)) << error;
+		cam.renderer().set_motion(path);
 	}
 	sim::LoopOptions o;
 	o.control_delay = 3;
@@ -203,4 +210,32 @@ TEST(ProbeBudget, ReconvergesAfterTheLightFalls)
 	}
 	ASSERT_GE(live, 0) << "the default budget never re-converged";
 	EXPECT_LE(live, kReconvergeFramesAtDefault);
+}
+
+/* A scene that keeps moving: the filter keeps waking, the budget still holds. */
+TEST(ProbeBudget, PanStaysWithinTheBudget)
+{
+	for (double budget : {1.0, 0.25, kDefaultProbeBudget, 0.05}) {
+		ParticleFilterController pf;
+		pf.set_probe_budget(budget);
+		const std::vector<sim::LoopFrame> frames = run(pf, 3000, nullptr, {}, "pan,speed=2");
+		const std::size_t first = after_first_scan(frames);
+		int probes = 0, held = 0;
+		double h = 0.0;
+		for (std::size_t i = first; i < frames.size(); i++) {
+			probes += frames[i].output.probe;
+			if (!frames[i].output.probe) {
+				held++;
+				h += frames[i].output.metric;
+			}
+		}
+		const int worst = max_probes_per_window(frames, first);
+		std::printf("pan, probe budget %.2f: probe share %.3f after the first scan, at most %d "
+			    "in %d frames, mean h of the other frames %.3f bits, %d decisions\n",
+			    budget, static_cast<double>(probes) / (frames.size() - first), worst, kWindow,
+			    held ? h / held : 0.0, pf.decisions());
+		if (budget == kDefaultProbeBudget) {
+			EXPECT_LE(worst, static_cast<int>(budget * kWindow + 1e-9));
+		}
+	}
 }
