@@ -97,6 +97,7 @@ struct Options {
 	/* Paper 000's Table I (--paper-cases / --case). */
 	std::vector<std::string> paper_cases;
 	std::vector<bench::PaperMethod> paper_methods;
+	std::vector<double> probe_budgets{1.0}; /* the paper's runs */
 	bool frames_given = false;
 };
 
@@ -158,6 +159,8 @@ void usage(FILE *out)
 		"                           scene's lines on every frame that is not a probe,\n"
 		"                           probe frames and CPU time per decision\n"
 		"  --case NAME              one case (repeat for several): %s\n"
+		"  --probe-budgets a,b,...  --paper-cases: sweep and particle-filter at each\n"
+		"                           probe budget 0..1 (default 1, the paper's runs)\n"
 		"  --methods a,b,...        fixed, mean, mean+contrast-af, sweep,\n"
 		"                           particle-filter (default: all)\n"
 		"  --frames N               here: frames per case that are not probes (100)\n"
@@ -574,7 +577,13 @@ int run_table_i(const Options &o, int argc, char **argv)
 	table.add_columns(bench::paper_result_columns());
 	for (const std::string &name : o.paper_cases) {
 		const sim::PaperCase &c = *sim::find_paper_case(name);
-		for (bench::PaperMethod m : methods) {
+		for (bench::PaperMethod m : methods)
+		for (double budget : o.probe_budgets) {
+			const bool probes = m == bench::PaperMethod::Sweep ||
+					    m == bench::PaperMethod::ParticleFilter;
+			if (!probes && budget != o.probe_budgets.front())
+				continue; /* a method that never probes runs once */
+			run.probe_budget = budget;
 			bench::PaperRunResult r;
 			std::string error;
 			if (!bench::run_paper_case(c, m, run, &r, &error)) {
@@ -583,11 +592,13 @@ int run_table_i(const Options &o, int argc, char **argv)
 				return kExitFailure;
 			}
 			std::fprintf(stderr,
-				     "ae-bench: %s %s: N_det %.1f, N_cor %.1f, %d frames, %d decisions, "
-				     "%.1f probes and %.2f CPU ms per decision\n",
-				     name.c_str(), bench::paper_method_name(m), r.lines_detected_mean,
+				     "ae-bench: %s %s (probe budget %.2f): N_det %.1f, N_cor %.1f, %d frames, "
+				     "%d decisions, %.1f probes and %.2f CPU ms per decision, probe share "
+				     "%.3f (%.3f after the first decision)\n",
+				     name.c_str(), bench::paper_method_name(m), budget, r.lines_detected_mean,
 				     r.lines_correct_mean, r.frames, r.decisions,
-				     r.probe_frames_per_decision, r.cpu_ms_per_decision);
+				     r.probe_frames_per_decision, r.cpu_ms_per_decision, r.probe_share,
+				     r.probe_share_after_scan);
 			bench::add_paper_result_row(&table, r);
 			results.push_back(r);
 		}
@@ -711,6 +722,8 @@ int main(int argc, char **argv)
 						   "' (fixed, mean, mean+contrast-af, sweep, particle-filter)");
 				o.paper_methods.push_back(m);
 			}
+		} else if (arg == "--probe-budgets") {
+			ok = parse_double_list(v, 0.0, 1.0, &o.probe_budgets);
 		} else if (arg == "--control-delay") {
 			ok = need_int(0, 100, &n);
 			o.control_delay = static_cast<unsigned>(n);

@@ -130,6 +130,7 @@ bool run_paper_case(const sim::PaperCase &c, PaperMethod method, const PaperRunO
 	std::unique_ptr<Controller> controller = make_paper_controller(method, error);
 	if (!controller)
 		return false;
+	controller->set_probe_budget(options.probe_budget);
 
 	LineMeasure lines([&camera] {
 		std::vector<PolarLine> truth;
@@ -177,6 +178,23 @@ bool run_paper_case(const sim::PaperCase &c, PaperMethod method, const PaperRunO
 	r.cpu_ms_per_decision = mean(cpu_ms);
 	r.cpu_ms_per_decision_median = median(cpu_ms);
 	r.line_measure_ms_median = median(lines.cpu_us()) / 1000.0;
+	r.probe_budget = options.probe_budget;
+	/* After the first contiguous run of probes (the first full scan): split_decisions
+	 * cuts a decision at every probe run, which spread probes make many. */
+	std::size_t scan = 0;
+	while (scan < frames.size() && !frames[scan].output.probe)
+		scan++;
+	while (scan < frames.size() && frames[scan].output.probe)
+		scan++;
+	std::size_t probes_all = 0, probes_after = 0;
+	for (std::size_t i = 0; i < frames.size(); i++) {
+		probes_all += frames[i].output.probe;
+		probes_after += i >= scan && frames[i].output.probe;
+	}
+	r.probe_share = frames.empty() ? 0.0 : static_cast<double>(probes_all) / frames.size();
+	r.probe_share_after_scan = frames.size() > scan ? static_cast<double>(probes_after) /
+								   (frames.size() - scan)
+							: 0.0;
 	for (auto f = frames.rbegin(); f != frames.rend(); ++f)
 		if (!f->output.probe) {
 			r.final_settings = f->taken_with;
@@ -205,6 +223,9 @@ std::vector<Column> paper_result_columns()
 		{"line_measure_ms_median", "", {}},
 		{"final_exposure_us", "", {}},
 		{"final_focus", "", {}},
+		{"probe_budget", "probe budget", printf_format("%.2f")},
+		{"probe_share", "probe share", printf_format("%.3f")},
+		{"probe_share_after_scan", "probe share after the first decision", printf_format("%.3f")},
 	};
 }
 
@@ -226,6 +247,9 @@ void add_paper_result_row(ResultTable *table, const PaperRunResult &r)
 	table->set("line_measure_ms_median", r.line_measure_ms_median);
 	table->set("final_exposure_us", r.final_settings.exposure_us);
 	table->set("final_focus", r.final_settings.focus);
+	table->set("probe_budget", r.probe_budget);
+	table->set("probe_share", r.probe_share);
+	table->set("probe_share_after_scan", r.probe_share_after_scan);
 }
 
 void write_table_i(std::FILE *out, const std::vector<PaperRunResult> &results)

@@ -48,6 +48,8 @@ struct PaperRunOptions {
 	/** Where every method starts, and what `fixed` keeps: the middle
 	 * exposure level (11.3 ms) and focus 0.5 (2 m). */
 	ExposureSettings start = default_start();
+	/** Controller::set_probe_budget(); 1: the paper's runs (Table I). */
+	double probe_budget = 1.0;
 
 	static ExposureLimits default_limits();
 	static ExposureSettings default_start();
@@ -69,6 +71,9 @@ struct PaperRunResult {
 	double cpu_ms_per_decision_median = 0.0;
 	double line_measure_ms_median = 0.0;     /**< Canny + Hough + matching on one frame */
 	ExposureSettings final_settings;         /**< of the last output frame */
+	double probe_budget = 1.0;
+	double probe_share = 0.0;            /**< probe frames / frames */
+	double probe_share_after_scan = 0.0; /**< the same after the first decision */
 };
 
 /**
