@@ -616,7 +616,7 @@ int run_table_i(const Options &o, int argc, char **argv)
 		report.add_chart(chart, "Correct lines per case and method (Table I)",
 				 "N̄_cor: Hough lines within (1 px, 1.15°) of a ground-truth edge of "
 				 "the scene, per frame that is not a probe.");
-		const bench::ReportContext context{bench::Report::command_line(argc, argv), seconds,
+		const bench::ReportContext context{bench::Report::command_line(argc, argv, o.report), seconds,
 						   tables};
 		if (!report.write(o.report, table, context, bench::Plotter::find(), &error)) {
 			std::fprintf(stderr, "ae-bench: report: %s\n", error.c_str());
@@ -877,7 +877,7 @@ int main(int argc, char **argv)
 		return kExitFailure;
 	std::string error;
 	if (!o.report.empty()) {
-		const bench::ReportContext context{bench::Report::command_line(argc, argv), seconds,
+		const bench::ReportContext context{bench::Report::command_line(argc, argv, o.report), seconds,
 						   [&](std::FILE *f) { bench.write_markdown(f); }};
 		if (!report.write(o.report, bench.table, context, bench::Plotter::find(), &error)) {
 			std::fprintf(stderr, "ae-bench: report: %s\n", error.c_str());

@@ -63,11 +63,12 @@ std::string shell_quoted(const std::string &s)
 }
 
 /* Runs ae-bench with @p args (shell-quoted here), stdout discarded; @p env
- * is prefixed as NAME=value assignments. */
+ * is prefixed as NAME=value assignments; in @p cwd when given. */
 Result run_bench(const std::vector<std::string> &args, const std::string &dir,
-		 const std::string &env = "")
+		 const std::string &env = "", const std::string &cwd = "")
 {
-	std::string cmd = env + (env.empty() ? "" : " ") + shell_quoted(g_ae_bench);
+	std::string cmd = (cwd.empty() ? "" : "cd " + shell_quoted(cwd) + " && ") + env +
+			  (env.empty() ? "" : " ") + shell_quoted(g_ae_bench);
 	for (const std::string &a : args)
 		cmd += " " + shell_quoted(a);
 	const std::string err = dir + "/stderr.txt";
@@ -478,7 +479,9 @@ TEST(AeBench, ReportFiguresAreValidPngs)
 	const std::string dir = temp_dir();
 	ASSERT_FALSE(dir.empty());
 	const auto t0 = std::chrono::steady_clock::now();
-	const Result r = run_bench(pan_args(dir), dir);
+	/* From the root: every folder is a few levels down, as from a shallow
+	 * checkout, and report.md still names none of the test's folder. */
+	const Result r = run_bench(pan_args(dir), dir, "", "/");
 	const double seconds =
 		std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 	ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
@@ -487,8 +490,9 @@ TEST(AeBench, ReportFiguresAreValidPngs)
 	const std::string md = read_file(dir + "/report/report.md");
 	ASSERT_FALSE(md.empty());
 	EXPECT_EQ(md.find("No plots"), std::string::npos) << md;
-	EXPECT_EQ(md.find(dir.substr(dir.find_last_of('/'))), std::string::npos)
+	EXPECT_EQ(md.find(dir.substr(dir.find_last_of('/') + 1)), std::string::npos)
 		<< "report.md names the folder's path";
+	EXPECT_NE(md.find("--csv ../bench.csv"), std::string::npos) << "relative to the report";
 	EXPECT_FALSE(std::regex_search(md, std::regex(R"((^|\s|\()/\w)")))
 		<< "an absolute path in report.md";
 

@@ -4,10 +4,14 @@
  * takes the mean per case × method over the rows where the value is a
  * number, and write_bar_chart writes the CSV and gnuplot script the report
  * draws, or refuses a chart whose shape does not match its labels.
+ * Report::command_line names a path relative to the report's folder or by
+ * its name alone, whatever folder the report, the working directory and the
+ * arguments are in (shallow or deep, under TMPDIR or not).
  */
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -21,6 +25,7 @@ namespace {
 
 using autoexposure::bench::BarChart;
 using autoexposure::bench::Plotter;
+using autoexposure::bench::Report;
 using autoexposure::bench::ResultTable;
 
 using tool_test::read_file;
@@ -121,6 +126,44 @@ TEST(BenchBarChart, RefusesAMisshapenChart)
 	EXPECT_NE(error.find("bar chart 'bad'"), std::string::npos) << error;
 	EXPECT_NE(error.find("2 cases × 1 methods"), std::string::npos) << error;
 	EXPECT_FALSE(std::ifstream(dir + "/bad.csv").good());
+}
+
+std::string command_line(std::vector<std::string> args, const std::string &report)
+{
+	std::vector<char *> argv;
+	for (std::string &a : args)
+		argv.push_back(a.data());
+	return Report::command_line(static_cast<int>(argv.size()), argv.data(), report);
+}
+
+TEST(BenchCommandLine, NamesPathsRelativeToTheReportAtAnyDepth)
+{
+	/* The old rule (relative to the working directory when at most two
+	 * levels up) named "tmp/ae-bench-X" from a checkout at depth two. */
+	for (const std::string base : {"/t", "/t/ae-bench-X", "/a/b/c/d/e/f/g/h/ae-bench-X"}) {
+		SCOPED_TRACE("base '" + base + "'");
+		const std::string report = base + "/report";
+		const std::string line = command_line(
+			{"/x/clone/build/tools/ae-bench", "--quick", "--csv", base + "/bench.csv",
+			 "--md=" + report + "/tables.md", "--scene", "stack:" + base + "/stack/",
+			 "--scene", "/usr/share/data/desk.exr", "--scene", "builtin:default",
+			 "--scene", "../shared/data/x.exr", "--trace", "/a/../b/./trace.csv",
+			 "--report", report + "/"},
+			report);
+		EXPECT_EQ(line, "ae-bench --quick --csv ../bench.csv --md=tables.md --scene stack:../stack "
+				"--scene '<...>/desk.exr' --scene builtin:default --scene "
+				"../shared/data/x.exr --trace '<...>/trace.csv' --report .");
+	}
+	/* A report folder given relative to the working directory, and a path
+	 * two levels above it (the parent of its parent: not shown). */
+	const std::filesystem::path cwd = std::filesystem::current_path();
+	EXPECT_EQ(command_line({"ae-bench", "--csv", cwd / "out/run/bench.csv", "--trace",
+				cwd / "out/trace.csv", "--report", cwd / "out/run/report"},
+			       "out/run/report"),
+		  "ae-bench --csv ../bench.csv --trace '<...>/trace.csv' --report .");
+	/* The root as the parent of the report's folder. */
+	EXPECT_EQ(command_line({"ae-bench", "--report", "/report", "--csv", "/bench.csv"}, "/report"),
+		  "ae-bench --report . --csv ../bench.csv");
 }
 
 } /* namespace */

@@ -283,23 +283,51 @@ void Report::add_run(const std::string &scene_label, const std::string &algorith
 	s.runs.push_back(std::move(r));
 }
 
-std::string Report::command_line(int argc, char **argv)
+namespace {
+
+/* Absolute @p path as report.md names it: relative to the report's folder
+ * @p report (absolute, normal) when it lies within that folder's parent,
+ * else <...>/NAME. Lexical, so neither the working directory nor symbolic
+ * links change it. */
+std::string shown_path(const fs::path &path, const fs::path &report)
+{
+	fs::path normal = path.lexically_normal();
+	if (!normal.has_filename() && normal.has_relative_path())
+		normal = normal.parent_path(); /* a trailing '/' */
+	const fs::path rel = normal.lexically_relative(report);
+	int ups = 0;
+	for (const fs::path &part : rel)
+		ups += part == "..";
+	if (!rel.empty() && ups <= 1)
+		return rel.string();
+	return "<...>/" + normal.filename().string();
+}
+
+} /* namespace */
+
+std::string Report::command_line(int argc, char **argv, const std::string &report_dir)
 {
 	std::error_code ec;
-	const fs::path cwd = fs::current_path(ec);
+	fs::path report = fs::absolute(report_dir, ec).lexically_normal();
+	if (!report.has_filename())
+		report = report.parent_path();
 	std::string line;
 	for (int i = 0; i < argc; i++) {
 		std::string arg = i ? argv[i] : fs::path(argv[0]).filename().string();
-		if (!arg.empty() && arg[0] == '/') {
-			/* Relative where that stays near (../shared/data); elsewhere the
-			 * name alone: the machine's layout is nobody's business. */
-			const fs::path rel = ec ? fs::path() : fs::proximate(arg, cwd, ec);
-			int ups = 0;
-			for (const fs::path &part : rel)
-				ups += part == "..";
-			arg = !ec && !rel.empty() && ups <= 2
-				      ? rel.string()
-				      : "<...>/" + fs::path(arg).filename().string();
+		/* The path starts the argument or follows a word and ':' or '='
+		 * (stack:/…, --csv=/…). */
+		std::size_t at = std::string::npos;
+		const std::size_t lead = arg.find_first_not_of(
+			"abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_");
+		if (!arg.empty() && arg[0] == '/')
+			at = 0;
+		else if (lead != std::string::npos && lead > 0 && lead + 1 < arg.size() &&
+			 (arg[lead] == ':' || arg[lead] == '=') && arg[lead + 1] == '/')
+			at = lead + 1;
+		if (i && at != std::string::npos) {
+			const fs::path path = arg.substr(at);
+			arg = arg.substr(0, at) +
+			      (ec ? "<...>/" + path.filename().string() : shown_path(path, report));
 		}
 		const bool plain = !arg.empty() &&
 			arg.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
@@ -764,6 +792,8 @@ bool Report::write(const std::string &dir, const ResultTable &table, const Repor
 	std::fprintf(out, "Run of %s: %zu runs in %.0f s, on %s.\n\n", utc_now().c_str(), table.rows(),
 		     context.seconds, machine_description().c_str());
 	std::fprintf(out, "```\n%s\n```\n\n", context.command.c_str());
+	std::fprintf(out, "Absolute paths of that command are shown relative to this folder, or "
+			  "as `<...>/NAME` when outside its parent folder.\n\n");
 	if (!plotter.program.empty())
 		std::fprintf(out,
 			     "Plots drawn by `%s` (terminal %s) from the CSV files beside this file; "

@@ -117,9 +117,10 @@ public:
 	bool write(const std::string &dir, const ResultTable &table, const ReportContext &context,
 		   const Plotter &plotter, std::string *error) const;
 
-	/** argv as a command line: the program by its name, absolute paths made relative
-	 * to the working directory. */
-	static std::string command_line(int argc, char **argv);
+	/** argv as a command line: the program by its name; an absolute path (an
+	 * argument, or one after `WORD:` or `WORD=`) relative to @p report_dir
+	 * when within that folder's parent, else `<...>/NAME`. */
+	static std::string command_line(int argc, char **argv, const std::string &report_dir);
 
 private:
 	struct OracleEntry {
