@@ -43,7 +43,8 @@ const SceneLayer *find_layer(const SceneLayers &layers, const std::string &name)
 std::string temp_path(const std::string &name)
 {
 	const char *dir = std::getenv("TMPDIR");
-	return std::string(dir ? dir : "/tmp") + "/ae-sim-" + std::to_string(getpid()) + "-" + name;
+	return std::string(dir && *dir ? dir : "/tmp") + "/ae-sim-" + std::to_string(getpid()) +
+	       "-" + name;
 }
 
 } /* namespace */

@@ -6,6 +6,7 @@
 
 #include <stdlib.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -22,14 +23,15 @@ inline std::string read_file(const std::string &path)
 	return s.str();
 }
 
-/** A new folder under gtest's temporary folder, named @p prefix + 6 characters; "" on failure. */
+/** A new folder under gtest's temporary folder (TMPDIR, else /tmp), named @p prefix + 6
+ * characters, as an absolute path; "" on failure. */
 inline std::string temp_dir(const std::string &prefix)
 {
 	std::string tmpl = ::testing::TempDir() + prefix + "XXXXXX";
 	std::vector<char> buf(tmpl.begin(), tmpl.end());
 	buf.push_back('\0');
 	const char *dir = ::mkdtemp(buf.data());
-	return dir ? std::string(dir) : std::string();
+	return dir ? std::filesystem::absolute(dir).string() : std::string();
 }
 
 } /* namespace tool_test */
