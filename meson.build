@@ -100,7 +100,14 @@ endif
 
 aravis_dep = dependency('aravis-0.8', required : get_option('aravis'))
 
-plugins_install_dir = join_paths(get_option('libdir'), 'gstreamer-1.0')
+# The plugin goes under the prefix unless -Dplugins-dir says otherwise; its
+# RUNPATH finds the helper library (gst/meson.build) wherever that is.
+plugins_install_dir = get_option('plugins-dir')
+if plugins_install_dir == ''
+  plugins_install_dir = get_option('libdir') / 'gstreamer-1.0'
+elif plugins_install_dir == 'system'
+  plugins_install_dir = gst_dep.get_variable('pluginsdir')
+endif
 
 subdir('include')
 subdir('src')

@@ -38,10 +38,19 @@ if apriltag_dep.found()
   plugin_sources += files('gstapriltag.cpp')
 endif
 
+# libgstautoexposure-1.0.so.0 from LIBDIR: relative when the plugin is in
+# LIBDIR/gstreamer-1.0 (relocatable), else by its absolute path.
+prefix = get_option('prefix')
+plugin_install_rpath = prefix / get_option('libdir')
+if prefix / plugins_install_dir == prefix / get_option('libdir') / 'gstreamer-1.0'
+  plugin_install_rpath = '$ORIGIN/..'
+endif
+
 gst_plugin = library('gstautoexposure',
   plugin_sources,
   cpp_args : plugin_cpp_args,
   dependencies : [core_dep, gstae_dep, gst_dep, gstbase_dep, gstvideo_dep, aravis_dep,
     tags_dep, apriltag_dep],
   install : true,
-  install_dir : gst_dep.get_variable('pluginsdir'))
+  install_dir : plugins_install_dir,
+  install_rpath : plugin_install_rpath)

@@ -208,5 +208,13 @@ if apriltag_dep.found()
     timeout : 300, depends : gst_plugin)
 endif
 
+# meson install honours --prefix: a lean second build of this source tree
+# installed into a temporary prefix and loaded from there (issue 19). Only
+# in plain builds: it configures its own, so sanitizer runs would repeat it.
+if sanitize == 'none' and not get_option('fuzzing')
+  test('test_prefix_install', find_program('install/prefix_install.sh'),
+    args : [meson.project_source_root()], suite : 'install', timeout : 900)
+endif
+
 # Fuzz targets (issue 6): their saved corpus replayed, also in builds without clang.
 subdir('fuzz')
