@@ -17,6 +17,8 @@ packages=(
   libgtest-dev libbenchmark-dev
   gnuplot-nox
   python3-gi gir1.2-gstreamer-1.0 gir1.2-gst-plugins-base-1.0
+  # GStreamer's Python overrides: GstValueList fields (apriltag's detections).
+  python3-gst-1.0
   iproute2 util-linux
   # The locale tests compile de_DE.UTF-8 with localedef from its sources.
   locales
