@@ -4,6 +4,10 @@
 
     embed.py                     runs "hdrsimsrc num-buffers=120 ! autoexposure ! fakesink"
     embed.py 'PIPELINE'          runs a gst-launch-1.0 style description instead
+    embed.py --apriltag          also prints every `apriltag` message: each
+                                 detection's id, family and corners; without a
+                                 PIPELINE runs hdrsimsrc with a tag in view
+                                 through autoexposure and apriltag
     embed.py --aravis-fake       drives Aravis' in-process fake camera (Fake_1),
                                  which needs arv_enable_interface("Fake") in this
                                  process (gir1.2-aravis-0.8); every other Aravis
@@ -14,12 +18,15 @@ Run from a build tree with the plugin on the path:
     GST_PLUGIN_PATH=build/gst examples/embed.py
 
 The system python3 (with python3-gi) is used: a virtualenv or pyenv python
-needs PyGObject installed in it. Each `autoexposure` element message carries
-frame, running-time, algorithm, exposure (µs) / gain (dB) / focus the frame was
+needs PyGObject installed in it. Reading the `detections` list of an
+`apriltag` message (a GstValueList) needs the GStreamer Python overrides,
+Debian's python3-gst-1.0 (scripts/setup.sh installs it). Each `autoexposure`
+element message is printed with all its fields (docs/elements.md): frame,
+running-time, algorithm, exposure (µs) / gain (dB) / focus the frame was
 taken with, requested-exposure / -gain / -focus, metric, mean, saturated,
-state (searching, converged, locked, probing) and process-time (ns). Ctrl-C
-sends EOS so the pipeline ends cleanly (twice: stops at once). Exit status: 0
-after EOS, 1 on error.
+state (searching, converged, locked, probing), targets, process-time (ns)
+and the rest. Ctrl-C sends EOS so the pipeline ends cleanly (twice: stops at
+once). Exit status: 0 after EOS, 1 on error.
 """
 
 import signal
@@ -36,22 +43,43 @@ ARAVIS_FAKE_PIPELINE = (
     "aravissrc camera-name=Fake_1 do-timestamp=true num-buffers=100 "
     "! video/x-raw,format=GRAY8,width=512,height=512 ! autoexposure ! fakesink"
 )
+APRILTAG_PIPELINE = (
+    'hdrsimsrc num-buffers=60 target="tag,id=3,x=0.5,y=0.5,size=0.3" '
+    "! video/x-raw,format=GRAY8,width=640,height=480 "
+    "! autoexposure algorithm=detection-focus ! queue ! apriltag ! fakesink"
+)
+
+
+def text_of(value):
+    """A field's value as gst-launch-1.0 would roughly print it."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return str(value)
 
 
 def describe(s):
-    """One readable line from an `autoexposure` message structure."""
-    def get(getter, name, default):
-        ok, value = getter(name)
-        return value if ok else default
+    """One line from an `autoexposure` message structure: every field, in order."""
+    fields = " ".join(f"{s.nth_field_name(i)}={text_of(s.get_value(s.nth_field_name(i)))}"
+                      for i in range(s.n_fields()))
+    return f"autoexposure {fields}"
 
-    frame = get(s.get_uint64, "frame", 0)
-    exposure_us = get(s.get_double, "exposure", 0.0)
-    gain_db = get(s.get_double, "gain", 0.0)
-    mean = get(s.get_double, "mean", 0.0)
-    process_ns = get(s.get_uint64, "process-time", 0)
-    state = s.get_string("state") or "?"
-    return (f"frame {frame:5d}  exposure {exposure_us:9.1f} us  gain {gain_db:5.2f} dB  "
-            f"mean {mean:.3f}  {state:<9s}  {process_ns / 1000:7.1f} us")
+
+def describe_tags(s):
+    """Lines from an `apriltag` message: the frame, then each detection's id,
+    family and four corners (x y in pixels, the library's order)."""
+    # A GstValueList of GstStructure: without python3-gst-1.0's overrides
+    # get_value raises "TypeError: unknown type GstValueList".
+    detections = s.get_value("detections")
+    ok, frame = s.get_uint64("frame")
+    lines = [f"apriltag frame={frame if ok else '?'} detections={len(detections)}"]
+    for d in detections:
+        c = d.get_value("corners")
+        corners = " ".join(f"({c[i]:.1f},{c[i + 1]:.1f})" for i in range(0, len(c), 2))
+        lines.append(f"  tag id={d.get_value('id')} family={d.get_string('family')} "
+                     f"corners={corners}")
+    return lines
 
 
 def enable_only_aravis_fake(aravis):
@@ -68,8 +96,9 @@ def enable_only_aravis_fake(aravis):
 
 
 class App:
-    def __init__(self, description):
+    def __init__(self, description, tags=False):
         self.description = description
+        self.tags = tags
         self.loop = GLib.MainLoop()
         self.exit_status = 0
         self.interrupted = False
@@ -79,6 +108,16 @@ class App:
         t = msg.type
         if t == Gst.MessageType.ELEMENT and msg.has_name("autoexposure"):
             print(describe(msg.get_structure()), flush=True)
+        elif t == Gst.MessageType.ELEMENT and self.tags and msg.has_name("apriltag"):
+            try:
+                lines = describe_tags(msg.get_structure())
+            except TypeError as e:
+                print(f"cannot read the detections ({e}): the GStreamer Python overrides "
+                      "are missing (Debian: apt-get install python3-gst-1.0)", file=sys.stderr)
+                self.exit_status = 1
+                self.loop.quit()
+                return True
+            print("\n".join(lines), flush=True)
         elif t == Gst.MessageType.WARNING:
             err, _debug = msg.parse_warning()
             print(f"warning from {msg.src.get_name()}: {err.message}", file=sys.stderr)
@@ -132,21 +171,30 @@ class App:
 def main(argv):
     Gst.init(None)
     args = argv[1:]
+    aravis_fake = tags = False
+    while args and args[0] in ("--aravis-fake", "--apriltag"):
+        aravis_fake |= args[0] == "--aravis-fake"
+        tags |= args[0] == "--apriltag"
+        args = args[1:]
+    if len(args) > 1 or (args and args[0].startswith("-")):
+        print(f"usage: {argv[0]} [--aravis-fake] [--apriltag] ['PIPELINE DESCRIPTION']",
+              file=sys.stderr)
+        return 2
     description = DEFAULT_PIPELINE
-    if args and args[0] == "--aravis-fake":
+    if aravis_fake:
         gi.require_version("Aravis", "0.8")
         from gi.repository import Aravis
         enable_only_aravis_fake(Aravis)
-        args = args[1:]
         description = ARAVIS_FAKE_PIPELINE
-    if len(args) > 1 or (args and args[0].startswith("-")):
-        print(f"usage: {argv[0]} [--aravis-fake] ['PIPELINE DESCRIPTION']", file=sys.stderr)
-        return 2
+        if tags:
+            description = description.replace("! fakesink", "! queue ! apriltag ! fakesink")
+    elif tags:
+        description = APRILTAG_PIPELINE
     if args:
         description = args[0]
 
     try:
-        app = App(description)
+        app = App(description, tags)
     except GLib.Error as e:
         print(f'cannot build "{description}": {e.message}', file=sys.stderr)
         if e.matches(Gst.parse_error_quark(), Gst.ParseError.NO_SUCH_ELEMENT):

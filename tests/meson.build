@@ -208,6 +208,19 @@ if apriltag_dep.found()
     timeout : 300, depends : gst_plugin)
 endif
 
+# examples/embed.py: the autoexposure message's fields, apriltag's detections.
+# Plain builds only: a sanitized plugin does not load into python3.
+if get_option('examples') and apriltag_dep.found() and sanitize == 'none'
+  test('test_embed_py', find_program('examples/test_embed_py.py'),
+    args : [meson.project_source_root() / 'examples' / 'embed.py'],
+    # fakesink and queue too, in a registry of its own.
+    env : environment(test_env_vars + {
+      'GST_PLUGIN_SYSTEM_PATH_1_0' : gst_dep.get_variable('pluginsdir'),
+      'GST_REGISTRY_1_0' : meson.current_build_dir() / 'registry-examples.bin',
+    }),
+    suite : 'examples', timeout : 120, depends : gst_plugin)
+endif
+
 # meson install honours --prefix: a lean second build of this source tree
 # installed into a temporary prefix and loaded from there (issue 19). Only
 # in plain builds: it configures its own, so sanitizer runs would repeat it.
