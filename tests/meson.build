@@ -224,9 +224,11 @@ endif
 # meson install honours --prefix: a lean second build of this source tree
 # installed into a temporary prefix and loaded from there (issue 19). Only
 # in plain builds: it configures its own, so sanitizer runs would repeat it.
+# Alone (is_parallel false): its build would slow the tests that time frames.
 if sanitize == 'none' and not get_option('fuzzing')
   test('test_prefix_install', find_program('install/prefix_install.sh'),
-    args : [meson.project_source_root()], suite : 'install', timeout : 900)
+    args : [meson.project_source_root()], suite : 'install', timeout : 900,
+    is_parallel : false)
 endif
 
 # Fuzz targets (issue 6): their saved corpus replayed, also in builds without clang.
