@@ -210,5 +210,28 @@ if apriltag_dep.found()
     timeout : 300, depends : gst_plugin)
 endif
 
+# examples/embed.py: the autoexposure message's fields, apriltag's detections.
+# Plain builds only: a sanitized plugin does not load into python3.
+if get_option('examples') and apriltag_dep.found() and sanitize == 'none'
+  test('test_embed_py', find_program('examples/test_embed_py.py'),
+    args : [meson.project_source_root() / 'examples' / 'embed.py'],
+    # fakesink and queue too, in a registry of its own.
+    env : environment(test_env_vars + {
+      'GST_PLUGIN_SYSTEM_PATH_1_0' : gst_dep.get_variable('pluginsdir'),
+      'GST_REGISTRY_1_0' : meson.current_build_dir() / 'registry-examples.bin',
+    }),
+    suite : 'examples', timeout : 120, depends : gst_plugin)
+endif
+
+# meson install honours --prefix: a lean second build of this source tree
+# installed into a temporary prefix and loaded from there (issue 19). Only
+# in plain builds: it configures its own, so sanitizer runs would repeat it.
+# Alone (is_parallel false): its build would slow the tests that time frames.
+if sanitize == 'none' and not get_option('fuzzing')
+  test('test_prefix_install', find_program('install/prefix_install.sh'),
+    args : [meson.project_source_root()], suite : 'install', timeout : 900,
+    is_parallel : false)
+endif
+
 # Fuzz targets (issue 6): their saved corpus replayed, also in builds without clang.
 subdir('fuzz')
