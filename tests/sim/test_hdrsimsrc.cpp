@@ -941,6 +941,14 @@ struct BusElement {
  * whose last key repeats the first; the warning quotes 200 bytes of the
  * script and an ellipsis, not the megabyte.
  */
+/* Instrumented code runs several times slower (TSan: 0.9–1.0 s here on a
+ * loaded machine); the quadratic check this bounds took 9–13 s. */
+#ifdef AE_SANITIZED
+constexpr double kRefuseBoundS = 3.0;
+#else
+constexpr double kRefuseBoundS = 0.5;
+#endif
+
 TEST(HdrSimSrc, HugeScriptIsRefusedQuicklyWithAShortWarning)
 {
 	std::string distinct = "sunset,frames=300";
@@ -956,7 +964,7 @@ TEST(HdrSimSrc, HugeScriptIsRefusedQuicklyWithAShortWarning)
 		const std::string warnings = pop_warnings(b.bus);
 		std::printf("[%zu-byte script] refused in %.3f s, a %zu-byte warning\n", script->size(),
 			    seconds, warnings.size());
-		EXPECT_LT(seconds, 0.5);
+		EXPECT_LT(seconds, kRefuseBoundS);
 		EXPECT_NE(warnings.find("Invalid illumination script \"sunset,frames=300,key0=1,"),
 			  std::string::npos)
 			<< warnings.substr(0, 400);
