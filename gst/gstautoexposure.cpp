@@ -86,6 +86,7 @@ enum {
   PROP_AUTOFOCUS,
   PROP_RESTORE_ON_STOP,
   PROP_PROBE_BUDGET,
+  PROP_GAIN_UNITS,
   N_PROPERTIES
 };
 
@@ -277,6 +278,28 @@ gst_autoexposure_autofocus_get_type (void)
   return ae_enum_type_once (&type, "GstAutoexposureAutofocus", values);
 }
 
+GType
+gst_autoexposure_gain_units_get_type (void)
+{
+  static GType type = 0;
+  static const GEnumValue values[] = {
+    {GST_AUTOEXPOSURE_GAIN_UNITS_AUTO, "By source: raw for v4l2src and for aravissrc "
+          "cameras with only GainRaw, dB otherwise", "auto"},
+    {GST_AUTOEXPOSURE_GAIN_UNITS_DB, "Decibels, as the controllers compute", "db"},
+    {GST_AUTOEXPOSURE_GAIN_UNITS_LINEAR, "A linear factor, 10^(dB/20) (libcamera's "
+          "analogue gain)", "linear"},
+    {GST_AUTOEXPOSURE_GAIN_UNITS_RAW, "The source's own units, unconverted: gain, "
+          "gain-min and gain-max are in them", "raw"},
+    {0, NULL, NULL}
+  };
+  return ae_enum_type_once (&type, "GstAutoexposureGainUnits", values);
+}
+
+static_assert (GST_AUTOEXPOSURE_GAIN_UNITS_RAW == (int) AE_GAIN_UNITS_RAW
+    && GST_AUTOEXPOSURE_GAIN_UNITS_LINEAR == (int) AE_GAIN_UNITS_LINEAR
+    && GST_AUTOEXPOSURE_GAIN_UNITS_DB == (int) AE_GAIN_UNITS_DB,
+    "gain-units values follow AeGainUnits");
+
 static ae::Algorithm
 to_core_algorithm (GstAutoexposureAlgorithm a)
 {
@@ -357,6 +380,10 @@ gst_autoexposure_set_property (GObject * object, guint prop_id, const GValue * v
     }
     case PROP_RESTORE_ON_STOP:
       c->restore_on_stop = g_value_get_boolean (value);
+      break;
+    case PROP_GAIN_UNITS:
+      c->drive.gain_units = (AeGainUnits) g_value_get_enum (value);
+      notify = TRUE;
       break;
     case PROP_EXPOSURE_PROPERTY:
     case PROP_GAIN_PROPERTY:
@@ -622,6 +649,9 @@ gst_autoexposure_get_property (GObject * object, guint prop_id, GValue * value,
       break;
     case PROP_PROBE_BUDGET:
       g_value_set_double (value, c->probe_budget);
+      break;
+    case PROP_GAIN_UNITS:
+      g_value_set_enum (value, c->drive.gain_units);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -1305,10 +1335,11 @@ gst_autoexposure_class_init (GstAutoexposureClass * klass)
       "proxy; v4l2src is driven through extra-controls); empty: exposure not driven",
       "exposure", (GParamFlags) (rw | GST_PARAM_MUTABLE_READY));
   properties[PROP_GAIN_PROPERTY] = g_param_spec_string ("gain-property", "Gain property",
-      "Source property written with the gain in dB (camera units for aravissrc); "
-      "empty: gain not driven", "gain", (GParamFlags) (rw | GST_PARAM_MUTABLE_READY));
+      "Source property written with the gain, in gain-units (on v4l2src the V4L2 control of "
+      "that name); empty: gain not driven", "gain", (GParamFlags) (rw | GST_PARAM_MUTABLE_READY));
   properties[PROP_FOCUS_PROPERTY] = g_param_spec_string ("focus-property", "Focus property",
-      "Source property written with the focus position; empty: focus not driven", "",
+      "Source property written with the focus position (on v4l2src the V4L2 control of that "
+      "name, focus_absolute); empty: focus not driven", "",
       (GParamFlags) (rw | GST_PARAM_MUTABLE_READY));
   properties[PROP_EXPOSURE] = g_param_spec_double ("exposure", "Exposure",
       "Commanded exposure time in µs, bound to the source; with algorithm=off the manual "
@@ -1401,6 +1432,12 @@ gst_autoexposure_class_init (GstAutoexposureClass * klass)
       "instead, the first full scan is exempt. Below 1 the particle filter also stops "
       "probing on a still scene until the held frames change. 1: every frame may be a "
       "probe (paper 000's experiment)", 0.0, 1.0, DEFAULT_PROBE_BUDGET, rw_playing);
+  properties[PROP_GAIN_UNITS] = g_param_spec_enum ("gain-units", "Gain units",
+      "What the source's gain property counts in; the controllers compute in dB and the "
+      "element converts when it writes and reads the source. auto: raw for v4l2src (a V4L2 "
+      "control's own units) and for aravissrc cameras with only GainRaw, dB otherwise",
+      GST_TYPE_AUTOEXPOSURE_GAIN_UNITS, GST_AUTOEXPOSURE_GAIN_UNITS_AUTO,
+      (GParamFlags) (rw | GST_PARAM_MUTABLE_READY));
   g_object_class_install_properties (gobject_class, N_PROPERTIES, properties);
 
   gst_element_class_set_static_metadata (element_class, "Auto exposure",
@@ -1423,4 +1460,5 @@ gst_autoexposure_class_init (GstAutoexposureClass * klass)
   gst_type_mark_as_plugin_api (GST_TYPE_AUTOEXPOSURE_METERING, (GstPluginAPIFlags) 0);
   gst_type_mark_as_plugin_api (GST_TYPE_AUTOEXPOSURE_PROBE_FRAMES, (GstPluginAPIFlags) 0);
   gst_type_mark_as_plugin_api (GST_TYPE_AUTOEXPOSURE_AUTOFOCUS, (GstPluginAPIFlags) 0);
+  gst_type_mark_as_plugin_api (GST_TYPE_AUTOEXPOSURE_GAIN_UNITS, (GstPluginAPIFlags) 0);
 }

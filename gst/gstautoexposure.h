@@ -40,6 +40,14 @@ typedef enum {
   GST_AUTOEXPOSURE_AUTOFOCUS_CONTRAST,
 } GstAutoexposureAutofocus;
 
+/* Values of the `gain-units` property (the order of AeGainUnits). */
+typedef enum {
+  GST_AUTOEXPOSURE_GAIN_UNITS_AUTO,
+  GST_AUTOEXPOSURE_GAIN_UNITS_DB,
+  GST_AUTOEXPOSURE_GAIN_UNITS_LINEAR,
+  GST_AUTOEXPOSURE_GAIN_UNITS_RAW,
+} GstAutoexposureGainUnits;
+
 #define GST_TYPE_AUTOEXPOSURE_ALGORITHM (gst_autoexposure_algorithm_get_type ())
 GType gst_autoexposure_algorithm_get_type (void);
 #define GST_TYPE_AUTOEXPOSURE_METERING (gst_autoexposure_metering_get_type ())
@@ -48,6 +56,8 @@ GType gst_autoexposure_metering_get_type (void);
 GType gst_autoexposure_probe_frames_get_type (void);
 #define GST_TYPE_AUTOEXPOSURE_AUTOFOCUS (gst_autoexposure_autofocus_get_type ())
 GType gst_autoexposure_autofocus_get_type (void);
+#define GST_TYPE_AUTOEXPOSURE_GAIN_UNITS (gst_autoexposure_gain_units_get_type ())
+GType gst_autoexposure_gain_units_get_type (void);
 
 GST_ELEMENT_REGISTER_DECLARE (autoexposure);
 

@@ -1,6 +1,8 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 #include "source_actuator.h"
 
+#include "v4l2_controls.h"
+
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -22,11 +24,13 @@ struct SourceActuator::Axis {
   GObject *target = nullptr;            /* the source or one of its children */
   GParamSpec *pspec = nullptr;
   double scale = 1.0;                   /* element units → source units */
-  const char *v4l2_control = nullptr;   /* set: written into extra-controls */
+  AeGainUnits units = AE_GAIN_UNITS_DB; /* the gain axis: how dB reach the source */
+  std::string v4l2_control;             /* set: written into extra-controls */
   /* aravissrc exposure/gain: written to its ArvCamera, not its property. */
   GObject *camera_source = nullptr;     /* the aravissrc, for its camera */
   gboolean camera_write_failed = FALSE; /* the camera refused the last write */
   gulong notify_handler = 0;            /* the application's changes, on the element */
+  gboolean target_dropped = FALSE;      /* the device lacks the control: not written */
 };
 
 namespace {
@@ -37,6 +41,27 @@ thread_local gboolean worker_writing = FALSE;
 
 /* v4l2's exposure_time_absolute counts 100 µs units. */
 constexpr double kV4l2ExposureUnitUs = 100.0;
+
+/* The lowest gain a linear factor of 0 (or less) stands for. */
+constexpr double kLinearGainFloorDb = -100.0;
+
+/* An element value (µs, dB, focus) in the source's units. */
+double
+to_source (const SourceActuator::Axis & a, double v)
+{
+  if (a.units == AE_GAIN_UNITS_LINEAR)
+    return std::pow (10.0, v / 20.0);
+  return v * a.scale;
+}
+
+/* A source value in the element's units. */
+double
+from_source (const SourceActuator::Axis & a, double v)
+{
+  if (a.units == AE_GAIN_UNITS_LINEAR)
+    return v > 0.0 ? std::fmax (20.0 * std::log10 (v), kLinearGainFloorDb) : kLinearGainFloorDb;
+  return v / a.scale;
+}
 
 gboolean
 is_numeric (GParamSpec * p)
@@ -121,17 +146,19 @@ get_numeric (GObject * obj, GParamSpec * p, double *out)
 void
 write_to_source (SourceActuator::Axis * axis, double v)
 {
-  v *= axis->scale;
+  v = to_source (*axis, v);
   GValue to = G_VALUE_INIT;
   g_value_init (&to, axis->pspec->value_type);
-  if (axis->v4l2_control) {
+  if (!axis->v4l2_control.empty ()) {
     /* Keep the user's other controls; only this one changes. */
     GstStructure *controls = NULL;
     g_object_get (axis->target, "extra-controls", &controls, NULL);
     if (controls == NULL)
       controls = gst_structure_new_empty ("controls");
-    gst_structure_set (controls, axis->v4l2_control, G_TYPE_INT,
-        (gint) std::lround (std::fmax (v, 1.0)), NULL);
+    /* exposure_time_absolute of 0 is not an exposure: at least 1. */
+    const double least = axis->scale != 1.0 ? 1.0 : -G_MAXINT;
+    gst_structure_set (controls, axis->v4l2_control.c_str (), G_TYPE_INT,
+        (gint) std::lround (std::fmin (std::fmax (v, least), G_MAXINT)), NULL);
     g_value_take_boxed (&to, controls);
   } else {
     set_numeric (&to, axis->pspec, v);
@@ -152,7 +179,7 @@ write_to_source (SourceActuator::Axis * axis, double v)
 void
 write_to_arv_camera (GstElement * self, SourceActuator::Axis * axis, double v)
 {
-  v *= axis->scale;
+  v = to_source (*axis, v);
   ArvCamera *camera = NULL;
   g_object_get (axis->camera_source, "camera", &camera, NULL);
   if (camera == NULL)
@@ -405,6 +432,7 @@ struct SourceActuator::Link {
   }
 
   void prepare ();
+  void prepare_v4l2 (AeSourceState * st);
   void write (const ExposureSettings & s);
   gboolean confirm (const ExposureSettings & s);
   void restore ();
@@ -455,8 +483,10 @@ struct SourceActuator::Link {
   gboolean saved_camera_gain = FALSE;
   double camera_exposure_us = 0.0;
   double camera_gain = 0.0;
-  gboolean set_v4l2_manual = FALSE;
-  GstStructure *saved_v4l2_controls = nullptr;
+  gboolean v4l2_touched = FALSE;
+  GstStructure *saved_v4l2_controls = nullptr;  /* the user's extra-controls */
+  std::vector<std::pair<std::string, int>> v4l2_settings_back;
+  std::vector<std::pair<std::string, int>> v4l2_auto_back;
 };
 
 namespace {
@@ -478,6 +508,34 @@ on_element_setting (GObject * self, GParamSpec * pspec, gpointer data)
   g_mutex_unlock (&l->lock);
 }
 
+/* What AE_GAIN_UNITS_AUTO means for @l's source; anything else as asked. */
+AeGainUnits
+resolve_gain_units (AeGainUnits asked, const SourceActuator::Link * l,
+    const SourceActuator::Axis & a)
+{
+  if (asked != AE_GAIN_UNITS_AUTO)
+    return asked;
+  if (l->is_v4l2 && !a.v4l2_control.empty ())
+    return AE_GAIN_UNITS_RAW;   /* a V4L2 control's own units */
+#ifdef HAVE_ARAVIS
+  if (a.camera_source) {
+    /* SFNC's Gain is in dB; a camera with only GainRaw counts in steps of
+     * its own (arv_camera_set_gain writes whichever it has). */
+    ArvCamera *camera = NULL;
+    g_object_get (a.camera_source, "camera", &camera, NULL);
+    gboolean has_db = TRUE;
+    if (camera != NULL) {
+      ArvDevice *device = arv_camera_get_device (camera);
+      has_db = arv_device_get_feature (device, "Gain") != NULL
+          || arv_device_get_feature (device, "GainAbs") != NULL;
+      g_object_unref (camera);
+    }
+    return has_db ? AE_GAIN_UNITS_DB : AE_GAIN_UNITS_RAW;
+  }
+#endif
+  return AE_GAIN_UNITS_DB;
+}
+
 void
 unref_link (gpointer data, GClosure * closure)
 {
@@ -486,6 +544,17 @@ unref_link (gpointer data, GClosure * closure)
 }
 
 }  // namespace
+
+const char *
+ae_gain_units_name (AeGainUnits units)
+{
+  switch (units) {
+    case AE_GAIN_UNITS_DB: return "db";
+    case AE_GAIN_UNITS_LINEAR: return "linear";
+    case AE_GAIN_UNITS_RAW: return "raw";
+    default: return "auto";
+  }
+}
 
 SourceActuator::SourceActuator () = default;
 
@@ -540,12 +609,16 @@ SourceActuator::attach (GstElement * self, GstElement * source, const AeDriveNam
     if (wanted[i]->empty ())
       continue;
     if (!find_numeric_property (source, *wanted[i], &a.target, &a.pspec)) {
-      if (l->is_v4l2 && i == AXIS_EXPOSURE) {
+      if (l->is_v4l2) {
+        /* v4l2src has no such property: the V4L2 control of that name. */
         a.target = G_OBJECT (gst_object_ref (source));
         a.pspec = g_object_class_find_property (G_OBJECT_GET_CLASS (source),
             "extra-controls");
-        a.v4l2_control = "exposure_time_absolute";
-        a.scale = 1.0 / kV4l2ExposureUnitUs;
+        a.v4l2_control = *wanted[i];
+        if (i == AXIS_EXPOSURE) {
+          a.v4l2_control = "exposure_time_absolute";
+          a.scale = 1.0 / kV4l2ExposureUnitUs;
+        }
       } else {
         GST_WARNING_OBJECT (self, "%s has no numeric writable property \"%s\"; %s not driven",
             GST_OBJECT_NAME (source), wanted[i]->c_str (), self_names[i]);
@@ -557,6 +630,8 @@ SourceActuator::attach (GstElement * self, GstElement * source, const AeDriveNam
         && g_str_equal (a.pspec->name, self_names[i]))
       a.camera_source = G_OBJECT (gst_object_ref (source));
 #endif
+    if (i == AXIS_GAIN)
+      a.units = resolve_gain_units (names.gain_units, l, a);
     /* The application's own settings reach the camera through the worker
      * too: a write made on the caller's thread, inside the element's notify
      * emission, would hold every later notification of the element for as
@@ -566,8 +641,10 @@ SourceActuator::attach (GstElement * self, GstElement * source, const AeDriveNam
     a.notify_handler = g_signal_connect_data (self, signal.c_str (),
         G_CALLBACK (on_element_setting), l, unref_link, (GConnectFlags) 0);
     description_ += std::string (bound ? ", " : "") + a.self_property + " → " +
-        GST_OBJECT_NAME (source) + "." + (a.v4l2_control ? "extra-controls/" : "") +
-        (a.v4l2_control ? a.v4l2_control : a.pspec->name);
+        GST_OBJECT_NAME (source) + "." + (a.v4l2_control.empty ()? a.pspec->name :
+        "extra-controls/" + a.v4l2_control);
+    if (i == AXIS_GAIN)
+      description_ += std::string (" (") + ae_gain_units_name (a.units) + ")";
     bound++;
   }
   if (bound == 0) {
@@ -724,7 +801,7 @@ SourceActuator::Link::prepare ()
   /* As found, before anything is changed. aravissrc's exposure and gain
    * are the camera's (below); its properties hold only the last request. */
   for (Axis &a : axes)
-    if (a.target && !a.v4l2_control && !a.camera_source)
+    if (a.target && a.v4l2_control.empty () && !a.camera_source)
       save_property (a.target, a.pspec, &saved_settings);
 
   /* The source's own loop would fight ours: off on the source and on
@@ -740,29 +817,20 @@ SourceActuator::Link::prepare ()
     turn_off_auto (owners[i], "gain-auto", &saved_auto);
     turn_off_auto (owners[i], "auto-exposure", &saved_auto);
   }
-  if (is_v4l2 && axes[AXIS_EXPOSURE].v4l2_control) {
-    GstStructure *controls = NULL;
-    g_object_get (src, "extra-controls", &controls, NULL);
-    if (controls == NULL)
-      controls = gst_structure_new_empty ("controls");
-    saved_v4l2_controls = gst_structure_copy (controls);
-    gst_structure_set (controls, "auto_exposure", G_TYPE_INT, kV4l2AutoExposureManual, NULL);
-    g_object_set (src, "extra-controls", controls, NULL);
-    gst_structure_free (controls);
-    set_v4l2_manual = TRUE;
-  }
+  if (is_v4l2)
+    prepare_v4l2 (&st);
 
   /* Bounds of the generic properties' ranges, in element units. */
   for (int i = 0; i < N_AXES; i++) {
     Axis &a = axes[i];
-    if (a.target == NULL || a.v4l2_control)
+    if (a.target == NULL || !a.v4l2_control.empty ())
       continue;
     double lo, hi, cur = 0.0;
     numeric_range (a.pspec, &lo, &hi);
-    lo /= a.scale;
-    hi /= a.scale;
+    lo = from_source (a, lo);
+    hi = from_source (a, hi);
     gboolean has_cur = get_numeric (a.target, a.pspec, &cur);
-    cur /= a.scale;
+    cur = from_source (a, cur);
     switch (i) {
       case AXIS_EXPOSURE:
         st.bounds.exposure_min_us = std::fmax (lo, 1e-3);
@@ -845,6 +913,112 @@ SourceActuator::Link::prepare ()
   g_mutex_unlock (&lock);
 }
 
+/*
+ * v4l2src: each axis driven through a V4L2 control has its auto mode set to
+ * manual, and the device's ranges and values are read where v4l2src has it
+ * open. What each control was goes into v4l2_*_back, for restore(): the
+ * device's value, else the one in the user's extra-controls, else (auto
+ * modes only) the UVC default.
+ */
+void
+SourceActuator::Link::prepare_v4l2 (AeSourceState * st)
+{
+  struct AutoMode {
+    int axis;
+    const char *control;
+    int manual;
+    int otherwise;
+  };
+  const AutoMode modes[] = {
+    {AXIS_EXPOSURE, "auto_exposure", kV4l2AutoExposureManual, kV4l2AutoExposureAperturePriority},
+    {AXIS_GAIN, "gain_automatic", 0, 1},
+    {AXIS_FOCUS, "focus_automatic_continuous", 0, 1},
+  };
+  const gboolean device = ae_v4l2_has_device (source);
+  GstStructure *controls = NULL;
+  g_object_get (source, "extra-controls", &controls, NULL);
+  if (controls == NULL)
+    controls = gst_structure_new_empty ("controls");
+  saved_v4l2_controls = gst_structure_copy (controls);
+  for (int i = 0; i < N_AXES; i++) {
+    Axis &a = axes[i];
+    if (a.v4l2_control.empty ())
+      continue;
+    AeV4l2Control c;
+    const gboolean known = ae_v4l2_query_control (source, a.v4l2_control.c_str (), &c);
+    if (device && !known && i != AXIS_EXPOSURE) {
+      GST_ELEMENT_WARNING (self, RESOURCE, SETTINGS,
+          ("%s's device has no V4L2 control '%s': %s is not driven.", GST_OBJECT_NAME (source),
+              a.v4l2_control.c_str (), a.self_property), (NULL));
+      a.target_dropped = TRUE;  /* read by this worker only */
+      continue;
+    }
+    int found = 0;
+    if (known)
+      v4l2_settings_back.emplace_back (a.v4l2_control, (int) c.value);
+    else if (gst_structure_get_int (saved_v4l2_controls, a.v4l2_control.c_str (), &found))
+      v4l2_settings_back.emplace_back (a.v4l2_control, found);
+    if (!known && i != AXIS_EXPOSURE) {
+      /* No range to read: the user's limits alone bound it. */
+      constexpr double kUnknown = 1e9;
+      if (i == AXIS_GAIN) {
+        st->bounds.gain_min_db = -kUnknown;
+        st->bounds.gain_max_db = kUnknown;
+      } else {
+        st->bounds.focus_min = -kUnknown;
+        st->bounds.focus_max = kUnknown;
+        GST_ELEMENT_WARNING (self, RESOURCE, SETTINGS,
+            ("The range of %s's V4L2 control '%s' cannot be read (no device open): focus-min "
+                "and focus-max alone bound the focus.", GST_OBJECT_NAME (source),
+                a.v4l2_control.c_str ()), (NULL));
+      }
+    }
+    if (known) {
+      const double lo = from_source (a, c.minimum), hi = from_source (a, c.maximum);
+      const double cur = from_source (a, c.value);
+      switch (i) {
+        case AXIS_EXPOSURE:
+          st->bounds.exposure_min_us = std::fmax (lo, 1e-3);
+          st->bounds.exposure_max_us = hi;
+          st->current.exposure_us = cur;
+          st->has_current_exposure = TRUE;
+          break;
+        case AXIS_GAIN:
+          st->bounds.gain_min_db = lo;
+          st->bounds.gain_max_db = hi;
+          st->current.gain_db = cur;
+          st->has_current_gain = TRUE;
+          break;
+        case AXIS_FOCUS:
+          st->bounds.focus_min = lo;
+          st->bounds.focus_max = hi;
+          st->current.focus = cur;
+          st->has_current_focus = TRUE;
+          break;
+      }
+    }
+    for (const AutoMode &m : modes) {
+      if (m.axis != i)
+        continue;
+      AeV4l2Control mode;
+      int was = m.otherwise;
+      if (ae_v4l2_query_control (source, m.control, &mode))
+        was = (int) mode.value;
+      else if (device)
+        continue;   /* the device has no such mode */
+      else
+        gst_structure_get_int (saved_v4l2_controls, m.control, &was);
+      v4l2_auto_back.emplace_back (m.control, was);
+      gst_structure_set (controls, m.control, G_TYPE_INT, m.manual, NULL);
+    }
+  }
+  g_object_set (source, "extra-controls", controls, NULL);
+  gst_structure_free (controls);
+  v4l2_touched = TRUE;
+  st->drives_gain = axes[AXIS_GAIN].target != NULL && !axes[AXIS_GAIN].target_dropped;
+  st->drives_focus = axes[AXIS_FOCUS].target != NULL && !axes[AXIS_FOCUS].target_dropped;
+}
+
 /* Runs on the worker when it stops: the camera as it was found. Settings
  * first, then the auto modes, which may take over from them. */
 void
@@ -877,14 +1051,15 @@ SourceActuator::Link::restore ()
   }
   for (SavedProperty &p : saved_auto)
     g_object_set_property (p.owner, p.name.c_str (), &p.value);
-  if (set_v4l2_manual) {
-    /* v4l2src cannot read a control back: its auto_exposure as the user's
-     * controls had it, else the UVC default. The exposure written stays
-     * unless those controls name one. */
+  if (v4l2_touched) {
+    /* The user's controls, with what prepare_v4l2() found: a control
+     * nothing says anything about keeps what was written last. */
     GstStructure *controls = gst_structure_copy (saved_v4l2_controls);
-    if (!gst_structure_has_field (controls, "auto_exposure"))
-      gst_structure_set (controls, "auto_exposure", G_TYPE_INT,
-          kV4l2AutoExposureAperturePriority, NULL);
+    if (restore_settings)
+      for (const auto &c : v4l2_settings_back)
+        gst_structure_set (controls, c.first.c_str (), G_TYPE_INT, c.second, NULL);
+    for (const auto &c : v4l2_auto_back)
+      gst_structure_set (controls, c.first.c_str (), G_TYPE_INT, c.second, NULL);
     g_object_set (source, "extra-controls", controls, NULL);
     gst_structure_free (controls);
   }
@@ -911,14 +1086,14 @@ SourceActuator::Link::confirm (const ExposureSettings & s)
         ok = FALSE;
       continue;
     }
-    if (a.target == NULL || a.v4l2_control || !(a.pspec->flags & G_PARAM_READABLE))
+    if (a.target == NULL || !a.v4l2_control.empty () || !(a.pspec->flags & G_PARAM_READABLE))
       continue;
     /* The value as the source's type holds it (clamped, rounded), against
      * what it reads back. */
     GValue want = G_VALUE_INIT, want_d = G_VALUE_INIT;
     g_value_init (&want, a.pspec->value_type);
     g_value_init (&want_d, G_TYPE_DOUBLE);
-    set_numeric (&want, a.pspec, wanted[i] * a.scale);
+    set_numeric (&want, a.pspec, to_source (a, wanted[i]));
     g_value_transform (&want, &want_d);
     const double w = g_value_get_double (&want_d);
     g_value_unset (&want);
@@ -961,7 +1136,7 @@ SourceActuator::Link::write (const ExposureSettings & s)
   const double wanted[N_AXES] = { s.exposure_us, s.gain_db, s.focus };
   for (int i = 0; i < N_AXES && !quitting (); i++) {
     Axis &a = axes[i];
-    if (a.target == NULL)
+    if (a.target == NULL || a.target_dropped)
       continue;
 #ifdef HAVE_ARAVIS
     if (a.camera_source) {

@@ -7,12 +7,24 @@
 
 #include "autoexposure/exposure_settings.h"
 
-/* Which source property each axis drives; empty = do not drive. */
+/* The unit a source's gain is written in; the controllers compute in dB. */
+enum AeGainUnits {
+  AE_GAIN_UNITS_AUTO,    /* by source: see SourceActuator::attach */
+  AE_GAIN_UNITS_DB,      /* written as the dB value */
+  AE_GAIN_UNITS_LINEAR,  /* written as the factor 10^(dB/20) */
+  AE_GAIN_UNITS_RAW,     /* the source's own units, written unconverted */
+};
+
+/* Which source property each axis drives (empty = do not drive), and how. */
 struct AeDriveNames {
   std::string exposure;
   std::string gain;
   std::string focus;
+  AeGainUnits gain_units = AE_GAIN_UNITS_AUTO;
 };
+
+/* "db", "linear", "raw" ("auto" before a source resolves it). */
+const char *ae_gain_units_name (AeGainUnits units);
 
 /* What the source reported once it was prepared (auto off, bounds read). */
 struct AeSourceState {
@@ -25,6 +37,7 @@ struct AeSourceState {
   gboolean drives_exposure = FALSE;
   gboolean drives_gain = FALSE;
   gboolean drives_focus = FALSE;
+  AeGainUnits gain_units = AE_GAIN_UNITS_DB;  /* as resolved for this source */
 };
 
 /*
@@ -53,7 +66,11 @@ public:
 
   /*
    * Binds @self's properties to @source, or to the nearest upstream element
-   * of @self that has the exposure property when @source is NULL. With
+   * of @self that has the exposure property when @source is NULL. On a
+   * v4l2src an axis whose property it lacks is written as the V4L2 control
+   * of that name in extra-controls (exposure: exposure_time_absolute, in
+   * 100 µs). AE_GAIN_UNITS_AUTO becomes raw on v4l2src, raw on aravissrc
+   * whose camera has only GainRaw, and dB otherwise. With
    * @restore_settings, detach writes back the exposure, gain and focus the
    * source had when it was prepared (its auto modes always are). FALSE with
    * a reason in *error when there is nothing to drive.

@@ -791,6 +791,81 @@ TEST_F (ElementTest, DrivesV4l2srcThroughExtraControls)
   gst_object_unref (v4l2);
 }
 
+/* Gain and focus on v4l2src are V4L2 controls too (gain-property's
+ * default "gain", focus-property=focus_absolute), in the controls' own
+ * units (gain-units=auto is raw there), with their auto modes set to
+ * manual while driven and put back on stop: without an open device, as the
+ * user's extra-controls had them, else on. */
+TEST_F (ElementTest, V4l2GainAndFocusAreControlsAndPutBack)
+{
+  GstElement *v4l2 = GST_ELEMENT (g_object_new (fake_v4l2src_get_type (), NULL));
+  gst_object_ref_sink (v4l2);
+  GstStructure *user = gst_structure_from_string ("controls,brightness=7,gain=2", NULL);
+  g_object_set (v4l2, "extra-controls", user, NULL);
+  gst_structure_free (user);
+  g_object_set (h_->element, "source", v4l2, "algorithm", 8 /* off */, "exposure", 3000.0,
+      "gain", 6.0, "focus", 40.0, "focus-property", "focus_absolute", NULL);
+  gst_harness_set_src_caps_str (h_, kGray8Caps);
+  auto control = [&](const char *name) {
+    gint v = -1;
+    GstStructure *c = fake_v4l2src_controls (v4l2);
+    if (c) {
+      gst_structure_get_int (c, name, &v);
+      gst_structure_free (c);
+    }
+    return v;
+  };
+  for (int frame = 0; frame < 10 && control ("focus_absolute") != 40; frame++) {
+    gst_harness_push (h_, uniform_frame (100));
+    gst_buffer_unref (gst_harness_pull (h_));
+    for (int k = 0; k < 50 && control ("focus_absolute") != 40; k++)
+      g_usleep (1000);
+  }
+  EXPECT_EQ (control ("exposure_time_absolute"), 30);
+  EXPECT_EQ (control ("gain"), 6);  /* raw: the number as it is */
+  EXPECT_EQ (control ("focus_absolute"), 40);
+  EXPECT_EQ (control ("auto_exposure"), 1);
+  EXPECT_EQ (control ("gain_automatic"), 0);
+  EXPECT_EQ (control ("focus_automatic_continuous"), 0);
+  EXPECT_EQ (control ("brightness"), 7);
+
+  gst_element_set_state (h_->element, GST_STATE_NULL);
+  EXPECT_EQ (control ("auto_exposure"), 3);
+  EXPECT_EQ (control ("gain_automatic"), 1);
+  EXPECT_EQ (control ("focus_automatic_continuous"), 1);
+  EXPECT_EQ (control ("gain"), 2) << "the user's gain, put back (restore-on-stop)";
+  EXPECT_EQ (control ("brightness"), 7);
+  gst_object_unref (v4l2);
+}
+
+/* gain-units=linear: the source's gain is a factor, 10^(dB/20); its range
+ * is read back in dB. Next to it the default (auto: dB for this source). */
+TEST_F (ElementTest, GainUnitsLinearWritesTheFactor)
+{
+  for (const bool linear : { false, true }) {
+    SCOPED_TRACE (linear ? "gain-units=linear" : "default");
+    TestCamera *cam = TEST_CAMERA (g_object_new (TEST_TYPE_CAMERA, NULL));
+    gst_object_ref_sink (cam);
+    GstElement *ae = gst_element_factory_make ("autoexposure", NULL);
+    GstHarness *h = gst_harness_new_with_element (ae, "sink", "src");
+    g_object_set (ae, "source", cam, "algorithm", 8 /* off */, "gain", 6.0206, NULL);
+    if (linear)
+      gst_util_set_object_arg (G_OBJECT (ae), "gain-units", "linear");
+    gst_harness_set_src_caps_str (h, kGray8Caps);
+    for (int i = 0; i < 3; i++) {
+      gst_harness_push (h, uniform_frame (100));
+      gst_buffer_unref (gst_harness_pull (h));
+      g_usleep (20000);
+    }
+    GST_OBJECT_LOCK (cam);
+    const float gain = cam->gain_db;
+    GST_OBJECT_UNLOCK (cam);
+    EXPECT_NEAR (gain, linear ? 2.0 : 6.0206, 1e-3);
+    gst_harness_teardown (h);
+    gst_object_unref (cam);
+  }
+}
+
 TEST_F (ElementTest, ManualSettingsReachTheCameraWithAlgorithmOff)
 {
   TestCamera *cam = TEST_CAMERA (g_object_new (TEST_TYPE_CAMERA, NULL));
