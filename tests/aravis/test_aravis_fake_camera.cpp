@@ -13,6 +13,8 @@
  */
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include <arv.h>
 #include <gst/gst.h>
@@ -177,6 +179,32 @@ TEST(AravisFakeCamera, MeanIsSteadyAtFixedExposure)
 		    100 * (hi - lo) / kDefaultTarget);
 	EXPECT_NEAR(lo, 101.46 / 255.0, 0.01);
 	EXPECT_LE((hi - lo) / kDefaultTarget, 0.002) << aravis_loop::format_records(r.records);
+}
+
+/* The fake camera has GainRaw (0..10 steps), no Gain in dB: gain-units=auto
+ * is raw there, and a step is what this measures (docs/elements.md): the
+ * mean at 3000 us for raw gain 0..3, each step brighter than the last. */
+TEST(AravisFakeCamera, GainRawStepsMeasured)
+{
+	SKIP_WITHOUT_ELEMENTS();
+	std::vector<double> means;
+	for (int raw = 0; raw <= 3; raw++) {
+		Options o;
+		o.element_properties = {{"algorithm", "off"}, {"gain", std::to_string(raw)}};
+		o.start_exposure_us = 3000.0;
+		o.source_auto_on = false;
+		o.num_buffers = 12;
+		const Result r = aravis_loop::run(o);
+		ASSERT_TRUE(r.ok) << r.error;
+		ASSERT_GE(r.records.size(), 8u);
+		means.push_back(r.records.back().mean);
+		std::printf("[GainRaw %d] mean %.4f at 3000 us, %+.2f dB from GainRaw 0\n", raw,
+			    means.back(), 20.0 * std::log10(means.back() / means.front()));
+		EXPECT_GT(means.back(), 0.0);
+		if (raw > 0) {
+			EXPECT_GT(means[raw], means[raw - 1] * 1.05) << "GainRaw " << raw;
+		}
+	}
 }
 
 /* From 1 ms, where the fake camera is black (mean 0). */
