@@ -508,6 +508,33 @@ on_element_setting (GObject * self, GParamSpec * pspec, gpointer data)
   g_mutex_unlock (&l->lock);
 }
 
+/* One axis's bounds and current value, in element units, into @st. */
+void
+set_axis_state (AeSourceState * st, int axis, double lo, double hi, double cur,
+    gboolean has_cur)
+{
+  switch (axis) {
+    case AXIS_EXPOSURE:
+      st->bounds.exposure_min_us = std::fmax (lo, 1e-3);
+      st->bounds.exposure_max_us = hi;
+      st->current.exposure_us = cur;
+      st->has_current_exposure = has_cur;
+      break;
+    case AXIS_GAIN:
+      st->bounds.gain_min_db = lo;
+      st->bounds.gain_max_db = hi;
+      st->current.gain_db = cur;
+      st->has_current_gain = has_cur;
+      break;
+    case AXIS_FOCUS:
+      st->bounds.focus_min = lo;
+      st->bounds.focus_max = hi;
+      st->current.focus = cur;
+      st->has_current_focus = has_cur;
+      break;
+  }
+}
+
 /* What AE_GAIN_UNITS_AUTO means for @l's source; anything else as asked. */
 AeGainUnits
 resolve_gain_units (AeGainUnits asked, const SourceActuator::Link * l,
@@ -830,27 +857,7 @@ SourceActuator::Link::prepare ()
     lo = from_source (a, lo);
     hi = from_source (a, hi);
     gboolean has_cur = get_numeric (a.target, a.pspec, &cur);
-    cur = from_source (a, cur);
-    switch (i) {
-      case AXIS_EXPOSURE:
-        st.bounds.exposure_min_us = std::fmax (lo, 1e-3);
-        st.bounds.exposure_max_us = hi;
-        st.current.exposure_us = cur;
-        st.has_current_exposure = has_cur;
-        break;
-      case AXIS_GAIN:
-        st.bounds.gain_min_db = lo;
-        st.bounds.gain_max_db = hi;
-        st.current.gain_db = cur;
-        st.has_current_gain = has_cur;
-        break;
-      case AXIS_FOCUS:
-        st.bounds.focus_min = lo;
-        st.bounds.focus_max = hi;
-        st.current.focus = cur;
-        st.has_current_focus = has_cur;
-        break;
-    }
+    set_axis_state (&st, i, lo, hi, from_source (a, cur), has_cur);
   }
   /* aravissrc's property ranges (−1..1e8) mean nothing, and reading its
    * properties returns the last request: ask the camera itself. */
@@ -973,30 +980,9 @@ SourceActuator::Link::prepare_v4l2 (AeSourceState * st)
                 a.v4l2_control.c_str ()), (NULL));
       }
     }
-    if (known) {
-      const double lo = from_source (a, c.minimum), hi = from_source (a, c.maximum);
-      const double cur = from_source (a, c.value);
-      switch (i) {
-        case AXIS_EXPOSURE:
-          st->bounds.exposure_min_us = std::fmax (lo, 1e-3);
-          st->bounds.exposure_max_us = hi;
-          st->current.exposure_us = cur;
-          st->has_current_exposure = TRUE;
-          break;
-        case AXIS_GAIN:
-          st->bounds.gain_min_db = lo;
-          st->bounds.gain_max_db = hi;
-          st->current.gain_db = cur;
-          st->has_current_gain = TRUE;
-          break;
-        case AXIS_FOCUS:
-          st->bounds.focus_min = lo;
-          st->bounds.focus_max = hi;
-          st->current.focus = cur;
-          st->has_current_focus = TRUE;
-          break;
-      }
-    }
+    if (known)
+      set_axis_state (st, i, from_source (a, c.minimum), from_source (a, c.maximum),
+          from_source (a, c.value), TRUE);
     for (const AutoMode &m : modes) {
       if (m.axis != i)
         continue;
