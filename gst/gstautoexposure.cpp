@@ -1346,7 +1346,8 @@ gst_autoexposure_class_init (GstAutoexposureClass * klass)
       "setting, otherwise the start value (default: the source's own)",
       0.001, 1e8, DEFAULT_EXPOSURE_US, rw_controllable);
   properties[PROP_GAIN] = g_param_spec_double ("gain", "Gain",
-      "Commanded gain in dB, bound to the source; with algorithm=off the manual setting",
+      "Commanded gain in dB (the source's own units with gain-units=raw), bound to the "
+      "source; with algorithm=off the manual setting",
       -100.0, 100.0, 0.0, rw_controllable);
   properties[PROP_FOCUS] = g_param_spec_double ("focus", "Focus",
       "Commanded focus position (source units), bound to the source when focus-property is set",
