@@ -326,19 +326,30 @@ clear_saved (std::vector<SavedProperty> * saved)
   saved->clear ();
 }
 
-/* Saves @name of @obj into @saved; FALSE when it cannot be read. */
-gboolean
+/* Keeps a copy of @value as what @name of @obj is to be put back to. */
+void
+keep_saved (GObject * obj, const char *name, const GValue * value,
+    std::vector<SavedProperty> * saved)
+{
+  SavedProperty s;
+  s.owner = G_OBJECT (g_object_ref (obj));
+  s.name = name;
+  g_value_init (&s.value, G_VALUE_TYPE (value));
+  g_value_copy (value, &s.value);
+  saved->push_back (s);
+}
+
+/* Saves @p of @obj into @saved, when it can be read and written back. */
+void
 save_property (GObject * obj, GParamSpec * p, std::vector<SavedProperty> * saved)
 {
   if (!(p->flags & G_PARAM_READABLE) || !(p->flags & G_PARAM_WRITABLE))
-    return FALSE;
-  SavedProperty s;
-  s.owner = G_OBJECT (g_object_ref (obj));
-  s.name = p->name;
-  g_value_init (&s.value, p->value_type);
-  g_object_get_property (obj, p->name, &s.value);
-  saved->push_back (s);
-  return TRUE;
+    return;
+  GValue v = G_VALUE_INIT;
+  g_value_init (&v, p->value_type);
+  g_object_get_property (obj, p->name, &v);
+  keep_saved (obj, p->name, &v, saved);
+  g_value_unset (&v);
 }
 
 /* Sets a source's own auto mode off, whatever type the property has; what
@@ -372,14 +383,8 @@ turn_off_auto (GObject * obj, const char *name, std::vector<SavedProperty> * sav
   g_value_init (&was, p->value_type);
   if (p->flags & G_PARAM_READABLE)
     g_object_get_property (obj, name, &was);
-  if ((p->flags & G_PARAM_READABLE) && g_param_values_cmp (p, &was, &off) != 0) {
-    SavedProperty s;
-    s.owner = G_OBJECT (g_object_ref (obj));
-    s.name = name;
-    g_value_init (&s.value, p->value_type);
-    g_value_copy (&was, &s.value);
-    saved->push_back (s);
-  }
+  if ((p->flags & G_PARAM_READABLE) && g_param_values_cmp (p, &was, &off) != 0)
+    keep_saved (obj, name, &was, saved);
   g_value_unset (&was);
   g_object_set_property (obj, name, &off);
   g_value_unset (&off);
@@ -431,6 +436,15 @@ struct SourceActuator::Link {
       delete this;
   }
 
+  /* The next request for the worker; the latest wins. */
+  void post (const ExposureSettings & s)
+  {
+    g_mutex_lock (&lock);
+    pending = s;
+    has_pending = TRUE;
+    g_cond_signal (&cond);
+    g_mutex_unlock (&lock);
+  }
   void prepare ();
   void prepare_v4l2 (AeSourceState * st);
   void write (const ExposureSettings & s);
@@ -442,12 +456,6 @@ struct SourceActuator::Link {
     const gboolean q = quit;
     g_mutex_unlock (&lock);
     return q;
-  }
-  void set_activity (const char *what)
-  {
-    g_mutex_lock (&lock);
-    activity = what;
-    g_mutex_unlock (&lock);
   }
 
   gint refs = 2;                /* the actuator's and the worker's */
@@ -501,11 +509,7 @@ on_element_setting (GObject * self, GParamSpec * pspec, gpointer data)
   auto *l = static_cast<SourceActuator::Link *> (data);
   ExposureSettings s;
   g_object_get (self, "exposure", &s.exposure_us, "gain", &s.gain_db, "focus", &s.focus, NULL);
-  g_mutex_lock (&l->lock);
-  l->pending = s;
-  l->has_pending = TRUE;
-  g_cond_signal (&l->cond);
-  g_mutex_unlock (&l->lock);
+  l->post (s);
 }
 
 /* One axis's bounds and current value, in element units, into @st. */
@@ -758,14 +762,8 @@ SourceActuator::source_removed () const
 void
 SourceActuator::submit (const ExposureSettings & settings)
 {
-  Link *l = link_;
-  if (l == NULL)
-    return;
-  g_mutex_lock (&l->lock);
-  l->pending = settings;
-  l->has_pending = TRUE;
-  g_cond_signal (&l->cond);
-  g_mutex_unlock (&l->lock);
+  if (link_ != NULL)
+    link_->post (settings);
 }
 
 gboolean
