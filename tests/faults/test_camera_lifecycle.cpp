@@ -307,24 +307,10 @@ TEST (CameraLifecycle, V4l2AutoExposureIsPutBack)
     Element e;
     g_object_set (e.h->element, "source", v4l2, NULL);
     e.push (1);
-    int mode = -1;
-    ASSERT_TRUE (wait_until ([&] {
-              GstStructure * c = fake_v4l2src_controls (v4l2);
-              if (c) {
-                gst_structure_get_int (c, "auto_exposure", &mode);
-                gst_structure_free (c);
-              }
-              return mode == 1;
-            }));
+    ASSERT_TRUE (wait_until ([&] { return fake_v4l2src_control (v4l2, "auto_exposure") == 1; }));
     gst_element_set_state (e.h->element, GST_STATE_NULL);
-    GstStructure *c = fake_v4l2src_controls (v4l2);
-    ASSERT_NE (c, nullptr);
-    int brightness = 0;
-    gst_structure_get_int (c, "auto_exposure", &mode);
-    gst_structure_get_int (c, "brightness", &brightness);
-    gst_structure_free (c);
-    EXPECT_EQ (mode, user_mode ? user_mode : 3);
-    EXPECT_EQ (brightness, 7);
+    EXPECT_EQ (fake_v4l2src_control (v4l2, "auto_exposure"), user_mode ? user_mode : 3);
+    EXPECT_EQ (fake_v4l2src_control (v4l2, "brightness"), 7);
     gst_object_unref (v4l2);
   }
 }

@@ -806,15 +806,7 @@ TEST_F (ElementTest, V4l2GainAndFocusAreControlsAndPutBack)
   g_object_set (h_->element, "source", v4l2, "algorithm", 8 /* off */, "exposure", 3000.0,
       "gain", 6.0, "focus", 40.0, "focus-property", "focus_absolute", NULL);
   gst_harness_set_src_caps_str (h_, kGray8Caps);
-  auto control = [&](const char *name) {
-    gint v = -1;
-    GstStructure *c = fake_v4l2src_controls (v4l2);
-    if (c) {
-      gst_structure_get_int (c, name, &v);
-      gst_structure_free (c);
-    }
-    return v;
-  };
+  auto control = [&](const char *name) { return fake_v4l2src_control (v4l2, name); };
   for (int frame = 0; frame < 10 && control ("focus_absolute") != 40; frame++) {
     gst_harness_push (h_, uniform_frame (100));
     gst_buffer_unref (gst_harness_pull (h_));

@@ -190,3 +190,16 @@ fake_v4l2src_controls (GstElement * e)
   g_object_get (e, "extra-controls", &s, NULL);
   return s;
 }
+
+gint
+fake_v4l2src_control (GstElement * e, const char *name)
+{
+  gint v = -1;
+  GstStructure *s = fake_v4l2src_controls (e);
+  if (s) {
+    if (!gst_structure_get_int (s, name, &v))
+      v = -1;
+    gst_structure_free (s);
+  }
+  return v;
+}

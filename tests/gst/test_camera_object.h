@@ -42,5 +42,7 @@ void test_camera_release_writes (TestCamera * cam);
  * element must drive it through controls, not properties. */
 GType fake_v4l2src_get_type (void);
 GstStructure *fake_v4l2src_controls (GstElement * e);
+/* One control of its extra-controls; -1 when it is not there. */
+gint fake_v4l2src_control (GstElement * e, const char *name);
 
 G_END_DECLS
