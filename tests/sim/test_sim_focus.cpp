@@ -129,6 +129,18 @@ double gradient_energy(const cv::Mat &img, const cv::Rect &r)
 	return cv::norm(dx, cv::NORM_L2SQR);
 }
 
+/* A 64×48 radiance file of 8-px squares, 0.5 and 0.05. */
+bool write_checker(const std::string &path)
+{
+	cv::Mat img(48, 64, CV_32FC3);
+	for (int y = 0; y < img.rows; y++)
+		for (int x = 0; x < img.cols; x++) {
+			const float v = (x / 8 + y / 8) % 2 ? 0.5f : 0.05f;
+			img.at<cv::Vec3f>(y, x) = cv::Vec3f(v, v, v);
+		}
+	return cv::imwrite(path, img);
+}
+
 } /* namespace */
 
 /* The thin lens pinned by hand: σ = 0.04 · width · |1/z − focus · 1 D|. */
@@ -223,14 +235,8 @@ TEST(DepthDefocus, CachedFocusGivesTheSameFrame)
 TEST(SceneDepth, ConstantDepthForARadianceFile)
 {
 	stack_test::TempDir dir;
-	cv::Mat img(48, 64, CV_32FC3);
-	for (int y = 0; y < img.rows; y++)
-		for (int x = 0; x < img.cols; x++) {
-			const float v = (x / 8 + y / 8) % 2 ? 0.5f : 0.05f;
-			img.at<cv::Vec3f>(y, x) = cv::Vec3f(v, v, v);
-		}
 	const std::string path = dir / "checker.pfm";
-	ASSERT_TRUE(cv::imwrite(path, img));
+	ASSERT_TRUE(write_checker(path));
 
 	std::string error;
 	SceneOptions at1;
@@ -329,14 +335,8 @@ TEST(SceneDepth, BadDepthIsRefusedWithAReason)
 TEST(SceneDepth, NearerNeverBlursLess)
 {
 	stack_test::TempDir dir;
-	cv::Mat img(48, 64, CV_32FC3);
-	for (int y = 0; y < img.rows; y++)
-		for (int x = 0; x < img.cols; x++) {
-			const float v = (x / 8 + y / 8) % 2 ? 0.5f : 0.05f;
-			img.at<cv::Vec3f>(y, x) = cv::Vec3f(v, v, v);
-		}
 	const std::string path = dir / "checker.pfm";
-	ASSERT_TRUE(cv::imwrite(path, img));
+	ASSERT_TRUE(write_checker(path));
 	const cv::Rect all(0, 0, 64, 48);
 	auto energy = [&](const std::string &depth) {
 		std::string error;
