@@ -770,24 +770,18 @@ TEST_F (ElementTest, DrivesV4l2srcThroughExtraControls)
    * frames stay black whatever the exposure, so the loop takes each request
    * as there only after waiting for it (8 frames): a frame at a time until
    * the first request is seen, before a second (×4 again) could follow. */
-  gint exposure = 0, mode = 0, brightness = 0;
+  gint exposure = 0;
   for (int frame = 0; frame < 24 && exposure != 120; frame++) {
     gst_harness_push (h_, uniform_frame (0));
     gst_buffer_unref (gst_harness_pull (h_));
     for (int k = 0; k < 50 && exposure != 120; k++) {
-      GstStructure *c = fake_v4l2src_controls (v4l2);
-      if (c) {
-        gst_structure_get_int (c, "exposure_time_absolute", &exposure);
-        gst_structure_get_int (c, "auto_exposure", &mode);
-        gst_structure_get_int (c, "brightness", &brightness);
-        gst_structure_free (c);
-      }
+      exposure = fake_v4l2src_control (v4l2, "exposure_time_absolute");
       g_usleep (1000);
     }
   }
   EXPECT_EQ (exposure, 120);
-  EXPECT_EQ (mode, 1);
-  EXPECT_EQ (brightness, 7);
+  EXPECT_EQ (fake_v4l2src_control (v4l2, "auto_exposure"), 1);
+  EXPECT_EQ (fake_v4l2src_control (v4l2, "brightness"), 7);
   gst_object_unref (v4l2);
 }
 
