@@ -135,15 +135,23 @@ held (const PipelineRun & r)
   return out;
 }
 
-/* The most probes in any 100 messages after the first scan's last probe. */
-int
-max_probes_per_100_after_scan (const PipelineRun & r)
+/* The message after the first scan's last probe. */
+std::size_t
+first_scan_end (const PipelineRun & r)
 {
   std::size_t first = 0;
   while (first < r.messages.size () && !r.messages[first].probe)
     first++;
   while (first < r.messages.size () && r.messages[first].probe)
     first++;
+  return first;
+}
+
+/* The most probes in any 100 messages after the first scan's last probe. */
+int
+max_probes_per_100_after_scan (const PipelineRun & r)
+{
+  const std::size_t first = first_scan_end (r);
   int worst = 0, in_window = 0;
   for (std::size_t i = first; i < r.messages.size (); i++) {
     in_window += r.messages[i].probe;
@@ -181,15 +189,22 @@ TEST (FocusDriving, ParticleFilterFocusesAndMarksProbes)
   EXPECT_GT (last.metric, 2.5);
 }
 
-/* The default probe-budget (0.1) beside 1, the paper's experiment. */
+/* The default probe-budget (0.1) beside 1, the paper's experiment. The
+ * source is not live and is prepared on the worker while the first frames
+ * pass, so how many pass first depends on the machine's load, and with it
+ * where the first scan ends and the frame the filter settles on (1953 of
+ * 2000 on a quiet machine, earlier or later under load): the windows are
+ * checked from the first scan's end, over 3000 frames. */
 TEST (FocusDriving, ProbeBudgetBoundsEveryWindowAndTheMessageSaysSo)
 {
-  const PipelineRun live = run_pipeline ("algorithm=particle-filter", 2000);
-  ASSERT_EQ (live.messages.size (), 2000u) << live.warnings << live.errors;
+  const PipelineRun live = run_pipeline ("algorithm=particle-filter", 3000);
+  ASSERT_EQ (live.messages.size (), 3000u) << live.warnings << live.errors;
   EXPECT_LE (max_probes_per_100_after_scan (live), 10);
   bool locked = false;
-  /* From a window past the first scan (210 frames + the delay), which is exempt. */
-  for (std::size_t i = 320; i < live.messages.size (); i++) {
+  /* Every window wholly past the first scan, which is exempt. */
+  const std::size_t scan_end = first_scan_end (live);
+  ASSERT_LT (scan_end + 100, live.messages.size ());
+  for (std::size_t i = scan_end + 100; i < live.messages.size (); i++) {
     EXPECT_LE (live.messages[i].probe_share, 0.1 + 1e-9) << "frame " << i;
     locked |= live.messages[i].state == "locked";
   }
