@@ -1185,8 +1185,16 @@ gst_autoexposure_transform_ip (GstBaseTransform * trans, GstBuffer * buf)
   record_application_command (self);
   if (st->attach_tried && st->source_by_name && self->actuator->source_removed ())
     forget_source (self, "the camera driven was removed from the pipeline");
-  if (!st->attach_tried)
+  if (!st->attach_tried) {
     attach_source (self);
+    if (!st->source_live && !self->actuator->wait_prepared (G_USEC_PER_SEC)
+        && !st->warned_slow_write) {
+      st->warned_slow_write = TRUE;
+      GST_ELEMENT_WARNING (self, RESOURCE, SETTINGS,
+          ("Preparing the camera took over a second; the source is not live, so frames "
+              "go on meanwhile, metered but not controlled."), (NULL));
+    }
+  }
   AeSourceState source_state;
   if (self->actuator->take_prepared (&source_state))
     adopt_source_state (self, source_state);

@@ -469,7 +469,7 @@ struct SourceActuator::Link {
 
   GMutex lock;
   GCond cond;
-  GCond written_cond;           /* signalled when a write has been made */
+  GCond written_cond;           /* signalled on a write made, and once prepared */
   GCond done_cond;              /* signalled when the worker ends */
   gboolean writing = FALSE;
   gboolean quit = FALSE;
@@ -785,6 +785,22 @@ SourceActuator::wait_written (gint64 timeout_us)
 }
 
 gboolean
+SourceActuator::wait_prepared (gint64 timeout_us)
+{
+  Link *l = link_;
+  if (l == NULL)
+    return TRUE;
+  const gint64 end = g_get_monotonic_time () + timeout_us;
+  g_mutex_lock (&l->lock);
+  while (!l->quit && !l->prepared)
+    if (!g_cond_wait_until (&l->written_cond, &l->lock, end))
+      break;
+  const gboolean done = l->prepared;
+  g_mutex_unlock (&l->lock);
+  return done;
+}
+
+gboolean
 SourceActuator::take_prepared (AeSourceState * state)
 {
   Link *l = link_;
@@ -915,6 +931,7 @@ SourceActuator::Link::prepare ()
   g_mutex_lock (&lock);
   state = st;
   prepared = TRUE;
+  g_cond_broadcast (&written_cond);
   g_mutex_unlock (&lock);
 }
 

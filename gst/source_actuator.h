@@ -105,6 +105,12 @@ public:
   /* TRUE on the worker thread while it writes settings. */
   static gboolean in_worker ();
 
+  /* Waits up to @timeout_us for the worker to have prepared the source (auto
+   * modes off, bounds read); FALSE when it had not by then. For sources that
+   * are not live, whose first frames would otherwise pass unmetered in a
+   * number that depends on the machine's load. */
+  gboolean wait_prepared (gint64 timeout_us);
+
   /* TRUE once, when the worker has prepared the source; fills *state then. */
   gboolean take_prepared (AeSourceState * state);
 
