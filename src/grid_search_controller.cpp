@@ -41,6 +41,20 @@ GridSearchController::GridSearchController()
 			 "a frame counts as taken at a grid cell when its levels are within this "
 			 "fraction of a level step of the cell's"},
 			&match_tolerance_);
+	parameters_.add({"rescan-threshold", 0.0, 1.0, 0.1,
+			 "a held frame whose gradient histogram is further than this (1 − BC) from "
+			 "the decision's counts as a changed scene (particle-filter: also every "
+			 "particle's)"},
+			&rescan_threshold_);
+	parameters_.add({"rescan-frames", 1.0, 1000.0, 2.0,
+			 "held frames in a row beyond rescan-threshold or rescan-entropy-drop that end "
+			 "the hold (particle-filter: a full scan at probe-budget 1; under a budget, "
+			 "particle rounds or, for sweep, a new scan)"},
+			&rescan_frames_);
+	parameters_.add({"rescan-entropy-drop", 0.0, 1.0, 0.2,
+			 "a held frame whose entropy of Sobel gradient is below (1 − this) × that of the "
+			 "decision's cell counts as a changed scene (1: off)"},
+			&rescan_entropy_drop_);
 	parameters_.add({"seed", 0.0, 4294967295.0, 1.0,
 			 "seed of the random draws (particle filter), so runs repeat"},
 			&seed_);
@@ -80,6 +94,7 @@ void GridSearchController::configure(const ExposureLimits &limits, const Exposur
 	probe_frames_ = 0;
 	has_last_request_ = false;
 	configured_ = true;
+	off_frames_ = 0;
 	reset();
 }
 
@@ -117,6 +132,21 @@ void GridSearchController::begin_round(std::uint64_t frame)
 	round_.start(next_round(), kProbeTimeoutFrames);
 	round_start_ = frame;
 	mode_ = Mode::Round;
+}
+
+bool GridSearchController::held_frames_moved(const CellMeasure &m,
+					    const std::vector<double> &reference,
+					    double reference_entropy)
+{
+	if (reference.empty())
+		return false;
+	const bool unlike = 1.0 - bhattacharyya_coefficient(m.histogram, reference) > rescan_threshold_;
+	const bool poorer = m.entropy < (1.0 - rescan_entropy_drop_) * reference_entropy;
+	off_frames_ = unlike || poorer ? off_frames_ + 1 : 0;
+	if (off_frames_ < static_cast<int>(rescan_frames_))
+		return false;
+	off_frames_ = 0;
+	return true;
 }
 
 bool GridSearchController::taken_at_estimate(const ExposureSettings &taken_with) const
@@ -167,6 +197,7 @@ ControllerOutput GridSearchController::process(const FrameContext &frame)
 	if (cell >= 0)
 		round_.offer(cell, last_measure_);
 	if (round_.done()) {
+		off_frames_ = 0;
 		finish_round(round_);
 		decisions_++;
 		last_round_frames_ = static_cast<int>(frame.frame - round_start_) + 1;

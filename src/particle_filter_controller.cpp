@@ -31,18 +31,6 @@ ParticleFilterController::ParticleFilterController()
 	parameters_.add({"quality-temperature", 1e-4, 100.0, 0.05,
 			 "τ of the quality weight, bits of entropy of Sobel gradient"},
 			&quality_temperature_);
-	parameters_.add({"rescan-threshold", 0.0, 1.0, 0.1,
-			 "a full scan again when 1 − BC to the appearance model exceeds this (held "
-			 "frames, or every particle)"},
-			&rescan_threshold_);
-	parameters_.add({"rescan-frames", 1.0, 1000.0, 2.0,
-			 "held frames in a row beyond rescan-threshold or rescan-entropy-drop that start "
-			 "a full scan"},
-			&rescan_frames_);
-	parameters_.add({"rescan-entropy-drop", 0.0, 1.0, 0.2,
-			 "a held frame whose entropy of Sobel gradient is below (1 − this) × that of the "
-			 "appearance model's cell counts as a changed scene (1: off)"},
-			&rescan_entropy_drop_);
 	parameters_.add({"round-estimate", 0.0, 1.0, 1.0,
 			 "1: the camera holds the grid cell nearest the weighted mean (eq. 9), as "
 			 "the paper's camera takes discrete levels and only cells were measured; "
@@ -60,7 +48,6 @@ void ParticleFilterController::reset()
 	scanning_ = true;
 	rescan_ = false;
 	scans_ = 0;
-	off_frames_ = 0;
 	decision_ = 0;
 	same_rounds_ = 0;
 	watching_ = false;
@@ -92,7 +79,6 @@ std::vector<int> ParticleFilterController::next_round()
 
 void ParticleFilterController::finish_round(const ProbeSchedule &round)
 {
-	off_frames_ = 0;
 	if (scanning_) {
 		const int best = best_cell(round);
 		if (best < 0)
@@ -168,30 +154,20 @@ void ParticleFilterController::finish_round(const ProbeSchedule &round)
 
 bool ParticleFilterController::held_frame(const CellMeasure &m)
 {
-	if (appearance_.empty())
+	if (!held_frames_moved(m, appearance_, appearance_entropy_))
 		return false;
-	const bool unlike = 1.0 - bhattacharyya_coefficient(m.histogram, appearance_) > rescan_threshold_;
-	const bool poorer = m.entropy < (1.0 - rescan_entropy_drop_) * appearance_entropy_;
-	if (unlike || poorer)
-		off_frames_++;
-	else
-		off_frames_ = 0;
-	if (off_frames_ >= static_cast<int>(rescan_frames_)) {
-		off_frames_ = 0;
-		if (probes_limited()) {
-			/* Under a budget a full scan takes 1/budget times as long: track the
-			 * scene from here, by what it looks like now, with particle rounds
-			 * (finish_round still rescans when no particle comes near). */
-			watching_ = false;
-			same_rounds_ = 0;
-			appearance_ = m.histogram;
-			appearance_entropy_ = m.entropy;
-			return true;
-		}
-		rescan_ = true;
+	if (probes_limited()) {
+		/* Under a budget a full scan takes 1/budget times as long: track the
+		 * scene from here, by what it looks like now, with particle rounds
+		 * (finish_round still rescans when no particle comes near). */
+		watching_ = false;
+		same_rounds_ = 0;
+		appearance_ = m.histogram;
+		appearance_entropy_ = m.entropy;
 		return true;
 	}
-	return false;
+	rescan_ = true;
+	return true;
 }
 
 } /* namespace autoexposure */

@@ -21,8 +21,28 @@ std::vector<int> SweepController::next_round()
 void SweepController::finish_round(const ProbeSchedule &round)
 {
 	const int best = best_cell(round);
-	if (best >= 0)
-		estimate_ = grid_.cell_settings(best);
+	if (best < 0)
+		return;
+	estimate_ = grid_.cell_settings(best);
+	best_histogram_ = round.measure(best)->histogram;
+	best_entropy_ = round.measure(best)->entropy;
+	/* At budget 1 the rounds go on, as in the paper. */
+	watching_ = budget_limited();
+}
+
+bool SweepController::held_frame(const CellMeasure &m)
+{
+	if (!watching_ || !held_frames_moved(m, best_histogram_, best_entropy_))
+		return false;
+	watching_ = false;
+	return true;
+}
+
+void SweepController::reset()
+{
+	best_histogram_.clear();
+	best_entropy_ = 0.0;
+	watching_ = false;
 }
 
 } /* namespace autoexposure */

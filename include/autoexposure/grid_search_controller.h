@@ -23,7 +23,8 @@ namespace autoexposure {
  *
  * The metric of every output is the frame's entropy of Sobel gradient
  * (bits over `bins` bins of the magnitude, full scale 4√2, at the working
- * width). States: Probing during a round, Converged while holding.
+ * width). States: Probing during a round, Converged while holding, Locked
+ * while holding past hold-frames without probes (keep_holding()).
  *
  * With a probe budget below 1 (set_probe_budget()), every round after the
  * first asks for a probe only when ProbeBudget allows one and holds the
@@ -70,12 +71,26 @@ protected:
 	/** Rounds after the first are kept within a probe budget below 1. */
 	bool probes_limited() const { return budget_.limited() && decisions_ > 0; }
 
+	/** A probe budget below 1 is set (probes_limited() once a round decided). */
+	bool budget_limited() const { return budget_.limited(); }
+
+	/**
+	 * One frame held at the estimate against the decision's @p reference
+	 * histogram and its entropy: true once rescan-frames held frames in a
+	 * row were further than rescan-threshold (1 − BC) from it or poorer than
+	 * (1 − rescan-entropy-drop) × @p reference_entropy (then the count
+	 * starts again; a finished round starts it again too).
+	 */
+	bool held_frames_moved(const CellMeasure &m, const std::vector<double> &reference,
+			       double reference_entropy);
+
 	/** The best measured cell of @p round by entropy, or −1. */
 	static int best_cell(const ProbeSchedule &round);
 
 	SettingGrid grid_;
 	ExposureSettings estimate_;
 	double seed_ = 1.0;
+	double rescan_threshold_ = 0.1;
 
 private:
 	enum class Mode { Round, Hold };
@@ -95,6 +110,7 @@ private:
 	Mode mode_ = Mode::Round;
 	bool configured_ = false;
 	int held_ = 0;
+	int off_frames_ = 0; /**< held frames in a row unlike the decision */
 	int decisions_ = 0;
 	std::uint64_t round_start_ = 0;
 	int last_round_frames_ = 0;
@@ -112,6 +128,8 @@ private:
 	double hold_frames_ = 5.0;
 	double match_tolerance_ = 0.25;
 	double budget_frames_ = kDefaultProbeBudgetFrames;
+	double rescan_frames_ = 2.0;
+	double rescan_entropy_drop_ = 0.2;
 };
 
 } /* namespace autoexposure */

@@ -75,7 +75,6 @@ private:
 	bool scanning_ = true;
 	bool rescan_ = false;
 	int scans_ = 0;
-	int off_frames_ = 0;
 	int decision_ = 0;
 	int same_rounds_ = 0; /**< particle rounds in a row that held the same cell */
 	bool watching_ = false;
@@ -86,9 +85,6 @@ private:
 	double bc_sigma_ = 0.2;
 	double alpha_ = 0.25;
 	double quality_temperature_ = 0.05;
-	double rescan_threshold_ = 0.1;
-	double rescan_frames_ = 2.0;
-	double rescan_entropy_drop_ = 0.2;
 	double round_estimate_ = 1.0;
 	double settle_rounds_ = 2.0;
 };

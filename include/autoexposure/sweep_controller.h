@@ -10,6 +10,12 @@ namespace autoexposure {
  * cell of the exposure × focus grid (15 × 14 = 210 by default) and holds
  * the cell with the highest entropy of Sobel gradient for hold-frames
  * frames, then scans again. No memory between rounds.
+ *
+ * With a probe budget below 1 a scan takes 1/budget times as long (2100
+ * frames at 0.1), so the sweep scans again only when it pays: after a
+ * round it holds the best cell without probes (state Locked) while the
+ * held frames look like that cell's (GridSearchController::
+ * held_frames_moved()), and starts a new scan when they stop doing so.
  */
 class SweepController : public GridSearchController
 {
@@ -19,6 +25,14 @@ public:
 protected:
 	std::vector<int> next_round() override;
 	void finish_round(const ProbeSchedule &round) override;
+	bool held_frame(const CellMeasure &m) override;
+	void reset() override;
+	bool keep_holding() const override { return watching_; }
+
+private:
+	std::vector<double> best_histogram_;
+	double best_entropy_ = 0.0;
+	bool watching_ = false;
 };
 
 /**

@@ -6,8 +6,10 @@
  * frame of a long closed-loop run; at budget 1, today's behaviour, they
  * do); on a still scene the filter then stops probing (≤ 2 % of frames
  * after it has settled), after the light changes it re-converges, and on
- * a pan the budget holds too. The figures printed at budgets 1, 0.25, 0.1
- * and 0.05 are docs/benchmarks.md's (issue 22).
+ * a pan the budget holds too; the sweep under a budget holds its cell on
+ * a still scene and scans again when the light changes. The figures
+ * printed at budgets 1, 0.25, 0.1 and 0.05 are docs/benchmarks.md's
+ * (issue 22).
  */
 #include <gtest/gtest.h>
 
@@ -52,6 +54,24 @@ std::size_t after_first_scan(const std::vector<sim::LoopFrame> &frames)
 	while (i < frames.size() && frames[i].output.probe)
 		i++;
 	return i;
+}
+
+/* The first frame in state Locked, or frames.size(). */
+std::size_t first_locked(const std::vector<sim::LoopFrame> &frames)
+{
+	std::size_t i = 0;
+	while (i < frames.size() && frames[i].output.state != ControllerState::Locked)
+		i++;
+	return i;
+}
+
+/* Probe frames from @p first on. */
+int probes_from(const std::vector<sim::LoopFrame> &frames, std::size_t first)
+{
+	int n = 0;
+	for (std::size_t i = first; i < frames.size(); i++)
+		n += frames[i].output.probe;
+	return n;
 }
 
 ExposureSettings start_settings()
@@ -129,8 +149,10 @@ TEST(ProbeBudget, GridSearchesStayWithinItOnEveryWindow)
 			else
 				c = std::make_unique<ParticleFilterController>();
 			c->set_probe_budget(budget);
-			/* A full scan at 0.1 takes 2100 frames: let the sweep finish its second. */
-			const std::vector<sim::LoopFrame> frames = run(*c, sweep ? 2600 : 2000);
+			/* A full scan at 0.1 takes 2100 frames: let the sweep finish its second,
+			 * which under a budget only a change of the scene starts. */
+			const std::vector<sim::LoopFrame> frames =
+				run(*c, sweep ? 3000 : 2000, sweep ? "step,frame=400,factor=0.25" : nullptr);
 			const std::size_t first = after_first_scan(frames);
 			ASSERT_LT(first, frames.size() - 2 * kWindow) << c->name();
 			const int worst = max_probes_per_window(frames, first);
@@ -153,13 +175,9 @@ TEST(ProbeBudget, StillSceneStopsProbingOnceSettled)
 	ParticleFilterController pf;
 	pf.set_probe_budget(kDefaultProbeBudget);
 	const std::vector<sim::LoopFrame> frames = run(pf, 3000);
-	std::size_t settled = 0;
-	while (settled < frames.size() && frames[settled].output.state != ControllerState::Locked)
-		settled++;
+	const std::size_t settled = first_locked(frames);
 	ASSERT_LT(settled, frames.size() / 2) << "the filter never settled on a still scene";
-	int probes = 0;
-	for (std::size_t i = settled; i < frames.size(); i++)
-		probes += frames[i].output.probe;
+	const int probes = probes_from(frames, settled);
 	const double share = static_cast<double>(probes) / static_cast<double>(frames.size() - settled);
 	std::printf("settled at frame %zu; %d probe frames of the %zu after (%.2f %%)\n", settled,
 		    probes, frames.size() - settled, 100.0 * share);
@@ -171,6 +189,37 @@ TEST(ProbeBudget, StillSceneStopsProbingOnceSettled)
 	const std::vector<sim::LoopFrame> all = run(paper, 1000);
 	for (const sim::LoopFrame &f : all)
 		EXPECT_NE(f.output.state, ControllerState::Locked);
+}
+
+/* Under a budget the sweep holds its cell on a still scene and scans again
+ * only when the held frames change; at 1 it scans on, as in the paper. */
+TEST(ProbeBudget, SweepScansAgainOnlyWhenTheSceneChanges)
+{
+	SweepController still;
+	still.set_probe_budget(kDefaultProbeBudget);
+	const std::vector<sim::LoopFrame> frames = run(still, 1500);
+	const std::size_t locked = first_locked(frames);
+	ASSERT_LT(locked, std::size_t{400}) << "the sweep never held its cell";
+	const int probes = probes_from(frames, locked);
+	std::printf("sweep locked at frame %zu; %d probe frames of the %zu after\n", locked, probes,
+		    frames.size() - locked);
+	EXPECT_LE(probes, static_cast<int>(0.02 * static_cast<double>(frames.size() - locked)));
+	EXPECT_EQ(still.decisions(), 1);
+
+	SweepController changed;
+	changed.set_probe_budget(kDefaultProbeBudget);
+	double ev_before = 0.0;
+	run(changed, 3000, "step,frame=600,factor=0.0625",
+	    [&](const FrameContext &f, const ControllerOutput &) {
+		    if (f.frame == 599)
+			    ev_before = exposure_value_us(changed.estimate());
+	    });
+	EXPECT_EQ(changed.decisions(), 2) << "one scan after the light fell";
+	EXPECT_GT(exposure_value_us(changed.estimate()), 4.0 * ev_before);
+
+	SweepController paper;
+	run(paper, 1000);
+	EXPECT_GE(paper.decisions(), 4) << "budget 1 scans every 215 frames";
 }
 
 namespace {

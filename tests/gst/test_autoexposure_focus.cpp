@@ -130,7 +130,7 @@ held (const PipelineRun & r)
 {
   std::vector<Frame> out;
   for (const Frame & f : r.messages)
-    if (f.state == "converged" && !f.probe)
+    if ((f.state == "converged" || f.state == "locked") && !f.probe)
       out.push_back (f);
   return out;
 }
@@ -190,11 +190,8 @@ TEST (FocusDriving, ParticleFilterFocusesAndMarksProbes)
 }
 
 /* The default probe-budget (0.1) beside 1, the paper's experiment. The
- * source is not live and is prepared on the worker while the first frames
- * pass, so how many pass first depends on the machine's load, and with it
- * where the first scan ends and the frame the filter settles on (1953 of
- * 2000 on a quiet machine, earlier or later under load): the windows are
- * checked from the first scan's end, over 3000 frames. */
+ * windows are checked from the first scan's end (the first scan is exempt
+ * from the budget). */
 TEST (FocusDriving, ProbeBudgetBoundsEveryWindowAndTheMessageSaysSo)
 {
   const PipelineRun live = run_pipeline ("algorithm=particle-filter", 3000);
