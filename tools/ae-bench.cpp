@@ -98,6 +98,7 @@ struct Options {
 	std::vector<std::string> paper_cases;
 	std::vector<bench::PaperMethod> paper_methods;
 	std::vector<double> probe_budgets{1.0}; /* the paper's runs */
+	long light_fall_frame = -1;
 	bool frames_given = false;
 };
 
@@ -161,6 +162,9 @@ void usage(FILE *out)
 		"  --case NAME              one case (repeat for several): %s\n"
 		"  --probe-budgets a,b,...  --paper-cases: sweep and particle-filter at each\n"
 		"                           probe budget 0..1 (default 1, the paper's runs)\n"
+		"  --light-fall FRAME       the light falls 16x at scene frame FRAME on top of\n"
+		"                           each case's script; adds the camera frames until\n"
+		"                           the held exposure value has risen 4x\n"
 		"  --methods a,b,...        fixed, mean, mean+contrast-af, sweep,\n"
 		"                           particle-filter (default: all)\n"
 		"  --frames N               here: frames per case that are not probes (100)\n"
@@ -558,6 +562,7 @@ int run_table_i(const Options &o, int argc, char **argv)
 	run.frames = o.frames_given ? o.frames : 100;
 	run.control_delay = o.control_delay;
 	run.seed = o.seed;
+	run.light_fall_frame = o.light_fall_frame;
 	std::vector<bench::PaperMethod> methods = o.paper_methods;
 	if (methods.empty())
 		methods = bench::paper_methods();
@@ -594,11 +599,11 @@ int run_table_i(const Options &o, int argc, char **argv)
 			std::fprintf(stderr,
 				     "ae-bench: %s %s (probe budget %.2f): N_det %.1f, N_cor %.1f, %d frames, "
 				     "%d decisions, %.1f probes and %.2f CPU ms per decision, probe share "
-				     "%.3f (%.3f after the first decision)\n",
+				     "%.3f (%.3f after the first decision), re-converged in %.0f frames\n",
 				     name.c_str(), bench::paper_method_name(m), budget, r.lines_detected_mean,
 				     r.lines_correct_mean, r.frames, r.decisions,
 				     r.probe_frames_per_decision, r.cpu_ms_per_decision, r.probe_share,
-				     r.probe_share_after_scan);
+				     r.probe_share_after_scan, r.reconverge_frames);
 			bench::add_paper_result_row(&table, r);
 			results.push_back(r);
 		}
@@ -722,6 +727,9 @@ int main(int argc, char **argv)
 						   "' (fixed, mean, mean+contrast-af, sweep, particle-filter)");
 				o.paper_methods.push_back(m);
 			}
+		} else if (arg == "--light-fall") {
+			ok = need_int(0, 1000000, &n);
+			o.light_fall_frame = n;
 		} else if (arg == "--probe-budgets") {
 			ok = parse_double_list(v, 0.0, 1.0, &o.probe_budgets);
 		} else if (arg == "--control-delay") {

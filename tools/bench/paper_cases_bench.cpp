@@ -118,6 +118,32 @@ ExposureSettings PaperRunOptions::default_start()
 	return s;
 }
 
+namespace {
+
+double reconverge_frames(const std::vector<sim::LoopFrame> &frames, const PaperRunOptions &o)
+{
+	std::size_t fall = 0;
+	while (fall < frames.size() &&
+	       frames[fall].scene_frame < static_cast<std::uint64_t>(o.light_fall_frame))
+		fall++;
+	double before = 0.0;
+	for (std::size_t i = 0; i < fall; i++)
+		if (!frames[i].output.probe)
+			before = exposure_value_us(frames[i].taken_with);
+	ExposureSettings top;
+	top.exposure_us = o.limits.exposure_max_us;
+	top.gain_db = o.limits.gain_max_db;
+	const double wanted = std::min(before / std::sqrt(PaperRunOptions::kLightFallFactor),
+				       exposure_value_us(top));
+	for (std::size_t i = fall; i < frames.size(); i++)
+		if (!frames[i].output.probe &&
+		    exposure_value_us(frames[i].taken_with) >= wanted * (1.0 - 1e-9))
+			return static_cast<double>(i - fall);
+	return -1.0;
+}
+
+} /* namespace */
+
 bool run_paper_case(const sim::PaperCase &c, PaperMethod method, const PaperRunOptions &options,
 		    PaperRunResult *result, std::string *error)
 {
@@ -125,7 +151,11 @@ bool run_paper_case(const sim::PaperCase &c, PaperMethod method, const PaperRunO
 	if (!scene)
 		return false;
 	sim::SimulatedCamera camera(scene, options.width, options.height, options.seed);
-	if (!sim::apply_paper_case(c, &camera.renderer(), error))
+	sim::PaperCase scripted = c;
+	if (options.light_fall_frame >= 0)
+		scripted.illumination += ";step,frame=" + std::to_string(options.light_fall_frame) +
+					 ",factor=" + std::to_string(PaperRunOptions::kLightFallFactor);
+	if (!sim::apply_paper_case(scripted, &camera.renderer(), error))
 		return false;
 	std::unique_ptr<Controller> controller = make_paper_controller(method, error);
 	if (!controller)
@@ -200,6 +230,8 @@ bool run_paper_case(const sim::PaperCase &c, PaperMethod method, const PaperRunO
 			r.final_settings = f->taken_with;
 			break;
 		}
+	if (options.light_fall_frame >= 0)
+		r.reconverge_frames = reconverge_frames(frames, options);
 	return true;
 }
 
@@ -226,6 +258,7 @@ std::vector<Column> paper_result_columns()
 		{"probe_budget", "probe budget", printf_format("%.2f")},
 		{"probe_share", "probe share", printf_format("%.3f")},
 		{"probe_share_after_scan", "probe share after the first decision", printf_format("%.3f")},
+		{"reconverge_frames", "frames to re-converge after the light falls", printf_format("%.0f")},
 	};
 }
 
@@ -250,6 +283,7 @@ void add_paper_result_row(ResultTable *table, const PaperRunResult &r)
 	table->set("probe_budget", r.probe_budget);
 	table->set("probe_share", r.probe_share);
 	table->set("probe_share_after_scan", r.probe_share_after_scan);
+	table->set("reconverge_frames", r.reconverge_frames);
 }
 
 void write_table_i(std::FILE *out, const std::vector<PaperRunResult> &results)

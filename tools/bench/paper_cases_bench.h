@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -50,6 +51,10 @@ struct PaperRunOptions {
 	ExposureSettings start = default_start();
 	/** Controller::set_probe_budget(); 1: the paper's runs (Table I). */
 	double probe_budget = 1.0;
+	/** The scene frame at which the light falls by kLightFallFactor on top
+	 * of the case's own script (--light-fall); −1: it does not. */
+	long light_fall_frame = -1;
+	static constexpr double kLightFallFactor = 1.0 / 16.0;
 
 	static ExposureLimits default_limits();
 	static ExposureSettings default_start();
@@ -74,6 +79,13 @@ struct PaperRunResult {
 	double probe_budget = 1.0;
 	double probe_share = 0.0;            /**< probe frames / frames */
 	double probe_share_after_scan = 0.0; /**< the same after the first decision */
+	/**
+	 * With a light fall: camera frames from the first frame that shows it to
+	 * the first frame that is not a probe taken at an exposure value √(1 /
+	 * kLightFallFactor) times (4×) the last one before it, or at the limits'
+	 * largest; NaN without a fall, −1 when the run ended first.
+	 */
+	double reconverge_frames = std::nan("");
 };
 
 /**
