@@ -1250,8 +1250,10 @@ gst_autoexposure_transform_ip (GstBaseTransform * trans, GstBuffer * buf)
   const ae::ExposureSettings &taken = step.taken_with;
   if (out.has_request) {
     const ae::ExposureSettings &req = out.request;
-    /* A request the camera did not keep is made again, even unchanged. */
-    if (!st->submitted_any || req != st->last_submitted || self->actuator->take_unconfirmed ())
+    /* A request the camera did not keep, or whose frames never came, is
+     * made again, even unchanged. */
+    if (!st->submitted_any || req != st->last_submitted || self->actuator->take_unconfirmed ()
+        || step.rewrite)
       submit_request (self, req);
   }
 

@@ -192,6 +192,7 @@ struct HdrSimState
   std::shared_ptr<const sim::IlluminationScript> applied_illumination;
   std::shared_ptr<const SimTarget> applied_target;
   sim::SettingLatency latency;
+  guint64 setting_writes_seen = 0;
   bool warned_layout = false;
 };
 
@@ -223,6 +224,7 @@ struct _GstHdrSimSrc
   gboolean report_settings;
   gdouble delay_jitter;
   gdouble write_drop;
+  guint64 setting_writes;       /* exposure, gain and focus sets, changed or not */
 
   /* Streaming state. */
   GstVideoInfo info;
@@ -312,6 +314,17 @@ set_locked (GstHdrSimSrc * self, T * field, T v)
 
   GST_OBJECT_LOCK (self);
   changed = store_changed (field, v);
+  GST_OBJECT_UNLOCK (self);
+  return changed;
+}
+
+/* Exposure, gain or focus: every set counts as a write, changed or not. */
+static gboolean
+set_setting (GstHdrSimSrc * self, gdouble * field, gdouble v)
+{
+  GST_OBJECT_LOCK (self);
+  const gboolean changed = store_changed (field, v);
+  self->setting_writes++;
   GST_OBJECT_UNLOCK (self);
   return changed;
 }
@@ -412,13 +425,13 @@ gst_hdr_sim_src_set_property (GObject * object, guint prop_id,
       GST_OBJECT_UNLOCK (self);
       break;
     case PROP_EXPOSURE:
-      changed = set_locked (self, &self->exposure_us, g_value_get_double (value));
+      changed = set_setting (self, &self->exposure_us, g_value_get_double (value));
       break;
     case PROP_GAIN:
-      changed = set_locked (self, &self->gain_db, g_value_get_double (value));
+      changed = set_setting (self, &self->gain_db, g_value_get_double (value));
       break;
     case PROP_FOCUS:
-      changed = set_locked (self, &self->focus, g_value_get_double (value));
+      changed = set_setting (self, &self->focus, g_value_get_double (value));
       break;
     case PROP_CONTROL_DELAY:
       changed = set_locked (self, &self->control_delay, g_value_get_uint (value));
@@ -920,6 +933,7 @@ struct FrameSnapshot
   sim::LatencyModel latency;
   gboolean ground_truth_lines;
   gboolean report_settings;
+  guint64 setting_writes;
 };
 
 static FrameSnapshot
@@ -947,6 +961,7 @@ gst_hdr_sim_src_snapshot (GstHdrSimSrc * self)
   s.latency.seed = self->seed;
   s.ground_truth_lines = self->ground_truth_lines;
   s.report_settings = self->report_settings;
+  s.setting_writes = self->setting_writes;
   GST_OBJECT_UNLOCK (self);
   return s;
 }
@@ -1023,9 +1038,12 @@ gst_hdr_sim_src_create (GstPushSrc * psrc, GstBuffer ** outbuf)
   const guint64 n = self->n_frames;
   if (snap.latency != st->latency.model ())
     st->latency.set_model (snap.latency);
+  /* A setting written again, unchanged, is a new write where the last was lost. */
+  const bool rewritten = snap.setting_writes != st->setting_writes_seen;
+  st->setting_writes_seen = snap.setting_writes;
   if (n == 0)
     st->latency.reset (snap.request);
-  else if (!st->latency.write (n - 1, snap.request))
+  else if (!st->latency.write (n - 1, snap.request, rewritten))
     GST_DEBUG_OBJECT (self, "dropped the write after frame %" G_GUINT64_FORMAT
         " (%.0f us, %.2f dB, focus %.3f)", n - 1, snap.request.exposure_us,
         snap.request.gain_db, snap.request.focus);
@@ -1428,8 +1446,8 @@ gst_hdr_sim_src_class_init (GstHdrSimSrcClass * klass)
   properties[PROP_WRITE_DROP] = g_param_spec_double ("write-drop",
       "Write drop",
       "Chance (0..1) that a changed exposure, gain or focus is ignored: the "
-      "frames keep the previous setting until the next change; deterministic "
-      "for a seed", 0.0, 1.0, DEFAULT_WRITE_DROP, playing);
+      "frames keep the previous setting until the next write (a changed value, "
+      "or the lost one set again); deterministic for a seed", 0.0, 1.0, DEFAULT_WRITE_DROP, playing);
 
   g_object_class_install_properties (gobject_class, N_PROPERTIES, properties);
 

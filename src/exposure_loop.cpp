@@ -21,6 +21,10 @@ constexpr double kClearMargin = 2.0; /* … when it moves this much more than a 
 constexpr double kCheckedStep = 0.3; /* ln EV: steps a frame is checked against */
 constexpr int kMisses = 2;           /* of the last kChecks steps not seen: wrong delay */
 constexpr int kChecks = 6;
+/* Frames past the reported delay before an unseen request is written again,
+ * and how often: a camera that rounds a value never shows it exactly. */
+constexpr std::uint64_t kRewriteMargin = 2;
+constexpr unsigned kRewrites = 3;
 constexpr int kAgreeingSuspect = 3;  /* after steps were missed: measurements that make a delay */
 constexpr unsigned kLateFrames = 2;  /* frames a step may show late before it is taken as there */
 
@@ -161,8 +165,19 @@ void ExposureLoop::request(std::uint64_t after_frame, const ExposureSettings &se
 
 void ExposureLoop::remember_sent(const ExposureSettings &settings, std::uint64_t after_frame)
 {
-	sent_[next_sent_] = Sent{settings, after_frame, false};
+	sent_[next_sent_] = Sent{settings, after_frame, false, 0};
 	next_sent_ = (next_sent_ + 1) % sent_.size();
+}
+
+bool ExposureLoop::rewrite_due(std::uint64_t n)
+{
+	Sent &e = sent_[(next_sent_ + sent_.size() - 1) % sent_.size()];
+	const std::uint64_t wait = (meta_delay_ ? meta_delay_ : kMaxMeasured) + kRewriteMargin;
+	if (e.seen || e.rewrites >= kRewrites || n < e.after + wait)
+		return false;
+	e.rewrites++;
+	e.after = n;
+	return true;
 }
 
 bool ExposureLoop::misses_steps(std::uint64_t n, const FrameBrightness &b)
@@ -389,6 +404,12 @@ LoopStep ExposureLoop::process(const LoopInput &input)
 	if (out.has_request) {
 		out.request = limits_.clamp(out.request);
 		request(n, out.request, b);
+	}
+	/* Only a frame's own record can tell that a write was lost. */
+	if (input.reported && started_ && rewrite_due(n)) {
+		out.has_request = true;
+		out.request = last_request_;
+		step.rewrite = true;
 	}
 	estimator_.record_request(n, log_ev(last_request_));
 

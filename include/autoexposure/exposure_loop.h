@@ -49,6 +49,10 @@ struct LoopStep {
 	 */
 	ControllerOutput output;
 	bool ran = false;
+	/** The frames report their settings and none took the last request
+	 * within its delay and a margin: output.request is that request, to be
+	 * written again although it has not changed (a write the camera lost). */
+	bool rewrite = false;
 	unsigned control_delay = 0; /**< frames, as in use (0: not measured yet) */
 	DelaySource delay_source = DelaySource::Measured;
 	/** Set once when something the user should hear of happened (a limit
@@ -173,7 +177,10 @@ private:
 		ExposureSettings settings;
 		std::uint64_t after = 0;
 		bool seen = true;
+		unsigned rewrites = 0;
 	};
+	/** The newest request, unseen past its delay: written again (up to kRewrites times). */
+	bool rewrite_due(std::uint64_t n);
 	std::array<Sent, kMaxMeasured + 2> sent_{};
 	std::size_t next_sent_ = 0;
 	unsigned meta_delay_ = 0;

@@ -200,7 +200,7 @@ std::vector<LoopFrame> run_closed_loop(SimulatedCamera &camera, Controller &cont
 			observe(ctx, step.output);
 		}
 		if (step.output.has_request)
-			pipeline.write(index, step.output.request);
+			pipeline.write(index, step.output.request, step.rewrite);
 		if (per_output && !step.output.probe)
 			scene_frame++;
 		frames.push_back(std::move(f));

@@ -33,6 +33,7 @@ void SettingLatency::reset(const ExposureSettings &initial)
 {
 	new_writes_ = 0;
 	last_written_ = initial;
+	last_dropped_ = false;
 	current_ = initial;
 	pending_.clear();
 }
@@ -43,10 +44,13 @@ double SettingLatency::draw(std::uint64_t index) const
 	return static_cast<double>(GaussianNoise::mix(key_ + index) >> 11) * 0x1p-53;
 }
 
-bool SettingLatency::write(std::uint64_t after_frame, const ExposureSettings &settings)
+bool SettingLatency::write(std::uint64_t after_frame, const ExposureSettings &settings,
+			   bool rewritten)
 {
-	/* A property set to its value again writes no register. */
-	if (settings == last_written_)
+	/* A property set to its value again writes no register; written again
+	 * on purpose, it is a new write where the last one was lost (a camera
+	 * that took it already has nothing to change). */
+	if (settings == last_written_ && !(rewritten && last_dropped_))
 		return true;
 	last_written_ = settings;
 
@@ -54,6 +58,7 @@ bool SettingLatency::write(std::uint64_t after_frame, const ExposureSettings &se
 	const std::uint64_t k = new_writes_++;
 	const bool dropped = draw(2 * k) < model_.write_drop;
 	const bool late = draw(2 * k + 1) < model_.jitter;
+	last_dropped_ = dropped;
 	if (dropped)
 		return false;
 

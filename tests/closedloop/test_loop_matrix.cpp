@@ -109,9 +109,11 @@ bool is_grid(Algorithm a)
 const char *known_gap(const char *scene, Algorithm a, const CameraLag &lag, bool reports)
 {
 	if (a == Algorithm::ParticleFilter && lag.drop > 0.0 && reports)
-		return "particle-filter with lost writes on a camera that reports its settings "
-		       "(without reports the same runs meet the criteria): the frames show the lost "
-		       "probe's cell was never taken, and the filter's schedule moves on without it";
+		return "particle-filter with lost writes on a camera that reports its settings: "
+		       "a lost write is written again once the reports show it was not taken, and "
+		       "the runs end on the best cell or next to it, but on bridge after frame 500 "
+		       "and on the room at 0.93 of the best (without reports the same runs meet "
+		       "the criteria)";
 	if (a == Algorithm::ParticleFilter && std::string(scene) == "bridge" && lag.drop == 0.0)
 		return "particle-filter on bridge, reporting camera or not: its estimate moves "
 		       "between two neighbouring cells (1.00 and 0.93 of the best) from round to round";

@@ -106,6 +106,19 @@ const MeteringSpec &full_frame()
 	return spec;
 }
 
+/* The loop's next frame from @p camera, its settings reported or not. */
+LoopStep next_frame(ExposureLoop &loop, LinearCamera &camera, bool report)
+{
+	const std::uint64_t n = loop.frames();
+	LoopInput in;
+	in.image = &camera.take(n);
+	in.metering = &full_frame();
+	const ExposureSettings truth = camera.settings(n);
+	if (report)
+		in.reported = &truth;
+	return loop.process(in);
+}
+
 /* Runs @p frames frames of @p loop on @p camera, writing every request. */
 std::vector<LoopStep> run(ExposureLoop &loop, LinearCamera &camera, int frames,
 			  bool report = false)
@@ -113,13 +126,7 @@ std::vector<LoopStep> run(ExposureLoop &loop, LinearCamera &camera, int frames,
 	std::vector<LoopStep> steps;
 	for (int i = 0; i < frames; i++) {
 		const std::uint64_t n = loop.frames();
-		LoopInput in;
-		in.image = &camera.take(n);
-		in.metering = &full_frame();
-		const ExposureSettings truth = camera.settings(n);
-		if (report)
-			in.reported = &truth;
-		LoopStep s = loop.process(in);
+		LoopStep s = next_frame(loop, camera, report);
 		if (s.output.has_request)
 			camera.write(n, s.output.request);
 		steps.push_back(s);
@@ -285,6 +292,73 @@ TEST(ExposureLoop, ReportedSettingsWinAndTheirDelayIsReported)
 	EXPECT_EQ(steps.back().delay_source, DelaySource::Meta);
 	/* A request after frame 0 first shows in frame 2. */
 	EXPECT_EQ(steps.back().control_delay, 2u);
+}
+
+/* Asks for one setting, always. */
+class FixedController : public Controller
+{
+public:
+	explicit FixedController(const ExposureSettings &s) : wanted_(s) {}
+	const char *name() const override { return "fixed"; }
+	void configure(const ExposureLimits &, const ExposureSettings &) override {}
+	ControllerOutput process(const FrameContext &) override
+	{
+		ControllerOutput out;
+		out.has_request = true;
+		out.request = wanted_;
+		return out;
+	}
+
+private:
+	ExposureSettings wanted_;
+};
+
+/* A write the camera lost shows in the frames' reports: the loop writes it
+ * again (after the reported delay and a margin, at most three times), and
+ * never while the frames show it or without reports. */
+TEST(ExposureLoop, ARequestTheReportsNeverShowIsWrittenAgain)
+{
+	ExposureSettings start, wanted;
+	start.exposure_us = 2000.0;
+	wanted.exposure_us = 4000.0;
+	for (bool lost : {true, false}) {
+		for (bool report : {true, false}) {
+			FixedController ctrl(wanted);
+			ExposureLoop loop;
+			loop.set_controller(&ctrl);
+			loop.set_limits(wide_limits());
+			LinearCamera camera(2, 20000.0);
+			camera.reset(start);
+			loop.start(start, true);
+			std::vector<std::uint64_t> rewrites;
+			ExposureSettings written = start;
+			for (int i = 0; i < 40; i++) {
+				const std::uint64_t n = loop.frames();
+				const LoopStep s = next_frame(loop, camera, report);
+				if (s.rewrite) {
+					rewrites.push_back(n);
+					EXPECT_TRUE(s.output.has_request);
+					EXPECT_EQ(s.output.request, wanted);
+				}
+				/* A property set to its value again is no write, unless
+				 * written again on purpose; the camera loses the first. */
+				if (s.output.has_request && (s.output.request != written || s.rewrite)) {
+					written = s.output.request;
+					if (!lost || n > 0)
+						camera.write(n, s.output.request);
+				}
+			}
+			SCOPED_TRACE(std::string(lost ? "lost" : "kept") + (report ? ", reported" : ""));
+			if (lost && report) {
+				/* No delay reported yet: the longest measured, kMaxMeasured, plus 2. */
+				ASSERT_EQ(rewrites.size(), 1u);
+				EXPECT_EQ(rewrites[0], ExposureLoop::kMaxMeasured + 2u);
+				EXPECT_EQ(camera.settings(39), wanted);
+			} else {
+				EXPECT_TRUE(rewrites.empty());
+			}
+		}
+	}
 }
 
 TEST(ExposureLoop, AWrongConfiguredDelayIsFoundOutAndTheMeanSettles)

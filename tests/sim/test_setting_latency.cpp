@@ -231,3 +231,28 @@ TEST(SettingLatency, UnchangedWritesDrawNothing)
 	EXPECT_TRUE(latency.write(0, S(100)));
 	EXPECT_EQ(latency.in_effect(1), S(100));
 }
+
+TEST(SettingLatency, ALostValueWrittenAgainIsANewWrite)
+{
+	/* A seed whose first new write is dropped at drop 0.5 and whose second is not. */
+	std::uint32_t seed = 0;
+	while (seed < 100 && !(observe(model(1, 0.0, 0.5, seed), 2).dropped ==
+			       std::vector<bool>{true, false}))
+		seed++;
+	ASSERT_LT(seed, 100u);
+	SettingLatency latency(model(1, 0.0, 0.5, seed));
+	latency.reset(S(100));
+	ASSERT_FALSE(latency.write(0, S(200))) << "the first write must be lost for this case";
+	EXPECT_EQ(latency.in_effect(1), S(100));
+	/* The same value set again by accident is no write... */
+	EXPECT_TRUE(latency.write(1, S(200)));
+	EXPECT_EQ(latency.in_effect(2), S(100));
+	/* ...written again on purpose it is, and this one lands. */
+	ASSERT_TRUE(latency.write(2, S(200), true)) << "the second write must land for this case";
+	EXPECT_EQ(latency.in_effect(3), S(200));
+	/* Written again once it was taken: nothing to change, nothing drawn. */
+	SettingLatency all_lost(model(1, 0.0, 1.0));
+	all_lost.reset(S(100));
+	EXPECT_TRUE(all_lost.write(0, S(100), true));
+	EXPECT_EQ(all_lost.in_effect(1), S(100));
+}

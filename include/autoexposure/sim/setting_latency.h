@@ -47,11 +47,13 @@ public:
 
 	/**
 	 * A write made after frame @p after_frame was produced (so before frame
-	 * after_frame + 1). Only a write that differs from the previous write is
-	 * a new write (draws jitter/drop); an unchanged one is ignored. Returns
-	 * false when it was dropped.
+	 * after_frame + 1). Only a write that differs from the previous write,
+	 * or one @p rewritten (the same value written to the camera once more),
+	 * is a new write (draws jitter/drop); an unchanged one is ignored.
+	 * Returns false when it was dropped.
 	 */
-	bool write(std::uint64_t after_frame, const ExposureSettings &settings);
+	bool write(std::uint64_t after_frame, const ExposureSettings &settings,
+		   bool rewritten = false);
 
 	/**
 	 * What frame @p frame is taken with: the newest write that has landed by
@@ -72,6 +74,7 @@ private:
 	std::uint64_t key_ = 0;         /**< from model_.seed */
 	std::uint64_t new_writes_ = 0;  /**< new writes since reset(): indexes the draws */
 	ExposureSettings last_written_; /**< the previous write, dropped or not */
+	bool last_dropped_ = false;     /**< the previous new write was dropped */
 	ExposureSettings current_;      /**< in effect for the latest frame asked */
 	/** Accepted writes not yet landed, oldest first; all newer than current_. */
 	std::deque<Pending> pending_;
