@@ -8,7 +8,8 @@
  * 0: measured). mean must bring the mean within 5 % of the target in 30
  * frames (45 with jitter) and hold it; gamma-nonlinear and gradient-ascent
  * must end at the exposure the reporting, live camera of the same delay
- * ends at (within ×1.15), reached within 30 frames (45) and held.
+ * ends at from the start the loop can know (within ×1.15), reached within
+ * 30 frames (45) and held.
  */
 #include <algorithm>
 #include <cmath>
@@ -25,6 +26,8 @@ namespace {
 
 constexpr double kTarget = 0.4;
 constexpr int kFrames = 60;
+/* The caps' 30/1: the longest exposure the loop allows. */
+constexpr double kFramePeriodUs = 1e6 / 30.0;
 
 struct Frame {
   double mean = 0.0;
@@ -163,25 +166,34 @@ TEST (ElementLaggingCamera, GradientMethodsEndWhereTheHonestCameraEnds)
   std::string gap_report;
   for (const char *algorithm : { "gamma-nonlinear", "gradient-ascent" })
     for (double start_us : { 300.0, 300000.0 }) {
-      /* The honest camera of the same delay: reporting, live, no jitter.
-       * (The methods' own result depends on the delay: gamma-nonlinear
-       * from 0.3 ms ends at 21.8 ms with delay 1, at 2.7 ms with 3.) */
-      std::map<unsigned, double> reference_us;
+      /* The honest camera of the same delay: reporting, live, no jitter,
+       * from the start the loop can know. (The methods' own result depends
+       * on the delay and the start: gamma-nonlinear from 0.3 ms ends at
+       * 21.8 ms with delay 1, at 2.7 ms with 3; from 33.3 ms it stays
+       * there.) Without a report the frames taken before the start, clamped
+       * to the frame period, has landed cannot be judged: the method starts
+       * from the clamped start, as it would on an honest camera there. */
+      std::map<std::pair<unsigned, double>, double> reference_us;
+      auto known_start_us = [start_us] (const Camera & c) {
+        return c.reports ? start_us : std::min (start_us, kFramePeriodUs);
+      };
       for (const Camera & c : kCameras) {
-        if (reference_us.count (c.delay))
+        const auto key = std::make_pair (c.delay, known_start_us (c));
+        if (reference_us.count (key))
           continue;
-        const std::vector<Frame> honest = run (algorithm, {c.delay, true, true, 0.0}, start_us);
+        const std::vector<Frame> honest = run (algorithm, {c.delay, true, true, 0.0}, key.second);
         ASSERT_EQ ((int) honest.size (), kFrames);
-        reference_us[c.delay] = honest.back ().exposure_us;
+        reference_us[key] = honest.back ().exposure_us;
       }
       for (const Camera & c : kCameras) {
         if (c.reports && c.live && c.jitter == 0.0)
           continue;  /* the reference itself */
-        const double reference = reference_us[c.delay];
+        const double reference = reference_us[std::make_pair (c.delay, known_start_us (c))];
         const std::vector<Frame> f = run (algorithm, c, start_us);
         const std::string what = std::string (algorithm) + ", " + camera_name (c) + " from " +
-            std::to_string (start_us) + " µs; the reporting, live camera of that delay ends "
-            "at " + std::to_string (reference) + " µs";
+            std::to_string (start_us) + " µs; the reporting, live camera of that delay from " +
+            std::to_string (known_start_us (c)) + " µs ends at " + std::to_string (reference) +
+            " µs";
         SCOPED_TRACE (what);
         ASSERT_EQ ((int) f.size (), kFrames);
         const int from = settled_from (f, [&] (const Frame & x) {
@@ -193,7 +205,7 @@ TEST (ElementLaggingCamera, GradientMethodsEndWhereTheHonestCameraEnds)
           gap_meeting += meets;
           if (!meets)
             gap_report += what + ": ends at " + std::to_string (f.back ().exposure_us) +
-                " µs\n";
+                " µs, within ×1.15 of it from frame " + std::to_string (from) + "\n";
           continue;
         }
         EXPECT_TRUE (meets) << "settled from frame " << from << "\n" << trace (f);
