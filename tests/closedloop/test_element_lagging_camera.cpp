@@ -174,6 +174,7 @@ TEST (ElementLaggingCamera, GradientMethodsEndWhereTheHonestCameraEnds)
        * to the frame period, has landed cannot be judged: the method starts
        * from the clamped start, as it would on an honest camera there. */
       std::map<std::pair<unsigned, double>, double> reference_us;
+      std::map<std::pair<unsigned, double>, int> honest_from; /* its own settling frame */
       auto known_start_us = [start_us] (const Camera & c) {
         return c.reports ? start_us : std::min (start_us, kFramePeriodUs);
       };
@@ -183,7 +184,11 @@ TEST (ElementLaggingCamera, GradientMethodsEndWhereTheHonestCameraEnds)
           continue;
         const std::vector<Frame> honest = run (algorithm, {c.delay, true, true, 0.0}, key.second);
         ASSERT_EQ ((int) honest.size (), kFrames);
-        reference_us[key] = honest.back ().exposure_us;
+        const double end_us = honest.back ().exposure_us;
+        reference_us[key] = end_us;
+        honest_from[key] = settled_from (honest, [&] (const Frame & x) {
+              return std::fabs (std::log (x.exposure_us / end_us)) <= std::log (1.15);
+            });
       }
       for (const Camera & c : kCameras) {
         if (c.reports && c.live && c.jitter == 0.0)
@@ -205,7 +210,10 @@ TEST (ElementLaggingCamera, GradientMethodsEndWhereTheHonestCameraEnds)
           gap_meeting += meets;
           if (!meets)
             gap_report += what + ": ends at " + std::to_string (f.back ().exposure_us) +
-                " µs, within ×1.15 of it from frame " + std::to_string (from) + "\n";
+                " µs, within ×1.15 of it from frame " + std::to_string (from) +
+                " (the honest camera from frame " +
+                std::to_string (honest_from[std::make_pair (c.delay, known_start_us (c))]) +
+                ")\n";
           continue;
         }
         EXPECT_TRUE (meets) << "settled from frame " << from << "\n" << trace (f);
