@@ -34,23 +34,14 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <gst/video/video.h>
 #include <gst/video/gstvideometa.h>
 
-#include <apriltag/apriltag.h>
-#include <apriltag/tag16h5.h>
-#include <apriltag/tag25h9.h>
-#include <apriltag/tag36h10.h>
-#include <apriltag/tag36h11.h>
-#include <apriltag/tagCircle21h7.h>
-#include <apriltag/tagCircle49h12.h>
-#include <apriltag/tagCustom48h12.h>
-#include <apriltag/tagStandard41h12.h>
-#include <apriltag/tagStandard52h13.h>
-
+#include "autoexposure/tags/tag_detector.h"
 #include "gst/autoexposure/detection-event.h"
 #include "image_view_from_buffer.h"
 #include "settings_warnings.h"
@@ -85,59 +76,17 @@ static GParamSpec *properties[N_PROPERTIES];
 #define DEFAULT_DRAW FALSE
 #define DEFAULT_SEND_DETECTIONS TRUE
 
-/* The library's hamming decode table holds 3 × (codes × bit combinations)
- * 16-byte entries and exits the process when calloc fails; two corrected bits
- * of the big families need 4.6–7.5 GB. Above this budget fewer bits are used. */
-#define DECODE_TABLE_BUDGET_BYTES (256ull << 20)
-#define DECODE_TABLE_ENTRY_BYTES 16ull
-
-/* Below this (after decimation) no tag fits and the quad search is not
- * known to cope: such frames are not searched. */
-#define MIN_SEARCH_SIDE_PX 8
+namespace tags = autoexposure::tags;
 
 #define APRILTAG_FORMATS "{ GRAY8, I420, YV12, NV12, NV21, Y41B, Y42B, Y444, NV16, NV61, " \
   "NV24, A420, YUV9, YVU9 }"
 
-struct FamilyInfo {
-  GstApriltagFamily value;
-  const char *name;
-  const char *description;
-  apriltag_family_t *(*create) (void);
-  void (*destroy) (apriltag_family_t *);
-};
-
-static const FamilyInfo kFamilies[] = {
-  {GST_APRILTAG_FAMILY_TAG36H11, "tag36h11", "36h11: 587 codes, min. distance 11 (recommended)",
-      tag36h11_create, tag36h11_destroy},
-  {GST_APRILTAG_FAMILY_TAG36H10, "tag36h10", "36h10: 2320 codes, min. distance 10",
-      tag36h10_create, tag36h10_destroy},
-  {GST_APRILTAG_FAMILY_TAG25H9, "tag25h9", "25h9: 35 codes, min. distance 9",
-      tag25h9_create, tag25h9_destroy},
-  {GST_APRILTAG_FAMILY_TAG16H5, "tag16h5", "16h5: 30 codes, min. distance 5",
-      tag16h5_create, tag16h5_destroy},
-  {GST_APRILTAG_FAMILY_TAG_CIRCLE21H7, "tagCircle21h7", "Circle21h7: 38 codes, min. distance 7",
-      tagCircle21h7_create, tagCircle21h7_destroy},
-  {GST_APRILTAG_FAMILY_TAG_CIRCLE49H12, "tagCircle49h12",
-      "Circle49h12: 65535 codes, min. distance 12", tagCircle49h12_create,
-      tagCircle49h12_destroy},
-  {GST_APRILTAG_FAMILY_TAG_CUSTOM48H12, "tagCustom48h12",
-      "Custom48h12: 42211 codes, min. distance 12", tagCustom48h12_create,
-      tagCustom48h12_destroy},
-  {GST_APRILTAG_FAMILY_TAG_STANDARD41H12, "tagStandard41h12",
-      "Standard41h12: 2115 codes, min. distance 12", tagStandard41h12_create,
-      tagStandard41h12_destroy},
-  {GST_APRILTAG_FAMILY_TAG_STANDARD52H13, "tagStandard52h13",
-      "Standard52h13: 48714 codes, min. distance 13", tagStandard52h13_create,
-      tagStandard52h13_destroy},
-};
-
-static const FamilyInfo &
+/* GstApriltagFamily's values are the indices of tags::tag_families(). */
+static const tags::TagFamilyInfo &
 family_info (GstApriltagFamily f)
 {
-  for (const FamilyInfo &i : kFamilies)
-    if (i.value == f)
-      return i;
-  return kFamilies[0];
+  const std::vector<tags::TagFamilyInfo> &all = tags::tag_families ();
+  return (gsize) f < all.size ()? all[f] : all[0];
 }
 
 /* User-visible configuration, guarded by the object lock. */
@@ -157,12 +106,9 @@ struct AtConfig {
 /* State of the streaming thread only; the detector is never touched elsewhere
  * (stop() runs after streaming has ended), so a detect is never disturbed. */
 struct AtStream {
-  apriltag_detector_t *td = nullptr;
-  apriltag_family_t *tf = nullptr;
+  std::unique_ptr<tags::TagDetector> detector;
   GstApriltagFamily built_family = DEFAULT_FAMILY;
   int built_max_hamming = -1;
-  int pool_threads = 1;  /* the thread count the detector's worker pool was started with */
-  std::vector<guint8> scratch;  /* a copy of the Y plane when the library would write to it */
   guint64 frame = 0;
   gboolean warned_map = FALSE;
   gboolean warned_layout = FALSE;
@@ -188,42 +134,17 @@ GType
 gst_apriltag_family_get_type (void)
 {
   static GType type = 0;
-  static GEnumValue values[G_N_ELEMENTS (kFamilies) + 1];
+  static std::vector<GEnumValue> values;
   if (g_once_init_enter (&type)) {
-    for (gsize i = 0; i < G_N_ELEMENTS (kFamilies); i++) {
-      values[i].value = kFamilies[i].value;
-      values[i].value_name = kFamilies[i].description;
-      values[i].value_nick = kFamilies[i].name;
+    for (const tags::TagFamilyInfo &f : tags::tag_families ()) {
+      GEnumValue v = {(gint) values.size (), f.description, f.name};
+      values.push_back (v);
     }
-    values[G_N_ELEMENTS (kFamilies)] = {0, NULL, NULL};
-    GType t = g_enum_register_static ("GstApriltagFamily", values);
+    values.push_back ({0, NULL, NULL});
+    GType t = g_enum_register_static ("GstApriltagFamily", values.data ());
     g_once_init_leave (&type, t);
   }
   return type;
-}
-
-/* image_u8_decimate() samples every int(d)-th pixel but the corners are
- * scaled back by d itself, so only whole factors and its special 1.5 agree. */
-static gboolean
-decimate_supported (double d)
-{
-  return d == 1.5 || (d >= 1.0 && d == std::floor (d));
-}
-
-/* Bytes of the library's decode table for @bits corrected bits (mirrors
- * quick_decode_init() of AprilTag 3.3). */
-static guint64
-decode_table_bytes (const apriltag_family_t * tf, int bits)
-{
-  const guint64 n = tf->ncodes, b = tf->nbits;
-  guint64 capacity = n;
-  if (bits >= 1)
-    capacity += n * b;
-  if (bits >= 2)
-    capacity += n * b * (b - 1);
-  if (bits >= 3)
-    capacity += n * b * (b - 1) * (b - 2);
-  return 3 * capacity * DECODE_TABLE_ENTRY_BYTES;
 }
 
 static void
@@ -243,7 +164,7 @@ gst_apriltag_set_property (GObject * object, guint prop_id, const GValue * value
       break;
     case PROP_DECIMATE:{
       const double d = g_value_get_double (value);
-      if (!decimate_supported (d)) {
+      if (!tags::TagDetector::decimate_supported (d)) {
         rejected = "decimate";
         gchar *text = g_strdup_printf ("the library decimates only by whole factors or by "
             "1.5, not by %g", d);
@@ -331,46 +252,6 @@ gst_apriltag_get_property (GObject * object, guint prop_id, GValue * value, GPar
   GST_OBJECT_UNLOCK (self);
 }
 
-static void
-destroy_detector (AtStream * st)
-{
-  /* The detector frees the family's decode table; the family goes after it. */
-  if (st->td)
-    apriltag_detector_destroy (st->td);
-  if (st->tf)
-    family_info (st->built_family).destroy (st->tf);
-  st->td = nullptr;
-  st->tf = nullptr;
-  st->built_max_hamming = -1;
-  st->pool_threads = 1;
-}
-
-/* AprilTag 3.3's worker pool starts its threads without waiting for them,
- * and a worker that starts late, while the first detect is still adding
- * tasks, keeps a pointer into the task array that the next addition
- * reallocates: it then calls freed memory (seen when `threads` changed while
- * streaming on a loaded machine; fixed upstream after 3.3). So a new pool
- * first runs an 8×8 blank frame, whose every stage adds at most 8 tasks —
- * the array's first allocation, never moved — and later frames find its
- * workers parked, so the array grows while no worker reads it. */
-static void
-start_worker_pool (AtStream * st, int threads)
-{
-  apriltag_detector_t *td = st->td;
-  td->nthreads = threads;
-  if (threads > 1) {
-    static guint8 blank[8 * 8];
-    image_u8_t im = {8, 8, 8, blank};
-    const float decimate = td->quad_decimate, sigma = td->quad_sigma;
-    td->quad_decimate = 1.0f;
-    td->quad_sigma = 0.0f;
-    apriltag_detections_destroy (apriltag_detector_detect (td, &im));
-    td->quad_decimate = decimate;
-    td->quad_sigma = sigma;
-  }
-  st->pool_threads = threads;
-}
-
 /* (Re)builds the detector when the family or max-hamming changed. Runs in the
  * streaming thread between two detects, from a snapshot of the properties:
  * the big families take seconds to build, too long to hold the object lock. */
@@ -378,28 +259,25 @@ static void
 ensure_detector (GstApriltag * self, GstApriltagFamily family, int max_hamming)
 {
   AtStream *st = self->stream;
-  if (st->td && st->built_family == family && st->built_max_hamming == max_hamming)
+  if (st->detector && st->built_family == family && st->built_max_hamming == max_hamming)
     return;
-  destroy_detector (st);
-
-  const FamilyInfo &info = family_info (family);
-  st->tf = info.create ();
-  int bits = max_hamming;
-  while (bits > 0 && decode_table_bytes (st->tf, bits) > DECODE_TABLE_BUDGET_BYTES)
-    bits--;
-  if (bits != max_hamming)
-    GST_ELEMENT_WARNING (self, LIBRARY, SETTINGS,
-        ("max-hamming=%d for %s needs a %.1f GB decode table; %d bit(s) are corrected instead.",
-            max_hamming, info.name, decode_table_bytes (st->tf, max_hamming) / 1e9, bits),
-        ("budget %llu bytes", DECODE_TABLE_BUDGET_BYTES));
+  st->detector.reset ();
+  tags::TagDetectorOptions options;
+  options.family = family_info (family).name;
+  options.max_hamming = max_hamming;
+  std::string error;
   const auto t0 = std::chrono::steady_clock::now ();
-  st->td = apriltag_detector_create ();
-  apriltag_detector_add_family_bits (st->td, st->tf, bits);
+  st->detector = tags::TagDetector::create (options, &error);
   const auto t1 = std::chrono::steady_clock::now ();
+  g_assert (st->detector);      /* every enum value is a family the library has */
+  if (!st->detector->warning ().empty ())
+    GST_ELEMENT_WARNING (self, LIBRARY, SETTINGS, ("%s", st->detector->warning ().c_str ()),
+        ("budget %llu bytes", (unsigned long long) tags::TagDetector::kDecodeTableBudgetBytes));
   st->built_family = family;
   st->built_max_hamming = max_hamming;
+  const int bits = st->detector->corrected_bits ();
   GST_INFO_OBJECT (self, "detector for %s, %d corrected bit(s), table %.1f MB, built in %.1f ms",
-      info.name, bits, decode_table_bytes (st->tf, bits) / 1e6,
+      options.family.c_str (), bits, st->detector->decode_table_bytes (bits) / 1e6,
       std::chrono::duration < double, std::milli > (t1 - t0).count ());
 }
 
@@ -407,7 +285,6 @@ static gboolean
 gst_apriltag_start (GstBaseTransform * trans)
 {
   GstApriltag *self = GST_APRILTAG (trans);
-  destroy_detector (self->stream);
   *self->stream = AtStream ();
   self->config->settings_warnings.post_pending (GST_ELEMENT (self));
   /* Built now (0.2–1 s) rather than on the first frame of a live stream. */
@@ -423,7 +300,6 @@ static gboolean
 gst_apriltag_stop (GstBaseTransform * trans)
 {
   GstApriltag *self = GST_APRILTAG (trans);
-  destroy_detector (self->stream);
   *self->stream = AtStream ();
   return TRUE;
 }
@@ -441,15 +317,7 @@ gst_apriltag_set_info (GstVideoFilter * filter, GstCaps * incaps, GstVideoInfo *
       && GST_VIDEO_INFO_COMP_PLANE (in_info, 0) == 0;
 }
 
-struct Tag {
-  int id;
-  int hamming;
-  double decision_margin;
-  double corners[8];            /* x1 y1 … x4 y4, pixels of the input frame */
-  double center[2];
-};
-
-/* ---- drawing into the Y plane ------------------------------------------------ */
+using Tag = tags::TagDetection;
 
 struct Plane {
   guint8 *data;
@@ -457,93 +325,6 @@ struct Plane {
   int width;
   int height;
 };
-
-static void
-plot (const Plane & p, int x, int y, guint8 v)
-{
-  if (x >= 0 && y >= 0 && x < p.width && y < p.height)
-    p.data[(gsize) y * p.stride + x] = v;
-}
-
-static void
-fill_rect (const Plane & p, int x0, int y0, int w, int h, guint8 v)
-{
-  for (int y = y0; y < y0 + h; y++)
-    for (int x = x0; x < x0 + w; x++)
-      plot (p, x, y, v);
-}
-
-/* A Bresenham line of @thickness × @thickness dots, centred on the path. */
-static void
-draw_line (const Plane & p, double fx0, double fy0, double fx1, double fy1, int thickness,
-    guint8 v)
-{
-  const double limit = 1e6;     /* keeps the integer walk finite for wild corners */
-  int x0 = (int) std::lround (std::clamp (fx0, -limit, limit));
-  int y0 = (int) std::lround (std::clamp (fy0, -limit, limit));
-  const int x1 = (int) std::lround (std::clamp (fx1, -limit, limit));
-  const int y1 = (int) std::lround (std::clamp (fy1, -limit, limit));
-  const int dx = std::abs (x1 - x0), sx = x0 < x1 ? 1 : -1;
-  const int dy = -std::abs (y1 - y0), sy = y0 < y1 ? 1 : -1;
-  int err = dx + dy;
-  const int half = thickness / 2;
-  for (;;) {
-    fill_rect (p, x0 - half, y0 - half, thickness, thickness, v);
-    if (x0 == x1 && y0 == y1)
-      break;
-    const int e2 = 2 * err;
-    if (e2 >= dy) {
-      err += dy;
-      x0 += sx;
-    }
-    if (e2 <= dx) {
-      err += dx;
-      y0 += sy;
-    }
-  }
-}
-
-/* 3×5 digits, rows top to bottom, 3 bits each (MSB = left). */
-static const guint16 kDigits[10] = {
-  0x7B6F, 0x2C97, 0x73E7, 0x73CF, 0x5BC9, 0x79CF, 0x79EF, 0x7249, 0x7BEF, 0x7BCF,
-};
-
-static void
-draw_number (const Plane & p, int value, int cx, int cy)
-{
-  const std::string text = std::to_string (value);
-  const int scale = 2, glyph_w = 3 * scale, glyph_h = 5 * scale, gap = scale;
-  const int w = (int) text.size () * (glyph_w + gap) - gap;
-  const int x0 = cx - w / 2, y0 = cy - glyph_h / 2;
-  fill_rect (p, x0 - gap, y0 - gap, w + 2 * gap, glyph_h + 2 * gap, 0);
-  for (size_t i = 0; i < text.size (); i++) {
-    if (text[i] < '0' || text[i] > '9')
-      continue;
-    const guint16 bits = kDigits[text[i] - '0'];
-    const int gx = x0 + (int) i * (glyph_w + gap);
-    for (int r = 0; r < 5; r++)
-      for (int c = 0; c < 3; c++)
-        if (bits & (1u << (14 - (r * 3 + c))))
-          fill_rect (p, gx + c * scale, y0 + r * scale, scale, scale, 255);
-  }
-}
-
-static void
-draw_tag (const Plane & p, const Tag & t)
-{
-  /* White on a black rim: visible on the tag's black border and on white. */
-  for (guint8 v : {(guint8) 0, (guint8) 255})
-    for (int i = 0; i < 4; i++) {
-      const int j = (i + 1) % 4;
-      draw_line (p, t.corners[2 * i], t.corners[2 * i + 1], t.corners[2 * j],
-          t.corners[2 * j + 1], v == 0 ? 3 : 1, v);
-    }
-  /* The first corner, so the orientation shows: black in a white rim. */
-  const int cx = (int) std::lround (t.corners[0]), cy = (int) std::lround (t.corners[1]);
-  fill_rect (p, cx - 3, cy - 3, 7, 7, 255);
-  fill_rect (p, cx - 2, cy - 2, 5, 5, 0);
-  draw_number (p, t.id, (int) std::lround (t.center[0]), (int) std::lround (t.center[1]));
-}
 
 /* ---- output ------------------------------------------------------------------ */
 
@@ -706,61 +487,21 @@ snapshot (GstApriltag * self)
 static std::vector<Tag>
 detect (GstApriltag * self, const AtSnapshot & s, const Plane & y, guint64 * process_ns)
 {
-  AtStream *st = self->stream;
-  std::vector<Tag> tags;
-  *process_ns = 0;
-  const double factor = s.decimate > 1.0 ? s.decimate : 1.0;
-  if (y.width < MIN_SEARCH_SIDE_PX * factor || y.height < MIN_SEARCH_SIDE_PX * factor)
-    return tags;
-
-  apriltag_detector_t *td = st->td;
-  if (s.threads != st->pool_threads)
-    start_worker_pool (st, s.threads);
-  td->quad_decimate = (float) s.decimate;
-  td->quad_sigma = (float) s.blur;
-  td->refine_edges = s.refine_edges;
-
-  /* Without decimation the library blurs (or sharpens) the image it is given
-   * in place; the frame must stay as it came, so it gets a copy. */
-  guint8 *data = y.data;
-  int stride = y.stride;
-  if (s.decimate <= 1.0 && s.blur != 0.0) {
-    st->scratch.resize ((size_t) y.width * y.height);
-    for (int r = 0; r < y.height; r++)
-      std::copy (y.data + (size_t) r * y.stride, y.data + (size_t) r * y.stride + y.width,
-          st->scratch.data () + (size_t) r * y.width);
-    data = st->scratch.data ();
-    stride = y.width;
-  }
-  image_u8_t im = {y.width, y.height, stride, data};
-
+  tags::TagDetector & detector = *self->stream->detector;
+  tags::TagDetectorOptions options = detector.options ();
+  options.decimate = s.decimate;
+  options.blur = s.blur;
+  options.threads = s.threads;
+  options.refine_edges = s.refine_edges;
+  options.min_margin = s.min_margin;
+  detector.tune (options);
+  const cv::Mat plane (y.height, y.width, CV_8UC1, y.data, (size_t) y.stride);
   const auto t0 = std::chrono::steady_clock::now ();
-  zarray_t *found = apriltag_detector_detect (td, &im);
+  std::vector<Tag> found = detector.detect (plane);
   const auto t1 = std::chrono::steady_clock::now ();
   *process_ns = (guint64) std::chrono::duration_cast < std::chrono::nanoseconds >
       (t1 - t0).count ();
-
-  const int n = zarray_size (found);
-  tags.reserve (n);
-  for (int i = 0; i < n; i++) {
-    apriltag_detection_t *det;
-    zarray_get (found, i, &det);
-    if (det->decision_margin < s.min_margin)
-      continue;
-    Tag t;
-    t.id = det->id;
-    t.hamming = det->hamming;
-    t.decision_margin = det->decision_margin;
-    for (int k = 0; k < 4; k++) {
-      t.corners[2 * k] = det->p[k][0];
-      t.corners[2 * k + 1] = det->p[k][1];
-    }
-    t.center[0] = det->c[0];
-    t.center[1] = det->c[1];
-    tags.push_back (t);
-  }
-  apriltag_detections_destroy (found);
-  return tags;
+  return found;
 }
 
 static GstFlowReturn
@@ -770,7 +511,7 @@ process_frame (GstApriltag * self, GstBuffer * buf)
   AtStream *st = self->stream;
   const AtSnapshot s = snapshot (self);
   ensure_detector (self, s.family, s.max_hamming);
-  const char *family = st->tf->name;
+  const char *family = st->detector->family_name ();
 
   /* Only drawing needs write access; mapping for write would copy memory
    * shared with other branches (tee) for nothing. */
@@ -818,9 +559,11 @@ process_frame (GstApriltag * self, GstBuffer * buf)
       }
     } else {
       tags = detect (self, s, y, &process_ns);
-      if (writable)
+      if (writable) {
+        cv::Mat plane (y.height, y.width, CV_8UC1, y.data, (size_t) y.stride);
         for (const Tag &t : tags)
-          draw_tag (y, t);
+          tags::draw_tag_overlay (plane, t);
+      }
     }
     gst_video_frame_unmap (&frame);
   }
@@ -867,7 +610,6 @@ static void
 gst_apriltag_finalize (GObject * object)
 {
   GstApriltag *self = GST_APRILTAG (object);
-  destroy_detector (self->stream);
   delete self->stream;
   delete self->config;
   G_OBJECT_CLASS (gst_apriltag_parent_class)->finalize (object);

@@ -14,8 +14,10 @@ bool apriltag_pattern(const std::string &family, int id, sim::TargetPattern *out
 {
 	const TagFamily *f = find_tag_family(family);
 	if (!f) {
-		*error = "unknown tag family \"" + family +
-			 "\" (tag36h11, tag25h9, tag16h5, tagStandard41h12)";
+		std::string names;
+		for (const TagFamilyInfo &i : tag_families())
+			names += (names.empty() ? "" : ", ") + std::string(i.name);
+		*error = "unknown tag family \"" + family + "\" (" + names + ")";
 		return false;
 	}
 	apriltag_family_t *fam = f->create();

@@ -1,8 +1,10 @@
 # The AprilTag patterns the simulator draws, from the AprilTag library itself,
-# and the library's detector for closed loops and benchmarks.
+# and the library's detector: the apriltag element's, the closed loops' and
+# the benchmarks'.
 # Kept out of the core library, which depends on OpenCV only.
 if apriltag_dep.found()
   tags_lib = static_library('ae_tags', 'apriltag_pattern.cpp', 'tag_detector.cpp',
+    'tag_families.cpp', 'tag_overlay.cpp',
     include_directories : core_inc,
     dependencies : [opencv_dep, apriltag_dep],
     pic : true)

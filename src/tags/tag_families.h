@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
-/* The AprilTag families the tags helpers know, by name (internal). */
+/* The AprilTag families, with the library's constructors (internal). */
 #pragma once
 
 #include <string>
@@ -8,31 +8,29 @@ extern "C" {
 #include <apriltag/apriltag.h>
 #include <apriltag/tag16h5.h>
 #include <apriltag/tag25h9.h>
+#include <apriltag/tag36h10.h>
 #include <apriltag/tag36h11.h>
+#include <apriltag/tagCircle21h7.h>
+#include <apriltag/tagCircle49h12.h>
+#include <apriltag/tagCustom48h12.h>
 #include <apriltag/tagStandard41h12.h>
+#include <apriltag/tagStandard52h13.h>
 }
+
+#include "autoexposure/tags/tag_detector.h"
 
 namespace autoexposure::tags {
 
 struct TagFamily {
-	const char *name;
+	TagFamilyInfo info;
 	apriltag_family_t *(*create)();
 	void (*destroy)(apriltag_family_t *);
 };
 
+/** Every family, in tag_families()' order. */
+const TagFamily *tag_family_table(std::size_t *count);
+
 /** The family called @p name, or nullptr. */
-inline const TagFamily *find_tag_family(const std::string &name)
-{
-	static const TagFamily kFamilies[] = {
-		{"tag36h11", tag36h11_create, tag36h11_destroy},
-		{"tag25h9", tag25h9_create, tag25h9_destroy},
-		{"tag16h5", tag16h5_create, tag16h5_destroy},
-		{"tagStandard41h12", tagStandard41h12_create, tagStandard41h12_destroy},
-	};
-	for (const TagFamily &f : kFamilies)
-		if (name == f.name)
-			return &f;
-	return nullptr;
-}
+const TagFamily *find_tag_family(const std::string &name);
 
 } /* namespace autoexposure::tags */

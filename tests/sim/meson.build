@@ -26,6 +26,9 @@ if apriltag_dep.found()
   test_sim_target = executable('test_sim_target', 'test_sim_target.cpp',
     dependencies : [core_dep, tags_dep, gtest_dep])
   test('test_sim_target', test_sim_target, env : test_env, suite : 'sim', timeout : 120)
+  test_tag_detector = executable('test_tag_detector', 'test_tag_detector.cpp',
+    dependencies : [core_dep, tags_dep, gtest_dep])
+  test('test_tag_detector', test_tag_detector, env : test_env, suite : 'sim', timeout : 120)
 endif
 
 # Render time of the simulator, for docs/performance.md (not a test).
