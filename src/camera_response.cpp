@@ -589,11 +589,39 @@ cv::Mat luma_from_view(const ImageView &view)
 	return out;
 }
 
-bool calibrate_response(const std::vector<SweepImage> &images,
-			const CalibrationOptions &options, CalibrationResult *result,
-			std::string *error)
+namespace {
+
+/* An unclipped sample of one pixel: its code and the ln exposure it had. */
+struct Sample {
+	double code, log_t;
+};
+
+/* Samples grouped by pixel: pixel p owns samples [begin[p], begin[p + 1]). */
+struct PixelSamples {
+	std::vector<Sample> samples;
+	std::vector<int> begin{0};
+
+	int pixels() const { return static_cast<int>(begin.size()) - 1; }
+	/* Keeps the samples added since the last end_pixel() as one pixel when
+	 * there are at least 2, else drops them. */
+	void end_pixel()
+	{
+		if (samples.size() - static_cast<std::size_t>(begin.back()) < 2)
+			samples.resize(static_cast<std::size_t>(begin.back()));
+		else
+			begin.push_back(static_cast<int>(samples.size()));
+	}
+};
+
+/* What a sweep's exposures span, once checked. */
+struct SweepSpan {
+	std::vector<int> order; /* image indices by rising exposure */
+	double stops = 0.0;     /* from the shortest to the longest */
+	double widest = 0.0;    /* the widest step between neighbours */
+};
+
+bool check_options(int count, const CalibrationOptions &options, std::string *error)
 {
-	const int count = static_cast<int>(images.size());
 	if (count < 3) {
 		set_error(error, "an exposure sweep needs at least 3 images, got " +
 					 std::to_string(count));
@@ -616,8 +644,13 @@ bool calibrate_response(const std::vector<SweepImage> &images,
 					 std::to_string(CameraResponse::kMaxSamples));
 		return false;
 	}
+	return true;
+}
+
+bool check_images(const std::vector<SweepImage> &images, std::string *error)
+{
 	const cv::Size size = images[0].luma.size();
-	for (int k = 0; k < count; k++) {
+	for (std::size_t k = 0; k < images.size(); k++) {
 		const SweepImage &im = images[k];
 		if (im.luma.empty() || im.luma.type() != CV_32FC1) {
 			set_error(error, "image " + std::to_string(k) +
@@ -640,7 +673,17 @@ bool calibrate_response(const std::vector<SweepImage> &images,
 			return false;
 		}
 	}
-	std::vector<int> order(count);
+	return true;
+}
+
+/* The exposures in order, each different, spanning enough stops in steps that
+ * are neither too wide nor all alike (one ratio leaves a periodic wiggle). */
+bool check_exposures(const std::vector<SweepImage> &images, const CalibrationOptions &options,
+		     SweepSpan *span, std::string *error)
+{
+	const int count = static_cast<int>(images.size());
+	std::vector<int> &order = span->order;
+	order.resize(count);
 	std::iota(order.begin(), order.end(), 0);
 	std::sort(order.begin(), order.end(),
 		  [&](int a, int b) { return images[a].exposure < images[b].exposure; });
@@ -655,121 +698,327 @@ bool calibrate_response(const std::vector<SweepImage> &images,
 		}
 	}
 
-	double widest = 0.0; /* stops between neighbouring exposures */
+	span->widest = 0.0;
 	for (int k = 1; k < count; k++)
-		widest = std::max(widest, std::log2(images[order[k]].exposure /
-						    images[order[k - 1]].exposure));
-	const double stops =
-		std::log2(images[order[count - 1]].exposure / images[order[0]].exposure);
-	{
-		if (stops < options.min_span_stops) {
-			set_error(error, "the sweep spans only " + short_double(stops) +
-						 " stops (at least " +
-						 short_double(options.min_span_stops) + " needed)");
-			return false;
-		}
-		if (widest > options.max_step_stops) {
-			set_error(error, "exposures up to " + short_double(widest) +
-						 " stops apart (at most " +
-						 short_double(options.max_step_stops) +
-						 "): pixels need several unclipped codes each; "
-						 "use more exposures");
-			return false;
-		}
-		const double mean_step = stops / (count - 1);
-		bool equal = true;
-		for (int k = 1; k < count && equal; k++)
-			equal = std::fabs(std::log2(images[order[k]].exposure /
-						    images[order[k - 1]].exposure) -
-					  mean_step) <= 0.05 * mean_step;
-		if (equal && mean_step > options.max_equal_step_stops) {
-			set_error(error, "all exposures are " + short_double(mean_step) +
-						 " stops apart: with one ratio throughout, g is only "
-						 "determined up to a wiggle with that period; use "
-						 "steps of at most " +
-						 short_double(options.max_equal_step_stops) +
-						 " stops, or unequal steps");
-			return false;
-		}
+		span->widest = std::max(span->widest, std::log2(images[order[k]].exposure /
+								images[order[k - 1]].exposure));
+	span->stops = std::log2(images[order[count - 1]].exposure / images[order[0]].exposure);
+	const double stops = span->stops, widest = span->widest;
+	if (stops < options.min_span_stops) {
+		set_error(error, "the sweep spans only " + short_double(stops) +
+					 " stops (at least " +
+					 short_double(options.min_span_stops) + " needed)");
+		return false;
 	}
+	if (widest > options.max_step_stops) {
+		set_error(error, "exposures up to " + short_double(widest) +
+					 " stops apart (at most " +
+					 short_double(options.max_step_stops) +
+					 "): pixels need several unclipped codes each; "
+					 "use more exposures");
+		return false;
+	}
+	const double mean_step = stops / (count - 1);
+	bool equal = true;
+	for (int k = 1; k < count && equal; k++)
+		equal = std::fabs(std::log2(images[order[k]].exposure /
+					    images[order[k - 1]].exposure) -
+				  mean_step) <= 0.05 * mean_step;
+	if (equal && mean_step > options.max_equal_step_stops) {
+		set_error(error, "all exposures are " + short_double(mean_step) +
+					 " stops apart: with one ratio throughout, g is only "
+					 "determined up to a wiggle with that period; use "
+					 "steps of at most " +
+					 short_double(options.max_equal_step_stops) +
+					 " stops, or unequal steps");
+		return false;
+	}
+	return true;
+}
 
-	/* Pixel locations: one random pixel per cell of a grid over the image. */
+/* Pixel locations: one random pixel per cell of a grid over the image. */
+std::vector<cv::Point> sample_locations(const cv::Size &size, const CalibrationOptions &options)
+{
 	const long total = static_cast<long>(size.width) * size.height;
 	std::vector<cv::Point> where;
 	if (options.pixels >= total) {
 		for (int y = 0; y < size.height; y++)
 			for (int x = 0; x < size.width; x++)
 				where.emplace_back(x, y);
-	} else {
-		std::mt19937 rng(options.seed);
-		const double cell = std::sqrt(static_cast<double>(total) / options.pixels);
-		const int nx = std::max(1, static_cast<int>(std::ceil(size.width / cell)));
-		const int ny = std::max(1, static_cast<int>(std::ceil(size.height / cell)));
-		for (int cy = 0; cy < ny; cy++) {
-			const int y0 = cy * size.height / ny, y1 = (cy + 1) * size.height / ny;
-			for (int cx = 0; cx < nx; cx++) {
-				const int x0 = cx * size.width / nx, x1 = (cx + 1) * size.width / nx;
-				if (y1 <= y0 || x1 <= x0)
-					continue;
-				std::uniform_int_distribution<int> ux(x0, x1 - 1), uy(y0, y1 - 1);
-				where.emplace_back(ux(rng), uy(rng));
-			}
+		return where;
+	}
+	std::mt19937 rng(options.seed);
+	const double cell = std::sqrt(static_cast<double>(total) / options.pixels);
+	const int nx = std::max(1, static_cast<int>(std::ceil(size.width / cell)));
+	const int ny = std::max(1, static_cast<int>(std::ceil(size.height / cell)));
+	for (int cy = 0; cy < ny; cy++) {
+		const int y0 = cy * size.height / ny, y1 = (cy + 1) * size.height / ny;
+		for (int cx = 0; cx < nx; cx++) {
+			const int x0 = cx * size.width / nx, x1 = (cx + 1) * size.width / nx;
+			if (y1 <= y0 || x1 <= x0)
+				continue;
+			std::uniform_int_distribution<int> ux(x0, x1 - 1), uy(y0, y1 - 1);
+			where.emplace_back(ux(rng), uy(rng));
 		}
 	}
+	return where;
+}
 
-	/* Unclipped samples per pixel: (code, ln exposure). */
-	struct Sample {
-		double code, log_t;
-	};
-	std::vector<Sample> raw;
-	std::vector<int> raw_begin;
+/* Each location's unclipped codes, at least 2 per pixel kept. */
+PixelSamples unclipped_samples(const std::vector<SweepImage> &images, const SweepSpan &span,
+			       const std::vector<cv::Point> &where,
+			       const CalibrationOptions &options)
+{
+	PixelSamples raw;
 	for (const cv::Point &p : where) {
-		const std::size_t begin = raw.size();
-		for (int k : order) {
+		for (int k : span.order) {
 			const double c = images[k].luma.at<float>(p);
 			if (!(c >= options.clip_low && c <= options.clip_high))
 				continue;
-			raw.push_back({ c, std::log(images[k].exposure) });
+			raw.samples.push_back({ c, std::log(images[k].exposure) });
 		}
-		if (raw.size() - begin < 2)
-			raw.resize(begin);
-		else
-			raw_begin.push_back(static_cast<int>(begin));
+		raw.end_pixel();
 	}
-	raw_begin.push_back(static_cast<int>(raw.size()));
+	return raw;
+}
 
-	/*
-	 * The valid range: the run of well-filled code bins around the median
-	 * code. Codes only a few pixels reach (a lamp in a dark sweep) would
-	 * leave the polynomial free to swing there.
-	 */
-	double keep_lo = options.clip_low, keep_hi = options.clip_high;
-	if (!raw.empty()) {
-		constexpr int kBins = 64;
-		const double width = (options.clip_high - options.clip_low) / kBins;
-		std::vector<int> hist(kBins, 0);
-		auto bin_of = [&](double c) {
-			return std::min(kBins - 1, std::max(0, static_cast<int>((c - options.clip_low) / width)));
-		};
-		for (const Sample &s : raw)
-			hist[bin_of(s.code)]++;
-		const int need = std::max(8, static_cast<int>(raw.size() / (kBins * 25)));
-		int median_bin = 0;
-		for (long acc = 0; median_bin < kBins; median_bin++) {
-			acc += hist[median_bin];
-			if (2 * acc >= static_cast<long>(raw.size()))
-				break;
-		}
-		int b0 = median_bin, b1 = median_bin;
-		while (b0 > 0 && hist[b0 - 1] >= need)
-			b0--;
-		while (b1 < kBins - 1 && hist[b1 + 1] >= need)
-			b1++;
-		if (b0 > 0)
-			keep_lo = options.clip_low + b0 * width;
-		if (b1 < kBins - 1)
-			keep_hi = options.clip_low + (b1 + 1) * width;
+/*
+ * The valid range: the run of well-filled code bins around the median code.
+ * Codes only a few pixels reach (a lamp in a dark sweep) would leave the
+ * polynomial free to swing there.
+ */
+void well_filled_range(const std::vector<Sample> &raw, const CalibrationOptions &options,
+		       double *keep_lo, double *keep_hi)
+{
+	*keep_lo = options.clip_low;
+	*keep_hi = options.clip_high;
+	if (raw.empty())
+		return;
+	constexpr int kBins = 64;
+	const double width = (options.clip_high - options.clip_low) / kBins;
+	std::vector<int> hist(kBins, 0);
+	auto bin_of = [&](double c) {
+		return std::min(kBins - 1, std::max(0, static_cast<int>((c - options.clip_low) / width)));
+	};
+	for (const Sample &s : raw)
+		hist[bin_of(s.code)]++;
+	const int need = std::max(8, static_cast<int>(raw.size() / (kBins * 25)));
+	int median_bin = 0;
+	for (long acc = 0; median_bin < kBins; median_bin++) {
+		acc += hist[median_bin];
+		if (2 * acc >= static_cast<long>(raw.size()))
+			break;
 	}
+	int b0 = median_bin, b1 = median_bin;
+	while (b0 > 0 && hist[b0 - 1] >= need)
+		b0--;
+	while (b1 < kBins - 1 && hist[b1 + 1] >= need)
+		b1++;
+	if (b0 > 0)
+		*keep_lo = options.clip_low + b0 * width;
+	if (b1 < kBins - 1)
+		*keep_hi = options.clip_low + (b1 + 1) * width;
+}
+
+/* The samples of @p raw within [keep_lo, keep_hi], the codes they span in *lo, *hi. */
+PixelSamples samples_within(const PixelSamples &raw, double keep_lo, double keep_hi,
+			    double *lo, double *hi)
+{
+	PixelSamples kept;
+	*lo = 1.0;
+	*hi = 0.0;
+	for (int p = 0; p < raw.pixels(); p++) {
+		for (int s = raw.begin[p]; s < raw.begin[p + 1]; s++)
+			if (raw.samples[s].code >= keep_lo && raw.samples[s].code <= keep_hi)
+				kept.samples.push_back(raw.samples[s]);
+		const int first = kept.begin.back();
+		kept.end_pixel();
+		if (kept.begin.back() == first)
+			continue;
+		for (std::size_t s = static_cast<std::size_t>(first); s < kept.samples.size(); s++) {
+			*lo = std::min(*lo, kept.samples[s].code);
+			*hi = std::max(*hi, kept.samples[s].code);
+		}
+	}
+	return kept;
+}
+
+/*
+ * Density equalisation: a sweep of a real scene piles most samples into a
+ * few codes (often the dark ones), and a polynomial fitted to that swings
+ * where data are sparse. Each sample is weighted by (mean bin count / its
+ * bin's count), capped to [1/10, 10], so every stretch of the code range
+ * weighs about alike.
+ */
+std::vector<double> density_weights(const std::vector<Sample> &samples, double lo, double hi,
+				    bool equalise)
+{
+	const int m = static_cast<int>(samples.size());
+	std::vector<double> density(m, 1.0);
+	if (!equalise)
+		return density;
+	constexpr int kBins = 32;
+	constexpr double kCap = 10.0;
+	std::vector<int> filled(kBins, 0);
+	auto bin_of = [&](double code) {
+		return std::min(kBins - 1, std::max(0, static_cast<int>((code - lo) / (hi - lo) * kBins)));
+	};
+	for (const Sample &s : samples)
+		filled[bin_of(s.code)]++;
+	const double mean = static_cast<double>(m) / kBins;
+	for (int s = 0; s < m; s++) {
+		const double f = mean / std::max(1, filled[bin_of(samples[s].code)]);
+		density[s] = std::min(kCap, std::max(1.0 / kCap, f));
+	}
+	return density;
+}
+
+/*
+ * The weights of a reweighting pass: residuals in code units (Δcode = Δg /
+ * g′), each weighed by the inverse of its code bin's residual variance:
+ * sensor noise differs along the curve, and near the noise floor the codes
+ * are also biased.
+ */
+void reweigh(const Poly &poly, const PixelSamples &ps, const std::vector<double> &density,
+	     double lo, double hi, std::vector<double> *weights)
+{
+	const std::vector<Sample> &samples = ps.samples;
+	std::vector<double> &w = *weights;
+	const int m = static_cast<int>(samples.size());
+	std::vector<double> slope(m);
+	for (int s = 0; s < m; s++)
+		slope[s] = poly.derivative(samples[s].code);
+	std::vector<double> sorted = slope;
+	std::nth_element(sorted.begin(), sorted.begin() + m / 2, sorted.end());
+	const double floor_slope = std::max(1e-6, 1e-2 * std::fabs(sorted[m / 2]));
+	std::vector<double> resid(m);
+	for (int p = 0; p < ps.pixels(); p++) {
+		const int s0 = ps.begin[p], s1 = ps.begin[p + 1];
+		double sw = 0.0, e = 0.0;
+		for (int s = s0; s < s1; s++) {
+			sw += w[s];
+			e += w[s] * (poly.value(samples[s].code) - samples[s].log_t);
+		}
+		e /= sw;
+		for (int s = s0; s < s1; s++) {
+			const double d = std::max(slope[s], floor_slope);
+			resid[s] = (poly.value(samples[s].code) - samples[s].log_t - e) / d;
+		}
+	}
+	constexpr int kVarBins = 32;
+	std::vector<double> var(kVarBins, 0.0);
+	std::vector<int> n_bin(kVarBins, 0);
+	auto vbin = [&](double code) {
+		return std::min(kVarBins - 1,
+				std::max(0, static_cast<int>((code - lo) / (hi - lo) * kVarBins)));
+	};
+	double var_all = 0.0;
+	for (int s = 0; s < m; s++) {
+		var[vbin(samples[s].code)] += resid[s] * resid[s];
+		n_bin[vbin(samples[s].code)]++;
+		var_all += resid[s] * resid[s];
+	}
+	var_all = std::max(var_all / m, 1e-12);
+	for (int k = 0; k < kVarBins; k++) {
+		/* Sparse bins lean on the overall variance. */
+		var[k] = (var[k] + 10.0 * var_all) / (n_bin[k] + 10.0);
+		var[k] = std::max(var[k], 1e-2 * var_all);
+	}
+	for (int s = 0; s < m; s++) {
+		const double d = std::max(slope[s], floor_slope);
+		w[s] = density[s] / (d * d * var[vbin(samples[s].code)]);
+	}
+}
+
+/* Basis T_1..T_d of every sample (T_0 is absorbed by the per-pixel E_i). */
+cv::Mat chebyshev_basis(const Poly &poly, const std::vector<Sample> &samples, int degree)
+{
+	const int m = static_cast<int>(samples.size());
+	cv::Mat basis(m, degree, CV_64F);
+	std::vector<double> t(degree + 1);
+	for (int s = 0; s < m; s++) {
+		chebyshev(poly.x(samples[s].code), degree, t.data(), nullptr);
+		for (int n = 1; n <= degree; n++)
+			basis.at<double>(s, n - 1) = t[n];
+	}
+	return basis;
+}
+
+/* One weighted least-squares solve of g's coefficients, each pixel's own
+ * ln E removed by centring its rows; sets poly->c[1..d]. */
+bool solve_weighted(const PixelSamples &ps, const cv::Mat &basis, const std::vector<double> &w,
+		    int degree, Poly *poly, std::string *error)
+{
+	const std::vector<Sample> &samples = ps.samples;
+	const int m = static_cast<int>(samples.size());
+	cv::Mat a(m, degree, CV_64F), b(m, 1, CV_64F), coef;
+	for (int p = 0; p < ps.pixels(); p++) {
+		const int s0 = ps.begin[p], s1 = ps.begin[p + 1];
+		double sw = 0.0, mb = 0.0;
+		std::vector<double> ma(degree, 0.0);
+		for (int s = s0; s < s1; s++) {
+			sw += w[s];
+			mb += w[s] * samples[s].log_t;
+			for (int n = 0; n < degree; n++)
+				ma[n] += w[s] * basis.at<double>(s, n);
+		}
+		mb /= sw;
+		for (double &v : ma)
+			v /= sw;
+		for (int s = s0; s < s1; s++) {
+			const double r = std::sqrt(w[s]);
+			b.at<double>(s) = r * (samples[s].log_t - mb);
+			for (int n = 0; n < degree; n++)
+				a.at<double>(s, n) = r * (basis.at<double>(s, n) - ma[n]);
+		}
+	}
+	if (!cv::solve(a, b, coef, cv::DECOMP_QR)) {
+		set_error(error, "the least-squares problem is singular (too few distinct codes)");
+		return false;
+	}
+	poly->c[0] = 0.0;
+	for (int n = 1; n <= degree; n++)
+		poly->c[n] = coef.at<double>(n - 1);
+	return true;
+}
+
+/* RMS of the residuals, unweighted, in ln exposure and in code units. */
+void residual_rms(const Poly &poly, const PixelSamples &ps, double *rms_log, double *rms_code)
+{
+	const std::vector<Sample> &samples = ps.samples;
+	double sum_log = 0.0, sum_code = 0.0;
+	for (int p = 0; p < ps.pixels(); p++) {
+		const int s0 = ps.begin[p], s1 = ps.begin[p + 1];
+		double e = 0.0;
+		for (int s = s0; s < s1; s++)
+			e += poly.value(samples[s].code) - samples[s].log_t;
+		e /= (s1 - s0);
+		for (int s = s0; s < s1; s++) {
+			const double r = poly.value(samples[s].code) - samples[s].log_t - e;
+			sum_log += r * r;
+			const double rc = r / poly.derivative(samples[s].code);
+			sum_code += rc * rc;
+		}
+	}
+	*rms_log = std::sqrt(sum_log / samples.size());
+	*rms_code = std::sqrt(sum_code / samples.size());
+}
+
+} /* namespace */
+
+bool calibrate_response(const std::vector<SweepImage> &images,
+			const CalibrationOptions &options, CalibrationResult *result,
+			std::string *error)
+{
+	const int count = static_cast<int>(images.size());
+	SweepSpan span;
+	if (!check_options(count, options, error) || !check_images(images, error) ||
+	    !check_exposures(images, options, &span, error))
+		return false;
+	const std::vector<cv::Point> where = sample_locations(images[0].luma.size(), options);
+	const PixelSamples raw = unclipped_samples(images, span, where, options);
+	double keep_lo, keep_hi;
+	well_filled_range(raw.samples, options, &keep_lo, &keep_hi);
 
 	/*
 	 * Fit on [keep_lo, keep_hi]. Where the fitted g does not rise near an
@@ -779,34 +1028,14 @@ bool calibrate_response(const std::vector<SweepImage> &images,
 	 */
 	constexpr int kRounds = 4;
 	const int degree = options.degree;
-	std::vector<Sample> samples;
-	std::vector<int> pixel_begin; /* pixel p owns samples [begin[p], begin[p+1]) */
+	PixelSamples fit;
 	double lo = 1.0, hi = 0.0;
-	int pixels = 0, refits = 0;
+	int refits = 0;
 	Poly poly;
 	poly.log_code = options.basis == CalibrationOptions::Basis::LogCode;
 	for (int round = 0;; round++) {
-		samples.clear();
-		pixel_begin.clear();
-		lo = 1.0;
-		hi = 0.0;
-		for (std::size_t p = 0; p + 1 < raw_begin.size(); p++) {
-			const std::size_t begin = samples.size();
-			for (int s = raw_begin[p]; s < raw_begin[p + 1]; s++)
-				if (raw[s].code >= keep_lo && raw[s].code <= keep_hi)
-					samples.push_back(raw[s]);
-			if (samples.size() - begin < 2) {
-				samples.resize(begin);
-				continue;
-			}
-			pixel_begin.push_back(static_cast<int>(begin));
-			for (std::size_t s = begin; s < samples.size(); s++) {
-				lo = std::min(lo, samples[s].code);
-				hi = std::max(hi, samples[s].code);
-			}
-		}
-		pixel_begin.push_back(static_cast<int>(samples.size()));
-		pixels = static_cast<int>(pixel_begin.size()) - 1;
+		fit = samples_within(raw, keep_lo, keep_hi, &lo, &hi);
+		const int pixels = fit.pixels();
 		if (pixels < 2 * degree) {
 			set_error(error, "too few usable pixels: " + std::to_string(pixels) + " of " +
 						 std::to_string(where.size()) +
@@ -831,130 +1060,19 @@ bool calibrate_response(const std::vector<SweepImage> &images,
 		poly.lo = lo;
 		poly.hi = hi;
 		poly.c.assign(degree + 1, 0.0);
-
-		/* Basis T_1..T_d of every sample (T_0 is absorbed by the per-pixel E_i). */
-		const int m = static_cast<int>(samples.size());
-		cv::Mat basis(m, degree, CV_64F);
-		{
-			std::vector<double> t(degree + 1);
-			for (int s = 0; s < m; s++) {
-				chebyshev(poly.x(samples[s].code), degree, t.data(), nullptr);
-				for (int n = 1; n <= degree; n++)
-					basis.at<double>(s, n - 1) = t[n];
-			}
-		}
-
-		/*
-		 * Density equalisation: a sweep of a real scene piles most samples
-		 * into a few codes (often the dark ones), and a polynomial fitted to
-		 * that swings where data are sparse. Each sample is weighted by
-		 * (mean bin count / its bin's count), capped to [1/10, 10], so every
-		 * stretch of the code range weighs about alike.
-		 */
-		std::vector<double> density(m, 1.0);
-		if (options.equalise) {
-			constexpr int kBins = 32;
-			constexpr double kCap = 10.0;
-			std::vector<int> filled(kBins, 0);
-			auto bin_of = [&](double code) {
-				return std::min(kBins - 1,
-						std::max(0, static_cast<int>((code - lo) / (hi - lo) * kBins)));
-			};
-			for (const Sample &s : samples)
-				filled[bin_of(s.code)]++;
-			const double mean = static_cast<double>(m) / kBins;
-			for (int s = 0; s < m; s++) {
-				const double f = mean / std::max(1, filled[bin_of(samples[s].code)]);
-				density[s] = std::min(kCap, std::max(1.0 / kCap, f));
-			}
-		}
+		const cv::Mat basis = chebyshev_basis(poly, fit.samples, degree);
+		const std::vector<double> density = density_weights(fit.samples, lo, hi, options.equalise);
 		std::vector<double> w(density);
-		cv::Mat a(m, degree, CV_64F), b(m, 1, CV_64F), coef;
 		const int passes = std::max(1, options.iterations);
 		for (int pass = 0; pass < passes; pass++) {
-			if (pass > 0) {
-				/*
-				 * Residuals in code units (Δcode = Δg / g′), each
-				 * weighed by the inverse of its code bin's residual
-				 * variance: sensor noise differs along the curve, and
-				 * near the noise floor the codes are also biased.
-				 */
-				std::vector<double> slope(m);
-				for (int s = 0; s < m; s++)
-					slope[s] = poly.derivative(samples[s].code);
-				std::vector<double> sorted = slope;
-				std::nth_element(sorted.begin(), sorted.begin() + m / 2, sorted.end());
-				const double floor_slope =
-					std::max(1e-6, 1e-2 * std::fabs(sorted[m / 2]));
-				std::vector<double> resid(m);
-				for (int p = 0; p < pixels; p++) {
-					const int s0 = pixel_begin[p], s1 = pixel_begin[p + 1];
-					double sw = 0.0, e = 0.0;
-					for (int s = s0; s < s1; s++) {
-						sw += w[s];
-						e += w[s] * (poly.value(samples[s].code) - samples[s].log_t);
-					}
-					e /= sw;
-					for (int s = s0; s < s1; s++) {
-						const double d = std::max(slope[s], floor_slope);
-						resid[s] = (poly.value(samples[s].code) - samples[s].log_t - e) / d;
-					}
-				}
-				constexpr int kVarBins = 32;
-				std::vector<double> var(kVarBins, 0.0);
-				std::vector<int> n_bin(kVarBins, 0);
-				auto vbin = [&](double code) {
-					return std::min(kVarBins - 1,
-							std::max(0, static_cast<int>((code - lo) / (hi - lo) * kVarBins)));
-				};
-				double var_all = 0.0;
-				for (int s = 0; s < m; s++) {
-					var[vbin(samples[s].code)] += resid[s] * resid[s];
-					n_bin[vbin(samples[s].code)]++;
-					var_all += resid[s] * resid[s];
-				}
-				var_all = std::max(var_all / m, 1e-12);
-				for (int k = 0; k < kVarBins; k++) {
-					/* Sparse bins lean on the overall variance. */
-					var[k] = (var[k] + 10.0 * var_all) / (n_bin[k] + 10.0);
-					var[k] = std::max(var[k], 1e-2 * var_all);
-				}
-				for (int s = 0; s < m; s++) {
-					const double d = std::max(slope[s], floor_slope);
-					w[s] = density[s] / (d * d * var[vbin(samples[s].code)]);
-				}
-			}
-			for (int p = 0; p < pixels; p++) {
-				const int s0 = pixel_begin[p], s1 = pixel_begin[p + 1];
-				double sw = 0.0, mb = 0.0;
-				std::vector<double> ma(degree, 0.0);
-				for (int s = s0; s < s1; s++) {
-					sw += w[s];
-					mb += w[s] * samples[s].log_t;
-					for (int n = 0; n < degree; n++)
-						ma[n] += w[s] * basis.at<double>(s, n);
-				}
-				mb /= sw;
-				for (double &v : ma)
-					v /= sw;
-				for (int s = s0; s < s1; s++) {
-					const double r = std::sqrt(w[s]);
-					b.at<double>(s) = r * (samples[s].log_t - mb);
-					for (int n = 0; n < degree; n++)
-						a.at<double>(s, n) = r * (basis.at<double>(s, n) - ma[n]);
-				}
-			}
-			if (!cv::solve(a, b, coef, cv::DECOMP_QR)) {
-				set_error(error, "the least-squares problem is singular "
-						 "(too few distinct codes)");
+			if (pass > 0)
+				reweigh(poly, fit, density, lo, hi, &w);
+			if (!solve_weighted(fit, basis, w, degree, &poly, error))
 				return false;
-			}
-			poly.c[0] = 0.0;
-			for (int n = 1; n <= degree; n++)
-				poly.c[n] = coef.at<double>(n - 1);
 		}
 
 		/* Rising over the whole range? */
+		const int m = static_cast<int>(fit.samples.size());
 		const int checks = std::max(options.table_samples, 256);
 		auto check_code = [&](int j) { return lo + (hi - lo) * j / (checks - 1); };
 		std::vector<char> rising(checks);
@@ -969,7 +1087,7 @@ bool calibrate_response(const std::vector<SweepImage> &images,
 
 		std::vector<double> codes_sorted(m);
 		for (int s = 0; s < m; s++)
-			codes_sorted[s] = samples[s].code;
+			codes_sorted[s] = fit.samples[s].code;
 		std::nth_element(codes_sorted.begin(), codes_sorted.begin() + m / 2,
 				 codes_sorted.end());
 		const int jm = std::min(checks - 1, std::max(0, static_cast<int>(std::lround(
@@ -979,8 +1097,8 @@ bool calibrate_response(const std::vector<SweepImage> &images,
 						 short_double(check_code(first_bad)) + " (valid range " +
 						 short_double(lo) + ".." + short_double(hi) +
 						 "); the sweep of " + std::to_string(count) +
-						 " images spans " + short_double(stops) +
-						 " stops, steps up to " + short_double(widest) +
+						 " images spans " + short_double(span.stops) +
+						 " stops, steps up to " + short_double(span.widest) +
 						 " stops: use a longer sweep, steps of at most "
 						 "1 stop, another degree or a higher clip-low");
 			return false;
@@ -1003,8 +1121,8 @@ bool calibrate_response(const std::vector<SweepImage> &images,
 						 short_double(options.coverage_low) + " to " +
 						 short_double(options.coverage_high) + "; the sweep of " +
 						 std::to_string(count) + " images spans " +
-						 short_double(stops) + " stops, steps up to " +
-						 short_double(widest) +
+						 short_double(span.stops) + " stops, steps up to " +
+						 short_double(span.widest) +
 						 " stops: use more exposures, unequal steps, another "
 						 "degree or a higher clip-low");
 			return false;
@@ -1012,22 +1130,8 @@ bool calibrate_response(const std::vector<SweepImage> &images,
 		refits++;
 	}
 
-	/* Residuals, unweighted. */
-	double sum_log = 0.0, sum_code = 0.0;
-	for (int p = 0; p < pixels; p++) {
-		const int s0 = pixel_begin[p], s1 = pixel_begin[p + 1];
-		double e = 0.0;
-		for (int s = s0; s < s1; s++)
-			e += poly.value(samples[s].code) - samples[s].log_t;
-		e /= (s1 - s0);
-		for (int s = s0; s < s1; s++) {
-			const double r = poly.value(samples[s].code) - samples[s].log_t - e;
-			sum_log += r * r;
-			const double rc = r / poly.derivative(samples[s].code);
-			sum_code += rc * rc;
-		}
-	}
-
+	CalibrationResult r;
+	residual_rms(poly, fit, &r.rms_log, &r.rms_code);
 	const double anchor = std::min(hi, std::max(lo, options.anchor));
 	poly.c[0] = std::log(anchor) - poly.value(anchor);
 
@@ -1037,7 +1141,6 @@ bool calibrate_response(const std::vector<SweepImage> &images,
 		codes[j] = j == n - 1 ? hi : lo + (hi - lo) * j / (n - 1);
 		g[j] = poly.value(codes[j]);
 	}
-	CalibrationResult r;
 	if (!CameraResponse::from_samples(codes, g, &r.response, error, "calibrated"))
 		return false;
 	/* Exactly at the anchor, also between two table samples. */
@@ -1045,11 +1148,9 @@ bool calibrate_response(const std::vector<SweepImage> &images,
 	r.coefficients = poly.c;
 	r.domain_lo = lo;
 	r.domain_hi = hi;
-	r.pixels_used = pixels;
-	r.samples_used = static_cast<int>(samples.size());
+	r.pixels_used = fit.pixels();
+	r.samples_used = static_cast<int>(fit.samples.size());
 	r.refits = refits;
-	r.rms_log = std::sqrt(sum_log / samples.size());
-	r.rms_code = std::sqrt(sum_code / samples.size());
 	*result = std::move(r);
 	return true;
 }
