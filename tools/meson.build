@@ -19,7 +19,8 @@ if benchmark_dep.found() and gstcheck_dep.found()
     timeout : 300)
 endif
 
-# ae-record: runs a pipeline and writes its autoexposure messages as CSV (scripts/demo.sh).
+# ae-record: runs a pipeline and writes its autoexposure and apriltag messages as CSV
+# (scripts/demo.sh).
 executable('ae-record', 'ae-record.cpp',
   dependencies : [gst_dep],
   install : true)
