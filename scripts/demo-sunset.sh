@@ -1,15 +1,17 @@
 #!/usr/bin/env bash
-# The main job, on the simulated camera: the built-in room at dusk (daylight
+# One method on the simulated camera: the built-in room at dusk (daylight
 # falls 8 stops over 10 s, the lamp is switched on half way) through
-# autoexposure. Writes out/demo/: demo.avi, demo.csv, plot.png, summary.txt.
-#   scripts/demo.sh [EXTRA autoexposure PROPERTIES...]   e.g. target=0.3
+# autoexposure. Writes out/demo/sunset/: demo.avi, demo.csv, plot.png,
+# summary.txt.
+#   scripts/demo.sh --sunset [EXTRA autoexposure PROPERTIES...]   e.g. target=0.3
+#   scripts/demo-sunset.sh [EXTRA autoexposure PROPERTIES...]     the same
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$top"
 
 "$top/scripts/setup.sh" >/dev/null
 
-out="$top/out/demo"
+out="$top/out/demo/sunset"
 mkdir -p "$out"
 # This build's plugin first; the system's for videoconvert, jpegenc, avimux.
 export GST_PLUGIN_PATH_1_0="$top/build/gst${GST_PLUGIN_PATH_1_0:+:$GST_PLUGIN_PATH_1_0}"

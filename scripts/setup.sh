@@ -2,6 +2,8 @@
 # Installs the Debian packages the build and tests need (only those missing),
 # then configures build/ and builds. Idempotent: a second run does nothing but
 # an incremental build.
+#   scripts/setup.sh [NINJA TARGETS...]   only these targets (scripts/demo.sh
+#                                         builds the plugin and ae-record alone)
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$top"
@@ -16,6 +18,8 @@ packages=(
   libapriltag-dev
   libgtest-dev libbenchmark-dev
   gnuplot-nox
+  # scripts/demo.sh: textoverlay (GStreamer's pango plugin) and a font for it.
+  gstreamer1.0-x fonts-dejavu-core
   python3-gi gir1.2-gstreamer-1.0 gir1.2-gst-plugins-base-1.0
   # GStreamer's Python overrides: GstValueList fields (apriltag's detections).
   python3-gst-1.0
@@ -44,4 +48,4 @@ fi
 if [ ! -f build/build.ninja ]; then
   meson setup build --buildtype=release
 fi
-ninja -C build
+ninja -C build "$@"
