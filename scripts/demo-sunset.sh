@@ -9,7 +9,7 @@ set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$top"
 
-"$top/scripts/setup.sh" >/dev/null
+"$top/scripts/setup.sh" gst/libgstautoexposure.so tools/ae-record >/dev/null
 
 out="$top/out/demo/sunset"
 mkdir -p "$out"
