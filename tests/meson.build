@@ -223,6 +223,20 @@ if get_option('examples') and apriltag_dep.found() and sanitize == 'none'
     suite : 'examples', timeout : 120, depends : gst_plugin)
 endif
 
+# scripts/demo.sh's pipeline, summary, plot and still at a small size, so the
+# demo cannot rot (scripts/demo-compare.sh). Plain builds only: ae-record is a
+# tool, and the system's compositor, textoverlay, jpegenc and avimux are
+# needed, in a registry of its own.
+if get_option('tools') and apriltag_dep.found() and sanitize == 'none'
+  test('test_demo_pipeline', find_program('tools/test_demo_pipeline.sh'),
+    args : [meson.project_source_root(), ae_record.full_path()],
+    env : environment(test_env_vars + {
+      'GST_PLUGIN_SYSTEM_PATH_1_0' : gst_dep.get_variable('pluginsdir'),
+      'GST_REGISTRY_1_0' : meson.current_build_dir() / 'registry-demo.bin',
+    }),
+    suite : 'tools', timeout : 120, depends : [gst_plugin, ae_record])
+endif
+
 # meson install honours --prefix: a lean second build of this source tree
 # installed into a temporary prefix and loaded from there (issue 19). Only
 # in plain builds: it configures its own, so sanitizer runs would repeat it.

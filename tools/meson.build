@@ -21,7 +21,7 @@ endif
 
 # ae-record: runs a pipeline and writes its autoexposure and apriltag messages as CSV
 # (scripts/demo.sh).
-executable('ae-record', 'ae-record.cpp',
+ae_record = executable('ae-record', 'ae-record.cpp',
   dependencies : [gst_dep],
   install : true)
 
