@@ -5,7 +5,8 @@
 # experiment. Writes out/demo/: compare.avi (the four outputs tiled, tags
 # drawn), compare.png (exposure, gain and detections per method),
 # summary.txt (detection ratio and convergence per method, the winner), the
-# CSVs they come from; and the still of the README, docs/images/demo-compare.png.
+# CSVs they come from; and the still of the README, docs/images/demo-compare.png,
+# with the summary beside it (demo-summary.txt).
 #   scripts/demo.sh
 #   scripts/demo.sh --sunset [EXTRA autoexposure PROPERTIES...]   one method at dusk
 set -euo pipefail
@@ -39,6 +40,11 @@ demo_plot "$out"
 still=$(demo_still_frame "$out")
 demo_still "$out" "$still" "$top/docs/images/demo-compare.png"
 echo "still: frame $still" | tee -a "$out/summary.txt"
+# The figures beside the still, with the command that made them.
+{
+  echo "# scripts/demo.sh: ${demo_methods[*]} on hdrsimsrc, $frames frames of 640x480"
+  cat "$out/summary.txt"
+} >"$top/docs/images/demo-summary.txt"
 
 echo
 echo "demo: wrote"
@@ -47,3 +53,4 @@ echo "  $out/compare.png       exposure, gain and tag detections against frame n
 echo "  $out/summary.txt       this summary"
 echo "  $out/autoexposure.csv  every autoexposure message; apriltag.csv every apriltag message"
 echo "  $top/docs/images/demo-compare.png  frame $still of compare.avi"
+echo "  $top/docs/images/demo-summary.txt  the summary beside it"
