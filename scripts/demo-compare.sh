@@ -63,13 +63,41 @@ demo_record() {
     --timeout "${demo_timeout_s:-600}" "${demo_description[@]}"
 }
 
-# demo_summary DIR: per method the frames with tag 0 detected and the first
-# frame the controller reported `converged`, then which method won: the most
-# frames with the tag, ties broken by the earlier convergence. Prints the
-# table; "-" for a method that never converged.
-demo_summary() {
+# demo_series DIR: the two CSVs joined per method, DIR/series/METHOD.dat, a
+# row per autoexposure message: frame, exposure_ms, gain_db, tag 0 detected
+# in that frame (0/1), state.
+demo_series() {
   local dir=$1
-  awk -F, -v methods="${demo_methods[*]}" '
+  mkdir -p "$dir/series"
+  rm -f "$dir"/series/*.dat
+  awk -F, -v dir="$dir/series" '
+    FNR == 1 { next }
+    FILENAME ~ /apriltag.csv$/ {
+      k = split($5, ids, " "); seen = 0
+      for (j = 1; j <= k; j++) if (ids[j] == "0") seen = 1
+      found[substr($4, 6), $1] = seen   # tags-METHOD
+      next
+    }
+    {
+      m = substr($13, 4)                # ae-METHOD
+      printf "%d %.4f %.3f %d %s\n", $1, $3 / 1000, $4, found[m, $1], $9 > (dir "/" m ".dat")
+    }' "$dir/apriltag.csv" "$dir/autoexposure.csv"
+}
+
+# The series files of demo_methods, in their order, for awk.
+demo_series_files() {
+  local m
+  for m in "${demo_methods[@]}"; do printf '%s\n' "$1/series/$m.dat"; done
+}
+
+# demo_summary DIR (after demo_series): per method the frames with tag 0
+# detected and the first frame the controller reported `converged`, then
+# which method won: the most frames with the tag, ties broken by the earlier
+# convergence. "-" for a method that never converged.
+demo_summary() {
+  local dir=$1 files
+  mapfile -t files < <(demo_series_files "$dir")
+  awk -v methods="${demo_methods[*]}" '
     BEGIN {
       n = split(methods, method, " ")
       # How each method sets the exposure, for the winner line.
@@ -80,17 +108,10 @@ demo_summary() {
       how["gradient-ascent"] = "it climbs the gradient metric on the tag'"'"'s region"
       how["noise-aware"] = "it weighs gradient, entropy and noise around the tag"
     }
-    FNR == 1 { next }
-    FILENAME ~ /apriltag.csv$/ {
-      m = substr($4, 6)   # tags-METHOD
-      frames[m]++
-      k = split($5, ids, " ")
-      for (j = 1; j <= k; j++) if (ids[j] == "0") { found[m]++; break }
-      next
-    }
+    FNR == 1 { m = method[++f] }
     {
-      m = substr($13, 4)  # ae-METHOD
-      if ($9 == "converged" && !(m in converged)) converged[m] = $1
+      frames[m]++; found[m] += $4
+      if ($5 == "converged" && !(m in converged)) converged[m] = $1
     }
     END {
       printf "%-16s %8s %8s %8s %10s\n", "method", "frames", "tag seen", "ratio", "converged"
@@ -122,28 +143,14 @@ demo_summary() {
       else if (level != "")
         printf ", as often as %s, and converged no sooner: first in the list", level
       printf "; %s\n", how[best]
-    }' "$dir/apriltag.csv" "$dir/autoexposure.csv"
+    }' "${files[@]}"
 }
 
-# demo_plot DIR: DIR/compare.png, per method the exposure and gain over the
-# frames and a strip marking the frames with tag 0 detected, the detection
-# ratio in the legend. Writes the per-method series to DIR/series/METHOD.dat
-# (frame, exposure_ms, gain_db, detected 0/1) first.
+# demo_plot DIR (after demo_series): DIR/compare.png, per method the
+# exposure and gain over the frames and a strip marking the frames with tag 0
+# detected, the detection ratio in the legend.
 demo_plot() {
   local dir=$1 m i=0 titles=""
-  mkdir -p "$dir/series"
-  awk -F, -v dir="$dir/series" '
-    FNR == 1 { next }
-    FILENAME ~ /apriltag.csv$/ {
-      k = split($5, ids, " "); seen = 0
-      for (j = 1; j <= k; j++) if (ids[j] == "0") seen = 1
-      found[substr($4, 6), $1] = seen
-      next
-    }
-    {
-      m = substr($13, 4)
-      printf "%d %.4f %.3f %d\n", $1, $3 / 1000, $4, found[m, $1] > (dir "/" m ".dat")
-    }' "$dir/apriltag.csv" "$dir/autoexposure.csv"
   for m in "${demo_methods[@]}"; do
     i=$((i + 1))
     titles+="T[$i] = \"$m ($(awk '{ s += $4 } END { printf "%.0f", NR ? 100 * s / NR : 0 }' \
@@ -189,13 +196,13 @@ demo_still() {
   rm -rf "$tmp"
 }
 
-# demo_still_frame DIR (after demo_plot): the frame for the still, one where
-# the methods differ most. Of the frames in which the method with the most
-# detections (the first of them) sees the tag, those with the fewest methods
-# seeing it; the middle of the longest run of such frames.
+# demo_still_frame DIR (after demo_series): the frame for the still, one
+# where the methods differ most. Of the frames in which the method with the
+# most detections (the first of them) sees the tag, those with the fewest
+# methods seeing it; the middle of the longest run of such frames.
 demo_still_frame() {
-  local dir=$1 m files=()
-  for m in "${demo_methods[@]}"; do files+=("$dir/series/$m.dat"); done
+  local files
+  mapfile -t files < <(demo_series_files "$1")
   awk '
     FNR == 1 { f++ }
     { seen[f, $1] = $4; count[f] += $4; seers[$1] += $4; if ($1 > last) last = $1 }

@@ -35,6 +35,7 @@ export GST_REGISTRY_1_0="$top/build/demo-registry.bin"
 frames=200
 echo "demo: $frames frames of the simulated camera through ${demo_methods[*]} ..."
 demo_record "$top/build/tools/ae-record" "$out" 640 480 "$frames"
+demo_series "$out"
 demo_summary "$out" | tee "$out/summary.txt"
 demo_plot "$out"
 still=$(demo_still_frame "$out")
