@@ -21,8 +21,8 @@ demo_light="sunrise,layer=daylight,frames=100,stops=8,start=20"
 # has its own camera with the same seed. apriltag follows autoexposure with
 # no queue between them, so the boxes of frame k reach the controller before
 # frame k + 1, as in the closed-loop test. The sources are not live: the run
-# goes as fast as the machine allows. The element's worker writes the camera
-# asynchronously, so a request can land a frame later from run to run.
+# goes as fast as the machine allows, and autoexposure waits for each write
+# to the camera, so a run repeats whatever the load.
 # The caps name interlace-mode, which hdrsimsrc leaves out: compositor's
 # pads want it, and textoverlay refuses caps without it once compositor's
 # are known.
