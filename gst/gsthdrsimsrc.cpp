@@ -638,6 +638,11 @@ gst_hdr_sim_src_fixate (GstBaseSrc * src, GstCaps * caps)
       DEFAULT_FPS_D);
   if (gst_structure_has_field (s, "pixel-aspect-ratio"))
     gst_structure_fixate_field_nearest_fraction (s, "pixel-aspect-ratio", 1, 1);
+  /* Said, not left out: textoverlay after a compositor refuses caps without it. */
+  if (gst_structure_has_field (s, "interlace-mode"))
+    gst_structure_fixate_field_string (s, "interlace-mode", "progressive");
+  else
+    gst_structure_set (s, "interlace-mode", G_TYPE_STRING, "progressive", NULL);
 
   return GST_BASE_SRC_CLASS (parent_class)->fixate (src, caps);
 }
