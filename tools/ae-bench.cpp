@@ -644,14 +644,20 @@ int run_table_i(const Options &o, int argc, char **argv)
 
 } /* namespace */
 
-int main(int argc, char **argv)
+/* A usage error: the message, the usage, the exit code. */
+int bad(const std::string &what)
 {
-	Options o;
-	auto bad = [](const std::string &what) {
-		std::fprintf(stderr, "ae-bench: %s\n", what.c_str());
-		usage(stderr);
-		return kExitUsage;
-	};
+	std::fprintf(stderr, "ae-bench: %s\n", what.c_str());
+	usage(stderr);
+	return kExitUsage;
+}
+
+/* Run on (parse_command_line() found nothing to exit for). */
+constexpr int kRun = -1;
+
+/* The command line into *o: kRun, or the code to exit with (--help, a bad option). */
+int parse_command_line(int argc, char **argv, Options *o)
+{
 	/* The --target and --illumination for the next --scene, and how many
 	 * scenes there were when they were given (trailing ones: every scene). */
 	std::string target_now, illumination_now, stack_mode_now;
@@ -659,7 +665,7 @@ int main(int argc, char **argv)
 	/* --quick first, so that options given with it override its values. */
 	for (int i = 1; i < argc; i++)
 		if (std::string(argv[i]) == "--quick")
-			apply_quick(&o);
+			apply_quick(o);
 	for (int i = 1; i < argc; i++) {
 		const std::string arg = argv[i];
 		if (arg == "--help" || arg == "-h") {
@@ -670,9 +676,9 @@ int main(int argc, char **argv)
 			continue;
 		if (arg == "--paper-cases") {
 			for (const sim::PaperCase &c : sim::paper_cases())
-				if (std::find(o.paper_cases.begin(), o.paper_cases.end(), c.name) ==
-				    o.paper_cases.end())
-					o.paper_cases.push_back(c.name);
+				if (std::find(o->paper_cases.begin(), o->paper_cases.end(), c.name) ==
+				    o->paper_cases.end())
+					o->paper_cases.push_back(c.name);
 			continue;
 		}
 		if (arg.rfind("--", 0) != 0)
@@ -689,9 +695,9 @@ int main(int argc, char **argv)
 		};
 		bool ok = true;
 		if (arg == "--scene") {
-			o.scenes.push_back({v, target_now, illumination_now, stack_mode_now});
+			o->scenes.push_back({v, target_now, illumination_now, stack_mode_now});
 		} else if (arg == "--algorithms") {
-			o.algorithms.clear();
+			o->algorithms.clear();
 			for (const std::string &name : split_list(v)) {
 				Algorithm a;
 				if (!parse_algorithm(name, &a))
@@ -699,67 +705,67 @@ int main(int argc, char **argv)
 				std::string error;
 				if (!create_controller(a, &error))
 					return bad(error);
-				o.algorithms.push_back(a);
+				o->algorithms.push_back(a);
 			}
 		} else if (arg == "--stack-mode") {
 			ok = v == "nearest" || v == "merge";
 			stack_mode_now = v;
-			stack_mode_at = o.scenes.size();
+			stack_mode_at = o->scenes.size();
 		} else if (arg == "--crf-file") {
-			o.crf_file = v;
+			o->crf_file = v;
 		} else if (arg == "--start-exposure-ratio") {
-			ok = parse_double_list(v, 1e-6, 1e6, &o.start_ratios);
+			ok = parse_double_list(v, 1e-6, 1e6, &o->start_ratios);
 		} else if (arg == "--frames") {
-			ok = need_int(2, 100000, &o.frames);
-			o.frames_given = true;
+			ok = need_int(2, 100000, &o->frames);
+			o->frames_given = true;
 		} else if (arg == "--case") {
 			if (!sim::find_paper_case(v))
 				return bad("unknown case '" + v + "' (the cases: " + sim::paper_case_names() +
 					   ")");
-			if (std::find(o.paper_cases.begin(), o.paper_cases.end(), v) == o.paper_cases.end())
-				o.paper_cases.push_back(v);
+			if (std::find(o->paper_cases.begin(), o->paper_cases.end(), v) == o->paper_cases.end())
+				o->paper_cases.push_back(v);
 		} else if (arg == "--methods") {
-			o.paper_methods.clear();
+			o->paper_methods.clear();
 			for (const std::string &name : split_list(v)) {
 				bench::PaperMethod m;
 				if (!bench::parse_paper_method(name, &m))
 					return bad("unknown method '" + name +
 						   "' (fixed, mean, mean+contrast-af, sweep, particle-filter)");
-				o.paper_methods.push_back(m);
+				o->paper_methods.push_back(m);
 			}
 		} else if (arg == "--light-fall") {
 			ok = need_int(0, 1000000, &n);
-			o.light_fall_frame = n;
+			o->light_fall_frame = n;
 		} else if (arg == "--probe-budgets") {
-			ok = parse_double_list(v, 0.0, 1.0, &o.probe_budgets);
+			ok = parse_double_list(v, 0.0, 1.0, &o->probe_budgets);
 		} else if (arg == "--control-delay") {
 			ok = need_int(0, 100, &n);
-			o.control_delay = static_cast<unsigned>(n);
+			o->control_delay = static_cast<unsigned>(n);
 		} else if (arg == "--seed") {
 			ok = need_int(0, 2147483647, &n);
-			o.seed = static_cast<std::uint32_t>(n);
+			o->seed = static_cast<std::uint32_t>(n);
 		} else if (arg == "--width") {
-			ok = need_int(16, 16384, &o.width);
+			ok = need_int(16, 16384, &o->width);
 		} else if (arg == "--height") {
-			ok = need_int(16, 16384, &o.height);
+			ok = need_int(16, 16384, &o->height);
 		} else if (arg == "--gain-steps") {
-			ok = parse_double_list(v, 0.0, 60.0, &o.sweep.gains_db);
+			ok = parse_double_list(v, 0.0, 60.0, &o->sweep.gains_db);
 		} else if (arg == "--sweep-steps") {
-			ok = need_int(2, 10000, &o.sweep.steps);
+			ok = need_int(2, 10000, &o->sweep.steps);
 		} else if (arg == "--feature-frames") {
-			ok = need_int(0, 100000, &o.feature_frames);
+			ok = need_int(0, 100000, &o->feature_frames);
 		} else if (arg == "--csv") {
-			o.csv = v;
+			o->csv = v;
 		} else if (arg == "--md") {
-			o.md = v;
+			o->md = v;
 		} else if (arg == "--trace") {
-			o.trace = v;
+			o->trace = v;
 		} else if (arg == "--target") {
 			sim::TargetScript target;
 			sim::TargetPattern pattern;
 			std::string error;
 			target_now = v == "none" ? "" : v;
-			target_at = o.scenes.size();
+			target_at = o->scenes.size();
 			if (!target_now.empty() &&
 			    (!sim::TargetScript::parse(target_now, &target, &error) ||
 			     (target.active() &&
@@ -769,7 +775,7 @@ int main(int argc, char **argv)
 			sim::IlluminationScript light;
 			std::string error;
 			illumination_now = v == "none" ? "" : v;
-			illumination_at = o.scenes.size();
+			illumination_at = o->scenes.size();
 			if (!illumination_now.empty() &&
 			    !sim::IlluminationScript::parse(illumination_now, &light, &error))
 				return bad("bad --illumination: " + error);
@@ -778,21 +784,19 @@ int main(int argc, char **argv)
 			std::string error;
 			if (!sim::MotionPath::parse(v, &motion, &error))
 				return bad("bad value '" + v + "' for --motion: " + error);
-			o.motions.push_back(v);
+			o->motions.push_back(v);
 		} else if (arg == "--report") {
-			o.report = v;
+			o->report = v;
 		} else {
 			return bad("unknown option '" + arg + "'");
 		}
 		if (!ok)
 			return bad("bad value '" + v + "' for " + arg);
 	}
-	if (!o.paper_cases.empty())
-		return run_table_i(o, argc, argv);
-	const std::size_t scenes_given = o.scenes.size();
-	if (o.scenes.empty())
-		o.scenes.push_back({"builtin:default", "", "", ""});
-	for (SceneArg &scene : o.scenes) {
+	const std::size_t scenes_given = o->scenes.size();
+	if (o->scenes.empty())
+		o->scenes.push_back({"builtin:default", "", "", ""});
+	for (SceneArg &scene : o->scenes) {
 		if (scene.target.empty() && target_at == scenes_given)
 			scene.target = target_now;
 		if (scene.illumination.empty() && illumination_at == scenes_given)
@@ -800,16 +804,25 @@ int main(int argc, char **argv)
 		if (scene.stack_mode.empty() && stack_mode_at == scenes_given)
 			scene.stack_mode = stack_mode_now;
 	}
-	if (o.motions.empty())
-		o.motions.push_back("none");
-	if (o.algorithms.empty())
+	return kRun;
+}
+
+/* What the command line left unsaid: every algorithm the library has, no motion. */
+void fill_defaults(Options *o)
+{
+	if (o->motions.empty())
+		o->motions.push_back("none");
+	if (o->algorithms.empty())
 		for (Algorithm a : kAllAlgorithms)
 			if (create_controller(a, nullptr))
-				o.algorithms.push_back(a);
-	o.feature_frames = std::min(o.feature_frames, o.frames);
+				o->algorithms.push_back(a);
+	o->feature_frames = std::min(o->feature_frames, o->frames);
+}
 
-	/* Every scene opens before any run, so a typo costs no benchmark time. */
-	std::vector<Scenario> scenarios;
+/* Every scene × motion to run, each scene opened first so that a typo costs
+ * no benchmark time: kRun, or the code to exit with. */
+int make_scenarios(const Options &o, std::vector<Scenario> *scenarios)
+{
 	for (const SceneArg &arg : o.scenes) {
 		std::string error;
 		sim::SceneOptions scene_options;
@@ -865,10 +878,16 @@ int main(int argc, char **argv)
 				scenario.label += " " + m;
 			std::replace(scenario.label.begin(), scenario.label.end(), ',', ' ');
 			scenario.motion = motion;
-			scenarios.push_back(scenario);
+			scenarios->push_back(scenario);
 		}
 	}
 
+	return kRun;
+}
+
+/* Runs @p scenarios and writes the tables, the trace and the report. */
+int run_scenarios(const Options &o, const std::vector<Scenario> &scenarios, int argc, char **argv)
+{
 	const auto t0 = std::chrono::steady_clock::now();
 	Bench bench(o, scenarios);
 	bench::Report report;
@@ -906,4 +925,20 @@ int main(int argc, char **argv)
 		}
 	}
 	return kExitOk;
+}
+
+int main(int argc, char **argv)
+{
+	Options o;
+	int code = parse_command_line(argc, argv, &o);
+	if (code != kRun)
+		return code;
+	if (!o.paper_cases.empty())
+		return run_table_i(o, argc, argv);
+	fill_defaults(&o);
+	std::vector<Scenario> scenarios;
+	code = make_scenarios(o, &scenarios);
+	if (code != kRun)
+		return code;
+	return run_scenarios(o, scenarios, argc, argv);
 }
