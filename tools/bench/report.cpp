@@ -496,6 +496,279 @@ void Report::add_chart(const BarChart &chart, const std::string &heading, const 
 	charts_.push_back({chart, heading, text});
 }
 
+/* What every file of one write() shares. */
+struct Report::Output {
+	fs::path root;
+	const ResultTable &table;
+	const Plotter &plotter;
+	std::vector<std::string> methods; /* colours in this order */
+	std::vector<std::string> scripts; /* gnuplot scripts, in drawing order */
+
+	std::string colour(const std::string &algorithm) const
+	{
+		const auto at = std::find(methods.begin(), methods.end(), algorithm);
+		return std::string(cycle(kColours, static_cast<std::size_t>(at - methods.begin())));
+	}
+};
+
+/* One scene's start labels in order of first use, for dash and point types
+ * and the sheet's rows (a stack's differ from R×'s). */
+struct Report::SceneStarts {
+	std::vector<std::string> labels;
+
+	SceneStarts(const Scene &s, const ResultTable &table)
+	{
+		for (const RunEntry &r : s.runs) {
+			const std::string label = table.text(r.row, "start_label");
+			if (std::find(labels.begin(), labels.end(), label) == labels.end())
+				labels.push_back(label);
+		}
+	}
+	std::size_t index(const std::string &label) const
+	{
+		return static_cast<std::size_t>(std::find(labels.begin(), labels.end(), label) -
+						labels.begin());
+	}
+	std::string styles() const
+	{
+		std::string text;
+		for (std::size_t i = 0; i < labels.size(); i++)
+			text += (i ? ", " : "") + std::string(cycle(kDashNames, i)) + ": from " +
+				labels[i];
+		return text;
+	}
+};
+
+/* Exposure and metric / oracle per frame: frame, then two columns a run. */
+bool Report::write_trace(Output &out, const Scene &s, const SceneStarts &starts,
+			 const std::string &name, std::string *error)
+{
+	const fs::path &root = out.root;
+	const ResultTable &table = out.table;
+	TextFile csv(root / (name + ".csv"));
+	if (!csv.get())
+		return csv.close(error);
+	std::size_t longest = 0;
+	std::fprintf(csv.get(), "frame");
+	for (const RunEntry &r : s.runs) {
+		const std::string run = r.algorithm + " " + table.text(r.row, "start_label");
+		std::fprintf(csv.get(), ",%s,%s",
+			     csv_quoted(run + " exposure_value_us").c_str(),
+			     csv_quoted(run + " metric_ratio").c_str());
+		longest = std::max(longest, r.exposure_value_us.size());
+	}
+	std::fprintf(csv.get(), "\n");
+	for (std::size_t n = 0; n < longest; n++) {
+		std::fprintf(csv.get(), "%zu", n);
+		for (const RunEntry &r : s.runs) {
+			const bool has = n < r.exposure_value_us.size();
+			std::fprintf(csv.get(), ",%s,%s",
+				     has ? csv_number(r.exposure_value_us[n]).c_str() : "",
+				     has ? csv_number(r.metric_ratio[n]).c_str() : "");
+		}
+		std::fprintf(csv.get(), "\n");
+	}
+	if (!csv.close(error))
+		return false;
+
+	std::string gp = gp_preamble(out.plotter, name + ".png", 1000, 760);
+	gp += "set multiplot layout 2,1 title " +
+	      gp_quoted(s.label + ": every run frame by frame (" + starts.styles() + ")") +
+	      "\n";
+	gp += "set lmargin 12\nset rmargin at screen 0.76\nset xlabel 'frame'\n";
+	gp += "set key outside right top\n";
+	gp += "set ylabel 'exposure value (ms, shutter × gain)'\nset logscale y\n";
+	std::string exposure_plot, ratio_plot;
+	for (std::size_t i = 0; i < s.runs.size(); i++) {
+		const RunEntry &r = s.runs[i];
+		const std::string style =
+			" with lines lw 2 lc rgb " + gp_quoted(out.colour(r.algorithm)) +
+			" dt " +
+			std::to_string(cycle(kDashTypes, starts.index(table.text(r.row, "start_label"))));
+		const std::string title =
+			r.algorithm + " from " + table.text(r.row, "start_label");
+		const std::string sep = i ? ", \\\n     " : "plot ";
+		const std::string data = i ? "''" : gp_quoted(name + ".csv");
+		exposure_plot += sep + data + " using 1:($" + std::to_string(2 + 2 * i) +
+				 "/1000)" + style + " title " + gp_quoted(title);
+		ratio_plot += sep + data + " using 1:" + std::to_string(3 + 2 * i) +
+			      style + " notitle";
+	}
+	gp += exposure_plot + "\n";
+	gp += "unset logscale y\nset ylabel 'metric / oracle metric'\n";
+	gp += ratio_plot + "\nunset multiplot\n";
+	if (!s.runs.empty()) {
+		if (!write_text(root / (name + ".gp"), gp, error))
+			return false;
+		out.scripts.push_back(name);
+	}
+	return true;
+}
+
+/* The oracle's sweep at its gain, the oracle and each run's settled point. */
+bool Report::write_sweep(Output &out, const Scene &s, const SceneStarts &starts,
+			 const std::string &name, std::string *error)
+{
+	const fs::path &root = out.root;
+	const ResultTable &table = out.table;
+	TextFile csv(root / (name + ".csv"));
+	if (!csv.get())
+		return csv.close(error);
+	std::fprintf(csv.get(),
+		     "algorithm,kind,start,exposure_value_us,metric_ratio,gain_db\n");
+	for (const OracleEntry &o : s.oracles) {
+		std::vector<sim::Oracle> curve;
+		for (const sim::Oracle &p : o.probes)
+			if (p.settings.gain_db == o.oracle.settings.gain_db)
+				curve.push_back(p);
+		std::sort(curve.begin(), curve.end(),
+			  [](const sim::Oracle &a, const sim::Oracle &b) {
+				  return a.settings.exposure_us < b.settings.exposure_us;
+			  });
+		for (const sim::Oracle &p : curve)
+			std::fprintf(csv.get(), "%s,sweep,,%s,%s,%s\n",
+				     csv_quoted(o.algorithm).c_str(),
+				     csv_number(exposure_value_us(p.settings)).c_str(),
+				     csv_number(p.metric / o.oracle.metric).c_str(),
+				     csv_number(p.settings.gain_db).c_str());
+		std::fprintf(csv.get(), "%s,oracle,,%s,1,%s\n",
+			     csv_quoted(o.algorithm).c_str(),
+			     csv_number(exposure_value_us(o.oracle.settings)).c_str(),
+			     csv_number(o.oracle.settings.gain_db).c_str());
+	}
+	for (const RunEntry &r : s.runs)
+		std::fprintf(csv.get(), "%s,settled,%s,%s,%s,\n",
+			     csv_quoted(r.algorithm).c_str(),
+			     csv_quoted(table.text(r.row, "start_label")).c_str(),
+			     csv_number(r.settled_exposure_value_us).c_str(),
+			     csv_number(table.number(r.row, "final_ratio")).c_str());
+	if (!csv.close(error))
+		return false;
+
+	std::string gp = gp_preamble(out.plotter, name + ".png", 1000, 640);
+	gp += "set title " +
+	      gp_quoted(s.label + ": metric against exposure, frame 0 at the oracle's gain") +
+	      "\n";
+	gp += "set xlabel 'exposure value (ms, shutter × gain)'\nset logscale x\n";
+	gp += "set ylabel 'metric / oracle metric (mean: brightness / target)'\n";
+	/* Near the oracle: mean's brightness runs on towards white (2.5),
+	 * noise-aware's metric far below zero where noise dominates. */
+	gp += "set yrange [-0.5:1.5]\n";
+	gp += "set rmargin at screen 0.76\nset key outside right top\n";
+	const std::string data = gp_quoted(name + ".csv");
+	std::string plot;
+	auto add = [&](const std::string &line) {
+		plot += (plot.empty() ? "plot " : ", \\\n     ") + line;
+	};
+	for (const OracleEntry &o : s.oracles) {
+		const std::string lc = " lc rgb " + gp_quoted(out.colour(o.algorithm));
+		const std::string is = "strcol(1) eq " + gp_quoted(o.algorithm);
+		add((plot.empty() ? data : "''") + " using (" + is +
+		    " && strcol(2) eq 'sweep' ? $4/1000 : NaN):5 with lines lw 2" + lc +
+		    " title " + gp_quoted(o.algorithm));
+		add("'' using (" + is + " && strcol(2) eq 'oracle' ? $4/1000 : NaN):5 with "
+		    "points pt 7 ps 2" + lc + " notitle");
+		for (std::size_t i = 0; i < starts.labels.size(); i++)
+			add("'' using (" + is + " && strcol(2) eq 'settled' && strcol(3) eq " +
+			    gp_quoted(starts.labels[i]) + " ? $4/1000 : NaN):5 with points pt " +
+			    std::to_string(cycle(kSettledPoints, i)) + " ps 2" + lc +
+			    " notitle");
+	}
+	add("keyentry with points pt 7 ps 2 lc rgb 'black' title 'oracle'");
+	for (std::size_t i = 0; i < starts.labels.size(); i++)
+		add("keyentry with points pt " + std::to_string(cycle(kSettledPoints, i)) +
+		    " ps 2 lc rgb 'black' title " +
+		    gp_quoted("settled from " + starts.labels[i]));
+	gp += plot + "\n";
+	if (!s.oracles.empty()) {
+		if (!write_text(root / (name + ".gp"), gp, error))
+			return false;
+		out.scripts.push_back(name);
+	}
+	return true;
+}
+
+/* Contact sheet: a row for the oracles, one per start; a column per method. */
+bool Report::write_contact_sheet(const Output &out, const Scene &s, const SceneStarts &starts,
+				 const std::string &file, std::string *error)
+{
+	const ResultTable &table = out.table;
+	std::vector<std::string> rows{"oracle"};
+	for (const std::string &st : starts.labels)
+		rows.push_back(st);
+	int tile_h = 0;
+	for (const OracleEntry &o : s.oracles)
+		tile_h = std::max(tile_h, o.tile.rows);
+	const int label_h = 2 * kLabelLinePx + 4;
+	const int cell_w = kTileWidthPx + kGapPx, cell_h = tile_h + label_h + kGapPx;
+	const int cols = static_cast<int>(s.oracles.size());
+	if (cols == 0 || tile_h == 0)
+		return true;
+	cv::Mat sheet(kTitlePx + cell_h * static_cast<int>(rows.size()) + kGapPx,
+		      kGapPx + cell_w * cols, CV_8UC1, cv::Scalar(255));
+	put_text(&sheet, s.label, kGapPx, kTitlePx - 9);
+	auto place = [&](const cv::Mat &tile, int row, int col, const std::string &line1,
+			 const std::string &line2) {
+		const int x = kGapPx + col * cell_w, y = kTitlePx + row * cell_h;
+		if (!tile.empty())
+			tile.copyTo(sheet(cv::Rect(x, y, tile.cols, tile.rows)));
+		put_text(&sheet, line1, x, y + tile_h + kLabelLinePx);
+		put_text(&sheet, line2, x, y + tile_h + 2 * kLabelLinePx);
+	};
+	for (int c = 0; c < cols; c++) {
+		const OracleEntry &o = s.oracles[static_cast<std::size_t>(c)];
+		place(o.tile, 0, c, o.algorithm,
+		      "oracle " + format("%.3g ms", o.oracle.settings.exposure_us / 1000.0) +
+			      format(" %.0f dB", o.oracle.settings.gain_db));
+	}
+	for (const RunEntry &r : s.runs) {
+		int c = 0;
+		while (c < cols && s.oracles[static_cast<std::size_t>(c)].algorithm !=
+					   r.algorithm)
+			c++;
+		if (c == cols)
+			continue;
+		place(r.tile, 1 + static_cast<int>(starts.index(table.text(r.row, "start_label"))), c,
+		      r.algorithm,
+		      "from " + table.text(r.row, "start_label") + ": " +
+			      format("%.3g ms", r.settled_exposure_us / 1000.0));
+	}
+	if (!cv::imwrite((out.root / file).string(), sheet,
+			 {cv::IMWRITE_PNG_COMPRESSION, 9})) {
+		*error = "cannot write " + file;
+		return false;
+	}
+	return true;
+}
+
+/* Bar charts: paper 002's Fig. 11a (RANSAC survivors) where the camera
+ * moved, the detection ratio where there was a tag, then those added. */
+std::vector<Report::ChartEntry> Report::all_charts(const ResultTable &table) const
+{
+	std::vector<ChartEntry> charts;
+	BarChart klt = BarChart::from_table(table, "scene", "algorithm", "klt_inliers_mean",
+					    "klt_inliers_sd");
+	klt.name = "klt";
+	klt.title = "KLT tracks passing the RANSAC homography check (mean ± sd per frame "
+		    "pair, converged part)";
+	klt.y_label = "RANSAC inliers per frame pair";
+	if (!klt.cases.empty())
+		charts.push_back({klt, "Features tracked frame to frame",
+				  "RANSAC inliers per moving scene and method (paper 002 Fig. 11a)."});
+	BarChart detection =
+		BarChart::from_table(table, "scene", "algorithm", "detection_ratio");
+	detection.name = "detection";
+	detection.title = "AprilTag detection ratio (mean of the starts)";
+	detection.y_label = "frames with the tag found / frames with it in view";
+	detection.y_max = 1.0;
+	if (!detection.cases.empty())
+		charts.push_back({detection, "Detection ratio",
+				  "Per scene and method, the share of the frames with the tag "
+				  "wholly in view in which the detector found it."});
+	charts.insert(charts.end(), charts_.begin(), charts_.end());
+	return charts;
+}
+
 bool Report::write(const std::string &dir, const ResultTable &table, const ReportContext &context,
 		   const Plotter &plotter, std::string *error) const
 {
@@ -509,248 +782,23 @@ bool Report::write(const std::string &dir, const ResultTable &table, const Repor
 	if (!table.write_csv((root / "runs.csv").string(), error))
 		return false;
 
-	const std::vector<std::string> methods = algorithms();
-	auto colour = [&](const std::string &algorithm) {
-		const auto at = std::find(methods.begin(), methods.end(), algorithm);
-		return std::string(cycle(kColours, static_cast<std::size_t>(at - methods.begin())));
-	};
-	std::vector<std::string> scripts; /* gnuplot scripts, in drawing order */
+	Output files_out{root, table, plotter, algorithms(), {}};
+	const std::vector<std::string> &methods = files_out.methods;
+	auto colour = [&](const std::string &algorithm) { return files_out.colour(algorithm); };
+	std::vector<std::string> &scripts = files_out.scripts;
 	std::vector<SceneFiles> files;
 	std::set<std::string> used;
 	for (const Scene &s : scenes_) {
 		const SceneFiles f{file_stem(s.label, &used)};
 		files.push_back(f);
-
-		/* This scene's start labels in order of first use, for dash and
-		 * point types and the sheet's rows (a stack's differ from R×'s). */
-		std::vector<std::string> starts;
-		for (const RunEntry &r : s.runs) {
-			const std::string label = table.text(r.row, "start_label");
-			if (std::find(starts.begin(), starts.end(), label) == starts.end())
-				starts.push_back(label);
-		}
-		auto start_index = [&](const RunEntry &r) {
-			const std::string label = table.text(r.row, "start_label");
-			return static_cast<std::size_t>(
-				std::find(starts.begin(), starts.end(), label) - starts.begin());
-		};
-		std::string start_styles;
-		for (std::size_t i = 0; i < starts.size(); i++)
-			start_styles += (i ? ", " : "") + std::string(cycle(kDashNames, i)) + ": from " +
-					starts[i];
-
-		/* Exposure and metric / oracle per frame: frame, then two columns a run. */
-		{
-			TextFile csv(root / (f.trace() + ".csv"));
-			if (!csv.get())
-				return csv.close(error);
-			std::size_t longest = 0;
-			std::fprintf(csv.get(), "frame");
-			for (const RunEntry &r : s.runs) {
-				const std::string run = r.algorithm + " " + table.text(r.row, "start_label");
-				std::fprintf(csv.get(), ",%s,%s",
-					     csv_quoted(run + " exposure_value_us").c_str(),
-					     csv_quoted(run + " metric_ratio").c_str());
-				longest = std::max(longest, r.exposure_value_us.size());
-			}
-			std::fprintf(csv.get(), "\n");
-			for (std::size_t n = 0; n < longest; n++) {
-				std::fprintf(csv.get(), "%zu", n);
-				for (const RunEntry &r : s.runs) {
-					const bool has = n < r.exposure_value_us.size();
-					std::fprintf(csv.get(), ",%s,%s",
-						     has ? csv_number(r.exposure_value_us[n]).c_str() : "",
-						     has ? csv_number(r.metric_ratio[n]).c_str() : "");
-				}
-				std::fprintf(csv.get(), "\n");
-			}
-			if (!csv.close(error))
-				return false;
-
-			std::string gp = gp_preamble(plotter, f.trace() + ".png", 1000, 760);
-			gp += "set multiplot layout 2,1 title " +
-			      gp_quoted(s.label + ": every run frame by frame (" + start_styles + ")") +
-			      "\n";
-			gp += "set lmargin 12\nset rmargin at screen 0.76\nset xlabel 'frame'\n";
-			gp += "set key outside right top\n";
-			gp += "set ylabel 'exposure value (ms, shutter × gain)'\nset logscale y\n";
-			std::string exposure_plot, ratio_plot;
-			for (std::size_t i = 0; i < s.runs.size(); i++) {
-				const RunEntry &r = s.runs[i];
-				const std::string style =
-					" with lines lw 2 lc rgb " + gp_quoted(colour(r.algorithm)) +
-					" dt " + std::to_string(cycle(kDashTypes, start_index(r)));
-				const std::string title =
-					r.algorithm + " from " + table.text(r.row, "start_label");
-				const std::string sep = i ? ", \\\n     " : "plot ";
-				const std::string data = i ? "''" : gp_quoted(f.trace() + ".csv");
-				exposure_plot += sep + data + " using 1:($" + std::to_string(2 + 2 * i) +
-						 "/1000)" + style + " title " + gp_quoted(title);
-				ratio_plot += sep + data + " using 1:" + std::to_string(3 + 2 * i) +
-					      style + " notitle";
-			}
-			gp += exposure_plot + "\n";
-			gp += "unset logscale y\nset ylabel 'metric / oracle metric'\n";
-			gp += ratio_plot + "\nunset multiplot\n";
-			if (!s.runs.empty()) {
-				if (!write_text(root / (f.trace() + ".gp"), gp, error))
-					return false;
-				scripts.push_back(f.trace());
-			}
-		}
-
-		/* The oracle's sweep at its gain, the oracle and each run's settled point. */
-		{
-			TextFile csv(root / (f.sweep() + ".csv"));
-			if (!csv.get())
-				return csv.close(error);
-			std::fprintf(csv.get(),
-				     "algorithm,kind,start,exposure_value_us,metric_ratio,gain_db\n");
-			for (const OracleEntry &o : s.oracles) {
-				std::vector<sim::Oracle> curve;
-				for (const sim::Oracle &p : o.probes)
-					if (p.settings.gain_db == o.oracle.settings.gain_db)
-						curve.push_back(p);
-				std::sort(curve.begin(), curve.end(),
-					  [](const sim::Oracle &a, const sim::Oracle &b) {
-						  return a.settings.exposure_us < b.settings.exposure_us;
-					  });
-				for (const sim::Oracle &p : curve)
-					std::fprintf(csv.get(), "%s,sweep,,%s,%s,%s\n",
-						     csv_quoted(o.algorithm).c_str(),
-						     csv_number(exposure_value_us(p.settings)).c_str(),
-						     csv_number(p.metric / o.oracle.metric).c_str(),
-						     csv_number(p.settings.gain_db).c_str());
-				std::fprintf(csv.get(), "%s,oracle,,%s,1,%s\n",
-					     csv_quoted(o.algorithm).c_str(),
-					     csv_number(exposure_value_us(o.oracle.settings)).c_str(),
-					     csv_number(o.oracle.settings.gain_db).c_str());
-			}
-			for (const RunEntry &r : s.runs)
-				std::fprintf(csv.get(), "%s,settled,%s,%s,%s,\n",
-					     csv_quoted(r.algorithm).c_str(),
-					     csv_quoted(table.text(r.row, "start_label")).c_str(),
-					     csv_number(r.settled_exposure_value_us).c_str(),
-					     csv_number(table.number(r.row, "final_ratio")).c_str());
-			if (!csv.close(error))
-				return false;
-
-			std::string gp = gp_preamble(plotter, f.sweep() + ".png", 1000, 640);
-			gp += "set title " +
-			      gp_quoted(s.label + ": metric against exposure, frame 0 at the oracle's gain") +
-			      "\n";
-			gp += "set xlabel 'exposure value (ms, shutter × gain)'\nset logscale x\n";
-			gp += "set ylabel 'metric / oracle metric (mean: brightness / target)'\n";
-			/* Near the oracle: mean's brightness runs on towards white (2.5),
-			 * noise-aware's metric far below zero where noise dominates. */
-			gp += "set yrange [-0.5:1.5]\n";
-			gp += "set rmargin at screen 0.76\nset key outside right top\n";
-			const std::string data = gp_quoted(f.sweep() + ".csv");
-			std::string plot;
-			auto add = [&](const std::string &line) {
-				plot += (plot.empty() ? "plot " : ", \\\n     ") + line;
-			};
-			for (const OracleEntry &o : s.oracles) {
-				const std::string lc = " lc rgb " + gp_quoted(colour(o.algorithm));
-				const std::string is = "strcol(1) eq " + gp_quoted(o.algorithm);
-				add((plot.empty() ? data : "''") + " using (" + is +
-				    " && strcol(2) eq 'sweep' ? $4/1000 : NaN):5 with lines lw 2" + lc +
-				    " title " + gp_quoted(o.algorithm));
-				add("'' using (" + is + " && strcol(2) eq 'oracle' ? $4/1000 : NaN):5 with "
-				    "points pt 7 ps 2" + lc + " notitle");
-				for (std::size_t i = 0; i < starts.size(); i++)
-					add("'' using (" + is + " && strcol(2) eq 'settled' && strcol(3) eq " +
-					    gp_quoted(starts[i]) + " ? $4/1000 : NaN):5 with points pt " +
-					    std::to_string(cycle(kSettledPoints, i)) + " ps 2" + lc +
-					    " notitle");
-			}
-			add("keyentry with points pt 7 ps 2 lc rgb 'black' title 'oracle'");
-			for (std::size_t i = 0; i < starts.size(); i++)
-				add("keyentry with points pt " + std::to_string(cycle(kSettledPoints, i)) +
-				    " ps 2 lc rgb 'black' title " +
-				    gp_quoted("settled from " + starts[i]));
-			gp += plot + "\n";
-			if (!s.oracles.empty()) {
-				if (!write_text(root / (f.sweep() + ".gp"), gp, error))
-					return false;
-				scripts.push_back(f.sweep());
-			}
-		}
-
-		/* Contact sheet: a row for the oracles, one per start; a column per method. */
-		{
-			std::vector<std::string> rows{"oracle"};
-			for (const std::string &st : starts)
-				rows.push_back(st);
-			int tile_h = 0;
-			for (const OracleEntry &o : s.oracles)
-				tile_h = std::max(tile_h, o.tile.rows);
-			const int label_h = 2 * kLabelLinePx + 4;
-			const int cell_w = kTileWidthPx + kGapPx, cell_h = tile_h + label_h + kGapPx;
-			const int cols = static_cast<int>(s.oracles.size());
-			if (cols == 0 || tile_h == 0)
-				continue;
-			cv::Mat sheet(kTitlePx + cell_h * static_cast<int>(rows.size()) + kGapPx,
-				      kGapPx + cell_w * cols, CV_8UC1, cv::Scalar(255));
-			put_text(&sheet, s.label, kGapPx, kTitlePx - 9);
-			auto place = [&](const cv::Mat &tile, int row, int col, const std::string &line1,
-					 const std::string &line2) {
-				const int x = kGapPx + col * cell_w, y = kTitlePx + row * cell_h;
-				if (!tile.empty())
-					tile.copyTo(sheet(cv::Rect(x, y, tile.cols, tile.rows)));
-				put_text(&sheet, line1, x, y + tile_h + kLabelLinePx);
-				put_text(&sheet, line2, x, y + tile_h + 2 * kLabelLinePx);
-			};
-			for (int c = 0; c < cols; c++) {
-				const OracleEntry &o = s.oracles[static_cast<std::size_t>(c)];
-				place(o.tile, 0, c, o.algorithm,
-				      "oracle " + format("%.3g ms", o.oracle.settings.exposure_us / 1000.0) +
-					      format(" %.0f dB", o.oracle.settings.gain_db));
-			}
-			for (const RunEntry &r : s.runs) {
-				int c = 0;
-				while (c < cols && s.oracles[static_cast<std::size_t>(c)].algorithm !=
-							   r.algorithm)
-					c++;
-				if (c == cols)
-					continue;
-				place(r.tile, 1 + static_cast<int>(start_index(r)), c, r.algorithm,
-				      "from " + table.text(r.row, "start_label") + ": " +
-					      format("%.3g ms", r.settled_exposure_us / 1000.0));
-			}
-			if (!cv::imwrite((root / f.frames()).string(), sheet,
-					 {cv::IMWRITE_PNG_COMPRESSION, 9})) {
-				*error = "cannot write " + f.frames();
-				return false;
-			}
-		}
+		const SceneStarts starts(s, table);
+		if (!write_trace(files_out, s, starts, f.trace(), error) ||
+		    !write_sweep(files_out, s, starts, f.sweep(), error) ||
+		    !write_contact_sheet(files_out, s, starts, f.frames(), error))
+			return false;
 	}
 
-	/* Bar charts: paper 002's Fig. 11a (RANSAC survivors) where the camera
-	 * moved, the detection ratio where there was a tag, then those added. */
-	std::vector<ChartEntry> charts;
-	{
-		BarChart klt = BarChart::from_table(table, "scene", "algorithm", "klt_inliers_mean",
-						    "klt_inliers_sd");
-		klt.name = "klt";
-		klt.title = "KLT tracks passing the RANSAC homography check (mean ± sd per frame "
-			    "pair, converged part)";
-		klt.y_label = "RANSAC inliers per frame pair";
-		if (!klt.cases.empty())
-			charts.push_back({klt, "Features tracked frame to frame",
-					  "RANSAC inliers per moving scene and method (paper 002 Fig. 11a)."});
-		BarChart detection =
-			BarChart::from_table(table, "scene", "algorithm", "detection_ratio");
-		detection.name = "detection";
-		detection.title = "AprilTag detection ratio (mean of the starts)";
-		detection.y_label = "frames with the tag found / frames with it in view";
-		detection.y_max = 1.0;
-		if (!detection.cases.empty())
-			charts.push_back({detection, "Detection ratio",
-					  "Per scene and method, the share of the frames with the tag "
-					  "wholly in view in which the detector found it."});
-	}
-	charts.insert(charts.end(), charts_.begin(), charts_.end());
+	const std::vector<ChartEntry> charts = all_charts(table);
 	for (const ChartEntry &c : charts) {
 		std::vector<std::string> chart_colours;
 		for (const std::string &m : c.chart.methods)

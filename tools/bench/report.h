@@ -154,6 +154,20 @@ private:
 		std::string text;
 	};
 
+	/* What every file of one write() shares, and one scene's start labels
+	 * (both in report.cpp). */
+	struct Output;
+	struct SceneStarts;
+	static bool write_trace(Output &out, const Scene &s, const SceneStarts &starts,
+				const std::string &name, std::string *error);
+	static bool write_sweep(Output &out, const Scene &s, const SceneStarts &starts,
+				const std::string &name, std::string *error);
+	static bool write_contact_sheet(const Output &out, const Scene &s,
+					const SceneStarts &starts, const std::string &file,
+					std::string *error);
+	/* The tracked-feature and detection charts, then those added. */
+	std::vector<ChartEntry> all_charts(const ResultTable &table) const;
+
 	std::vector<Scene> scenes_;
 	std::vector<ChartEntry> charts_;
 };
