@@ -9,6 +9,7 @@ core_sources = files(
   'exposure_loop.cpp',
   'parameters.cpp',
   'controller.cpp',
+  'controller_factory.cpp',
   'mean_controller.cpp',
   'target_mask.cpp',
   'detection_focus_controller.cpp',
