@@ -20,6 +20,8 @@ install_headers(
   'autoexposure/nelder_mead.h',
   'autoexposure/noise_aware_controller.h',
   'autoexposure/text_excerpt.h',
+  'autoexposure/rig.h',
+  'autoexposure/rig_mosaic.h',
   subdir : 'autoexposure')
 install_subdir('autoexposure/metrics', install_dir : get_option('includedir') / 'autoexposure')
 install_subdir('autoexposure/sim', install_dir : get_option('includedir') / 'autoexposure')

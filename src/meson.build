@@ -30,6 +30,8 @@ core_sources = files(
   'particle_filter_controller.cpp',
   'contrast_autofocus.cpp',
   'text_excerpt.cpp',
+  'rig_mosaic.cpp',
+  'rig.cpp',
   'file_kind.cpp',
 )
 

@@ -87,6 +87,7 @@ core_tests = {
   'test_grid_search_controllers' : files('core/test_grid_search_controllers.cpp'),
   'test_probe_budget' : files('core/test_probe_budget.cpp'),
   'test_contrast_autofocus' : files('core/test_contrast_autofocus.cpp'),
+  'test_rig' : files('core/test_rig.cpp'),
 }
 
 foreach name, src : core_tests

@@ -1,0 +1,354 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#include "autoexposure/rig.h"
+
+#include <cmath>
+#include <cstdlib>
+
+namespace autoexposure {
+
+namespace {
+
+/* Frames of one instant before any frame period is known: live cameras
+ * started one after another differ by a few milliseconds. */
+constexpr std::int64_t kDefaultToleranceNs = 10'000'000;
+
+} /* namespace */
+
+Rig::Rig(std::string name) : name_(std::move(name)) {}
+
+double Rig::shutter_factor(double offset_ev)
+{
+	return std::exp2(offset_ev);
+}
+
+Rig::MemberId Rig::join(double offset_ev, Controller *controller)
+{
+	std::lock_guard<std::mutex> lock(mutex_);
+	const MemberId id = next_id_++;
+	Member &m = members_[id];
+	m.offset_ev = std::isfinite(offset_ev) ? offset_ev : 0.0;
+	m.controller = controller;
+	return id;
+}
+
+void Rig::leave(MemberId id, const std::string &why)
+{
+	std::lock_guard<std::mutex> lock(mutex_);
+	auto it = members_.find(id);
+	if (it == members_.end())
+		return;
+	/* Its controller may go away with it. */
+	if (it->second.controller && it->second.controller == lead_) {
+		loop_.set_controller(nullptr);
+		lead_ = nullptr;
+	}
+	members_.erase(it);
+	for (Instant &i : open_)
+		i.slots.erase(id);
+	warn("Camera " + std::to_string(id) + " left rig \"" + name_ + "\" (" + why + "); " +
+		     std::to_string(taking_part()) + " remain.");
+	update_members();
+	decide_ready();
+}
+
+void Rig::set_controller(MemberId id, Controller *controller)
+{
+	std::lock_guard<std::mutex> lock(mutex_);
+	auto it = members_.find(id);
+	if (it == members_.end())
+		return;
+	if (it->second.controller && it->second.controller == lead_) {
+		loop_.set_controller(nullptr);
+		lead_ = nullptr;
+	}
+	it->second.controller = controller;
+	update_members();
+}
+
+void Rig::set_offset(MemberId id, double offset_ev)
+{
+	std::lock_guard<std::mutex> lock(mutex_);
+	auto it = members_.find(id);
+	if (it != members_.end() && std::isfinite(offset_ev))
+		it->second.offset_ev = offset_ev;
+}
+
+void Rig::set_max_wait_frames(unsigned frames)
+{
+	std::lock_guard<std::mutex> lock(mutex_);
+	max_wait_ = frames;
+}
+
+void Rig::set_away_after(unsigned instants)
+{
+	std::lock_guard<std::mutex> lock(mutex_);
+	away_after_ = instants < 1 ? 1 : instants;
+}
+
+unsigned Rig::joined() const
+{
+	std::lock_guard<std::mutex> lock(mutex_);
+	return static_cast<unsigned>(members_.size());
+}
+
+ExposureLimits Rig::limits() const
+{
+	std::lock_guard<std::mutex> lock(mutex_);
+	return loop_.limits();
+}
+
+unsigned Rig::taking_part() const
+{
+	unsigned n = 0;
+	for (const auto &[id, m] : members_)
+		n += takes_part(m) ? 1 : 0;
+	return n;
+}
+
+RigDecision Rig::submit(MemberId id, const RigFrame &frame)
+{
+	std::lock_guard<std::mutex> lock(mutex_);
+	auto it = members_.find(id);
+	if (it == members_.end())
+		return RigDecision();
+	Member &m = it->second;
+	m.limits = frame.limits;
+	m.current = frame.current;
+	if (m.away) {
+		m.away = false;
+		m.missed = 0;
+		update_members();
+	}
+	/* Decided before this frame: every member writes it at this instant. */
+	RigDecision out = answer(id);
+
+	const bool by_time = frame.timestamp_ns >= 0;
+	const std::int64_t key = by_time ? frame.timestamp_ns : static_cast<std::int64_t>(frame.frame);
+	if (by_time && m.last_timestamp >= 0 && frame.timestamp_ns > m.last_timestamp)
+		m.period_ns = frame.timestamp_ns - m.last_timestamp;
+	if (by_time)
+		m.last_timestamp = frame.timestamp_ns;
+	const std::int64_t tolerance =
+		by_time ? (m.period_ns > 0 ? m.period_ns / 2 : kDefaultToleranceNs) : 0;
+
+	auto same = [&](const Instant &i) {
+		return i.by_time == by_time &&
+		       std::llabs(i.key - key) <= std::max(tolerance, i.tolerance);
+	};
+	Instant *instant = nullptr;
+	for (Instant &i : open_)
+		if (same(i)) {
+			instant = &i;
+			break;
+		}
+	if (!instant) {
+		if (have_decided_ && decided_by_time_ == by_time && key <= decided_key_ + tolerance) {
+			late_frames_++;
+			if (!warned_late_)
+				warn("Camera " + std::to_string(id) + " of rig \"" + name_ +
+				     "\" delivered a frame after its instant was decided without it "
+				     "(max-wait " + std::to_string(max_wait_) +
+				     " frames); such frames are not metered.");
+			warned_late_ = true;
+			return out;
+		}
+		auto pos = open_.begin();
+		while (pos != open_.end() && pos->key < key)
+			++pos;
+		Instant fresh;
+		fresh.key = key;
+		fresh.by_time = by_time;
+		fresh.tolerance = tolerance;
+		instant = &*open_.insert(pos, std::move(fresh));
+	}
+	Slot &slot = instant->slots[id];
+	slot.copy.clear();
+	if (frame.image && frame.image->valid())
+		slot.copy.add(*frame.image, frame.targets);
+	slot.has_reported = frame.reported != nullptr;
+	if (frame.reported)
+		slot.reported = *frame.reported;
+	decide_ready();
+	return out;
+}
+
+void Rig::decide_ready()
+{
+	while (!open_.empty()) {
+		Instant &front = open_.front();
+		bool complete = true;
+		for (const auto &[id, m] : members_)
+			if (takes_part(m) && !front.slots.count(id))
+				complete = false;
+		if (!complete && open_.size() <= max_wait_ + 1u)
+			break;
+		decide(front);
+		have_decided_ = true;
+		decided_key_ = front.key;
+		decided_by_time_ = front.by_time;
+		open_.pop_front();
+	}
+}
+
+void Rig::decide(Instant &instant)
+{
+	bool partial = false;
+	for (auto &[id, m] : members_) {
+		if (!takes_part(m))
+			continue;
+		if (instant.slots.count(id)) {
+			m.missed = 0;
+			continue;
+		}
+		partial = true;
+		if (++m.missed >= away_after_) {
+			m.away = true;
+			warn("Camera " + std::to_string(id) + " of rig \"" + name_ + "\" sent no frame for " +
+			     std::to_string(m.missed) +
+			     " instants: the rig decides without it until it sends again.");
+		}
+	}
+	update_members();
+
+	mosaic_.clear();
+	bool all_reported = !instant.slots.empty();
+	const ExposureSettings *reported = nullptr;
+	ExposureSettings reported_rig;
+	const Member *first = nullptr;
+	for (const auto &[id, slot] : instant.slots) {
+		const Member &m = members_.at(id);
+		if (!first)
+			first = &m;
+		if (slot.copy.views() > 0)
+			mosaic_.add(slot.copy.view(), &slot.copy.targets());
+		if (!slot.has_reported)
+			all_reported = false;
+		else if (!reported) {
+			reported_rig = slot.reported;
+			reported_rig.exposure_us /= shutter_factor(m.offset_ev);
+			reported = &reported_rig;
+		}
+	}
+	if (!all_reported)
+		reported = nullptr;
+
+	if (!loop_.started() && first) {
+		ExposureSettings start = first->current;
+		start.exposure_us /= shutter_factor(first->offset_ev);
+		settings_ = loop_.start(start, false);
+		decision_id_++;
+	}
+	const ImageView view = mosaic_.view();
+	LoopInput in;
+	in.image = view.valid() ? &view : nullptr;
+	in.metering = &mosaic_.metering();
+	in.reported = reported;
+	in.targets = &mosaic_.targets();
+	const LoopStep step = loop_.process(in);
+	if (!step.warning.empty())
+		warn(step.warning);
+	output_ = step.output;
+	if (step.output.has_request && step.output.request != settings_) {
+		settings_ = step.output.request;
+		decision_id_++;
+	}
+	present_ = static_cast<unsigned>(instant.slots.size());
+	partial_ = partial;
+	instants_++;
+	if (partial)
+		partial_instants_++;
+}
+
+void Rig::update_members()
+{
+	ExposureLimits limits, first_limits;
+	bool any = false;
+	Controller *lead = nullptr;
+	for (const auto &[id, m] : members_) {
+		if (!lead && m.controller)
+			lead = m.controller;
+		if (!takes_part(m))
+			continue;
+		ExposureLimits shifted = m.limits;
+		const double f = shutter_factor(m.offset_ev);
+		shifted.exposure_min_us /= f;
+		shifted.exposure_max_us /= f;
+		if (!any)
+			first_limits = limits = shifted;
+		else
+			limits = limits.intersect(shifted);
+		any = true;
+	}
+	if (!any)
+		return;
+	limits_empty_ = !limits.valid();
+	if (limits_empty_) {
+		if (!warned_empty_)
+			warn("The limits of rig \"" + name_ + "\"'s cameras (exposure offsets applied) "
+			     "do not overlap: the rig decides within the first camera's, and the "
+			     "others are clamped to their own.");
+		warned_empty_ = true;
+		limits = first_limits;
+	} else {
+		warned_empty_ = false;
+	}
+	bool restart = false;
+	if (limits != loop_.limits()) {
+		loop_.set_limits(limits);
+		restart = true;
+	}
+	if (lead != lead_) {
+		loop_.set_controller(lead);
+		lead_ = lead;
+		restart = true;
+	}
+	if (restart && loop_.started()) {
+		loop_.reconfigure(settings_);
+		settings_ = loop_.limits().clamp(settings_);
+	}
+}
+
+RigDecision Rig::answer(MemberId id)
+{
+	RigDecision d;
+	const Member &m = members_.at(id);
+	d.id = decision_id_;
+	d.settings = settings_;
+	d.request = settings_;
+	d.request.exposure_us *= shutter_factor(m.offset_ev);
+	d.request = m.limits.clamp(d.request);
+	d.output = output_;
+	d.members = taking_part();
+	d.present = present_;
+	d.partial = partial_;
+	d.limits_empty = limits_empty_;
+	d.instants = instants_;
+	d.partial_instants = partial_instants_;
+	d.late_frames = late_frames_;
+	for (const std::string &w : warnings_)
+		d.warning += (d.warning.empty() ? "" : " ") + w;
+	warnings_.clear();
+	return d;
+}
+
+RigRegistry &RigRegistry::instance()
+{
+	static RigRegistry registry;
+	return registry;
+}
+
+std::shared_ptr<Rig> RigRegistry::rig(const std::string &group)
+{
+	if (group.empty())
+		return nullptr;
+	std::lock_guard<std::mutex> lock(mutex_);
+	std::weak_ptr<Rig> &slot = rigs_[group];
+	std::shared_ptr<Rig> rig = slot.lock();
+	if (!rig) {
+		rig = std::make_shared<Rig>(group);
+		slot = rig;
+	}
+	return rig;
+}
+
+} /* namespace autoexposure */
