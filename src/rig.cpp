@@ -8,8 +8,9 @@ namespace autoexposure {
 
 namespace {
 
-/* Frames of one instant before any frame period is known: live cameras
- * started one after another differ by a few milliseconds. */
+/* Frames of one instant before any frame period is known (no caps frame
+ * rate, one frame seen): live cameras started one after another differ by
+ * a few milliseconds. */
 constexpr std::int64_t kDefaultToleranceNs = 10'000'000;
 
 } /* namespace */
@@ -119,12 +120,11 @@ RigDecision Rig::submit(MemberId id, const RigFrame &frame)
 		m.missed = 0;
 		update_members();
 	}
-	/* Decided before this frame: every member writes it at this instant. */
-	RigDecision out = answer(id);
-
 	const bool by_time = frame.timestamp_ns >= 0;
 	const std::int64_t key = by_time ? frame.timestamp_ns : static_cast<std::int64_t>(frame.frame);
-	if (by_time && m.last_timestamp >= 0 && frame.timestamp_ns > m.last_timestamp)
+	if (frame.period_ns > 0)
+		m.period_ns = frame.period_ns;
+	else if (by_time && m.last_timestamp >= 0 && frame.timestamp_ns > m.last_timestamp)
 		m.period_ns = frame.timestamp_ns - m.last_timestamp;
 	if (by_time)
 		m.last_timestamp = frame.timestamp_ns;
@@ -143,6 +143,9 @@ RigDecision Rig::submit(MemberId id, const RigFrame &frame)
 		}
 	if (!instant) {
 		if (have_decided_ && decided_by_time_ == by_time && key <= decided_key_ + tolerance) {
+			/* A camera's first frames may predate its joining: not news. */
+			if (!m.paired)
+				return answer(id, key, by_time, tolerance);
 			late_frames_++;
 			if (!warned_late_)
 				warn("Camera " + std::to_string(id) + " of rig \"" + name_ +
@@ -150,7 +153,7 @@ RigDecision Rig::submit(MemberId id, const RigFrame &frame)
 				     "(max-wait " + std::to_string(max_wait_) +
 				     " frames); such frames are not metered.");
 			warned_late_ = true;
-			return out;
+			return answer(id, key, by_time, tolerance);
 		}
 		auto pos = open_.begin();
 		while (pos != open_.end() && pos->key < key)
@@ -161,15 +164,17 @@ RigDecision Rig::submit(MemberId id, const RigFrame &frame)
 		fresh.tolerance = tolerance;
 		instant = &*open_.insert(pos, std::move(fresh));
 	}
+	m.paired = true;
 	Slot &slot = instant->slots[id];
 	slot.copy.clear();
 	if (frame.image && frame.image->valid())
 		slot.copy.add(*frame.image, frame.targets);
+	slot.ready = frame.ready;
 	slot.has_reported = frame.reported != nullptr;
 	if (frame.reported)
 		slot.reported = *frame.reported;
 	decide_ready();
-	return out;
+	return answer(id, key, by_time, tolerance);
 }
 
 void Rig::decide_ready()
@@ -210,6 +215,16 @@ void Rig::decide(Instant &instant)
 	}
 	update_members();
 
+	/* A camera that cannot be written yet would start late: wait for it (bounded). */
+	for (const auto &[id, slot] : instant.slots) {
+		Member &m = members_.at(id);
+		if (!slot.ready && m.unready++ < kReadyWait) {
+			present_ = static_cast<unsigned>(instant.slots.size());
+			partial_ = partial;
+			return;
+		}
+	}
+
 	mosaic_.clear();
 	bool all_reported = !instant.slots.empty();
 	const ExposureSettings *reported = nullptr;
@@ -217,6 +232,8 @@ void Rig::decide(Instant &instant)
 	const Member *first = nullptr;
 	for (const auto &[id, slot] : instant.slots) {
 		const Member &m = members_.at(id);
+		if (!slot.ready)
+			continue;
 		if (!first)
 			first = &m;
 		if (slot.copy.views() > 0)
@@ -231,6 +248,20 @@ void Rig::decide(Instant &instant)
 	}
 	if (!all_reported)
 		reported = nullptr;
+	/* Frames taken with different settings: no setting to judge. */
+	bool mismatched = false;
+	if (reported)
+		for (const auto &[id, slot] : instant.slots) {
+			if (!slot.ready)
+				continue;
+			ExposureSettings r = slot.reported;
+			r.exposure_us /= shutter_factor(members_.at(id).offset_ev);
+			if (std::fabs(r.exposure_us - reported->exposure_us) > 1e-6 * reported->exposure_us ||
+			    std::fabs(r.gain_db - reported->gain_db) > 1e-6)
+				mismatched = true;
+		}
+	if (mismatched)
+		mismatched_instants_++;
 
 	if (!loop_.started() && first) {
 		ExposureSettings start = first->current;
@@ -240,7 +271,7 @@ void Rig::decide(Instant &instant)
 	}
 	const ImageView view = mosaic_.view();
 	LoopInput in;
-	in.image = view.valid() ? &view : nullptr;
+	in.image = view.valid() && !mismatched ? &view : nullptr;
 	in.metering = &mosaic_.metering();
 	in.reported = reported;
 	in.targets = &mosaic_.targets();
@@ -252,6 +283,7 @@ void Rig::decide(Instant &instant)
 		settings_ = step.output.request;
 		decision_id_++;
 	}
+	record_decision(instant);
 	present_ = static_cast<unsigned>(instant.slots.size());
 	partial_ = partial;
 	instants_++;
@@ -308,13 +340,40 @@ void Rig::update_members()
 	}
 }
 
-RigDecision Rig::answer(MemberId id)
+void Rig::record_decision(const Instant &instant)
 {
-	RigDecision d;
-	const Member &m = members_.at(id);
+	const std::uint64_t newest = decided_.empty() ? settled_.id : decided_.back().id;
+	if (decision_id_ == newest)
+		return;
+	Decided d;
 	d.id = decision_id_;
 	d.settings = settings_;
-	d.request = settings_;
+	d.by_time = instant.by_time;
+	d.after_key = instant.key;
+	for (const Instant &i : open_)
+		if (i.by_time == instant.by_time)
+			d.after_key = std::max(d.after_key, i.key);
+	decided_.push_back(d);
+	/* Older ones are taken by every frame by now (max-wait bounds the spread). */
+	while (decided_.size() > max_wait_ + 3u) {
+		settled_ = decided_.front();
+		decided_.pop_front();
+	}
+}
+
+RigDecision Rig::answer(MemberId id, std::int64_t key, bool by_time, std::int64_t tolerance)
+{
+	const Decided *take = &settled_;
+	for (auto it = decided_.rbegin(); it != decided_.rend(); ++it)
+		if (it->by_time != by_time || key > it->after_key + tolerance) {
+			take = &*it;
+			break;
+		}
+	RigDecision d;
+	const Member &m = members_.at(id);
+	d.id = take->id;
+	d.settings = take->settings;
+	d.request = take->settings;
 	d.request.exposure_us *= shutter_factor(m.offset_ev);
 	d.request = m.limits.clamp(d.request);
 	d.output = output_;
@@ -325,6 +384,7 @@ RigDecision Rig::answer(MemberId id)
 	d.instants = instants_;
 	d.partial_instants = partial_instants_;
 	d.late_frames = late_frames_;
+	d.mismatched_instants = mismatched_instants_;
 	for (const std::string &w : warnings_)
 		d.warning += (d.warning.empty() ? "" : " ") + w;
 	warnings_.clear();

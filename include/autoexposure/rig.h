@@ -19,12 +19,19 @@ namespace autoexposure {
 struct RigFrame {
 	std::uint64_t frame = 0;      /**< the member's own frame count */
 	std::int64_t timestamp_ns = -1; /**< running time; < 0: none, frames pair by @ref frame */
+	std::int64_t period_ns = 0;     /**< the nominal frame period (caps); 0: unknown */
 	const ImageView *image = nullptr; /**< nullptr or invalid: the member has no picture this time */
 	/** The frame's own record of its settings (the member's, offset included), or nullptr. */
 	const ExposureSettings *reported = nullptr;
 	const TargetList *targets = nullptr;
 	ExposureLimits limits;      /**< the member's limits in force */
 	ExposureSettings current;   /**< what the member's camera was last asked for */
+	/**
+	 * False while the member cannot write its camera yet (not prepared):
+	 * its frames pair, but the rig decides nothing for up to
+	 * Rig::kReadyWait instants, so that no camera starts later than the others.
+	 */
+	bool ready = true;
 };
 
 /** What a member hears back from its rig. */
@@ -41,6 +48,8 @@ struct RigDecision {
 	std::uint64_t instants = 0;         /**< instants decided so far */
 	std::uint64_t partial_instants = 0; /**< of which without everyone */
 	std::uint64_t late_frames = 0;      /**< frames that came after their instant was decided */
+	/** Instants not judged because their frames were taken with different settings. */
+	std::uint64_t mismatched_instants = 0;
 	/** Something to warn of, handed to one member once; empty otherwise. */
 	std::string warning;
 };
@@ -68,13 +77,17 @@ struct RigDecision {
  * by its offset; when they do not overlap the first member's alone, with a
  * warning. The controller is the first member's (the lowest id that gave
  * one). A decision made on an instant is handed to each member with its
- * next submit(), so all of them write it at the same instant and their
- * cameras take it from the same frame on.
+ * first frame of an instant no member had given when it was made, so all
+ * of them write it at the same instant and their cameras take it from the
+ * same frame on. An instant whose frames report different settings (a
+ * member that joined late, a camera that did not keep a write) is not
+ * judged: its metric would mix two settings.
  */
 class Rig
 {
 public:
 	using MemberId = unsigned;
+	static constexpr unsigned kReadyWait = 30;
 
 	explicit Rig(std::string name);
 	const std::string &name() const { return name_; }
@@ -103,6 +116,7 @@ public:
 private:
 	struct Slot {
 		RigMosaic copy; /* the view alone: the member's buffer goes away */
+		bool ready = true;
 		bool has_reported = false;
 		ExposureSettings reported;
 		TargetList targets;
@@ -119,6 +133,8 @@ private:
 		ExposureLimits limits;
 		ExposureSettings current;
 		unsigned missed = 0; /* instants in a row decided without it */
+		bool paired = false; /* had a frame in an instant: late frames are news */
+		unsigned unready = 0; /* instants it was not ready for */
 		bool away = false;
 		std::int64_t last_timestamp = -1;
 		std::int64_t period_ns = 0;
@@ -131,7 +147,10 @@ private:
 	void decide(Instant &instant);
 	/* The limits and controller from the members as they are now. */
 	void update_members();
-	RigDecision answer(MemberId id);
+	/* The newest decision a frame of instant @p key may take. */
+	RigDecision answer(MemberId id, std::int64_t key, bool by_time, std::int64_t tolerance);
+	/* Keeps the decision just made, for the frames after @p instant's newest. */
+	void record_decision(const Instant &instant);
 	void warn(const std::string &text) { warnings_.push_back(text); }
 	static double shutter_factor(double offset_ev);
 
@@ -160,7 +179,18 @@ private:
 	std::uint64_t partial_instants_ = 0;
 	std::uint64_t late_frames_ = 0;
 	bool warned_late_ = false;
+	std::uint64_t mismatched_instants_ = 0;
 	std::vector<std::string> warnings_;
+
+	/* Decisions not yet for every frame: taken by frames of instants after after_key. */
+	struct Decided {
+		std::uint64_t id = 0;
+		ExposureSettings settings;
+		std::int64_t after_key = 0;
+		bool by_time = false;
+	};
+	std::deque<Decided> decided_; /* oldest first */
+	Decided settled_;             /* the newest decision every frame may take */
 };
 
 /**

@@ -109,7 +109,9 @@ TEST(Rig, DecidesAnInstantOnceEveryMemberGaveItsFrame)
 	RigDecision da = rig.submit(a, frame_at(0, &ca.take(s), &s));
 	RigDecision db = rig.submit(b, frame_at(0, &cb.take(s), &s));
 	EXPECT_EQ(da.instants, 0u);
-	EXPECT_EQ(db.instants, 0u); /* decided by this very submit: heard of next time */
+	/* Decided by this very submit, for the frames of the next instant on. */
+	EXPECT_EQ(db.instants, 1u);
+	EXPECT_EQ(db.id, 0u);
 	da = rig.submit(a, frame_at(1, &ca.take(s), &s));
 	EXPECT_EQ(da.instants, 1u);
 	EXPECT_EQ(da.present, 2u);
@@ -207,11 +209,12 @@ TEST(Rig, SaysSoWhenTheLimitsDoNotOverlap)
 	lb.exposure_max_us = 5000.0;
 	FlatCamera ca{0.01}, cb{0.01};
 	const ExposureSettings s;
-	rig.submit(a, frame_at(0, &ca.take(s), &s, la));
-	rig.submit(b, frame_at(0, &cb.take(s), &s, lb));
+	std::string warnings = rig.submit(a, frame_at(0, &ca.take(s), &s, la)).warning;
+	warnings += rig.submit(b, frame_at(0, &cb.take(s), &s, lb)).warning;
 	const RigDecision d = rig.submit(a, frame_at(1, &ca.take(s), &s, la));
+	warnings += d.warning;
 	EXPECT_TRUE(d.limits_empty);
-	EXPECT_NE(d.warning.find("do not overlap"), std::string::npos) << d.warning;
+	EXPECT_NE(warnings.find("do not overlap"), std::string::npos) << warnings;
 	EXPECT_EQ(rig.limits().exposure_max_us, 100.0);
 	/* Once only. */
 	EXPECT_TRUE(rig.submit(b, frame_at(1, &cb.take(s), &s, lb)).warning.empty());
@@ -238,10 +241,11 @@ TEST(Rig, WaitsForALateMemberUpToTheBoundThenDecidesWithoutIt)
 	EXPECT_GE(d.instants, 2u);
 	EXPECT_GE(d.partial_instants, 1u);
 	/* b's frame 1 comes after its instant was decided: late, dropped, said once. */
-	d = rig.submit(b, frame_at(1, &cb.take(s), &s));
+	std::string warnings = rig.submit(b, frame_at(1, &cb.take(s), &s)).warning;
 	d = rig.submit(b, frame_at(2, &cb.take(s), &s));
+	warnings += d.warning;
 	EXPECT_GE(d.late_frames, 1u);
-	EXPECT_NE(d.warning.find("after its instant"), std::string::npos) << d.warning;
+	EXPECT_NE(warnings.find("after its instant"), std::string::npos) << warnings;
 }
 
 TEST(Rig, PairsByFrameNumberWithoutTimestamps)
@@ -348,4 +352,68 @@ TEST(RigRegistry, OneRigPerGroupWhileHeld)
 	EXPECT_EQ(a.get(), b.get());
 	EXPECT_NE(a.get(), c.get());
 	EXPECT_EQ(RigRegistry::instance().rig(""), nullptr);
+}
+
+TEST(Rig, DecidesNothingWhileAMemberCannotWriteItsCameraYet)
+{
+	Rig rig("pair");
+	MeanController controller;
+	const Rig::MemberId a = rig.join(0.0, &controller);
+	const Rig::MemberId b = rig.join(0.0, nullptr);
+	FlatCamera ca(0.01), cb(0.01);
+	const ExposureSettings s;
+	RigDecision d;
+	for (std::uint64_t n = 0; n < 3; n++) {
+		rig.submit(a, frame_at(n, &ca.take(s), &s));
+		RigFrame fb = frame_at(n, &cb.take(s), &s);
+		fb.ready = false;
+		d = rig.submit(b, fb);
+		EXPECT_EQ(d.id, 0u) << "frame " << n;
+	}
+	for (std::uint64_t n = 3; n < 6; n++) {
+		rig.submit(a, frame_at(n, &ca.take(s), &s));
+		d = rig.submit(b, frame_at(n, &cb.take(s), &s));
+	}
+	EXPECT_GT(d.id, 0u);
+}
+
+TEST(Rig, DoesNotJudgeAnInstantTakenWithTwoSettings)
+{
+	Rig rig("pair");
+	MeanController controller;
+	const Rig::MemberId a = rig.join(0.0, &controller);
+	const Rig::MemberId b = rig.join(0.0, nullptr);
+	FlatCamera ca(0.01), cb(0.01);
+	ExposureSettings sa, sb;
+	sa.exposure_us = 1000.0;
+	sb.exposure_us = 2000.0;
+	rig.submit(a, frame_at(0, &ca.take(sa), &sa));
+	rig.submit(b, frame_at(0, &cb.take(sb), &sb));
+	const RigDecision d = rig.submit(a, frame_at(1, &ca.take(sa), &sa));
+	EXPECT_EQ(d.mismatched_instants, 1u);
+	EXPECT_EQ(d.output.has_request, false);
+}
+
+TEST(Rig, HandsADecisionToTheFramesAfterTheNewestAnyMemberGave)
+{
+	Rig rig("pair");
+	MeanController controller;
+	const Rig::MemberId a = rig.join(0.0, &controller);
+	const Rig::MemberId b = rig.join(0.0, nullptr);
+	FlatCamera ca(0.01), cb(0.01);
+	const ExposureSettings s;
+	/* a is a frame ahead when b completes instant 0. */
+	rig.submit(a, frame_at(0, &ca.take(s), &s));
+	rig.submit(a, frame_at(1, &ca.take(s), &s));
+	RigDecision db = rig.submit(b, frame_at(0, &cb.take(s), &s));
+	ASSERT_EQ(db.instants, 1u);
+	EXPECT_EQ(db.id, 0u);
+	/* Instant 1 was given already (by a): b's frame 1 must not take it either… */
+	db = rig.submit(b, frame_at(1, &cb.take(s), &s));
+	EXPECT_EQ(db.id, 0u);
+	/* …both take it with frame 2. */
+	const RigDecision da = rig.submit(a, frame_at(2, &ca.take(s), &s));
+	db = rig.submit(b, frame_at(2, &cb.take(s), &s));
+	EXPECT_GT(da.id, 0u);
+	EXPECT_EQ(da.id, db.id);
 }
