@@ -46,6 +46,7 @@
 #include "gst/autoexposure/detection-event.h"
 #include "image_view_from_buffer.h"
 #include "parameter_structure.h"
+#include "rig_membership.h"
 #include "settings_warnings.h"
 #include "source_actuator.h"
 
@@ -87,6 +88,8 @@ enum {
   PROP_RESTORE_ON_STOP,
   PROP_PROBE_BUDGET,
   PROP_GAIN_UNITS,
+  PROP_GROUP,
+  PROP_EXPOSURE_OFFSET,
   N_PROPERTIES
 };
 
@@ -192,6 +195,7 @@ struct _GstAutoexposure {
   AeStream *stream;
   SourceActuator *actuator;
   DetectionStore *detections;  /* written from the detector's thread */
+  RigMembership *rig;          /* group, exposure-offset: one decision for several cameras */
 };
 
 G_DEFINE_TYPE (GstAutoexposure, gst_autoexposure, GST_TYPE_BASE_TRANSFORM);
@@ -523,6 +527,14 @@ gst_autoexposure_set_property (GObject * object, guint prop_id, const GValue * v
       }
       break;
     }
+    case PROP_GROUP:
+      self->rig->set_group (g_value_get_string (value));
+      notify = TRUE;
+      break;
+    case PROP_EXPOSURE_OFFSET:
+      self->rig->set_offset_ev (g_value_get_double (value));
+      notify = TRUE;
+      break;
     case PROP_PROBE_BUDGET:{
       const double share = g_value_get_double (value);
       if (!std::isfinite (share)) {   /* the pspec's range does not catch NaN */
@@ -539,7 +551,8 @@ gst_autoexposure_set_property (GObject * object, guint prop_id, const GValue * v
       break;
   }
   /* The commanded values change every frame; only the rest reconfigures. */
-  if (notify && prop_id != PROP_EXPOSURE && prop_id != PROP_GAIN && prop_id != PROP_FOCUS)
+  if (notify && prop_id != PROP_EXPOSURE && prop_id != PROP_GAIN && prop_id != PROP_FOCUS
+      && prop_id != PROP_GROUP && prop_id != PROP_EXPOSURE_OFFSET)
     c->generation++;
   GST_OBJECT_UNLOCK (self);
 
@@ -652,6 +665,12 @@ gst_autoexposure_get_property (GObject * object, guint prop_id, GValue * value,
       break;
     case PROP_GAIN_UNITS:
       g_value_set_enum (value, c->drive.gain_units);
+      break;
+    case PROP_GROUP:
+      g_value_set_string (value, self->rig->group ().c_str ());
+      break;
+    case PROP_EXPOSURE_OFFSET:
+      g_value_set_double (value, self->rig->offset_ev ());
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -836,6 +855,7 @@ static gboolean
 gst_autoexposure_stop (GstBaseTransform * trans)
 {
   GstAutoexposure *self = GST_AUTOEXPOSURE (trans);
+  self->rig->leave ("stopped");
   self->actuator->detach ();
   reset_stream (self->stream);
   self->detections->clear ();
@@ -920,6 +940,8 @@ gst_autoexposure_set_caps (GstBaseTransform * trans, GstCaps * incaps, GstCaps *
   }
   st->have_layout = TRUE;
   update_limits (self);
+  /* New caps, new view: the rig goes on without it until its next frame. */
+  self->rig->leave ("its caps changed");
   return TRUE;
 }
 
@@ -1158,8 +1180,33 @@ post_message (GstAutoexposure * self, GstBuffer * buf, const ae::LoopStep & step
       "control-delay", G_TYPE_UINT, step.control_delay,
       "delay-source", G_TYPE_STRING, ae::delay_source_name (step.delay_source),
       "settled", G_TYPE_BOOLEAN, (gboolean) step.ran, NULL);
+  self->rig->annotate (s);
   gst_element_post_message (GST_ELEMENT (self),
       gst_message_new_element (GST_OBJECT (self), s));
+}
+
+/* Hands the frame to the rig; its decision becomes the frame's request. */
+static void
+rig_step (GstAutoexposure * self, GstBuffer * buf, const ae::LoopInput & in,
+    ae::LoopStep * step)
+{
+  AeStream *st = self->stream;
+  GstBaseTransform *trans = GST_BASE_TRANSFORM (self);
+  const GstClockTime rt = gst_segment_to_running_time (&trans->segment, GST_FORMAT_TIME,
+      GST_BUFFER_PTS (buf));
+  ae::RigFrame f;
+  f.frame = step->frame;
+  f.timestamp_ns = GST_CLOCK_TIME_IS_VALID (rt) ? (std::int64_t) rt : -1;
+  if (st->have_layout && st->layout.fps_n > 0)
+    f.period_ns = (std::int64_t) gst_util_uint64_scale (GST_SECOND, st->layout.fps_d,
+        st->layout.fps_n);
+  f.image = in.image;
+  f.reported = in.reported;
+  f.targets = in.targets;
+  f.limits = st->loop.limits ();
+  f.current = st->submitted_any ? st->last_submitted : step->taken_with;
+  f.ready = st->loop.started ();
+  self->rig->step (GST_ELEMENT (self), f, &step->output);
 }
 
 /* Properties a GstController drives take their value for this buffer's
@@ -1182,6 +1229,17 @@ gst_autoexposure_transform_ip (GstBaseTransform * trans, GstBuffer * buf)
   clock_gettime (CLOCK_MONOTONIC, &ts0);
 
   sync_config (self);
+  /* In a rig the rig's controller decides; this element's loop only meters. */
+  const bool in_rig = self->rig->grouped ();
+  if (in_rig) {
+    self->rig->keep_controller (std::move (st->controller), st->target, st->probe_budget);
+    st->loop.set_controller (nullptr);
+  } else if (self->rig->holds_controller ()) {
+    /* The group was cleared while streaming: alone again, from where the rig left it. */
+    st->controller = self->rig->release_controller ();
+    st->loop.set_controller (st->controller.get ());
+    configure_controller (self, st->last_submitted);
+  }
   record_application_command (self);
   if (st->attach_tried && st->source_by_name && self->actuator->source_removed ())
     forget_source (self, "the camera driven was removed from the pipeline");
@@ -1234,6 +1292,8 @@ gst_autoexposure_transform_ip (GstBaseTransform * trans, GstBuffer * buf)
   }
   /* Until the camera is prepared (loop.start ()) the loop only meters. */
   step = st->loop.process (in);
+  if (in_rig)
+    rig_step (self, buf, in, &step);
   gst_buffer_unmap (buf, &map);
   if (!step.warning.empty ())
     GST_ELEMENT_WARNING (self, LIBRARY, FAILED, ("%s", step.warning.c_str ()), (NULL));
@@ -1273,6 +1333,7 @@ static void
 gst_autoexposure_finalize (GObject * object)
 {
   GstAutoexposure *self = GST_AUTOEXPOSURE (object);
+  delete self->rig;
   delete self->actuator;
   delete self->detections;
   if (self->config->source)
@@ -1298,6 +1359,7 @@ gst_autoexposure_init (GstAutoexposure * self)
   self->config->limits.focus_max = FOCUS_RANGE;
   self->stream = new AeStream ();
   self->actuator = new SourceActuator ();
+  self->rig = new RigMembership ();
   self->detections = new DetectionStore ();
   gst_base_transform_set_in_place (GST_BASE_TRANSFORM (self), TRUE);
   gst_base_transform_set_passthrough (GST_BASE_TRANSFORM (self), FALSE);
@@ -1439,6 +1501,15 @@ gst_autoexposure_class_init (GstAutoexposureClass * klass)
       "control's own units) and for aravissrc cameras with only GainRaw, dB otherwise",
       GST_TYPE_AUTOEXPOSURE_GAIN_UNITS, GST_AUTOEXPOSURE_GAIN_UNITS_AUTO,
       (GParamFlags) (rw | GST_PARAM_MUTABLE_READY));
+  properties[PROP_GROUP] = g_param_spec_string ("group", "Group",
+      "Rig name: every autoexposure element of the process with the same group makes one "
+      "decision per frame instant for all their cameras (a stereo pair, a multi-camera head), "
+      "the first one's algorithm deciding on all their frames within the intersection of "
+      "their limits; empty: this camera alone", "", rw_playing);
+  properties[PROP_EXPOSURE_OFFSET] = g_param_spec_double ("exposure-offset",
+      "Exposure offset",
+      "In a group: this camera's shutter is the rig's times 2^offset (EV), for a camera of "
+      "another sensitivity (a mono and a colour sensor)", -16.0, 16.0, 0.0, rw_playing);
   g_object_class_install_properties (gobject_class, N_PROPERTIES, properties);
 
   gst_element_class_set_static_metadata (element_class, "Auto exposure",

@@ -32,7 +32,7 @@ parameter_structure_src = files('parameter_structure.cpp')
 image_view_src = files('image_view_from_buffer.cpp')
 detection_store_src = files('detection_store.cpp')
 plugin_sources = files('plugin.cpp', 'gstautoexposure.cpp', 'source_actuator.cpp', 'v4l2_controls.cpp',
-  'gsthdrsimsrc.cpp', 'settings_warnings.cpp', 'enum_type.cpp')
+  'gsthdrsimsrc.cpp', 'settings_warnings.cpp', 'enum_type.cpp', 'rig_membership.cpp')
 plugin_sources += parameter_structure_src + image_view_src + detection_store_src
 if apriltag_dep.found()
   plugin_sources += files('gstapriltag.cpp')
