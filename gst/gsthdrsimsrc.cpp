@@ -63,6 +63,7 @@
 #include "autoexposure/sim/box_script.h"
 #include "autoexposure/sim/defocus_blur.h"
 #include "autoexposure/sim/frame_renderer.h"
+#include "autoexposure/sim/scene_window.h"
 #include "autoexposure/sim/paper_cases.h"
 #include "autoexposure/sim/illumination_script.h"
 #include "autoexposure/sim/motion_path.h"
@@ -94,6 +95,7 @@ GST_DEBUG_CATEGORY_STATIC (gst_hdr_sim_src_debug);
 #define DEFAULT_TARGET "none"
 #define DEFAULT_OBJECT "none"
 #define DEFAULT_SCENE_DEPTH ""
+#define DEFAULT_VIEW "0,0,1,1"
 #define DEFAULT_CASE ""
 #define DEFAULT_SEED 0
 #define DEFAULT_BIT_DEPTH 12
@@ -140,6 +142,7 @@ enum
   PROP_REPORT_SETTINGS,
   PROP_DELAY_JITTER,
   PROP_WRITE_DROP,
+  PROP_VIEW,
   N_PROPERTIES
 };
 
@@ -217,6 +220,7 @@ struct _GstHdrSimSrc
   GstHdrSimSrcStackMode stack_mode;
   gchar *crf_file;
   gchar *scene_depth;
+  autoexposure::NormalizedRect view;
   gchar *object;
   gchar *paper_case;
   gboolean ground_truth_lines;
@@ -446,6 +450,21 @@ gst_hdr_sim_src_set_property (GObject * object, guint prop_id,
       self->scene_depth = g_value_dup_string (value);
       GST_OBJECT_UNLOCK (self);
       break;
+    case PROP_VIEW:{
+      const gchar *text = g_value_get_string (value);
+      autoexposure::NormalizedRect rect;
+      std::string error;
+      if (!autoexposure::NormalizedRect::parse (text ? text : DEFAULT_VIEW, &rect, &error)) {
+        warn_settings (self, "view \"" + ae_quoted_input (text ? text : "") +
+            "\" ignored: " + error);
+        break;
+      }
+      GST_OBJECT_LOCK (self);
+      changed = rect.to_string () != self->view.to_string ();
+      self->view = rect;
+      GST_OBJECT_UNLOCK (self);
+      break;
+    }
     case PROP_CASE:
       changed = gst_hdr_sim_src_set_case (self, g_value_get_string (value));
       break;
@@ -559,6 +578,9 @@ gst_hdr_sim_src_get_property (GObject * object, guint prop_id,
       break;
     case PROP_SCENE_DEPTH:
       g_value_set_string (value, self->scene_depth);
+      break;
+    case PROP_VIEW:
+      g_value_set_string (value, self->view.to_string ().c_str ());
       break;
     case PROP_OBJECT:
       g_value_set_string (value, self->object);
@@ -761,6 +783,7 @@ gst_hdr_sim_src_start (GstBaseSrc * src)
       sim::StackMode::Merge : sim::StackMode::Nearest;
   options.stack_response = self->crf_file ? self->crf_file : "";
   options.depth = self->scene_depth ? self->scene_depth : "";
+  const autoexposure::NormalizedRect view = self->view;
   self->flushing = FALSE;
   GST_OBJECT_UNLOCK (self);
 
@@ -774,6 +797,8 @@ gst_hdr_sim_src_start (GstBaseSrc * src)
               ae_printable_text (error).c_str ()));
       return FALSE;
     }
+    if (view.x != 0.0 || view.y != 0.0 || view.width != 1.0 || view.height != 1.0)
+      scene = std::make_shared < sim::SceneWindow > (scene, view);
     GST_INFO_OBJECT (self, "scene %s", scene->description ().c_str ());
     self->state->renderer = std::make_unique<sim::FrameRenderer> (scene);
   } catch (const std::exception & e) {
@@ -1431,6 +1456,17 @@ gst_hdr_sim_src_class_init (GstHdrSimSrcClass * klass)
       "frames keep the previous setting until the next change; deterministic "
       "for a seed", 0.0, 1.0, DEFAULT_WRITE_DROP, playing);
 
+  /**
+   * GstHdrSimSrc:view:
+   *
+   * The part of the scene this camera sees, so that several cameras can
+   * look at different parts of one scene (a rig); read at start.
+   */
+  properties[PROP_VIEW] = g_param_spec_string ("view", "View",
+      "'x,y,width,height' in fractions of the scene: the frame shows that part of it "
+      "(the whole rendered at the frame's size over width × height, then cropped). "
+      "Not applied to exposure stacks in nearest mode. Read when the element starts",
+      DEFAULT_VIEW, ready);
   g_object_class_install_properties (gobject_class, N_PROPERTIES, properties);
 
   gst_element_class_set_static_metadata (element_class,
@@ -1474,6 +1510,7 @@ gst_hdr_sim_src_init (GstHdrSimSrc * self)
   self->stack_mode = DEFAULT_STACK_MODE;
   self->crf_file = g_strdup (DEFAULT_CRF_FILE);
   self->scene_depth = g_strdup (DEFAULT_SCENE_DEPTH);
+  self->view = autoexposure::NormalizedRect ();
   self->object = g_strdup (DEFAULT_OBJECT);
   self->paper_case = g_strdup (DEFAULT_CASE);
   self->report_settings = DEFAULT_REPORT_SETTINGS;

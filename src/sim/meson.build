@@ -16,6 +16,7 @@ sim_sources = files(
   'exposure_stack.cpp',
   'defocus_blur.cpp',
   'frame_renderer.cpp',
+  'scene_window.cpp',
   'paper_cases.cpp',
   'closed_loop.cpp',
   'setting_latency.cpp',
