@@ -39,10 +39,7 @@ void Rig::leave(MemberId id, const std::string &why)
 	if (it == members_.end())
 		return;
 	/* Its controller may go away with it. */
-	if (it->second.controller && it->second.controller == lead_) {
-		loop_.set_controller(nullptr);
-		lead_ = nullptr;
-	}
+	drop_lead(it->second);
 	members_.erase(it);
 	for (Instant &i : open_)
 		i.slots.erase(id);
@@ -58,12 +55,17 @@ void Rig::set_controller(MemberId id, Controller *controller)
 	auto it = members_.find(id);
 	if (it == members_.end())
 		return;
-	if (it->second.controller && it->second.controller == lead_) {
+	drop_lead(it->second);
+	it->second.controller = controller;
+	update_members();
+}
+
+void Rig::drop_lead(const Member &m)
+{
+	if (m.controller && m.controller == lead_) {
 		loop_.set_controller(nullptr);
 		lead_ = nullptr;
 	}
-	it->second.controller = controller;
-	update_members();
 }
 
 void Rig::set_offset(MemberId id, double offset_ev)

@@ -145,6 +145,8 @@ private:
 	/* Decides the instants that are complete or waited for long enough. */
 	void decide_ready();
 	void decide(Instant &instant);
+	/* The loop lets go of @p m's controller if it is the one deciding. */
+	void drop_lead(const Member &m);
 	/* The limits and controller from the members as they are now. */
 	void update_members();
 	/* The newest decision a frame of instant @p key may take. */

@@ -49,6 +49,20 @@ std::vector<std::uint8_t> level_pixels(int w, int h, std::uint8_t level)
 	return std::vector<std::uint8_t>(static_cast<std::size_t>(w) * h, level);
 }
 
+/* A rig of two cameras, a's controller deciding. */
+class RigPair : public ::testing::Test
+{
+protected:
+	RigPair() : a(rig.join(0.0, &controller)), b(rig.join(0.0, nullptr)) {}
+
+	Rig rig{"pair"};
+	MeanController controller;
+	const Rig::MemberId a;
+	const Rig::MemberId b;
+	FlatCamera ca{0.01};
+	FlatCamera cb{0.01};
+};
+
 } /* namespace */
 
 TEST(RigMosaic, StacksViewsWithASeamMeteringLeavesOut)
@@ -98,13 +112,9 @@ TEST(RigMosaic, ResamplesAViewOfAnotherWidth)
 	EXPECT_NEAR(meter(m.view(), m.metering()).mean, 50.0 / 255.0, 1e-4);
 }
 
-TEST(Rig, DecidesAnInstantOnceEveryMemberGaveItsFrame)
+TEST_F(RigPair, DecidesAnInstantOnceEveryMemberGaveItsFrame)
 {
-	Rig rig("pair");
-	MeanController controller;
-	const Rig::MemberId a = rig.join(0.0, &controller);
-	const Rig::MemberId b = rig.join(0.0, nullptr);
-	FlatCamera ca{0.01}, cb{0.002};
+	cb.gain_per_us = 0.002;
 	const ExposureSettings s;
 	RigDecision da = rig.submit(a, frame_at(0, &ca.take(s), &s));
 	RigDecision db = rig.submit(b, frame_at(0, &cb.take(s), &s));
@@ -120,15 +130,11 @@ TEST(Rig, DecidesAnInstantOnceEveryMemberGaveItsFrame)
 	EXPECT_GT(da.id, 0u);
 }
 
-TEST(Rig, EveryMemberTakesTheSameSettingsAndConverges)
+TEST_F(RigPair, EveryMemberTakesTheSameSettingsAndConverges)
 {
-	Rig rig("pair");
-	MeanController controller;
+	cb.gain_per_us = 0.002;
 	controller.set_target(0.4);
-	const Rig::MemberId a = rig.join(0.0, &controller);
-	const Rig::MemberId b = rig.join(0.0, nullptr);
 	/* One view 5× as bright as the other: the rig's mean is their mean. */
-	FlatCamera ca{0.01}, cb{0.002};
 	ExposureSettings sa, sb;
 	sa.exposure_us = sb.exposure_us = 1000.0;
 	sa.gain_db = sb.gain_db = 0.0;
@@ -153,13 +159,9 @@ TEST(Rig, EveryMemberTakesTheSameSettingsAndConverges)
 	EXPECT_NEAR(mean, 0.4, 0.4 * 0.05);
 }
 
-TEST(Rig, OffsetShiftsEachMembersShutter)
+TEST_F(RigPair, OffsetShiftsEachMembersShutter)
 {
-	Rig rig("mono-colour");
-	MeanController controller;
-	const Rig::MemberId a = rig.join(0.0, &controller);
-	const Rig::MemberId b = rig.join(1.0, nullptr);
-	FlatCamera ca{0.01}, cb{0.01};
+	rig.set_offset(b, 1.0); /* a camera 1 EV less sensitive */
 	ExposureSettings s;
 	s.exposure_us = 2000.0;
 	ExposureSettings s2 = s;
@@ -172,19 +174,15 @@ TEST(Rig, OffsetShiftsEachMembersShutter)
 	EXPECT_NEAR(db.request.exposure_us, 2.0 * da.request.exposure_us, 1e-9);
 }
 
-TEST(Rig, DecidesWithinTheIntersectionOfTheLimits)
+TEST_F(RigPair, DecidesWithinTheIntersectionOfTheLimits)
 {
-	Rig rig("pair");
-	MeanController controller;
-	const Rig::MemberId a = rig.join(0.0, &controller);
-	const Rig::MemberId b = rig.join(1.0, nullptr);
+	rig.set_offset(b, 1.0);
 	ExposureLimits la, lb;
 	la.exposure_min_us = 100.0;
 	la.exposure_max_us = 10000.0;
 	lb.exposure_min_us = 1000.0;
 	lb.exposure_max_us = 50000.0; /* offset 1 EV: 500 .. 25000 in the rig's terms */
 	lb.gain_max_db = 12.0;
-	FlatCamera ca{0.01}, cb{0.01};
 	const ExposureSettings s;
 	rig.submit(a, frame_at(0, &ca.take(s), &s, la));
 	const RigDecision d = rig.submit(b, frame_at(0, &cb.take(s), &s, lb));
@@ -196,18 +194,13 @@ TEST(Rig, DecidesWithinTheIntersectionOfTheLimits)
 	EXPECT_FALSE(rig.submit(a, frame_at(1, &ca.take(s), &s, la)).limits_empty);
 }
 
-TEST(Rig, SaysSoWhenTheLimitsDoNotOverlap)
+TEST_F(RigPair, SaysSoWhenTheLimitsDoNotOverlap)
 {
-	Rig rig("pair");
-	MeanController controller;
-	const Rig::MemberId a = rig.join(0.0, &controller);
-	const Rig::MemberId b = rig.join(0.0, nullptr);
 	ExposureLimits la, lb;
 	la.exposure_min_us = 10.0;
 	la.exposure_max_us = 100.0;
 	lb.exposure_min_us = 1000.0;
 	lb.exposure_max_us = 5000.0;
-	FlatCamera ca{0.01}, cb{0.01};
 	const ExposureSettings s;
 	std::string warnings = rig.submit(a, frame_at(0, &ca.take(s), &s, la)).warning;
 	warnings += rig.submit(b, frame_at(0, &cb.take(s), &s, lb)).warning;
@@ -220,14 +213,9 @@ TEST(Rig, SaysSoWhenTheLimitsDoNotOverlap)
 	EXPECT_TRUE(rig.submit(b, frame_at(1, &cb.take(s), &s, lb)).warning.empty());
 }
 
-TEST(Rig, WaitsForALateMemberUpToTheBoundThenDecidesWithoutIt)
+TEST_F(RigPair, WaitsForALateMemberUpToTheBoundThenDecidesWithoutIt)
 {
-	Rig rig("pair");
 	ASSERT_EQ(rig.max_wait_frames(), 1u);
-	MeanController controller;
-	const Rig::MemberId a = rig.join(0.0, &controller);
-	const Rig::MemberId b = rig.join(0.0, nullptr);
-	FlatCamera ca{0.01}, cb{0.01};
 	const ExposureSettings s;
 	rig.submit(a, frame_at(0, &ca.take(s), &s));
 	rig.submit(b, frame_at(0, &cb.take(s), &s));
@@ -248,13 +236,8 @@ TEST(Rig, WaitsForALateMemberUpToTheBoundThenDecidesWithoutIt)
 	EXPECT_NE(warnings.find("after its instant"), std::string::npos) << warnings;
 }
 
-TEST(Rig, PairsByFrameNumberWithoutTimestamps)
+TEST_F(RigPair, PairsByFrameNumberWithoutTimestamps)
 {
-	Rig rig("pair");
-	MeanController controller;
-	const Rig::MemberId a = rig.join(0.0, &controller);
-	const Rig::MemberId b = rig.join(0.0, nullptr);
-	FlatCamera ca{0.01}, cb{0.01};
 	const ExposureSettings s;
 	for (std::uint64_t n = 0; n < 3; n++) {
 		RigFrame fa = frame_at(n, &ca.take(s), &s), fb = frame_at(n, &cb.take(s), &s);
@@ -269,13 +252,8 @@ TEST(Rig, PairsByFrameNumberWithoutTimestamps)
 	EXPECT_EQ(d.partial_instants, 0u);
 }
 
-TEST(Rig, AMemberThatStopsIsNoLongerWaitedFor)
+TEST_F(RigPair, AMemberThatStopsIsNoLongerWaitedFor)
 {
-	Rig rig("pair");
-	MeanController controller;
-	const Rig::MemberId a = rig.join(0.0, &controller);
-	const Rig::MemberId b = rig.join(0.0, nullptr);
-	FlatCamera ca{0.01}, cb{0.01};
 	const ExposureSettings s;
 	rig.submit(a, frame_at(0, &ca.take(s), &s));
 	rig.submit(b, frame_at(0, &cb.take(s), &s));
@@ -354,13 +332,8 @@ TEST(RigRegistry, OneRigPerGroupWhileHeld)
 	EXPECT_EQ(RigRegistry::instance().rig(""), nullptr);
 }
 
-TEST(Rig, DecidesNothingWhileAMemberCannotWriteItsCameraYet)
+TEST_F(RigPair, DecidesNothingWhileAMemberCannotWriteItsCameraYet)
 {
-	Rig rig("pair");
-	MeanController controller;
-	const Rig::MemberId a = rig.join(0.0, &controller);
-	const Rig::MemberId b = rig.join(0.0, nullptr);
-	FlatCamera ca(0.01), cb(0.01);
 	const ExposureSettings s;
 	RigDecision d;
 	for (std::uint64_t n = 0; n < 3; n++) {
@@ -377,13 +350,8 @@ TEST(Rig, DecidesNothingWhileAMemberCannotWriteItsCameraYet)
 	EXPECT_GT(d.id, 0u);
 }
 
-TEST(Rig, DoesNotJudgeAnInstantTakenWithTwoSettings)
+TEST_F(RigPair, DoesNotJudgeAnInstantTakenWithTwoSettings)
 {
-	Rig rig("pair");
-	MeanController controller;
-	const Rig::MemberId a = rig.join(0.0, &controller);
-	const Rig::MemberId b = rig.join(0.0, nullptr);
-	FlatCamera ca(0.01), cb(0.01);
 	ExposureSettings sa, sb;
 	sa.exposure_us = 1000.0;
 	sb.exposure_us = 2000.0;
@@ -394,13 +362,8 @@ TEST(Rig, DoesNotJudgeAnInstantTakenWithTwoSettings)
 	EXPECT_EQ(d.output.has_request, false);
 }
 
-TEST(Rig, HandsADecisionToTheFramesAfterTheNewestAnyMemberGave)
+TEST_F(RigPair, HandsADecisionToTheFramesAfterTheNewestAnyMemberGave)
 {
-	Rig rig("pair");
-	MeanController controller;
-	const Rig::MemberId a = rig.join(0.0, &controller);
-	const Rig::MemberId b = rig.join(0.0, nullptr);
-	FlatCamera ca(0.01), cb(0.01);
 	const ExposureSettings s;
 	/* a is a frame ahead when b completes instant 0. */
 	rig.submit(a, frame_at(0, &ca.take(s), &s));
