@@ -141,6 +141,12 @@ element_lagging_test = executable('test_element_lagging_camera',
 test('test_element_lagging_camera', element_lagging_test, env : test_env, suite : 'closedloop',
   timeout : 600, depends : gst_plugin)
 
+# Two hdrsimsrc cameras in one group (a rig) on the two halves of one scene.
+rig_closed_loop_test = executable('test_rig_closed_loop', 'closedloop/test_rig_closed_loop.cpp',
+  dependencies : [core_dep, gst_dep, gstae_dep, gtest_own_main_dep])
+test('test_rig_closed_loop', rig_closed_loop_test, env : test_env, suite : 'closedloop',
+  timeout : 600, depends : gst_plugin)
+
 gradient_closed_loop_test = executable('test_gradient_closed_loop',
   'closedloop/test_gradient_closed_loop.cpp', dependencies : [core_dep, gtest_dep])
 test('test_gradient_closed_loop', gradient_closed_loop_test, env : test_env,
