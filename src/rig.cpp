@@ -41,6 +41,7 @@ void Rig::leave(MemberId id, const std::string &why)
 	/* Its controller may go away with it. */
 	drop_lead(it->second);
 	members_.erase(it);
+	spare_.erase(id);
 	for (Instant &i : open_)
 		i.slots.erase(id);
 	warn("Camera " + std::to_string(id) + " left rig \"" + name_ + "\" (" + why + "); " +
@@ -168,6 +169,11 @@ RigDecision Rig::submit(MemberId id, const RigFrame &frame)
 	}
 	m.paired = true;
 	Slot &slot = instant->slots[id];
+	auto spare = spare_.find(id);
+	if (spare != spare_.end()) {
+		slot.copy = std::move(spare->second);
+		spare_.erase(spare);
+	}
 	slot.copy.clear();
 	if (frame.image && frame.image->valid())
 		slot.copy.add(*frame.image, frame.targets);
@@ -193,6 +199,9 @@ void Rig::decide_ready()
 		have_decided_ = true;
 		decided_key_ = front.key;
 		decided_by_time_ = front.by_time;
+		for (auto &[id, slot] : front.slots)
+			if (members_.count(id))
+				spare_[id] = std::move(slot.copy);
 		open_.pop_front();
 	}
 }

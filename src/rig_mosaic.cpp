@@ -3,13 +3,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace autoexposure {
 
 void RigMosaic::clear()
 {
+	/* The pixels' memory is kept for the next instant. */
 	width_ = height_ = 0;
-	pixels_.clear();
 	view_rows_.clear();
 	view_targets_.clear();
 	targets_.clear();
@@ -35,30 +36,58 @@ void RigMosaic::add(const ImageView &view, const TargetList *targets)
 							    static_cast<double>(lh) * width_ / lw)));
 	const int seam = view_rows_.empty() ? 0 : seam_rows();
 	const int first = height_ + seam;
-	pixels_.resize(static_cast<std::size_t>(first + rows) * width_);
+	const std::size_t needed = static_cast<std::size_t>(first + rows) * width_;
+	if (pixels_.size() < needed)
+		pixels_.resize(needed);
 	row_.resize(static_cast<std::size_t>(lw));
+	/* Luma to 16 bits through a table (a division per pixel costs more than
+	 * the rest of the copy); 16-bit luma is copied as it is. */
 	const std::uint32_t max = static_cast<std::uint32_t>(view.luma_max());
+	const bool as_is = max == 65535u;
+	if (!as_is) {
+		scale_.resize(max + 1);
+		for (std::uint32_t v = 0; v <= max; v++)
+			scale_[v] = static_cast<std::uint16_t>((v * 65535u + max / 2) / max);
+	}
+	col_.resize(static_cast<std::size_t>(width_));
+	for (int x = 0; x < width_; x++)
+		col_[x] = static_cast<int>(static_cast<long>(x) * lw / width_);
 	for (int y = 0; y < rows; y++) {
 		const int sy = rows == lh ? y : std::min(lh - 1, static_cast<int>(
 								  static_cast<long>(y) * lh / rows));
-		view.luma_row(sy, row_.data());
 		std::uint16_t *out = &pixels_[static_cast<std::size_t>(first + y) * width_];
-		for (int x = 0; x < width_; x++) {
-			const int sx = lw == width_ ? x : static_cast<int>(static_cast<long>(x) * lw / width_);
-			out[x] = static_cast<std::uint16_t>(
-				(static_cast<std::uint32_t>(row_[sx]) * 65535u + max / 2) / max);
+		if (view.format == PixelFormat::Gray8 && lw == width_) {
+			/* 65535 / 255 = 257 exactly: the table's values, vectorised */
+			const std::uint8_t *in = view.row(sy);
+			for (int x = 0; x < width_; x++)
+				out[x] = static_cast<std::uint16_t>(in[x] * 257u);
+			continue;
 		}
+		if (view.format == PixelFormat::Gray16 && as_is && lw == width_) {
+			std::memcpy(out, view.row(sy), static_cast<std::size_t>(width_) * 2);
+			continue;
+		}
+		view.luma_row(sy, row_.data());
+		if (lw == width_ && as_is)
+			std::copy_n(row_.data(), width_, out);
+		else if (lw == width_)
+			for (int x = 0; x < width_; x++)
+				out[x] = scale_[row_[x]];
+		else
+			for (int x = 0; x < width_; x++)
+				out[x] = as_is ? row_[col_[x]] : scale_[row_[col_[x]]];
 	}
 	/* The seam: from the last row above to the view's first row. */
 	if (seam > 0) {
 		const std::uint16_t *above = &pixels_[static_cast<std::size_t>(height_ - 1) * width_];
 		const std::uint16_t *below = &pixels_[static_cast<std::size_t>(first) * width_];
 		for (int s = 0; s < seam; s++) {
-			const double t = (s + 1.0) / (seam + 1.0);
+			/* below's weight, 16-bit fixed point */
+			const std::uint32_t w = static_cast<std::uint32_t>(((s + 1) << 16) / (seam + 1));
 			std::uint16_t *out = &pixels_[static_cast<std::size_t>(height_ + s) * width_];
 			for (int x = 0; x < width_; x++)
 				out[x] = static_cast<std::uint16_t>(
-					std::lround(above[x] + t * (double(below[x]) - above[x])));
+					(above[x] * (65536u - w) + below[x] * w + 32768u) >> 16);
 		}
 	}
 	const int index = static_cast<int>(view_rows_.size());

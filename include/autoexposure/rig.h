@@ -161,6 +161,7 @@ private:
 	std::map<MemberId, Member> members_;
 	MemberId next_id_ = 0;
 	std::deque<Instant> open_; /* by key, oldest first */
+	std::map<MemberId, RigMosaic> spare_; /* a decided slot's memory, for the next one */
 	bool have_decided_ = false;
 	std::int64_t decided_key_ = 0; /* the newest instant decided */
 	bool decided_by_time_ = false;

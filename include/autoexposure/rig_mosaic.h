@@ -49,6 +49,8 @@ private:
 	int height_ = 0;
 	std::vector<std::uint16_t> pixels_;
 	std::vector<std::uint16_t> row_;
+	std::vector<std::uint16_t> scale_; /* luma to 16 bits */
+	std::vector<int> col_;             /* the source column of each column */
 	std::vector<std::pair<int, int>> view_rows_; /* first row, rows */
 	/* Targets as added, in fractions of their view, with the view's index. */
 	std::vector<std::pair<int, TargetQuad>> view_targets_;
