@@ -9,6 +9,12 @@
  *
  *   taskset -c 0 build/tools/ae-perf --benchmark_filter=BM_Loop \
  *       --benchmark_repetitions=9 --benchmark_report_aggregates_only=true
+ *
+ * BM_Rig/…: one instant of a two-camera rig (both frames handed over and
+ * decided on as one), beside two cameras each with its own loop: the
+ * difference is the rig's bookkeeping (copies of the views, the stacked
+ * image, pairing, limits). BM_Rig_pairing: the same without pictures, the
+ * pairing and decisions alone.
  */
 #include <cstdint>
 #include <vector>
@@ -18,6 +24,7 @@
 #include "autoexposure/delayed_settings.h"
 #include "autoexposure/exposure_loop.h"
 #include "autoexposure/metering.h"
+#include "autoexposure/rig.h"
 
 namespace ae = autoexposure;
 
@@ -110,5 +117,64 @@ void BM_Loop_exposure_loop(benchmark::State &state, unsigned delay, bool reporte
 BENCHMARK_CAPTURE(BM_Loop_exposure_loop, reported, 0u, true)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Loop_exposure_loop, measured, 0u, false)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Loop_exposure_loop, configured_2, 2u, false)->Unit(benchmark::kMicrosecond);
+
+ae::ExposureLimits wide_limits()
+{
+	ae::ExposureLimits limits;
+	limits.exposure_min_us = 1.0;
+	limits.exposure_max_us = 1e7;
+	return limits;
+}
+
+/* Two cameras, each with its own loop: what a rig's instant is compared with. */
+void BM_Rig_two_loops(benchmark::State &state)
+{
+	Frames f;
+	const ae::MeteringSpec spec{};
+	Stepping ctrl[2];
+	ae::ExposureLoop loop[2];
+	for (int c = 0; c < 2; c++) {
+		loop[c].set_controller(&ctrl[c]);
+		loop[c].set_limits(wide_limits());
+		loop[c].start(ae::ExposureSettings{}, true);
+	}
+	ae::ExposureSettings settings;
+	for (auto _ : state) {
+		for (int c = 0; c < 2; c++) {
+			ae::LoopInput in;
+			in.image = &f.view[(loop[c].frames() + c) % 2];
+			in.metering = &spec;
+			in.reported = &settings;
+			benchmark::DoNotOptimize(loop[c].process(in));
+		}
+	}
+}
+BENCHMARK(BM_Rig_two_loops)->Unit(benchmark::kMicrosecond);
+
+/* One instant of a rig of two cameras (@p pictures false: frames without images). */
+void BM_Rig(benchmark::State &state, bool pictures)
+{
+	Frames f;
+	Stepping ctrl;
+	ae::Rig rig("bench");
+	const ae::Rig::MemberId id[2] = {rig.join(0.0, &ctrl), rig.join(0.0, nullptr)};
+	ae::ExposureSettings settings;
+	std::uint64_t n = 0;
+	for (auto _ : state) {
+		for (int c = 0; c < 2; c++) {
+			ae::RigFrame frame;
+			frame.frame = n;
+			frame.timestamp_ns = static_cast<std::int64_t>(n) * 33'333'333;
+			frame.period_ns = 33'333'333;
+			frame.image = pictures ? &f.view[(n + c) % 2] : nullptr;
+			frame.reported = &settings;
+			frame.limits = wide_limits();
+			benchmark::DoNotOptimize(rig.submit(id[c], frame));
+		}
+		n++;
+	}
+}
+BENCHMARK_CAPTURE(BM_Rig, instant, true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Rig, pairing, false)->Unit(benchmark::kMicrosecond);
 
 } /* namespace */
