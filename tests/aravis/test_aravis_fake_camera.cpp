@@ -245,3 +245,89 @@ TEST(AravisFakeCamera, EmbedPyPipelineFromBrightStart)
 	SKIP_WITHOUT_ELEMENTS();
 	expect_converged("embed.py, start 1e6 us", embed_py_pipeline(1e6));
 }
+
+/* Two aravissrc on Fake_1 (each opens its own in-process fake camera), their
+ * autoexposure elements in one group: both must hear of each other
+ * (members = 2) and end with one setting, read back from each camera. The
+ * fake cameras run free, each on its own clock, so frames are paired with
+ * the nearest of the other's, and identical settings frame by frame are
+ * not checked here (test_rig_closed_loop does, on synchronised cameras). */
+TEST(AravisFakeCamera, TwoFakeCamerasInOneRig)
+{
+	SKIP_WITHOUT_ELEMENTS();
+	std::string desc;
+	for (int c = 0; c < 2; c++)
+		desc += "aravissrc name=cam" + std::to_string(c) +
+			" camera-name=Fake_1 do-timestamp=true num-buffers=60 exposure=1000 ! "
+			"video/x-raw,format=GRAY8,width=512,height=512 ! autoexposure name=ae" +
+			std::to_string(c) + " group=fake-pair exposure-max=20000 gain-max=12 ! fakesink ";
+	GError *err = nullptr;
+	GstElement *pipe = gst_parse_launch(desc.c_str(), &err);
+	ASSERT_NE(pipe, nullptr) << (err ? err->message : "parse failed");
+	gst_element_set_state(pipe, GST_STATE_PLAYING);
+	GstBus *bus = gst_element_get_bus(pipe);
+	guint members[2] = {0, 0};
+	double requested[2] = {0.0, 0.0};
+	std::vector<std::string> problems;
+	for (bool done = false; !done;) {
+		GstMessage *msg = gst_bus_timed_pop_filtered(bus, 30 * GST_SECOND,
+			(GstMessageType)(GST_MESSAGE_EOS | GST_MESSAGE_ERROR | GST_MESSAGE_ELEMENT));
+		if (!msg) {
+			problems.push_back("no EOS within 30 s");
+			break;
+		}
+		if (GST_MESSAGE_TYPE(msg) == GST_MESSAGE_ERROR) {
+			GError *e = nullptr;
+			gst_message_parse_error(msg, &e, nullptr);
+			problems.push_back(e->message);
+			g_error_free(e);
+			done = true;
+		} else if (GST_MESSAGE_TYPE(msg) == GST_MESSAGE_EOS) {
+			done = true;
+		} else {
+			const GstStructure *s = gst_message_get_structure(msg);
+			const int c = g_str_equal(GST_OBJECT_NAME(GST_MESSAGE_SRC(msg)), "ae1") ? 1 : 0;
+			if (gst_structure_has_name(s, "autoexposure")) {
+				gst_structure_get_uint(s, "members", &members[c]);
+				gst_structure_get_double(s, "requested-exposure", &requested[c]);
+			}
+		}
+		gst_message_unref(msg);
+	}
+	/* Read back before the pipeline stops (aravissrc drops its camera in
+	 * stop()), once the elements' workers have written the last request. */
+	double camera_us[2] = {0.0, 0.0};
+	for (int c = 0; c < 2; c++) {
+		GstElement *src = gst_bin_get_by_name(GST_BIN(pipe), ("cam" + std::to_string(c)).c_str());
+		ArvCamera *camera = nullptr;
+		g_object_get(src, "camera", &camera, NULL);
+		const gint64 settle_until = g_get_monotonic_time() + 2 * G_USEC_PER_SEC;
+		while (camera != nullptr) {
+			GError *e = nullptr;
+			camera_us[c] = arv_camera_get_exposure_time(camera, &e);
+			g_clear_error(&e);
+			if (std::fabs(camera_us[c] - requested[c]) <= 1.0 ||
+			    g_get_monotonic_time() > settle_until)
+				break;
+			g_usleep(20000);
+		}
+		if (camera != nullptr)
+			g_object_unref(camera);
+		gst_object_unref(src);
+	}
+	gst_object_unref(bus);
+	gst_element_set_state(pipe, GST_STATE_NULL);
+	gst_object_unref(pipe);
+	ASSERT_TRUE(problems.empty()) << problems.front();
+	std::printf("[rig] members %u/%u, requested %.1f/%.1f us, cameras %.1f/%.1f us\n",
+		    members[0], members[1], requested[0], requested[1], camera_us[0], camera_us[1]);
+	EXPECT_EQ(members[0], 2u);
+	EXPECT_EQ(members[1], 2u);
+	/* The last messages may be a decision apart (the fake cameras are not
+	 * synchronised); the cameras hold whole µs. */
+	EXPECT_NEAR(requested[0], requested[1], 1.0);
+	EXPECT_EQ(camera_us[0], camera_us[1]);
+	EXPECT_NEAR(camera_us[0], requested[0], 1.0);
+	EXPECT_NEAR(camera_us[1], requested[1], 1.0);
+	EXPECT_NE(requested[0], 1000.0); /* it did drive them */
+}
