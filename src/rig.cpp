@@ -13,6 +13,9 @@ namespace {
  * a few milliseconds. */
 constexpr std::int64_t kDefaultToleranceNs = 10'000'000;
 
+/* How many frame periods back a frame starts the pairing afresh. */
+constexpr std::int64_t kRestartPeriods = 8;
+
 } /* namespace */
 
 Rig::Rig(std::string name) : name_(std::move(name)) {}
@@ -144,6 +147,14 @@ RigDecision Rig::submit(MemberId id, const RigFrame &frame)
 			instant = &i;
 			break;
 		}
+	/* Far behind the newest instant decided: time started again (a new
+	 * segment, frame numbers from 0), not a late frame. */
+	const std::int64_t period = by_time ? std::max<std::int64_t>(2 * tolerance, 1) : 1;
+	if (!instant && have_decided_ && decided_by_time_ == by_time &&
+	    key < decided_key_ - kRestartPeriods * period) {
+		open_.clear();
+		have_decided_ = false;
+	}
 	if (!instant) {
 		if (have_decided_ && decided_by_time_ == by_time && key <= decided_key_ + tolerance) {
 			/* A camera's first frames may predate its joining: not news. */

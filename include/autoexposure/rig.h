@@ -71,7 +71,8 @@ struct RigDecision {
  * (partial). A member (from its join() on) missing from away_after()
  * instants in a row is taken as away (no longer waited for, warned of
  * once) until it submits again; a frame of an instant already decided is
- * late and dropped.
+ * late and dropped, one more than 8 periods behind it starts the pairing
+ * afresh (time started again).
  *
  * Limits: the intersection of the members' limits in force, each shifted
  * by its offset; when they do not overlap the first member's alone, with a
@@ -165,8 +166,8 @@ private:
 	bool have_decided_ = false;
 	std::int64_t decided_key_ = 0; /* the newest instant decided */
 	bool decided_by_time_ = false;
-	unsigned max_wait_ = 1;
-	unsigned away_after_ = 3;
+	unsigned max_wait_ = 2;
+	unsigned away_after_ = 4;
 
 	ExposureLoop loop_;
 	Controller *lead_ = nullptr;

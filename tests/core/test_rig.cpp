@@ -215,7 +215,7 @@ TEST_F(RigPair, SaysSoWhenTheLimitsDoNotOverlap)
 
 TEST_F(RigPair, WaitsForALateMemberUpToTheBoundThenDecidesWithoutIt)
 {
-	ASSERT_EQ(rig.max_wait_frames(), 1u);
+	rig.set_max_wait_frames(1);
 	const ExposureSettings s;
 	rig.submit(a, frame_at(0, &ca.take(s), &s));
 	rig.submit(b, frame_at(0, &cb.take(s), &s));
@@ -379,4 +379,18 @@ TEST_F(RigPair, HandsADecisionToTheFramesAfterTheNewestAnyMemberGave)
 	db = rig.submit(b, frame_at(2, &cb.take(s), &s));
 	EXPECT_GT(da.id, 0u);
 	EXPECT_EQ(da.id, db.id);
+}
+
+TEST_F(RigPair, TimeStartingAgainStartsThePairingAfresh)
+{
+	const ExposureSettings s;
+	for (std::uint64_t n = 100; n < 103; n++) {
+		rig.submit(a, frame_at(n, &ca.take(s), &s));
+		rig.submit(b, frame_at(n, &cb.take(s), &s));
+	}
+	RigDecision d = rig.submit(a, frame_at(0, &ca.take(s), &s));
+	const std::uint64_t before = d.instants;
+	d = rig.submit(b, frame_at(0, &cb.take(s), &s));
+	EXPECT_EQ(d.instants, before + 1);
+	EXPECT_EQ(d.late_frames, 0u);
 }
