@@ -846,6 +846,7 @@ gst_autoexposure_start (GstBaseTransform * trans)
 
   reset_stream (st);
   self->detections->clear ();
+  self->rig->start (GST_ELEMENT (self));
   st->loop.command (commanded);
   self->config->settings_warnings.post_pending (GST_ELEMENT (self));
   return TRUE;
@@ -933,6 +934,7 @@ gst_autoexposure_set_caps (GstBaseTransform * trans, GstCaps * incaps, GstCaps *
   std::string why;
   (void) outcaps;
 
+  const gboolean had_layout = st->have_layout;
   if (!ae_frame_layout_from_caps (incaps, &st->layout, &why)) {
     GST_ELEMENT_ERROR (self, STREAM, FORMAT, ("Unsupported input: %s", why.c_str ()),
         ("supported formats: %s", AE_SUPPORTED_FORMATS_TEXT));
@@ -941,7 +943,8 @@ gst_autoexposure_set_caps (GstBaseTransform * trans, GstCaps * incaps, GstCaps *
   st->have_layout = TRUE;
   update_limits (self);
   /* New caps, new view: the rig goes on without it until its next frame. */
-  self->rig->leave ("its caps changed");
+  if (had_layout)
+    self->rig->leave ("its caps changed");
   return TRUE;
 }
 

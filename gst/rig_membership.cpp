@@ -61,6 +61,25 @@ RigMembership::keep_controller (std::unique_ptr < ae::Controller > controller,
   }
 }
 
+void
+RigMembership::join (GstElement * element, const std::string & group, double offset_ev)
+{
+  rig_ = ae::RigRegistry::instance ().rig (group);
+  id_ = rig_->join (offset_ev, controller_.get ());
+  joined_group_ = group;
+  joined_offset_ev_ = offset_ev;
+  GST_INFO_OBJECT (element, "joined rig \"%s\" (%u cameras)", group.c_str (),
+      rig_->joined ());
+}
+
+void
+RigMembership::start (GstElement * element)
+{
+  const std::string group = this->group ();
+  if (!rig_ && !group.empty ())
+    join (element, group, offset_ev ());
+}
+
 std::unique_ptr < ae::Controller > RigMembership::release_controller ()
 {
   leave ("its group was cleared");
@@ -78,12 +97,7 @@ RigMembership::step (GstElement * element, const ae::RigFrame & frame,
   if (group.empty ())
     return;
   if (!rig_) {
-    rig_ = ae::RigRegistry::instance ().rig (group);
-    id_ = rig_->join (offset_ev, controller_.get ());
-    joined_group_ = group;
-    joined_offset_ev_ = offset_ev;
-    GST_INFO_OBJECT (element, "joined rig \"%s\" (%u cameras)", group.c_str (),
-        rig_->joined ());
+    join (element, group, offset_ev);
   } else if (offset_ev != joined_offset_ev_) {
     rig_->set_offset (id_, offset_ev);
     joined_offset_ev_ = offset_ev;

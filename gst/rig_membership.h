@@ -30,6 +30,10 @@ public:
 
   /* Streaming thread. */
 
+  /* Joins the rig of the group, if any, before the first frame: every
+   * element of a pipeline starts before frames flow, so no camera's first
+   * instant is decided before the others joined. */
+  void start (GstElement * element);
   /* TRUE when the element is to be in a rig (its group is not empty). */
   bool grouped () const;
   /* Takes the element's new controller (if any) for the rig, and the
@@ -49,6 +53,8 @@ public:
   void annotate (GstStructure * s) const;
 
 private:
+  void join (GstElement * element, const std::string & group, double offset_ev);
+
   mutable std::mutex mutex_;    /* guards group_ and offset_ev_ */
   std::string group_;
   double offset_ev_ = 0.0;
