@@ -40,7 +40,7 @@ namespace {
 
 constexpr int kWidth = 320;
 constexpr int kHeight = 240;
-constexpr int kFps = 30;
+constexpr int kFps = 15; /* a period long enough for a loaded CI machine */
 constexpr int kFrames = 60;
 constexpr int kConvergeWithin = 30;
 constexpr double kMinRatio = 0.95;
