@@ -87,6 +87,7 @@ core_tests = {
   'test_grid_search_controllers' : files('core/test_grid_search_controllers.cpp'),
   'test_probe_budget' : files('core/test_probe_budget.cpp'),
   'test_contrast_autofocus' : files('core/test_contrast_autofocus.cpp'),
+  'test_rig' : files('core/test_rig.cpp'),
 }
 
 foreach name, src : core_tests
@@ -138,6 +139,12 @@ element_lagging_test = executable('test_element_lagging_camera',
   'closedloop/test_element_lagging_camera.cpp',
   dependencies : [gstcheck_dep, gst_dep, gtest_own_main_dep])
 test('test_element_lagging_camera', element_lagging_test, env : test_env, suite : 'closedloop',
+  timeout : 600, depends : gst_plugin)
+
+# Two hdrsimsrc cameras in one group (a rig) on the two halves of one scene.
+rig_closed_loop_test = executable('test_rig_closed_loop', 'closedloop/test_rig_closed_loop.cpp',
+  dependencies : [core_dep, gst_dep, gstae_dep, gtest_own_main_dep])
+test('test_rig_closed_loop', rig_closed_loop_test, env : test_env, suite : 'closedloop',
   timeout : 600, depends : gst_plugin)
 
 gradient_closed_loop_test = executable('test_gradient_closed_loop',
