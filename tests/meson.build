@@ -94,6 +94,14 @@ foreach name, src : core_tests
   test(name, exe, env : test_env, suite : 'core', timeout : 120)
 endforeach
 
+# No heap allocation per frame (issue 18): the program replaces malloc,
+# which the sanitizers replace themselves.
+if sanitize == 'none'
+  no_allocation_test = executable('test_no_allocation', 'core/test_no_allocation.cpp',
+    dependencies : [core_dep, gtest_own_main_dep])
+  test('test_no_allocation', no_allocation_test, env : test_env, suite : 'core', timeout : 300)
+endif
+
 subdir('sim')
 subdir('aravis')
 subdir('faults')

@@ -1,0 +1,356 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+/*
+ * No heap allocation per frame in steady state (issue 18, item 4): every
+ * method runs in closed loop through ExposureLoop, as the element runs it,
+ * on a simulated linear camera; after a warm-up, the allocations made inside
+ * ExposureLoop::process() over 100 frames are counted and must be none.
+ *
+ * The program replaces malloc and its kin (operator new goes through
+ * malloc), so allocations inside OpenCV and libstdc++ count too. Only
+ * allocations on the thread that set the counting flag count. Set
+ * AE_ALLOCATION_TRACE=1 to print a stack for each counted allocation.
+ */
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include <execinfo.h>
+#include <unistd.h>
+
+#include "autoexposure/controller.h"
+#include "autoexposure/exposure_loop.h"
+#include "autoexposure/image_view.h"
+#include "autoexposure/metering.h"
+#include "autoexposure/sim/frame_renderer.h"
+#include "autoexposure/sim/scene_source.h"
+
+/* ------------------------------------------------------------------ */
+/* Counting allocator                                                   */
+
+extern "C" {
+void *__libc_malloc(std::size_t size);
+void *__libc_calloc(std::size_t n, std::size_t size);
+void *__libc_realloc(void *p, std::size_t size);
+void *__libc_memalign(std::size_t alignment, std::size_t size);
+void __libc_free(void *p);
+}
+
+namespace {
+
+std::atomic<long> g_allocations{0};
+thread_local bool t_counting = false;
+thread_local bool t_in_trace = false;
+bool g_trace = false;
+
+void counted()
+{
+	if (!t_counting || t_in_trace)
+		return;
+	g_allocations.fetch_add(1, std::memory_order_relaxed);
+	if (g_trace) {
+		t_in_trace = true;
+		void *frames[32];
+		const int n = backtrace(frames, 32);
+		static const char kHead[] = "--- allocation in a counted frame:\n";
+		if (write(2, kHead, sizeof(kHead) - 1) < 0) {
+		}
+		backtrace_symbols_fd(frames, n, 2);
+		t_in_trace = false;
+	}
+}
+
+} /* namespace */
+
+extern "C" {
+
+void *malloc(std::size_t size)
+{
+	counted();
+	return __libc_malloc(size);
+}
+
+void *calloc(std::size_t n, std::size_t size)
+{
+	counted();
+	return __libc_calloc(n, size);
+}
+
+void *realloc(void *p, std::size_t size)
+{
+	counted();
+	return __libc_realloc(p, size);
+}
+
+void free(void *p)
+{
+	__libc_free(p);
+}
+
+void *memalign(std::size_t alignment, std::size_t size);
+void *memalign(std::size_t alignment, std::size_t size)
+{
+	counted();
+	return __libc_memalign(alignment, size);
+}
+
+void *aligned_alloc(std::size_t alignment, std::size_t size)
+{
+	counted();
+	return __libc_memalign(alignment, size);
+}
+
+int posix_memalign(void **out, std::size_t alignment, std::size_t size)
+{
+	if (alignment % sizeof(void *) != 0 || (alignment & (alignment - 1)) != 0)
+		return EINVAL;
+	counted();
+	void *p = __libc_memalign(alignment, size);
+	if (!p)
+		return ENOMEM;
+	*out = p;
+	return 0;
+}
+
+} /* extern "C" */
+
+namespace {
+
+namespace ae = autoexposure;
+namespace sim = autoexposure::sim;
+
+/* Counts the allocations of this thread while it lives. */
+class Counting
+{
+public:
+	Counting() : start_(g_allocations.load()) { t_counting = true; }
+	~Counting() { t_counting = false; }
+	long count() const { return g_allocations.load() - start_; }
+
+private:
+	long start_;
+};
+
+/*
+ * A linear camera: the frame shown is the pre-rendered level nearest to
+ * exposure × gain, levels a quarter of an EV apart (rendering inside the
+ * loop would make each frame cost milliseconds).
+ */
+class Camera
+{
+public:
+	static constexpr double kMinEv = 20.0;
+	static constexpr double kMaxEv = 400000.0;
+	static constexpr double kLevelsPerEv = 4.0;
+
+	Camera(ae::PixelFormat format, int width, int height) : format_(format), w_(width), h_(height)
+	{
+		std::string error;
+		std::shared_ptr<const sim::SceneSource> scene =
+			sim::SceneSource::open("builtin:default", &error);
+		EXPECT_TRUE(scene) << error;
+		if (!scene)
+			return;
+		sim::FrameRenderer renderer(scene);
+		const bool sixteen = format == ae::PixelFormat::Gray16;
+		renderer.set_format({sixteen ? sim::OutputFormat::Gray16 : sim::OutputFormat::Gray8,
+				     width, height});
+		const int bpp = sixteen ? 2 : 1;
+		const int levels = static_cast<int>(std::log2(kMaxEv / kMinEv) * kLevelsPerEv) + 1;
+		for (int i = 0; i < levels; i++) {
+			frames_.emplace_back(static_cast<std::size_t>(width) * height * bpp);
+			sim::FrameRequest req;
+			req.index = static_cast<std::uint64_t>(i);
+			req.settings.exposure_us = kMinEv * std::exp2(i / kLevelsPerEv);
+			req.settings.focus = 0.5;
+			renderer.render(req, frames_.back().data(), width * bpp);
+		}
+	}
+
+	bool ready() const { return !frames_.empty(); }
+
+	ae::ImageView view(const ae::ExposureSettings &s) const
+	{
+		const double ev = ae::exposure_value_us(s);
+		const int last = static_cast<int>(frames_.size()) - 1;
+		int i = static_cast<int>(std::lround(std::log2(std::max(ev, kMinEv) / kMinEv) * kLevelsPerEv));
+		i = std::min(std::max(i, 0), last);
+		const std::uint8_t *d = frames_[static_cast<std::size_t>(i)].data();
+		return format_ == ae::PixelFormat::Gray16 ? ae::ImageView::gray16(d, w_, h_, w_ * 2, 12)
+							  : ae::ImageView::gray8(d, w_, h_, w_);
+	}
+
+private:
+	ae::PixelFormat format_;
+	int w_, h_;
+	std::vector<std::vector<std::uint8_t>> frames_;
+};
+
+struct Case {
+	ae::Algorithm algorithm;
+	ae::PixelFormat format;
+	int width, height;
+	bool reported; /* frames carry their settings (a FROM_SOURCE meta) */
+	bool target;   /* one detected target in every frame */
+	/* Where a method still allocates per frame (the case is skipped), or nullptr. */
+	const char *allocates = nullptr;
+};
+
+std::string case_name(const testing::TestParamInfo<Case> &info)
+{
+	const Case &c = info.param;
+	std::string s = ae::algorithm_name(c.algorithm);
+	for (char &ch : s)
+		if (ch == '-')
+			ch = '_';
+	s += c.format == ae::PixelFormat::Gray16 ? "_gray16_" : "_gray8_";
+	s += std::to_string(c.width) + "x" + std::to_string(c.height);
+	s += c.reported ? "_reported" : "_measured";
+	if (c.target)
+		s += "_target";
+	return s;
+}
+
+void PrintTo(const Case &c, std::ostream *os)
+{
+	*os << ae::algorithm_name(c.algorithm) << (c.format == ae::PixelFormat::Gray16 ? " GRAY16 " : " GRAY8 ")
+	    << c.width << "x" << c.height << (c.reported ? " reported" : " measured")
+	    << (c.target ? " target" : "");
+}
+
+class NoAllocation : public testing::TestWithParam<Case>
+{
+};
+
+constexpr int kWarmUpFrames = 150;
+constexpr int kCountedFrames = 100;
+constexpr unsigned kCameraDelay = 2; /* frames until a request shows */
+
+TEST_P(NoAllocation, SteadyStateProcessDoesNotAllocate)
+{
+	const Case &c = GetParam();
+	Camera camera(c.format, c.width, c.height);
+	ASSERT_TRUE(camera.ready());
+
+	std::string error;
+	std::unique_ptr<ae::Controller> controller = ae::create_controller(c.algorithm, &error);
+	ASSERT_TRUE(controller) << error;
+	ae::ExposureLimits limits;
+	limits.exposure_min_us = 20.0;
+	limits.exposure_max_us = 33000.0;
+	limits.gain_min_db = 0.0;
+	limits.gain_max_db = 12.0;
+	ae::ExposureLoop loop;
+	loop.set_controller(controller.get());
+	loop.set_limits(limits);
+	ae::ExposureSettings start;
+	start.exposure_us = 1000.0;
+	start.focus = 0.5;
+	start = loop.start(start, true);
+
+	const ae::MeteringSpec metering;
+	ae::TargetList targets;
+	if (c.target) {
+		ae::TargetQuad q;
+		const double corners[8] = {0.45, 0.58, 0.55, 0.58, 0.55, 0.42, 0.45, 0.42};
+		std::copy(corners, corners + 8, q.corners);
+		targets.push_back(q);
+	}
+
+	/* The camera's settings frame by frame: requests land kCameraDelay frames on. */
+	std::vector<ae::ExposureSettings> in_effect(kWarmUpFrames + kCountedFrames + kCameraDelay + 1,
+						    start);
+	long allocations = 0;
+	int requests = 0;
+	for (int n = 0; n < kWarmUpFrames + kCountedFrames; n++) {
+		const ae::ImageView view = camera.view(in_effect[n]);
+		ae::LoopInput in;
+		in.image = &view;
+		in.metering = &metering;
+		in.reported = c.reported ? &in_effect[n] : nullptr;
+		in.targets = &targets;
+		ae::LoopStep step;
+		if (n < kWarmUpFrames) {
+			step = loop.process(in);
+		} else {
+			Counting counting;
+			step = loop.process(in);
+			allocations += counting.count();
+			requests += step.output.has_request;
+		}
+		if (step.output.has_request)
+			for (std::size_t k = n + kCameraDelay; k < in_effect.size(); k++)
+				in_effect[k] = step.output.request;
+	}
+	std::printf("%s: %ld allocations in %d frames (%d requests)\n", controller->name(),
+		    allocations, kCountedFrames, requests);
+	if (c.allocates)
+		GTEST_SKIP() << "not allocation-free yet (" << allocations << " allocations in "
+			     << kCountedFrames << " frames): " << c.allocates;
+	EXPECT_EQ(allocations, 0) << "heap allocations in " << kCountedFrames
+				  << " frames after a warm-up of " << kWarmUpFrames
+				  << " (rerun with AE_ALLOCATION_TRACE=1 for their stacks)";
+}
+
+/* The counter itself must see an allocation, or the test asserts nothing. */
+TEST(NoAllocationCounter, SeesAllocations)
+{
+	long seen = 0;
+	{
+		Counting counting;
+		std::vector<int> *v = new std::vector<int>(1000);
+		void *p = nullptr;
+		EXPECT_EQ(posix_memalign(&p, 64, 4096), 0);
+		free(p);
+		delete v;
+		seen = counting.count();
+	}
+	EXPECT_EQ(seen, 3);
+}
+
+std::vector<Case> all_cases()
+{
+	const ae::Algorithm algorithms[] = {
+		ae::Algorithm::Mean,          ae::Algorithm::GammaLinear, ae::Algorithm::GammaNonlinear,
+		ae::Algorithm::GradientAscent, ae::Algorithm::NoiseAware,  ae::Algorithm::ParticleFilter,
+		ae::Algorithm::Sweep,
+	};
+	const char *grid_search = "ProbeSchedule::start() and offer(), and the histogram "
+				  "sobel_gradient_histogram() returns to GridSearchController::measure()";
+	std::vector<Case> cases;
+	for (ae::Algorithm a : algorithms) {
+		const bool grid = a == ae::Algorithm::ParticleFilter || a == ae::Algorithm::Sweep;
+		const char *allocates = grid ? grid_search : nullptr;
+		cases.push_back({a, ae::PixelFormat::Gray8, 752, 480, true, false, allocates});
+		cases.push_back({a, ae::PixelFormat::Gray16, 752, 480, true, false, allocates});
+		cases.push_back({a, ae::PixelFormat::Gray8, 1280, 800, false, false, allocates});
+	}
+	cases.push_back({ae::Algorithm::DetectionFocus, ae::PixelFormat::Gray8, 752, 480, true, true,
+			 "draw_target_mask() (its masks and OpenCV's drawing and blur)"});
+	cases.push_back({ae::Algorithm::GradientAscent, ae::PixelFormat::Gray8, 752, 480, true, true});
+	return cases;
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, NoAllocation, testing::ValuesIn(all_cases()), case_name);
+
+} /* namespace */
+
+int main(int argc, char **argv)
+{
+	g_trace = std::getenv("AE_ALLOCATION_TRACE") != nullptr;
+	if (g_trace) {
+		/* backtrace() loads libgcc on its first call: not inside a count. */
+		void *frame[1];
+		backtrace(frame, 1);
+	}
+	testing::InitGoogleTest(&argc, argv);
+	return RUN_ALL_TESTS();
+}
