@@ -392,8 +392,8 @@ ControllerOutput GammaController::process(const FrameContext &frame)
 		return out;
 	}
 
-	const std::vector<double> information =
-		gradient_information_gamma(working_.luma, anchors(), metric_params_);
+	gradient_information_gamma(working_.luma, anchors(), metric_params_, &information_);
+	const std::vector<double> &information = information_;
 	out.metric = information[unit_anchor_];
 
 	const double max_log_step = std::log(max_step_);

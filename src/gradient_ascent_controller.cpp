@@ -33,11 +33,45 @@ constexpr double kProbeTolerance = 0.01;
 /* Frames after which a requested estimate that never came is given up. */
 constexpr std::uint64_t kMaxInFlightFrames = 16;
 
-/* Sobel / 4 of @p src into @p dx, @p dy (borders replicated). */
+/*
+ * One row of Sobel / 4 (borders replicated) from the rows above, at and
+ * below it: cv::Sobel's values to the bit. It runs a row pass, then a column
+ * pass, with the 1/4 on the smoothing kernel ([¼ ½ ¼]); a scale by a power of
+ * two rounds alike wherever it is applied, so the passes can be fused here.
+ * cv::Sobel builds a filter engine (heap blocks) on every call.
+ */
+inline __attribute__((always_inline)) void sobel_at(const float *up, const float *mid,
+						     const float *dn, int l, int x, int r, float *gx,
+						     float *gy)
+{
+	const float d_up = up[r] - up[l], d_mid = mid[r] - mid[l], d_dn = dn[r] - dn[l];
+	gx[x] = 0.25f * ((d_up + d_dn) + 2.0f * d_mid);
+	const float s_up = 0.25f * ((up[l] + up[r]) + 2.0f * up[x]);
+	const float s_dn = 0.25f * ((dn[l] + dn[r]) + 2.0f * dn[x]);
+	gy[x] = s_dn - s_up;
+}
+
+AE_VECTOR_CLONES
+void sobel_row(const float *up, const float *mid, const float *dn, int w, float *__restrict__ gx,
+	       float *__restrict__ gy)
+{
+	sobel_at(up, mid, dn, 0, 0, std::min(1, w - 1), gx, gy);
+	for (int x = 1; x < w - 1; x++)
+		sobel_at(up, mid, dn, x - 1, x, x + 1, gx, gy);
+	if (w > 1)
+		sobel_at(up, mid, dn, w - 2, w - 1, w - 1, gx, gy);
+}
+
+/* Sobel / 4 of @p src into @p dx, @p dy (borders replicated), as cv::Sobel. */
 void gradients(const cv::Mat &src, cv::Mat *dx, cv::Mat *dy)
 {
-	cv::Sobel(src, *dx, CV_32F, 1, 0, 3, 0.25, 0.0, cv::BORDER_REPLICATE);
-	cv::Sobel(src, *dy, CV_32F, 0, 1, 3, 0.25, 0.0, cv::BORDER_REPLICATE);
+	const int w = src.cols, h = src.rows;
+	dx->create(h, w, CV_32FC1);
+	dy->create(h, w, CV_32FC1);
+	for (int y = 0; y < h; y++)
+		sobel_row(src.ptr<float>(std::max(y - 1, 0)), src.ptr<float>(y),
+			  src.ptr<float>(std::min(y + 1, h - 1)), w, dx->ptr<float>(y),
+			  dy->ptr<float>(y));
 }
 
 /* G = gx² + gy² of the contiguous float images, row by row, into @p g. */
@@ -228,9 +262,10 @@ double GradientAscentController::metric(const cv::Mat &luma01, double p, double 
 {
 	if (luma01.empty() || luma01.type() != CV_32FC1)
 		return 0.0;
-	cv::Mat gx, gy;
+	/* Kept per thread: no allocation per frame. */
+	thread_local cv::Mat gx, gy;
+	thread_local std::vector<float> g;
 	gradients(luma01, &gx, &gy);
-	std::vector<float> g;
 	squared_magnitude(gx, gy, &g);
 	return soft_percentile(g, p, k, 4096);
 }

@@ -204,13 +204,16 @@ void pixel_range(double a, double b, int n, int *first, int *last)
 
 /*
  * Sums over the luma pixels [x0,x1) × [y0,y1), split into cols × rows cells
- * of (nearly) equal size.
+ * of (nearly) equal size. The cells are the thread's own, overwritten by the
+ * next call: no allocation per frame.
  */
-std::vector<CellSums> sum_cells(const ImageView &img, int x0, int x1, int y0, int y1,
-				int cols, int rows)
+const std::vector<CellSums> &sum_cells(const ImageView &img, int x0, int x1, int y0, int y1,
+				       int cols, int rows)
 {
-	std::vector<CellSums> cells(static_cast<std::size_t>(cols) * rows);
-	std::vector<int> col_start(cols + 1);
+	thread_local std::vector<CellSums> cells;
+	thread_local std::vector<int> col_start;
+	cells.assign(static_cast<std::size_t>(cols) * rows, CellSums{});
+	col_start.resize(static_cast<std::size_t>(cols) + 1);
 	for (int c = 0; c <= cols; c++)
 		col_start[c] = x0 + static_cast<int>((static_cast<long>(x1 - x0) * c) / cols);
 
@@ -303,7 +306,8 @@ MeteringResult meter(const ImageView &image, const MeteringSpec &spec)
 		 * mask cell under the pixel's centre. */
 		const int cols = std::min(m.cols, w);
 		const int rows = std::min(m.rows, h);
-		std::vector<float> resampled(static_cast<std::size_t>(cols) * rows);
+		thread_local std::vector<float> resampled;
+		resampled.resize(static_cast<std::size_t>(cols) * rows);
 		for (int r = 0; r < rows; r++)
 			for (int c = 0; c < cols; c++) {
 				const int mr = static_cast<int>((r + 0.5) * m.rows / rows);

@@ -175,7 +175,8 @@ NoiseAwareScore NoiseAwareController::score(const cv::Mat &luma01,
 	GradientInformationParams gp;
 	gp.delta = params.delta;
 	gp.lambda = params.lambda;
-	const std::vector<double> cells = gradient_information_cells(luma01, side, side, gp);
+	thread_local std::vector<double> cells; /* no allocation per frame */
+	gradient_information_cells(luma01, side, side, gp, &cells);
 	double mean = 0.0;
 	for (double c : cells)
 		mean += c;

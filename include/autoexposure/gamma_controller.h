@@ -110,6 +110,7 @@ private:
 	/* The global start-up sweep, on sweep_ in Mode::Sweep; its estimate is
 	 * held as the refinement's. */
 	GlobalSweep global_;
+	std::vector<double> information_; /**< M per γ anchor of the last frame, reused */
 
 	/* Tunables (see the parameter table for meaning and range). */
 	double delta_ = 0.06;

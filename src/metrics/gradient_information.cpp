@@ -277,9 +277,18 @@ std::vector<double> gradient_information_gamma(const cv::Mat &luma01,
 					       const std::vector<double> &gammas,
 					       const GradientInformationParams &params)
 {
-	std::vector<double> result(gammas.size(), 0.0);
+	std::vector<double> result;
+	gradient_information_gamma(luma01, gammas, params, &result);
+	return result;
+}
+
+void gradient_information_gamma(const cv::Mat &luma01, const std::vector<double> &gammas,
+				const GradientInformationParams &params, std::vector<double> *out)
+{
+	std::vector<double> &result = *out;
+	result.assign(gammas.size(), 0.0);
 	if (!usable(luma01))
-		return result;
+		return;
 
 	/* log2 of the image once; each γ then costs one exp2 per pixel. */
 	const int width = luma01.cols;
@@ -309,27 +318,37 @@ std::vector<double> gradient_information_gamma(const cv::Mat &luma01,
 			for_each_information_row(width, height, map, powered_row, done);
 		result[i] = sum / static_cast<double>(luma01.total());
 	}
-	return result;
 }
 
 std::vector<double> gradient_information_cells(const cv::Mat &luma01, int cols, int rows,
 					       const GradientInformationParams &params)
 {
-	if (cols <= 0 || rows <= 0)
-		return {};
-	std::vector<double> cells(static_cast<std::size_t>(cols) * rows, 0.0);
+	std::vector<double> cells;
+	gradient_information_cells(luma01, cols, rows, params, &cells);
+	return cells;
+}
+
+void gradient_information_cells(const cv::Mat &luma01, int cols, int rows,
+				const GradientInformationParams &params, std::vector<double> *out)
+{
+	std::vector<double> &cells = *out;
+	if (cols <= 0 || rows <= 0) {
+		cells.clear();
+		return;
+	}
+	cells.assign(static_cast<std::size_t>(cols) * rows, 0.0);
 	if (!usable(luma01))
-		return cells;
+		return;
 
 	/* Cell c spans columns [col_start[c], col_start[c + 1]), rows likewise. */
-	auto starts = [](int size, int parts) {
-		std::vector<int> start(static_cast<std::size_t>(parts) + 1);
+	auto starts = [](int size, int parts, std::vector<int> *start) {
+		start->resize(static_cast<std::size_t>(parts) + 1);
 		for (int i = 0; i <= parts; i++)
-			start[i] = static_cast<int>(static_cast<long>(size) * i / parts);
-		return start;
+			(*start)[i] = static_cast<int>(static_cast<long>(size) * i / parts);
 	};
-	const std::vector<int> col_start = starts(luma01.cols, cols);
-	const std::vector<int> row_start = starts(luma01.rows, rows);
+	thread_local std::vector<int> col_start, row_start;
+	starts(luma01.cols, cols, &col_start);
+	starts(luma01.rows, rows, &row_start);
 
 	int r = 0;
 	for_each_information_row(luma01, make_mapping(params), [&](int y, const float *mbar) {
@@ -348,7 +367,6 @@ std::vector<double> gradient_information_cells(const cv::Mat &luma01, int cols, 
 			v = pixels > 0.0 ? v / pixels : 0.0;
 		}
 	}
-	return cells;
 }
 
 } /* namespace autoexposure */

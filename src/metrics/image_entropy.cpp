@@ -18,7 +18,8 @@ double image_entropy(const cv::Mat &luma01, int bins, const cv::Mat &mask)
 
 	/* Bin b holds [b, b + 1) / bins; 1.0 and above go to the last bin,
 	 * below 0 (and NaN) to the first. */
-	std::vector<std::uint32_t> hist(static_cast<std::size_t>(bins), 0);
+	thread_local std::vector<std::uint32_t> hist; /* no allocation per frame */
+	hist.assign(static_cast<std::size_t>(bins), 0);
 	const float scale = static_cast<float>(bins);
 	for (int y = 0; y < luma01.rows; y++) {
 		const float *p = luma01.ptr<float>(y);

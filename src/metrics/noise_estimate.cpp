@@ -52,7 +52,8 @@ void noise_row(const float *a, const float *b, const float *c, int width, float 
 float select_rank(const std::vector<float> &values, std::size_t rank, std::vector<float> *bucket)
 {
 	constexpr int kShift = 20;
-	std::vector<std::uint32_t> hist(std::size_t{1} << (32 - kShift), 0);
+	thread_local std::vector<std::uint32_t> hist; /* no allocation per frame */
+	hist.assign(std::size_t{1} << (32 - kShift), 0);
 	for (float v : values) {
 		std::uint32_t b;
 		std::memcpy(&b, &v, sizeof(b));
@@ -106,6 +107,7 @@ double noise_estimate(const cv::Mat &luma01, const NoiseEstimateParams &params)
 	thread_local std::vector<float> gradient2, response, bucket;
 	gradient2.resize(count);
 	response.resize(count);
+	bucket.reserve(count); /* its size varies from frame to frame: never a new block */
 	const float low = static_cast<float>(params.low);
 	const float high = static_cast<float>(params.high);
 	for (int y = 1; y < luma01.rows - 1; y++) {

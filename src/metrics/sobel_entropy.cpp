@@ -107,7 +107,8 @@ std::vector<double> sobel_gradient_histogram(const cv::Mat &luma01, int bins, do
 	 */
 	constexpr int kRun = 8;
 	const std::size_t nb = static_cast<std::size_t>(bins);
-	std::vector<std::uint32_t> counts(4 * nb, 0);
+	thread_local std::vector<std::uint32_t> counts; /* no allocation per frame */
+	counts.assign(4 * nb, 0);
 	std::uint64_t zeros = 0;
 	const float scale = static_cast<float>(bins / full_scale);
 	const float last = static_cast<float>(bins - 1);

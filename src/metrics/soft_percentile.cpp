@@ -114,7 +114,8 @@ bool rank_by_histogram(const std::vector<float> &values, double p, double k, int
 
 	/* Two interleaved histograms: runs of one bin (flat areas) would
 	 * otherwise wait on their own increments. */
-	std::vector<std::uint32_t> hist(2 * static_cast<std::size_t>(bins), 0);
+	thread_local std::vector<std::uint32_t> hist;
+	hist.assign(2 * static_cast<std::size_t>(bins), 0);
 	for (i = 0; i + 2 <= count; i += 2) {
 		hist[2 * (*bin_of)[i]]++;
 		hist[2 * (*bin_of)[i + 1] + 1]++;
@@ -153,8 +154,9 @@ double soft_percentile(const std::vector<float> &values, double p, double k, int
 		return sum;
 	}
 
+	/* Kept per thread: no allocation per frame. */
 	thread_local std::vector<std::int32_t> bin_of;
-	std::vector<double> bin_weight;
+	thread_local std::vector<double> bin_weight;
 	/* All values 0 (gradients are ≥ 0): every weighted sum is 0. */
 	if (!rank_by_histogram(values, p, k, bins, &bin_of, &bin_weight))
 		return 0.0;
@@ -189,8 +191,9 @@ void soft_percentile_value_weights(const std::vector<float> &values, double p, d
 		return;
 	}
 
+	/* Kept per thread: no allocation per frame. */
 	thread_local std::vector<std::int32_t> bin_of;
-	std::vector<double> bin_weight;
+	thread_local std::vector<double> bin_weight;
 	if (!rank_by_histogram(values, p, k, bins, &bin_of, &bin_weight)) {
 		/* All values tie: they share the weight equally. */
 		std::fill(weights->begin(), weights->end(), 1.0f / count);

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "autoexposure/bracket_search.h"
 #include "autoexposure/camera_response.h"
@@ -29,6 +30,7 @@
 #include "autoexposure/gradient_ascent_controller.h"
 #include "autoexposure/probe_sweep.h"
 #include "autoexposure/metering.h"
+#include "autoexposure/metrics/soft_percentile.h"
 #include "autoexposure/metrics/working_image.h"
 #include "autoexposure/sim/frame_renderer.h"
 #include "autoexposure/sim/scene_source.h"
@@ -573,4 +575,38 @@ TEST(GradientAscentCost, PerFrameAt1280x800)
 	GTEST_SKIP() << "time bound not checked in a sanitizer build";
 #endif
 	EXPECT_LT(best, 5.0);
+}
+
+/*
+ * The controller's own Sobel (row by row, no filter engine allocated per
+ * frame) gives cv::Sobel's values to the bit: M through it equals M through
+ * cv::Sobel exactly, on odd, tiny and working sizes, with clipped areas.
+ */
+TEST(GradientAscentMetric, OwnSobelMatchesOpenCvToTheBit)
+{
+	const cv::Size sizes[] = {{1, 1}, {1, 5}, {5, 1}, {2, 3}, {7, 5}, {33, 17}, {250, 160}, {320, 200}};
+	cv::RNG rng(18);
+	for (const cv::Size &size : sizes) {
+		cv::Mat img(size, CV_32FC1);
+		rng.fill(img, cv::RNG::UNIFORM, -0.2, 1.2);
+		img = cv::min(cv::max(img, 0.0), 1.0);
+		/* Quantised like a working image: sums of codes over f² · max. */
+		img.convertTo(img, CV_32FC1, 4095.0);
+		cv::Mat q;
+		img.convertTo(q, CV_16U);
+		q.convertTo(img, CV_32FC1, 1.0 / 4095.0);
+
+		cv::Mat gx, gy;
+		cv::Sobel(img, gx, CV_32F, 1, 0, 3, 0.25, 0.0, cv::BORDER_REPLICATE);
+		cv::Sobel(img, gy, CV_32F, 0, 1, 3, 0.25, 0.0, cv::BORDER_REPLICATE);
+		std::vector<float> g;
+		for (int y = 0; y < img.rows; y++)
+			for (int x = 0; x < img.cols; x++) {
+				const float a = gx.at<float>(y, x), b = gy.at<float>(y, x);
+				g.push_back(a * a + b * b);
+			}
+		const double reference = soft_percentile(g, 0.7, 5.0, 4096);
+		EXPECT_EQ(GradientAscentController::metric(img, 0.7, 5.0), reference)
+			<< size.width << "x" << size.height;
+	}
 }

@@ -41,6 +41,9 @@ double gradient_information(const cv::Mat &luma01, const GradientInformationPara
 std::vector<double> gradient_information_gamma(const cv::Mat &luma01,
 					       const std::vector<double> &gammas,
 					       const GradientInformationParams &params);
+/** The same into @p out (resized to gammas.size()): no allocation once it has the size. */
+void gradient_information_gamma(const cv::Mat &luma01, const std::vector<double> &gammas,
+				const GradientInformationParams &params, std::vector<double> *out);
 
 /**
  * Per-cell sums of m̄ on a cols × rows grid (Shin 2019's gradient term),
@@ -50,5 +53,8 @@ std::vector<double> gradient_information_gamma(const cv::Mat &luma01,
  */
 std::vector<double> gradient_information_cells(const cv::Mat &luma01, int cols, int rows,
 					       const GradientInformationParams &params);
+/** The same into @p out (resized to cols × rows): no allocation once it has the size. */
+void gradient_information_cells(const cv::Mat &luma01, int cols, int rows,
+				const GradientInformationParams &params, std::vector<double> *out);
 
 } /* namespace autoexposure */
