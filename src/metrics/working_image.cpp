@@ -199,9 +199,11 @@ bool make_working_image(const ImageView &image, int target_width, WorkingImage *
 
 	const int w = image.luma_width();
 	const int h = image.luma_height();
+	/* The smallest factor f with ⌊w / f⌋ ≤ target_width: rounding
+	 * 752 / 320 = 2.35 to 2 gave 376 px, more than at 1280 × 800. */
 	int factor = 1;
 	if (target_width > 0)
-		factor = std::max(1, (w + target_width / 2) / target_width);
+		factor = w / (target_width + 1) + 1;
 	factor = std::min({factor, w, h});
 
 	out->source_width = w;

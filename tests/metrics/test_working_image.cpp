@@ -68,7 +68,7 @@ TEST(WorkingImage, AreaMeanByHand)
 	EXPECT_EQ(w.source_height, 4);
 }
 
-/* f = max(1, round(luma width / target)); never upsampled; 0 = full size. */
+/* f the smallest factor with ⌊width / f⌋ ≤ target; never upsampled; 0 = full size. */
 TEST(WorkingImage, FactorRounding)
 {
 	std::vector<std::uint8_t> px(1280 * 800, 77);
@@ -77,8 +77,11 @@ TEST(WorkingImage, FactorRounding)
 		int target, width, height;
 	} cases[] = {
 		{320, 320, 200}, /* 4 */
-		{300, 320, 200}, /* 4.27 → 4 */
-		{500, 426, 266}, /* 2.56 → 3: 1280/3, 800/3 */
+		{300, 256, 160}, /* 4.27 → 5: never wider than the target */
+		{319, 256, 160}, /* 4.01 → 5 */
+		{426, 426, 266}, /* 3: 1280/3, 800/3, the target exactly */
+		{425, 320, 200}, /* 3.01 → 4 */
+		{500, 426, 266}, /* 2.56 → 3 */
 		{0, 1280, 800},
 		{-5, 1280, 800},
 		{2000, 1280, 800}, /* 0.64 → 1 */
@@ -89,6 +92,25 @@ TEST(WorkingImage, FactorRounding)
 		EXPECT_EQ(w.luma.cols, c.width) << "target " << c.target;
 		EXPECT_EQ(w.luma.rows, c.height) << "target " << c.target;
 		EXPECT_NEAR(w.luma.at<float>(0, 0), 77.0 / 255.0, 1e-7);
+	}
+}
+
+/* 752×480 (a common machine-vision size) at the default 320: factor 3, 250 px, not 376. */
+TEST(WorkingImage, NeverWiderThanTheTarget)
+{
+	std::vector<std::uint8_t> px(752 * 480, 77);
+	const WorkingImage w = make(ImageView::gray8(px.data(), 752, 480, 752), 320);
+	EXPECT_EQ(w.luma.cols, 250);
+	EXPECT_EQ(w.luma.rows, 160);
+	for (int target = 1; target <= 800; target += 7) {
+		const WorkingImage t = make(ImageView::gray8(px.data(), 752, 480, 752), target);
+		/* The smallest factor that is not wider, by search; capped by the height. */
+		int factor = 1;
+		while (752 / factor > target)
+			factor++;
+		factor = std::min(factor, 480);
+		EXPECT_EQ(t.luma.cols, 752 / factor) << "target " << target;
+		EXPECT_EQ(t.luma.rows, 480 / factor) << "target " << target;
 	}
 }
 
@@ -119,7 +141,7 @@ TEST(WorkingImage, ClippingCountedAtFullResolution)
 		edge[static_cast<std::size_t>(4 * 5 + i)] = 255;
 		edge[static_cast<std::size_t>(i * 5 + 4)] = 255;
 	}
-	const WorkingImage e = make(ImageView::gray8(edge.data(), 5, 5, 5), 3); /* round(5/3) = 2 */
+	const WorkingImage e = make(ImageView::gray8(edge.data(), 5, 5, 5), 3); /* 5/2 ≤ 3 */
 	ASSERT_EQ(e.luma.cols, 2);
 	ASSERT_EQ(e.luma.rows, 2);
 	EXPECT_NEAR(e.luma.at<float>(1, 1), 128.0 / 255.0, 1e-7);

@@ -23,8 +23,8 @@ struct WorkingImage {
 
 /**
  * Fills @p out from @p image: the luma area-averaged over f × f blocks,
- * f = max(1, round(luma width / @p target_width)) capped by the luma
- * height, never upsampled (0 or less = full resolution). Rows and columns past the last whole block are
+ * f the smallest factor that makes the width ⌊luma width / f⌋ ≤ @p target_width,
+ * capped by the luma height, never upsampled (0 or less = full resolution). Rows and columns past the last whole block are
  * left out of the image but not out of the shares, which use meter()'s
  * thresholds (≥ ⌈0.98 max⌉, ≤ ⌊0.02 max⌋). One pass over the frame with
  * integer sums; out->luma is overwritten in place when its size matches
