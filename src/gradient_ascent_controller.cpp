@@ -8,6 +8,11 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
+
+#include "autoexposure/metrics/reference_kernels.h"
 #include "autoexposure/metrics/soft_percentile.h"
 #include "vector_clones.h"
 
@@ -65,6 +70,11 @@ void sobel_row(const float *up, const float *mid, const float *dn, int w, float 
 /* Sobel / 4 of @p src into @p dx, @p dy (borders replicated), as cv::Sobel. */
 void gradients(const cv::Mat &src, cv::Mat *dx, cv::Mat *dy)
 {
+	if (reference_kernels()) {
+		cv::Sobel(src, *dx, CV_32F, 1, 0, 3, 0.25, 0.0, cv::BORDER_REPLICATE);
+		cv::Sobel(src, *dy, CV_32F, 0, 1, 3, 0.25, 0.0, cv::BORDER_REPLICATE);
+		return;
+	}
 	const int w = src.cols, h = src.rows;
 	dx->create(h, w, CV_32FC1);
 	dy->create(h, w, CV_32FC1);
@@ -112,6 +122,147 @@ void count_top(const std::uint16_t *p, int n, std::uint16_t top, std::uint8_t *c
 }
 
 /*
+ * J of a row of working levels @p l whose blocks have a share @p c of
+ * clipped samples (nullptr: none): (1 − c) J(L_u), L_u = (L − c) / (1 − c),
+ * without a branch. The same values as j_row_reference(): with c = 0 the
+ * division and the product are by 1; a wholly clipped block (1 − c = 0,
+ * else at least 1/f²) divides by a tiny floor instead of 0, where L − 1 ≤ 0
+ * clamps to 0 as there, and 0 · J(0) is the same. GCC 12 does not vectorise
+ * the clamp, the conversion and the look-up together: AVX2 intrinsics do,
+ * the scalar loop takes the rest (and other machines).
+ */
+inline __attribute__((always_inline)) float j_at(float l, float c, const float *table)
+{
+	const float open = 1.0f - c;
+	const float u = (l - c) / std::max(open, 1e-30f);
+	const float v = std::min(std::max(u, 0.0f), 1.0f);
+	return open * table[static_cast<int>(v * kTableSize + 0.5f)];
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target("avx2"))) int j_row_avx2(const float *l, const float *c, int n,
+						 const float *table, float *o)
+{
+	const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
+	const __m256 tiny = _mm256_set1_ps(1e-30f), half = _mm256_set1_ps(0.5f);
+	const __m256 size = _mm256_set1_ps(static_cast<float>(kTableSize));
+	int x = 0;
+	for (; x + 8 <= n; x += 8) {
+		const __m256 lv = _mm256_loadu_ps(l + x);
+		const __m256 cv = c ? _mm256_loadu_ps(c + x) : zero;
+		const __m256 open = _mm256_sub_ps(one, cv);
+		const __m256 u = _mm256_div_ps(_mm256_sub_ps(lv, cv), _mm256_max_ps(open, tiny));
+		const __m256 v = _mm256_min_ps(_mm256_max_ps(u, zero), one);
+		const __m256i i = _mm256_cvttps_epi32(_mm256_add_ps(_mm256_mul_ps(v, size), half));
+		_mm256_storeu_ps(o + x, _mm256_mul_ps(open, _mm256_i32gather_ps(table, i, 4)));
+	}
+	return x;
+}
+#endif
+
+void j_row(const float *l, const float *c, int n, const float *table, float *o)
+{
+	int x = 0;
+#if defined(__x86_64__) && defined(__GNUC__)
+	static const bool avx2 = __builtin_cpu_supports("avx2");
+	if (avx2)
+		x = j_row_avx2(l, c, n, table, o);
+#endif
+	for (; x < n; x++)
+		o[x] = j_at(l[x], c ? c[x] : 0.0f, table);
+}
+
+/* The scalar reference of j_row() with clipped shares (reference_kernels()). */
+void j_row_reference(const float *l, const float *c, int n, const float *table, float *o)
+{
+	for (int x = 0; x < n; x++) {
+		if (c[x] == 0.0f) {
+			const float v = std::clamp(l[x], 0.0f, 1.0f);
+			o[x] = table[static_cast<int>(v * kTableSize + 0.5f)];
+			continue;
+		}
+		const float open = 1.0f - c[x];
+		const float v = open > 0.0f ? std::clamp((l[x] - c[x]) / open, 0.0f, 1.0f) : 0.0f;
+		o[x] = open * table[static_cast<int>(v * kTableSize + 0.5f)];
+	}
+}
+
+/*
+ * Σ W G and Σ W · 2 (∇L · ∇J) of one row, in the reference's order (a
+ * float sum each, pixel after pixel), so the same values to the bit; the
+ * saturated and black weights are left to saturated_weights(), run only
+ * when the saturation term is on.
+ */
+AE_VECTORISE
+void moments_row(const float *gg, const float *ww, const float *ax, const float *ay,
+		 const float *bx, const float *by, int n, float *rm, float *rd)
+{
+	float m = 0.0f, d = 0.0f;
+	for (int x = 0; x < n; x++) {
+		m += ww[x] * gg[x];
+		d += ww[x] * 2.0f * (ax[x] * bx[x] + ay[x] * by[x]);
+	}
+	*rm = m;
+	*rd = d;
+}
+
+/* The weights of the saturated and black pixels with G = 0, summed into @p over and @p under. */
+void saturated_weights(const float *l, const float *gg, const float *ww, int n, double *over,
+		       double *under)
+{
+	for (int x = 0; x < n; x++) {
+		if (gg[x] == 0.0f) {
+			if (l[x] >= kSaturatedLevel)
+				*over += ww[x];
+			else if (l[x] <= kBlackLevel)
+				*under += ww[x];
+		}
+	}
+}
+
+/*
+ * The shares of one working row from the top-code counts of its blocks'
+ * columns: sums of kFactor adjacent counts (exact integers) times @p scale.
+ * A compile-time factor lets the compiler vectorise the strided sums.
+ */
+template<int kFactor>
+inline __attribute__((always_inline)) void shares_fixed(const std::uint8_t *count, int cols,
+							 float scale, float *o)
+{
+	for (int x = 0; x < cols; x++) {
+		unsigned s = 0;
+		for (int j = 0; j < kFactor; j++)
+			s += count[x * kFactor + j];
+		o[x] = static_cast<float>(s) * scale;
+	}
+}
+
+AE_VECTORISE
+void shares_row(const std::uint8_t *count, int cols, int factor, float scale, float *o)
+{
+	switch (factor) {
+	case 2:
+		return shares_fixed<2>(count, cols, scale, o);
+	case 3:
+		return shares_fixed<3>(count, cols, scale, o);
+	case 4:
+		return shares_fixed<4>(count, cols, scale, o);
+	case 6:
+		return shares_fixed<6>(count, cols, scale, o);
+	case 8:
+		return shares_fixed<8>(count, cols, scale, o);
+	default:
+		break;
+	}
+	for (int x = 0; x < cols; x++) {
+		unsigned s = 0;
+		for (int j = 0; j < factor; j++)
+			s += count[static_cast<std::size_t>(x) * factor + j];
+		o[x] = static_cast<float>(s) * scale;
+	}
+}
+
+/*
  * Per working pixel, the share of its factor × factor source samples at the
  * top code (clipped) into @p share (rows × cols, CV_32FC1): the blocks
  * make_working_image() averages. Factors above 255 are not counted (false).
@@ -145,13 +296,7 @@ bool clipped_shares(const ImageView &image, int factor, int rows, int cols, cv::
 				count_top(row.data(), n, static_cast<std::uint16_t>(top), count.data());
 			}
 		}
-		float *o = share->ptr<float>(oy);
-		for (int x = 0; x < cols; x++) {
-			unsigned s = 0;
-			for (int j = 0; j < factor; j++)
-				s += count[static_cast<std::size_t>(x) * factor + j];
-			o[x] = static_cast<float>(s) * scale;
-		}
+		shares_row(count.data(), cols, factor, scale, share->ptr<float>(oy));
 	}
 	return true;
 }
@@ -281,14 +426,8 @@ GradientAscentController::Analysis GradientAscentController::analyse(const cv::M
 	const int w = luma01.cols, h = luma01.rows;
 	jimg_.create(h, w, CV_32FC1);
 	const float *table = j_table_.data();
-	for (int y = 0; y < h; y++) {
-		const float *l = luma01.ptr<float>(y);
-		float *o = jimg_.ptr<float>(y);
-		for (int x = 0; x < w; x++) {
-			const float v = std::clamp(l[x], 0.0f, 1.0f);
-			o[x] = table[static_cast<int>(v * kTableSize + 0.5f)];
-		}
-	}
+	for (int y = 0; y < h; y++)
+		j_row(luma01.ptr<float>(y), nullptr, w, table, jimg_.ptr<float>(y));
 	return analyse_with_j(luma01);
 }
 
@@ -314,20 +453,13 @@ GradientAscentController::Analysis GradientAscentController::analyse(const Worki
 		return analyse(luma01);
 	jimg_.create(h, w, CV_32FC1);
 	const float *table = j_table_.data();
+	const bool reference = reference_kernels();
 	for (int y = 0; y < h; y++) {
-		const float *l = luma01.ptr<float>(y);
-		const float *c = clipped_.ptr<float>(y);
-		float *o = jimg_.ptr<float>(y);
-		for (int x = 0; x < w; x++) {
-			if (c[x] == 0.0f) {
-				const float v = std::clamp(l[x], 0.0f, 1.0f);
-				o[x] = table[static_cast<int>(v * kTableSize + 0.5f)];
-				continue;
-			}
-			const float open = 1.0f - c[x];
-			const float v = open > 0.0f ? std::clamp((l[x] - c[x]) / open, 0.0f, 1.0f) : 0.0f;
-			o[x] = open * table[static_cast<int>(v * kTableSize + 0.5f)];
-		}
+		const float *l = luma01.ptr<float>(y), *c = clipped_.ptr<float>(y);
+		if (reference)
+			j_row_reference(l, c, w, table, jimg_.ptr<float>(y));
+		else
+			j_row(l, c, w, table, jimg_.ptr<float>(y));
 	}
 	return analyse_with_j(luma01);
 }
@@ -341,29 +473,24 @@ GradientAscentController::Analysis GradientAscentController::analyse_with_j(cons
 	soft_percentile_value_weights(g_, p_, k_, static_cast<int>(bins_), &w_);
 	gradients(jimg_, &jx_, &jy_);
 
+	/* The saturated and black weights only count with the saturation term
+	 * on: off (the default), D is Σ W · 2 (∇L · ∇J) alone. */
+	const bool saturation = saturation_term_ != 0.0 || reference_kernels();
 	double m = 0.0, d = 0.0, w_over = 0.0, w_under = 0.0;
 	for (int y = 0; y < h; y++) {
-		const float *l = luma01.ptr<float>(y);
 		const float *ax = gx_.ptr<float>(y), *ay = gy_.ptr<float>(y);
 		const float *bx = jx_.ptr<float>(y), *by = jy_.ptr<float>(y);
 		const std::size_t row = static_cast<std::size_t>(y) * w;
 		const float *gg = g_.data() + row, *ww = w_.data() + row;
-		float rm = 0.0f, rd = 0.0f;
-		for (int x = 0; x < w; x++) {
-			rm += ww[x] * gg[x];
-			rd += ww[x] * 2.0f * (ax[x] * bx[x] + ay[x] * by[x]);
-			if (gg[x] == 0.0f) {
-				if (l[x] >= kSaturatedLevel)
-					w_over += ww[x];
-				else if (l[x] <= kBlackLevel)
-					w_under += ww[x];
-			}
-		}
+		float rm, rd;
+		moments_row(gg, ww, ax, ay, bx, by, w, &rm, &rd);
+		if (saturation)
+			saturated_weights(luma01.ptr<float>(y), gg, ww, w, &w_over, &w_under);
 		m += rm;
 		d += rd;
 	}
 	a.metric = m;
-	a.derivative = d + saturation_term_ * m * (w_under - w_over);
+	a.derivative = saturation ? d + saturation_term_ * m * (w_under - w_over) : d;
 	a.slope = m > 0.0 ? a.derivative / m : 0.0;
 	return a;
 }

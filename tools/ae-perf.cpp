@@ -8,7 +8,9 @@
  *  - BM_Element/…: the whole element in a GstHarness, one buffer pushed per
  *    iteration, driving a small in-process camera so the controller really
  *    runs and the actuator really writes;
- *  - BM_Controller/…: one controller's process() per frame at 1280×800;
+ *  - BM_Controller/…: one controller's process() per frame at 752×480,
+ *    1280×800 and 1920×1200, GRAY8 and GRAY16, each also with the scalar
+ *    reference loops (…/reference);
  *  - BM_Decision/…: one decision of the methods that spend several frames on
  *    it (particle-filter, sweep; mean side by side), and BM_DecisionFrame/…:
  *    one of their frames' measure alone, in ae-perf-decision.cpp.
@@ -39,6 +41,7 @@
 #include "autoexposure/controller.h"
 #include "autoexposure/image_view.h"
 #include "autoexposure/metering.h"
+#include "autoexposure/metrics/reference_kernels.h"
 #include "autoexposure/sim/frame_renderer.h"
 #include "autoexposure/sim/scene_source.h"
 #include "gst/autoexposure/frame-settings-meta.h"
@@ -379,11 +382,11 @@ void drain_bus(GstBus *bus, BusTally *tally)
  * working (its request is ignored: the frames do not change with it).
  */
 void BM_Controller(benchmark::State &state, autoexposure::Algorithm algorithm, bool sixteen_bit,
-		   bool with_target = false)
+		   bool with_target = false, int kW = 1280, int kH = 800, bool reference = false)
 {
 	namespace sim = autoexposure::sim;
 	using namespace autoexposure;
-	constexpr int kW = 1280, kH = 800, kFrames = 4;
+	constexpr int kFrames = 4;
 	std::string error;
 	std::shared_ptr<const sim::SceneSource> scene = sim::SceneSource::open("builtin:default", &error);
 	if (!scene) {
@@ -422,6 +425,9 @@ void BM_Controller(benchmark::State &state, autoexposure::Algorithm algorithm, b
 		std::copy(c, c + 8, q.corners);
 		targets.push_back(q);
 	}
+	/* The scalar reference loops (reference_kernels.h), for the speed-up
+	 * as a ratio in one run. */
+	set_reference_kernels(reference);
 	std::uint64_t n = 0;
 	for (auto _ : state) {
 		const int f = static_cast<int>(n % kFrames);
@@ -434,14 +440,28 @@ void BM_Controller(benchmark::State &state, autoexposure::Algorithm algorithm, b
 		ctx.meter = meter(views[f], spec);
 		benchmark::DoNotOptimize(ctrl->process(ctx));
 	}
+	set_reference_kernels(false);
 	state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
 
-#define AE_BENCH_CONTROLLER(name, algorithm)                                          \
-	BENCHMARK_CAPTURE(BM_Controller, name##_gray8_1280x800, algorithm, false)      \
-		->Unit(benchmark::kMicrosecond);                                       \
-	BENCHMARK_CAPTURE(BM_Controller, name##_gray16_1280x800, algorithm, true)      \
+/* Each method at three sizes, GRAY8 and GRAY16 (12-bit), and beside each the
+ * same with the scalar reference loops (…/reference). */
+#define AE_BENCH_CONTROLLER_AT(name, algorithm, w, h)                                            \
+	BENCHMARK_CAPTURE(BM_Controller, name##_gray8_##w##x##h, algorithm, false, false, w, h)   \
+		->Unit(benchmark::kMicrosecond);                                                  \
+	BENCHMARK_CAPTURE(BM_Controller, name##_gray8_##w##x##h/reference, algorithm, false,      \
+			  false, w, h, true)                                                      \
+		->Unit(benchmark::kMicrosecond);                                                  \
+	BENCHMARK_CAPTURE(BM_Controller, name##_gray16_##w##x##h, algorithm, true, false, w, h)   \
+		->Unit(benchmark::kMicrosecond);                                                  \
+	BENCHMARK_CAPTURE(BM_Controller, name##_gray16_##w##x##h/reference, algorithm, true,      \
+			  false, w, h, true)                                                      \
 		->Unit(benchmark::kMicrosecond)
+
+#define AE_BENCH_CONTROLLER(name, algorithm)                  \
+	AE_BENCH_CONTROLLER_AT(name, algorithm, 752, 480);    \
+	AE_BENCH_CONTROLLER_AT(name, algorithm, 1280, 800);   \
+	AE_BENCH_CONTROLLER_AT(name, algorithm, 1920, 1200)
 
 AE_BENCH_CONTROLLER(mean, autoexposure::Algorithm::Mean);
 AE_BENCH_CONTROLLER(gamma_linear, autoexposure::Algorithm::GammaLinear);

@@ -6,6 +6,12 @@
 #include <cstdint>
 #include <limits>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
+
+#include "autoexposure/metrics/reference_kernels.h"
+
 namespace autoexposure {
 
 namespace {
@@ -77,6 +83,47 @@ std::vector<double> soft_percentile_weights(int count, double p, double k)
 
 namespace {
 
+/* min(⌊max(v, 0) · to_bin⌋, last) of each value. */
+inline std::int32_t bin_index(float v, float to_bin, std::int32_t last)
+{
+	return std::min(static_cast<std::int32_t>(std::max(v, 0.0f) * to_bin), last);
+}
+
+/*
+ * bin_index() of @p count values into @p bin. GCC 12 does not vectorise the
+ * clamp and the conversion together: AVX2 intrinsics do (the same
+ * operations, so the same bins), the scalar loop takes the rest.
+ */
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target("avx2"))) std::size_t bin_indices_avx2(const float *values,
+							     std::size_t count, float to_bin,
+							     std::int32_t last, std::int32_t *bin)
+{
+	const __m256 zero = _mm256_setzero_ps(), scale = _mm256_set1_ps(to_bin);
+	const __m256i top = _mm256_set1_epi32(last);
+	std::size_t i = 0;
+	for (; i + 8 <= count; i += 8) {
+		const __m256 v = _mm256_max_ps(_mm256_loadu_ps(values + i), zero);
+		const __m256i b = _mm256_cvttps_epi32(_mm256_mul_ps(v, scale));
+		_mm256_storeu_si256(reinterpret_cast<__m256i *>(bin + i), _mm256_min_epi32(b, top));
+	}
+	return i;
+}
+#endif
+
+void bin_indices(const float *values, std::size_t count, float to_bin, std::int32_t last,
+		 std::int32_t *bin)
+{
+	std::size_t i = 0;
+#if defined(__x86_64__) && defined(__GNUC__)
+	static const bool avx2 = __builtin_cpu_supports("avx2");
+	if (avx2 && !reference_kernels())
+		i = bin_indices_avx2(values, count, to_bin, last, bin);
+#endif
+	for (; i < count; i++)
+		bin[i] = bin_index(values[i], to_bin, last);
+}
+
 /*
  * Histogram ranking over [0, max of @p values]: each value's bin in
  * @p bin_of, and in @p bin_weight the mean weight of the ranks each bin
@@ -108,9 +155,7 @@ bool rank_by_histogram(const std::vector<float> &values, double p, double k, int
 	const float to_bin = static_cast<float>(std::min(
 		static_cast<double>(bins) / max, static_cast<double>(std::numeric_limits<float>::max())));
 	bin_of->resize(count);
-	for (i = 0; i < count; i++)
-		(*bin_of)[i] = std::min(static_cast<std::int32_t>(std::max(values[i], 0.0f) * to_bin),
-					bins - 1);
+	bin_indices(values.data(), count, to_bin, bins - 1, bin_of->data());
 
 	/* Two interleaved histograms: runs of one bin (flat areas) would
 	 * otherwise wait on their own increments. */

@@ -30,6 +30,7 @@
 #include "autoexposure/gradient_ascent_controller.h"
 #include "autoexposure/probe_sweep.h"
 #include "autoexposure/metering.h"
+#include "autoexposure/metrics/reference_kernels.h"
 #include "autoexposure/metrics/soft_percentile.h"
 #include "autoexposure/metrics/working_image.h"
 #include "autoexposure/sim/frame_renderer.h"
@@ -608,5 +609,44 @@ TEST(GradientAscentMetric, OwnSobelMatchesOpenCvToTheBit)
 		const double reference = soft_percentile(g, 0.7, 5.0, 4096);
 		EXPECT_EQ(GradientAscentController::metric(img, 0.7, 5.0), reference)
 			<< size.width << "x" << size.height;
+	}
+}
+
+/*
+ * The vectorised J and the fused moments give the scalar reference's M and
+ * D to the bit (reference_kernels(): cv::Sobel, the branchy J loop, the
+ * saturated weights always summed), on the simulated room from black to
+ * mostly clipped at 752×480 (factor 3, clipped shares) and 1280×800, with
+ * the saturation term off (the default) and on.
+ */
+TEST(GradientAscentKernels, FastMatchesTheReferenceToTheBit)
+{
+	const int sizes[][2] = {{752, 480}, {1280, 800}};
+	for (const auto &size : sizes) {
+		Camera cam("builtin:default", size[0], size[1]);
+		ASSERT_TRUE(cam.ok()) << cam.error();
+		for (double us : {20.0, 300.0, 3000.0, 30000.0, 300000.0}) {
+			const ImageView &view = cam.take(1, shutter(us));
+			const WorkingImage w = working_of(view);
+			for (double term : {0.0, 2.0}) {
+				GradientAscentController fast, reference;
+				std::string error;
+				ASSERT_TRUE(fast.parameters().set({{"saturation-term", term}}, &error)) << error;
+				ASSERT_TRUE(reference.parameters().set({{"saturation-term", term}}, &error));
+				set_reference_kernels(true);
+				const GradientAscentController::Analysis r = reference.analyse(w, view);
+				const GradientAscentController::Analysis r_level = reference.analyse(w.luma);
+				set_reference_kernels(false);
+				const GradientAscentController::Analysis f = fast.analyse(w, view);
+				const GradientAscentController::Analysis f_level = fast.analyse(w.luma);
+				EXPECT_EQ(f.metric, r.metric) << us << " µs, term " << term;
+				EXPECT_EQ(f.derivative, r.derivative) << us << " µs, term " << term;
+				EXPECT_EQ(f_level.metric, r_level.metric) << us << " µs, term " << term;
+				EXPECT_EQ(f_level.derivative, r_level.derivative) << us << " µs, term " << term;
+				if (us == 3000.0) {
+					EXPECT_GT(f.metric, 0.0); /* not all trivially 0 */
+				}
+			}
+		}
 	}
 }

@@ -12,6 +12,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "autoexposure/metrics/reference_kernels.h"
 #include "autoexposure/metrics/soft_percentile.h"
 
 using namespace autoexposure;
@@ -199,4 +200,25 @@ TEST(SoftPercentile, ValueWeightsReproduceThePercentile)
 	soft_percentile_value_weights(std::vector<float>(4, 0.0f), 0.5, 1.0, 4096, &w);
 	for (float v : w)
 		EXPECT_FLOAT_EQ(v, 0.25f);
+}
+
+/* The vectorised bin indices give the scalar loop's weights to the bit, at
+ * sizes that leave a remainder, with ties, zeros and one large outlier. */
+TEST(SoftPercentile, FastBinsMatchTheReference)
+{
+	cv::RNG rng(18);
+	for (int n : {1, 7, 8, 9, 255, 64001}) {
+		std::vector<float> v(static_cast<std::size_t>(n));
+		for (float &x : v)
+			x = rng.uniform(0, 4) == 0 ? 0.0f : static_cast<float>(rng.uniform(0.0, 1.0));
+		v[static_cast<std::size_t>(n) / 2] = 1e6f;
+		std::vector<float> fast, reference;
+		soft_percentile_value_weights(v, 0.7, 5.0, 4096, &fast);
+		set_reference_kernels(true);
+		soft_percentile_value_weights(v, 0.7, 5.0, 4096, &reference);
+		const double m_reference = soft_percentile(v, 0.7, 5.0, 4096);
+		set_reference_kernels(false);
+		EXPECT_EQ(fast, reference) << n;
+		EXPECT_EQ(soft_percentile(v, 0.7, 5.0, 4096), m_reference) << n;
+	}
 }
