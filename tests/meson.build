@@ -113,6 +113,16 @@ element_test = executable('test_autoexposure_element',
 test('test_autoexposure_element', element_test, env : test_env_full_stacks, suite : 'gst',
   timeout : 120, depends : gst_plugin)
 
+# No heap allocation per frame in transform_ip (issue 18); replaces malloc,
+# which the sanitizers replace themselves.
+if sanitize == 'none'
+  element_no_allocation_test = executable('test_element_no_allocation',
+    'gst/test_element_no_allocation.cpp', 'gst/test_camera_object.c',
+    dependencies : [gstcheck_dep, gst_dep, gtest_own_main_dep])
+  test('test_element_no_allocation', element_no_allocation_test, env : test_env, suite : 'gst',
+    timeout : 120, depends : gst_plugin)
+endif
+
 focus_element_test = executable('test_autoexposure_focus',
   'gst/test_autoexposure_focus.cpp',
   dependencies : [gstcheck_dep, gst_dep, gstae_dep, gtest_own_main_dep])

@@ -5,15 +5,11 @@
  * on a simulated linear camera; after a warm-up, the allocations made inside
  * ExposureLoop::process() over 100 frames are counted and must be none.
  *
- * The program replaces malloc and its kin (operator new goes through
- * malloc), so allocations inside OpenCV and libstdc++ count too. Only
- * allocations on the thread that set the counting flag count. Set
- * AE_ALLOCATION_TRACE=1 to print a stack for each counted allocation.
+ * counting_allocator.h replaces malloc; set AE_ALLOCATION_TRACE=1 to print
+ * a stack for each counted allocation.
  */
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -23,9 +19,6 @@
 #include <string>
 #include <vector>
 
-#include <execinfo.h>
-#include <unistd.h>
-
 #include "autoexposure/controller.h"
 #include "autoexposure/exposure_loop.h"
 #include "autoexposure/image_view.h"
@@ -33,111 +26,12 @@
 #include "autoexposure/sim/frame_renderer.h"
 #include "autoexposure/sim/scene_source.h"
 
-/* ------------------------------------------------------------------ */
-/* Counting allocator                                                   */
-
-extern "C" {
-void *__libc_malloc(std::size_t size);
-void *__libc_calloc(std::size_t n, std::size_t size);
-void *__libc_realloc(void *p, std::size_t size);
-void *__libc_memalign(std::size_t alignment, std::size_t size);
-void __libc_free(void *p);
-}
-
-namespace {
-
-std::atomic<long> g_allocations{0};
-thread_local bool t_counting = false;
-thread_local bool t_in_trace = false;
-bool g_trace = false;
-
-void counted()
-{
-	if (!t_counting || t_in_trace)
-		return;
-	g_allocations.fetch_add(1, std::memory_order_relaxed);
-	if (g_trace) {
-		t_in_trace = true;
-		void *frames[32];
-		const int n = backtrace(frames, 32);
-		static const char kHead[] = "--- allocation in a counted frame:\n";
-		if (write(2, kHead, sizeof(kHead) - 1) < 0) {
-		}
-		backtrace_symbols_fd(frames, n, 2);
-		t_in_trace = false;
-	}
-}
-
-} /* namespace */
-
-extern "C" {
-
-void *malloc(std::size_t size)
-{
-	counted();
-	return __libc_malloc(size);
-}
-
-void *calloc(std::size_t n, std::size_t size)
-{
-	counted();
-	return __libc_calloc(n, size);
-}
-
-void *realloc(void *p, std::size_t size)
-{
-	counted();
-	return __libc_realloc(p, size);
-}
-
-void free(void *p)
-{
-	__libc_free(p);
-}
-
-void *memalign(std::size_t alignment, std::size_t size);
-void *memalign(std::size_t alignment, std::size_t size)
-{
-	counted();
-	return __libc_memalign(alignment, size);
-}
-
-void *aligned_alloc(std::size_t alignment, std::size_t size)
-{
-	counted();
-	return __libc_memalign(alignment, size);
-}
-
-int posix_memalign(void **out, std::size_t alignment, std::size_t size)
-{
-	if (alignment % sizeof(void *) != 0 || (alignment & (alignment - 1)) != 0)
-		return EINVAL;
-	counted();
-	void *p = __libc_memalign(alignment, size);
-	if (!p)
-		return ENOMEM;
-	*out = p;
-	return 0;
-}
-
-} /* extern "C" */
+#include "counting_allocator.h"
 
 namespace {
 
 namespace ae = autoexposure;
 namespace sim = autoexposure::sim;
-
-/* Counts the allocations of this thread while it lives. */
-class Counting
-{
-public:
-	Counting() : start_(g_allocations.load()) { t_counting = true; }
-	~Counting() { t_counting = false; }
-	long count() const { return g_allocations.load() - start_; }
-
-private:
-	long start_;
-};
 
 /*
  * A linear camera: the frame shown is the pre-rendered level nearest to
@@ -345,12 +239,7 @@ INSTANTIATE_TEST_SUITE_P(Methods, NoAllocation, testing::ValuesIn(all_cases()), 
 
 int main(int argc, char **argv)
 {
-	g_trace = std::getenv("AE_ALLOCATION_TRACE") != nullptr;
-	if (g_trace) {
-		/* backtrace() loads libgcc on its first call: not inside a count. */
-		void *frame[1];
-		backtrace(frame, 1);
-	}
+	counting_allocator_init();
 	testing::InitGoogleTest(&argc, argv);
 	return RUN_ALL_TESTS();
 }
