@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 
 #include "autoexposure/metrics/image_entropy.h"
+#include "autoexposure/metrics/reference_kernels.h"
 
 using namespace autoexposure;
 
@@ -69,4 +70,23 @@ TEST(ImageEntropy, MaskLeavesPixelsOut)
 	EXPECT_EQ(image_entropy(img, 256, cv::Mat::zeros(2, 2, CV_8U)), 0.0);
 	/* A mask of another size is refused rather than read out of bounds. */
 	EXPECT_EQ(image_entropy(img, 256, cv::Mat::ones(3, 3, CV_8U)), 0.0);
+}
+
+/* The vectorised bins and interleaved histograms give the scalar loop's
+ * entropy to the bit: odd widths, values below 0, above 1 and NaN. */
+TEST(ImageEntropy, FastMatchesTheReference)
+{
+	cv::RNG rng(18);
+	for (const cv::Size size : {cv::Size(1, 1), cv::Size(7, 3), cv::Size(250, 160), cv::Size(333, 211)}) {
+		cv::Mat img(size, CV_32FC1);
+		rng.fill(img, cv::RNG::UNIFORM, -0.1, 1.1);
+		img.at<float>(0, 0) = std::nanf("");
+		for (int bins : {1, 7, 256, 4096}) {
+			const double fast = autoexposure::image_entropy(img, bins);
+			autoexposure::set_reference_kernels(true);
+			const double reference = autoexposure::image_entropy(img, bins);
+			autoexposure::set_reference_kernels(false);
+			EXPECT_EQ(fast, reference) << size << ", " << bins << " bins";
+		}
+	}
 }
