@@ -188,14 +188,39 @@ void j_row_reference(const float *l, const float *c, int n, const float *table, 
 }
 
 /*
- * Σ W G and Σ W · 2 (∇L · ∇J) of one row, in the reference's order (a
- * float sum each, pixel after pixel), so the same values to the bit; the
- * saturated and black weights are left to saturated_weights(), run only
- * when the saturation term is on.
+ * Σ W G and Σ W · 2 (∇L · ∇J) of one row in eight running sums each, so
+ * that the loop vectorises (the reference adds pixel after pixel: the sums
+ * round differently, by a few float ulps of the row's sum); the saturated
+ * and black weights are left to saturated_weights(), run only when the
+ * saturation term is on.
  */
 AE_VECTORISE
 void moments_row(const float *gg, const float *ww, const float *ax, const float *ay,
-		 const float *bx, const float *by, int n, float *rm, float *rd)
+		 const float *bx, const float *by, int n, double *rm, double *rd)
+{
+	float am[8] = {}, ad[8] = {};
+	int x = 0;
+	for (; x + 8 <= n; x += 8)
+		for (int j = 0; j < 8; j++) {
+			am[j] += ww[x + j] * gg[x + j];
+			ad[j] += ww[x + j] * 2.0f * (ax[x + j] * bx[x + j] + ay[x + j] * by[x + j]);
+		}
+	double m = 0.0, d = 0.0;
+	for (int j = 0; j < 8; j++) {
+		m += am[j];
+		d += ad[j];
+	}
+	for (; x < n; x++) {
+		m += ww[x] * gg[x];
+		d += ww[x] * 2.0f * (ax[x] * bx[x] + ay[x] * by[x]);
+	}
+	*rm = m;
+	*rd = d;
+}
+
+/* The reference: a float sum each, pixel after pixel. */
+void moments_row_reference(const float *gg, const float *ww, const float *ax, const float *ay,
+			   const float *bx, const float *by, int n, double *rm, double *rd)
 {
 	float m = 0.0f, d = 0.0f;
 	for (int x = 0; x < n; x++) {
@@ -296,7 +321,14 @@ bool clipped_shares(const ImageView &image, int factor, int rows, int cols, cv::
 				count_top(row.data(), n, static_cast<std::uint16_t>(top), count.data());
 			}
 		}
-		shares_row(count.data(), cols, factor, scale, share->ptr<float>(oy));
+		/* Clipping is local: most block rows have no sample at the top code. */
+		std::uint8_t any = 0;
+		for (std::size_t i = 0; i < count.size(); i++)
+			any |= count[i];
+		if (any == 0)
+			std::fill_n(share->ptr<float>(oy), cols, 0.0f);
+		else
+			shares_row(count.data(), cols, factor, scale, share->ptr<float>(oy));
 	}
 	return true;
 }
@@ -482,8 +514,9 @@ GradientAscentController::Analysis GradientAscentController::analyse_with_j(cons
 		const float *bx = jx_.ptr<float>(y), *by = jy_.ptr<float>(y);
 		const std::size_t row = static_cast<std::size_t>(y) * w;
 		const float *gg = g_.data() + row, *ww = w_.data() + row;
-		float rm, rd;
-		moments_row(gg, ww, ax, ay, bx, by, w, &rm, &rd);
+		double rm, rd;
+		(reference_kernels() ? moments_row_reference : moments_row)(
+			gg, ww, ax, ay, bx, by, w, &rm, &rd);
 		if (saturation)
 			saturated_weights(luma01.ptr<float>(y), gg, ww, w, &w_over, &w_under);
 		m += rm;

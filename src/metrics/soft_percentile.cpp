@@ -161,12 +161,32 @@ bool rank_by_histogram(const std::vector<float> &values, double p, double k, int
 	 * otherwise wait on their own increments. */
 	thread_local std::vector<std::uint32_t> hist;
 	hist.assign(2 * static_cast<std::size_t>(bins), 0);
-	for (i = 0; i + 2 <= count; i += 2) {
-		hist[2 * (*bin_of)[i]]++;
-		hist[2 * (*bin_of)[i + 1] + 1]++;
+	const std::int32_t *bin = bin_of->data();
+	i = 0;
+	if (!reference_kernels()) {
+		/* Most gradients of a frame fall in bin 0 (its flat areas): a run
+		 * of 8 of them is counted at once. */
+		constexpr std::size_t kRun = 8;
+		for (; i + kRun <= count; i += kRun) {
+			std::int32_t any = 0;
+			for (std::size_t j = 0; j < kRun; j++)
+				any |= bin[i + j];
+			if (any == 0) {
+				hist[0] += kRun;
+				continue;
+			}
+			for (std::size_t j = 0; j < kRun; j += 2) {
+				hist[2 * bin[i + j]]++;
+				hist[2 * bin[i + j + 1] + 1]++;
+			}
+		}
+	}
+	for (; i + 2 <= count; i += 2) {
+		hist[2 * bin[i]]++;
+		hist[2 * bin[i + 1] + 1]++;
 	}
 	if (i < count)
-		hist[2 * (*bin_of)[i]]++;
+		hist[2 * bin[i]]++;
 
 	const std::vector<double> &cumulative = cumulative_weights(static_cast<int>(count), p, k);
 	bin_weight->assign(static_cast<std::size_t>(bins), 0.0);

@@ -613,15 +613,17 @@ TEST(GradientAscentMetric, OwnSobelMatchesOpenCvToTheBit)
 }
 
 /*
- * The vectorised J and the fused moments give the scalar reference's M and
- * D to the bit (reference_kernels(): cv::Sobel, the branchy J loop, the
- * saturated weights always summed), on the simulated room from black to
- * mostly clipped at 752×480 (factor 3, clipped shares) and 1280×800, with
- * the saturation term off (the default) and on.
+ * The vectorised kernels against the scalar reference (reference_kernels():
+ * cv::Sobel, the branchy J loop, the saturated weights always summed, one
+ * float sum per row), on the simulated room from black to mostly clipped at
+ * 752×480 (factor 3, clipped shares) and 1280×800, with the saturation term
+ * off (the default) and on: J, the Sobel and the bins are the same to the
+ * bit, the row sums in eight lanes round differently, within 1e-5 of M.
  */
-TEST(GradientAscentKernels, FastMatchesTheReferenceToTheBit)
+TEST(GradientAscentKernels, FastMatchesTheReference)
 {
 	const int sizes[][2] = {{752, 480}, {1280, 800}};
+	double worst = 0.0;
 	for (const auto &size : sizes) {
 		Camera cam("builtin:default", size[0], size[1]);
 		ASSERT_TRUE(cam.ok()) << cam.error();
@@ -639,14 +641,19 @@ TEST(GradientAscentKernels, FastMatchesTheReferenceToTheBit)
 				set_reference_kernels(false);
 				const GradientAscentController::Analysis f = fast.analyse(w, view);
 				const GradientAscentController::Analysis f_level = fast.analyse(w.luma);
-				EXPECT_EQ(f.metric, r.metric) << us << " µs, term " << term;
-				EXPECT_EQ(f.derivative, r.derivative) << us << " µs, term " << term;
-				EXPECT_EQ(f_level.metric, r_level.metric) << us << " µs, term " << term;
-				EXPECT_EQ(f_level.derivative, r_level.derivative) << us << " µs, term " << term;
+				/* The running sums round differently: pinned to 1e-5 of M. */
+				const double tol = 1e-5 * r.metric, tol_level = 1e-5 * r_level.metric;
+				EXPECT_NEAR(f.metric, r.metric, tol) << us << " µs, term " << term;
+				EXPECT_NEAR(f.derivative, r.derivative, tol) << us << " µs, term " << term;
+				EXPECT_NEAR(f_level.metric, r_level.metric, tol_level) << us << " µs";
+				EXPECT_NEAR(f_level.derivative, r_level.derivative, tol_level) << us << " µs";
+				worst = std::max({worst, std::fabs(f.metric - r.metric) / r.metric,
+						  std::fabs(f.derivative - r.derivative) / r.metric});
 				if (us == 3000.0) {
 					EXPECT_GT(f.metric, 0.0); /* not all trivially 0 */
 				}
 			}
 		}
 	}
+	std::printf("gradient-ascent kernels: largest |fast - reference| / M %.2e\n", worst);
 }
