@@ -382,7 +382,8 @@ void drain_bus(GstBus *bus, BusTally *tally)
  * working (its request is ignored: the frames do not change with it).
  */
 void BM_Controller(benchmark::State &state, autoexposure::Algorithm algorithm, bool sixteen_bit,
-		   bool with_target = false, int kW = 1280, int kH = 800, bool reference = false)
+		   bool with_target = false, int kW = 1280, int kH = 800, bool reference = false,
+		   double working_width = 0.0)
 {
 	namespace sim = autoexposure::sim;
 	using namespace autoexposure;
@@ -411,6 +412,10 @@ void BM_Controller(benchmark::State &state, autoexposure::Algorithm algorithm, b
 	}
 	std::unique_ptr<Controller> ctrl = create_controller(algorithm, &error);
 	if (!ctrl) {
+		state.SkipWithError(error.c_str());
+		return;
+	}
+	if (working_width > 0.0 && !ctrl->parameters().set({{"working-width", working_width}}, &error)) {
 		state.SkipWithError(error.c_str());
 		return;
 	}
@@ -463,11 +468,25 @@ void BM_Controller(benchmark::State &state, autoexposure::Algorithm algorithm, b
 	AE_BENCH_CONTROLLER_AT(name, algorithm, 1280, 800);   \
 	AE_BENCH_CONTROLLER_AT(name, algorithm, 1920, 1200)
 
+/* …/reference_factor2 at 752×480: the reference loops on the 376-px working
+ * image the factor rounded to 2 gave before (working-width=376 gives it now). */
+#define AE_BENCH_CONTROLLER_FACTOR2(name, algorithm)                                             \
+	BENCHMARK_CAPTURE(BM_Controller, name##_gray8_752x480/reference_factor2, algorithm, false, \
+			  false, 752, 480, true, 376.0)                                            \
+		->Unit(benchmark::kMicrosecond);                                                   \
+	BENCHMARK_CAPTURE(BM_Controller, name##_gray16_752x480/reference_factor2, algorithm, true, \
+			  false, 752, 480, true, 376.0)                                            \
+		->Unit(benchmark::kMicrosecond)
+
 AE_BENCH_CONTROLLER(mean, autoexposure::Algorithm::Mean);
 AE_BENCH_CONTROLLER(gamma_linear, autoexposure::Algorithm::GammaLinear);
 AE_BENCH_CONTROLLER(gamma_nonlinear, autoexposure::Algorithm::GammaNonlinear);
 AE_BENCH_CONTROLLER(gradient_ascent, autoexposure::Algorithm::GradientAscent);
 AE_BENCH_CONTROLLER(noise_aware, autoexposure::Algorithm::NoiseAware);
+AE_BENCH_CONTROLLER_FACTOR2(gamma_linear, autoexposure::Algorithm::GammaLinear);
+AE_BENCH_CONTROLLER_FACTOR2(gamma_nonlinear, autoexposure::Algorithm::GammaNonlinear);
+AE_BENCH_CONTROLLER_FACTOR2(gradient_ascent, autoexposure::Algorithm::GradientAscent);
+AE_BENCH_CONTROLLER_FACTOR2(noise_aware, autoexposure::Algorithm::NoiseAware);
 /* detection-focus with a target in every frame (issue 4's budget: ≤ 0.5 ms at 1280×800). */
 BENCHMARK_CAPTURE(BM_Controller, detection_focus_target_gray8_1280x800,
 		  autoexposure::Algorithm::DetectionFocus, false, true)

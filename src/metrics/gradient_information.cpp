@@ -283,9 +283,9 @@ std::vector<double> gradient_information_gamma(const cv::Mat &luma01,
 }
 
 void gradient_information_gamma(const cv::Mat &luma01, const std::vector<double> &gammas,
-				const GradientInformationParams &params, std::vector<double> *out)
+				const GradientInformationParams &params, std::vector<double> *result_out)
 {
-	std::vector<double> &result = *out;
+	std::vector<double> &result = *result_out;
 	result.assign(gammas.size(), 0.0);
 	if (!usable(luma01))
 		return;
