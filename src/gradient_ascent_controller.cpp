@@ -8,12 +8,11 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#if defined(__x86_64__) && defined(__GNUC__)
-#include <immintrin.h>
-#endif
 
 #include "autoexposure/metrics/reference_kernels.h"
 #include "autoexposure/metrics/soft_percentile.h"
+#include "metrics/avx2.h"
+#include "metrics/block_sums.h"
 #include "vector_clones.h"
 
 namespace autoexposure {
@@ -139,8 +138,8 @@ inline __attribute__((always_inline)) float j_at(float l, float c, const float *
 	return open * table[static_cast<int>(v * kTableSize + 0.5f)];
 }
 
-#if defined(__x86_64__) && defined(__GNUC__)
-__attribute__((target("avx2"))) int j_row_avx2(const float *l, const float *c, int n,
+#ifdef AE_AVX2_KERNELS
+AE_AVX2 int j_row_avx2(const float *l, const float *c, int n,
 						 const float *table, float *o)
 {
 	const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
@@ -163,9 +162,8 @@ __attribute__((target("avx2"))) int j_row_avx2(const float *l, const float *c, i
 void j_row(const float *l, const float *c, int n, const float *table, float *o)
 {
 	int x = 0;
-#if defined(__x86_64__) && defined(__GNUC__)
-	static const bool avx2 = __builtin_cpu_supports("avx2");
-	if (avx2)
+#ifdef AE_AVX2_KERNELS
+	if (cpu_has_avx2())
 		x = j_row_avx2(l, c, n, table, o);
 #endif
 	for (; x < n; x++)
@@ -247,38 +245,13 @@ void saturated_weights(const float *l, const float *gg, const float *ww, int n, 
 
 /*
  * The shares of one working row from the top-code counts of its blocks'
- * columns: sums of kFactor adjacent counts (exact integers) times @p scale.
- * A compile-time factor lets the compiler vectorise the strided sums.
+ * columns: sums of @p factor adjacent counts (exact integers) times @p scale.
  */
-template<int kFactor>
-inline __attribute__((always_inline)) void shares_fixed(const std::uint8_t *count, int cols,
-							 float scale, float *o)
-{
-	for (int x = 0; x < cols; x++) {
-		unsigned s = 0;
-		for (int j = 0; j < kFactor; j++)
-			s += count[x * kFactor + j];
-		o[x] = static_cast<float>(s) * scale;
-	}
-}
-
 AE_VECTORISE
 void shares_row(const std::uint8_t *count, int cols, int factor, float scale, float *o)
 {
-	switch (factor) {
-	case 2:
-		return shares_fixed<2>(count, cols, scale, o);
-	case 3:
-		return shares_fixed<3>(count, cols, scale, o);
-	case 4:
-		return shares_fixed<4>(count, cols, scale, o);
-	case 6:
-		return shares_fixed<6>(count, cols, scale, o);
-	case 8:
-		return shares_fixed<8>(count, cols, scale, o);
-	default:
-		break;
-	}
+	if (block_sums(count, cols, factor, scale, o))
+		return;
 	for (int x = 0; x < cols; x++) {
 		unsigned s = 0;
 		for (int j = 0; j < factor; j++)

@@ -6,11 +6,9 @@
 #include <cstdint>
 #include <vector>
 
-#if defined(__x86_64__) && defined(__GNUC__)
-#include <immintrin.h>
-#endif
 
 #include "autoexposure/metrics/reference_kernels.h"
+#include "avx2.h"
 
 namespace autoexposure {
 
@@ -29,8 +27,8 @@ inline std::int32_t bin_of(float p, float scale, std::int32_t last)
  * together: AVX2 intrinsics do (max_ps(p, 0) is 0 for NaN and p ≤ 0 alike,
  * so the same bins), the scalar loop takes the rest.
  */
-#if defined(__x86_64__) && defined(__GNUC__)
-__attribute__((target("avx2"))) int bins_row_avx2(const float *p, int n, float scale,
+#ifdef AE_AVX2_KERNELS
+AE_AVX2 int bins_row_avx2(const float *p, int n, float scale,
 						   std::int32_t last, std::int32_t *bin)
 {
 	const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
@@ -49,9 +47,8 @@ __attribute__((target("avx2"))) int bins_row_avx2(const float *p, int n, float s
 void bins_row(const float *p, int n, float scale, std::int32_t last, std::int32_t *bin)
 {
 	int x = 0;
-#if defined(__x86_64__) && defined(__GNUC__)
-	static const bool avx2 = __builtin_cpu_supports("avx2");
-	if (avx2)
+#ifdef AE_AVX2_KERNELS
+	if (cpu_has_avx2())
 		x = bins_row_avx2(p, n, scale, last, bin);
 #endif
 	for (; x < n; x++)

@@ -6,11 +6,9 @@
 #include <cstdint>
 #include <limits>
 
-#if defined(__x86_64__) && defined(__GNUC__)
-#include <immintrin.h>
-#endif
 
 #include "autoexposure/metrics/reference_kernels.h"
+#include "avx2.h"
 
 namespace autoexposure {
 
@@ -94,8 +92,8 @@ inline std::int32_t bin_index(float v, float to_bin, std::int32_t last)
  * clamp and the conversion together: AVX2 intrinsics do (the same
  * operations, so the same bins), the scalar loop takes the rest.
  */
-#if defined(__x86_64__) && defined(__GNUC__)
-__attribute__((target("avx2"))) std::size_t bin_indices_avx2(const float *values,
+#ifdef AE_AVX2_KERNELS
+AE_AVX2 std::size_t bin_indices_avx2(const float *values,
 							     std::size_t count, float to_bin,
 							     std::int32_t last, std::int32_t *bin)
 {
@@ -115,9 +113,8 @@ void bin_indices(const float *values, std::size_t count, float to_bin, std::int3
 		 std::int32_t *bin)
 {
 	std::size_t i = 0;
-#if defined(__x86_64__) && defined(__GNUC__)
-	static const bool avx2 = __builtin_cpu_supports("avx2");
-	if (avx2 && !reference_kernels())
+#ifdef AE_AVX2_KERNELS
+	if (cpu_has_avx2() && !reference_kernels())
 		i = bin_indices_avx2(values, count, to_bin, last, bin);
 #endif
 	for (; i < count; i++)

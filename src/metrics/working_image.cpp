@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 #include "autoexposure/metrics/working_image.h"
 #include "../vector_clones.h"
+#include "block_sums.h"
 
 #include <algorithm>
 #include <cmath>
@@ -103,45 +104,13 @@ void accumulate(const std::uint16_t *p, int n, unsigned lo, unsigned hi, unsigne
 		static_cast<std::uint16_t>(max), col, counts);
 }
 
-/*
- * Sums of kFactor adjacent column sums, scaled to [0, 1]. A compile-time
- * factor lets the compiler vectorise the strided sums; the sums of the
- * small factors stay below 2^24, so float holds them exactly.
- */
-template<int kFactor, typename Acc>
-inline __attribute__((always_inline)) void
-reduce_fixed(const Acc *col, int out_width, float scale, float *out)
-{
-	for (int x = 0; x < out_width; x++) {
-		const Acc *c = col + x * kFactor;
-		std::uint32_t s = 0;
-		for (int j = 0; j < kFactor; j++)
-			s += c[j];
-		out[x] = static_cast<float>(s) * scale;
-	}
-}
-
 template<typename Acc>
 inline __attribute__((always_inline)) void
 reduce_any(const Acc *col, int out_width, int factor, double scale, float *out)
 {
-	const float scale_f = static_cast<float>(scale);
-	switch (factor) {
-	case 1:
-		return reduce_fixed<1>(col, out_width, scale_f, out);
-	case 2:
-		return reduce_fixed<2>(col, out_width, scale_f, out);
-	case 3:
-		return reduce_fixed<3>(col, out_width, scale_f, out);
-	case 4:
-		return reduce_fixed<4>(col, out_width, scale_f, out);
-	case 6:
-		return reduce_fixed<6>(col, out_width, scale_f, out);
-	case 8:
-		return reduce_fixed<8>(col, out_width, scale_f, out);
-	default:
-		break;
-	}
+	/* Column sums scaled to [0, 1]. */
+	if (block_sums(col, out_width, factor, static_cast<float>(scale), out))
+		return;
 	for (int x = 0; x < out_width; x++) {
 		const Acc *c = col + static_cast<std::ptrdiff_t>(x) * factor;
 		std::uint64_t s = 0;
