@@ -476,20 +476,37 @@ GradientAscentController::Analysis GradientAscentController::analyse_with_j(cons
 	gradients(luma01, &gx_, &gy_);
 	squared_magnitude(gx_, gy_, &g_);
 	soft_percentile_value_weights(g_, p_, k_, static_cast<int>(bins_), &w_);
-	gradients(jimg_, &jx_, &jy_);
+	/* ∇J row by row into one row each (it is only summed), or, for the
+	 * reference, whole images. */
+	const bool reference = reference_kernels();
+	if (reference) {
+		gradients(jimg_, &jx_, &jy_);
+	} else {
+		jx_.create(1, w, CV_32FC1);
+		jy_.create(1, w, CV_32FC1);
+	}
 
 	/* The saturated and black weights only count with the saturation term
 	 * on: off (the default), D is Σ W · 2 (∇L · ∇J) alone. */
-	const bool saturation = saturation_term_ != 0.0 || reference_kernels();
+	const bool saturation = saturation_term_ != 0.0 || reference;
 	double m = 0.0, d = 0.0, w_over = 0.0, w_under = 0.0;
 	for (int y = 0; y < h; y++) {
 		const float *ax = gx_.ptr<float>(y), *ay = gy_.ptr<float>(y);
-		const float *bx = jx_.ptr<float>(y), *by = jy_.ptr<float>(y);
+		const float *bx, *by;
+		if (reference) {
+			bx = jx_.ptr<float>(y);
+			by = jy_.ptr<float>(y);
+		} else {
+			sobel_row(jimg_.ptr<float>(std::max(y - 1, 0)), jimg_.ptr<float>(y),
+				  jimg_.ptr<float>(std::min(y + 1, h - 1)), w, jx_.ptr<float>(0),
+				  jy_.ptr<float>(0));
+			bx = jx_.ptr<float>(0);
+			by = jy_.ptr<float>(0);
+		}
 		const std::size_t row = static_cast<std::size_t>(y) * w;
 		const float *gg = g_.data() + row, *ww = w_.data() + row;
 		double rm, rd;
-		(reference_kernels() ? moments_row_reference : moments_row)(
-			gg, ww, ax, ay, bx, by, w, &rm, &rd);
+		(reference ? moments_row_reference : moments_row)(gg, ww, ax, ay, bx, by, w, &rm, &rd);
 		if (saturation)
 			saturated_weights(luma01.ptr<float>(y), gg, ww, w, &w_over, &w_under);
 		m += rm;

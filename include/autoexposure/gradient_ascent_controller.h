@@ -126,7 +126,7 @@ private:
 	/* J(v) = 1/g′(v) · taper at v = j / kTableSize. */
 	std::vector<float> j_table_;
 	double table_knee_ = -1.0;
-	/* Scratch images. */
+	/* Scratch images (jx_, jy_: one row each, but for the reference kernels). */
 	cv::Mat gx_, gy_, jimg_, jx_, jy_, clipped_;
 	std::vector<float> g_, w_;
 	Analysis last_;
