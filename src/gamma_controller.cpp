@@ -117,7 +117,8 @@ GammaController::GammaController(Update update) : update_(update)
 				 "shape d of the non-linear update: smaller is flatter near γ̂ = 1"},
 				&d_);
 	parameters_.add({"working-width", 0.0, 8192.0, 320.0,
-			 "luma width the metric runs at after area downsampling (0: full size)"},
+			 "largest luma width the metric runs at, after area downsampling by a whole "
+			 "factor (0: full size)"},
 			&working_width_);
 	parameters_.add({"max-step", 1.01, 64.0, 4.0,
 			 "largest change of exposure value per frame, as a ratio"},

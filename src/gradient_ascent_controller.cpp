@@ -329,7 +329,8 @@ GradientAscentController::GradientAscentController()
 			 "clipped/dark/flat fallbacks, as a ratio"},
 			&search_max_step_);
 	parameters_.add({"working-width", 0.0, 8192.0, 320.0,
-			 "luma width the metric runs at after area downsampling (0: full size)"},
+			 "largest luma width the metric runs at, after area downsampling by a whole "
+			 "factor (0: full size)"},
 			&working_width_);
 	parameters_.add({"clip-knee", 0.5, 1.0, 1.0,
 			 "level from which ∂I/∂Δt falls linearly to 0 at full scale (1: no taper, as "

@@ -54,7 +54,8 @@ NoiseAwareController::NoiseAwareController()
 			 "in 8-bit steps"},
 			&noise_scale_);
 	parameters_.add({"working-width", 0.0, 8192.0, 320.0,
-			 "luma width the score runs at after area downsampling (0: full size)"},
+			 "largest luma width the score runs at, after area downsampling by a whole "
+			 "factor (0: full size)"},
 			&working_width_);
 	parameters_.add({"init-step", 1.0, 100.0, 1.7,
 			 "ε of Appendix B: the second simplex vertex is x0 · (1 + h), h = −J/(255 ε) for "
