@@ -117,7 +117,8 @@ GammaController::GammaController(Update update) : update_(update)
 				 "shape d of the non-linear update: smaller is flatter near γ̂ = 1"},
 				&d_);
 	parameters_.add({"working-width", 0.0, 8192.0, 320.0,
-			 "luma width the metric runs at after area downsampling (0: full size)"},
+			 "largest luma width the metric runs at, after area downsampling by a whole "
+			 "factor (0: full size)"},
 			&working_width_);
 	parameters_.add({"max-step", 1.01, 64.0, 4.0,
 			 "largest change of exposure value per frame, as a ratio"},
@@ -392,8 +393,8 @@ ControllerOutput GammaController::process(const FrameContext &frame)
 		return out;
 	}
 
-	const std::vector<double> information =
-		gradient_information_gamma(working_.luma, anchors(), metric_params_);
+	gradient_information_gamma(working_.luma, anchors(), metric_params_, &information_);
+	const std::vector<double> &information = information_;
 	out.metric = information[unit_anchor_];
 
 	const double max_log_step = std::log(max_step_);

@@ -95,6 +95,14 @@ foreach name, src : core_tests
   test(name, exe, env : test_env, suite : 'core', timeout : 120)
 endforeach
 
+# No heap allocation per frame (issue 18): the program replaces malloc,
+# which the sanitizers replace themselves.
+if sanitize == 'none'
+  no_allocation_test = executable('test_no_allocation', 'core/test_no_allocation.cpp',
+    dependencies : [core_dep, gtest_own_main_dep])
+  test('test_no_allocation', no_allocation_test, env : test_env, suite : 'core', timeout : 300)
+endif
+
 subdir('sim')
 subdir('aravis')
 subdir('faults')
@@ -105,6 +113,16 @@ element_test = executable('test_autoexposure_element',
   dependencies : [gstcheck_dep, gst_dep, gstae_dep, gstcontroller_dep, gtest_own_main_dep])
 test('test_autoexposure_element', element_test, env : test_env_full_stacks, suite : 'gst',
   timeout : 120, depends : gst_plugin)
+
+# No heap allocation per frame in transform_ip (issue 18); replaces malloc,
+# which the sanitizers replace themselves.
+if sanitize == 'none'
+  element_no_allocation_test = executable('test_element_no_allocation',
+    'gst/test_element_no_allocation.cpp', 'gst/test_camera_object.c',
+    dependencies : [gstcheck_dep, gst_dep, gtest_own_main_dep])
+  test('test_element_no_allocation', element_no_allocation_test, env : test_env, suite : 'gst',
+    timeout : 120, depends : gst_plugin)
+endif
 
 focus_element_test = executable('test_autoexposure_focus',
   'gst/test_autoexposure_focus.cpp',

@@ -6,6 +6,10 @@
 #include <cstdint>
 #include <limits>
 
+
+#include "autoexposure/metrics/reference_kernels.h"
+#include "avx2.h"
+
 namespace autoexposure {
 
 namespace {
@@ -77,6 +81,46 @@ std::vector<double> soft_percentile_weights(int count, double p, double k)
 
 namespace {
 
+/* min(⌊max(v, 0) · to_bin⌋, last) of each value. */
+inline std::int32_t bin_index(float v, float to_bin, std::int32_t last)
+{
+	return std::min(static_cast<std::int32_t>(std::max(v, 0.0f) * to_bin), last);
+}
+
+/*
+ * bin_index() of @p count values into @p bin. GCC 12 does not vectorise the
+ * clamp and the conversion together: AVX2 intrinsics do (the same
+ * operations, so the same bins), the scalar loop takes the rest.
+ */
+#ifdef AE_AVX2_KERNELS
+AE_AVX2 std::size_t bin_indices_avx2(const float *values,
+							     std::size_t count, float to_bin,
+							     std::int32_t last, std::int32_t *bin)
+{
+	const __m256 zero = _mm256_setzero_ps(), scale = _mm256_set1_ps(to_bin);
+	const __m256i top = _mm256_set1_epi32(last);
+	std::size_t i = 0;
+	for (; i + 8 <= count; i += 8) {
+		const __m256 v = _mm256_max_ps(_mm256_loadu_ps(values + i), zero);
+		const __m256i b = _mm256_cvttps_epi32(_mm256_mul_ps(v, scale));
+		_mm256_storeu_si256(reinterpret_cast<__m256i *>(bin + i), _mm256_min_epi32(b, top));
+	}
+	return i;
+}
+#endif
+
+void bin_indices(const float *values, std::size_t count, float to_bin, std::int32_t last,
+		 std::int32_t *bin)
+{
+	std::size_t i = 0;
+#ifdef AE_AVX2_KERNELS
+	if (cpu_has_avx2() && !reference_kernels())
+		i = bin_indices_avx2(values, count, to_bin, last, bin);
+#endif
+	for (; i < count; i++)
+		bin[i] = bin_index(values[i], to_bin, last);
+}
+
 /*
  * Histogram ranking over [0, max of @p values]: each value's bin in
  * @p bin_of, and in @p bin_weight the mean weight of the ranks each bin
@@ -108,19 +152,38 @@ bool rank_by_histogram(const std::vector<float> &values, double p, double k, int
 	const float to_bin = static_cast<float>(std::min(
 		static_cast<double>(bins) / max, static_cast<double>(std::numeric_limits<float>::max())));
 	bin_of->resize(count);
-	for (i = 0; i < count; i++)
-		(*bin_of)[i] = std::min(static_cast<std::int32_t>(std::max(values[i], 0.0f) * to_bin),
-					bins - 1);
+	bin_indices(values.data(), count, to_bin, bins - 1, bin_of->data());
 
 	/* Two interleaved histograms: runs of one bin (flat areas) would
 	 * otherwise wait on their own increments. */
-	std::vector<std::uint32_t> hist(2 * static_cast<std::size_t>(bins), 0);
-	for (i = 0; i + 2 <= count; i += 2) {
-		hist[2 * (*bin_of)[i]]++;
-		hist[2 * (*bin_of)[i + 1] + 1]++;
+	thread_local std::vector<std::uint32_t> hist;
+	hist.assign(2 * static_cast<std::size_t>(bins), 0);
+	const std::int32_t *bin = bin_of->data();
+	i = 0;
+	if (!reference_kernels()) {
+		/* Most gradients of a frame fall in bin 0 (its flat areas): a run
+		 * of 8 of them is counted at once. */
+		constexpr std::size_t kRun = 8;
+		for (; i + kRun <= count; i += kRun) {
+			std::int32_t any = 0;
+			for (std::size_t j = 0; j < kRun; j++)
+				any |= bin[i + j];
+			if (any == 0) {
+				hist[0] += kRun;
+				continue;
+			}
+			for (std::size_t j = 0; j < kRun; j += 2) {
+				hist[2 * bin[i + j]]++;
+				hist[2 * bin[i + j + 1] + 1]++;
+			}
+		}
+	}
+	for (; i + 2 <= count; i += 2) {
+		hist[2 * bin[i]]++;
+		hist[2 * bin[i + 1] + 1]++;
 	}
 	if (i < count)
-		hist[2 * (*bin_of)[i]]++;
+		hist[2 * bin[i]]++;
 
 	const std::vector<double> &cumulative = cumulative_weights(static_cast<int>(count), p, k);
 	bin_weight->assign(static_cast<std::size_t>(bins), 0.0);
@@ -153,8 +216,9 @@ double soft_percentile(const std::vector<float> &values, double p, double k, int
 		return sum;
 	}
 
+	/* Kept per thread: no allocation per frame. */
 	thread_local std::vector<std::int32_t> bin_of;
-	std::vector<double> bin_weight;
+	thread_local std::vector<double> bin_weight;
 	/* All values 0 (gradients are ≥ 0): every weighted sum is 0. */
 	if (!rank_by_histogram(values, p, k, bins, &bin_of, &bin_weight))
 		return 0.0;
@@ -189,8 +253,9 @@ void soft_percentile_value_weights(const std::vector<float> &values, double p, d
 		return;
 	}
 
+	/* Kept per thread: no allocation per frame. */
 	thread_local std::vector<std::int32_t> bin_of;
-	std::vector<double> bin_weight;
+	thread_local std::vector<double> bin_weight;
 	if (!rank_by_histogram(values, p, k, bins, &bin_of, &bin_weight)) {
 		/* All values tie: they share the weight equally. */
 		std::fill(weights->begin(), weights->end(), 1.0f / count);

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "autoexposure/bracket_search.h"
 #include "autoexposure/camera_response.h"
@@ -29,6 +30,8 @@
 #include "autoexposure/gradient_ascent_controller.h"
 #include "autoexposure/probe_sweep.h"
 #include "autoexposure/metering.h"
+#include "autoexposure/metrics/reference_kernels.h"
+#include "autoexposure/metrics/soft_percentile.h"
 #include "autoexposure/metrics/working_image.h"
 #include "autoexposure/sim/frame_renderer.h"
 #include "autoexposure/sim/scene_source.h"
@@ -573,4 +576,84 @@ TEST(GradientAscentCost, PerFrameAt1280x800)
 	GTEST_SKIP() << "time bound not checked in a sanitizer build";
 #endif
 	EXPECT_LT(best, 5.0);
+}
+
+/*
+ * The controller's own Sobel (row by row, no filter engine allocated per
+ * frame) gives cv::Sobel's values to the bit: M through it equals M through
+ * cv::Sobel exactly, on odd, tiny and working sizes, with clipped areas.
+ */
+TEST(GradientAscentMetric, OwnSobelMatchesOpenCvToTheBit)
+{
+	const cv::Size sizes[] = {{1, 1}, {1, 5}, {5, 1}, {2, 3}, {7, 5}, {33, 17}, {250, 160}, {320, 200}};
+	cv::RNG rng(18);
+	for (const cv::Size &size : sizes) {
+		cv::Mat img(size, CV_32FC1);
+		rng.fill(img, cv::RNG::UNIFORM, -0.2, 1.2);
+		img = cv::min(cv::max(img, 0.0), 1.0);
+		/* Quantised like a working image: sums of codes over f² · max. */
+		img.convertTo(img, CV_32FC1, 4095.0);
+		cv::Mat q;
+		img.convertTo(q, CV_16U);
+		q.convertTo(img, CV_32FC1, 1.0 / 4095.0);
+
+		cv::Mat gx, gy;
+		cv::Sobel(img, gx, CV_32F, 1, 0, 3, 0.25, 0.0, cv::BORDER_REPLICATE);
+		cv::Sobel(img, gy, CV_32F, 0, 1, 3, 0.25, 0.0, cv::BORDER_REPLICATE);
+		std::vector<float> g;
+		for (int y = 0; y < img.rows; y++)
+			for (int x = 0; x < img.cols; x++) {
+				const float a = gx.at<float>(y, x), b = gy.at<float>(y, x);
+				g.push_back(a * a + b * b);
+			}
+		const double reference = soft_percentile(g, 0.7, 5.0, 4096);
+		EXPECT_EQ(GradientAscentController::metric(img, 0.7, 5.0), reference)
+			<< size.width << "x" << size.height;
+	}
+}
+
+/*
+ * The vectorised kernels against the scalar reference (reference_kernels():
+ * cv::Sobel, the branchy J loop, the saturated weights always summed, one
+ * float sum per row), on the simulated room from black to mostly clipped at
+ * 752×480 (factor 3, clipped shares) and 1280×800, with the saturation term
+ * off (the default) and on: J, the Sobel and the bins are the same to the
+ * bit, the row sums in eight lanes round differently, within 1e-5 of M.
+ */
+TEST(GradientAscentKernels, FastMatchesTheReference)
+{
+	const int sizes[][2] = {{752, 480}, {1280, 800}};
+	double worst = 0.0;
+	for (const auto &size : sizes) {
+		Camera cam("builtin:default", size[0], size[1]);
+		ASSERT_TRUE(cam.ok()) << cam.error();
+		for (double us : {20.0, 300.0, 3000.0, 30000.0, 300000.0}) {
+			const ImageView &view = cam.take(1, shutter(us));
+			const WorkingImage w = working_of(view);
+			for (double term : {0.0, 2.0}) {
+				GradientAscentController fast, reference;
+				std::string error;
+				ASSERT_TRUE(fast.parameters().set({{"saturation-term", term}}, &error)) << error;
+				ASSERT_TRUE(reference.parameters().set({{"saturation-term", term}}, &error));
+				set_reference_kernels(true);
+				const GradientAscentController::Analysis r = reference.analyse(w, view);
+				const GradientAscentController::Analysis r_level = reference.analyse(w.luma);
+				set_reference_kernels(false);
+				const GradientAscentController::Analysis f = fast.analyse(w, view);
+				const GradientAscentController::Analysis f_level = fast.analyse(w.luma);
+				/* The running sums round differently: pinned to 1e-5 of M. */
+				const double tol = 1e-5 * r.metric, tol_level = 1e-5 * r_level.metric;
+				EXPECT_NEAR(f.metric, r.metric, tol) << us << " µs, term " << term;
+				EXPECT_NEAR(f.derivative, r.derivative, tol) << us << " µs, term " << term;
+				EXPECT_NEAR(f_level.metric, r_level.metric, tol_level) << us << " µs";
+				EXPECT_NEAR(f_level.derivative, r_level.derivative, tol_level) << us << " µs";
+				worst = std::max({worst, std::fabs(f.metric - r.metric) / r.metric,
+						  std::fabs(f.derivative - r.derivative) / r.metric});
+				if (us == 3000.0) {
+					EXPECT_GT(f.metric, 0.0); /* not all trivially 0 */
+				}
+			}
+		}
+	}
+	std::printf("gradient-ascent kernels: largest |fast - reference| / M %.2e\n", worst);
 }
