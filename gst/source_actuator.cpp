@@ -436,6 +436,21 @@ struct SourceActuator::Link {
       delete this;
   }
 
+  /* Waits up to @timeout_us on written_cond until @done (called under the
+   * lock) holds or the worker quits; TRUE then, FALSE on the timeout. */
+  template <typename Done>
+  gboolean wait_for (gint64 timeout_us, Done done)
+  {
+    const gint64 end = g_get_monotonic_time () + timeout_us;
+    g_mutex_lock (&lock);
+    while (!quit && !done ())
+      if (!g_cond_wait_until (&written_cond, &lock, end))
+        break;
+    const gboolean held = quit || done ();
+    g_mutex_unlock (&lock);
+    return held;
+  }
+
   /* The next request for the worker; the latest wins. */
   void post (const ExposureSettings & s)
   {
@@ -770,34 +785,14 @@ gboolean
 SourceActuator::wait_written (gint64 timeout_us)
 {
   Link *l = link_;
-  if (l == NULL)
-    return TRUE;
-  const gint64 end = g_get_monotonic_time () + timeout_us;
-  g_mutex_lock (&l->lock);
-  gboolean done = TRUE;
-  while (!l->quit && (l->has_pending || l->writing))
-    if (!g_cond_wait_until (&l->written_cond, &l->lock, end)) {
-      done = !l->has_pending && !l->writing;
-      break;
-    }
-  g_mutex_unlock (&l->lock);
-  return done;
+  return l == NULL || l->wait_for (timeout_us, [l] { return !l->has_pending && !l->writing; });
 }
 
 gboolean
 SourceActuator::wait_prepared (gint64 timeout_us)
 {
   Link *l = link_;
-  if (l == NULL)
-    return TRUE;
-  const gint64 end = g_get_monotonic_time () + timeout_us;
-  g_mutex_lock (&l->lock);
-  while (!l->quit && !l->prepared)
-    if (!g_cond_wait_until (&l->written_cond, &l->lock, end))
-      break;
-  const gboolean done = l->prepared;
-  g_mutex_unlock (&l->lock);
-  return done;
+  return l == NULL || l->wait_for (timeout_us, [l] { return (bool) l->prepared; });
 }
 
 gboolean
