@@ -74,10 +74,15 @@ void GridSearchController::set_probe_budget(double share)
 CellMeasure GridSearchController::measure(const cv::Mat &luma01) const
 {
 	CellMeasure m;
-	m.histogram = sobel_gradient_histogram(luma01, static_cast<int>(bins_));
-	m.entropy = histogram_entropy(m.histogram);
-	m.valid = !m.histogram.empty();
+	measure(luma01, &m);
 	return m;
+}
+
+void GridSearchController::measure(const cv::Mat &luma01, CellMeasure *m) const
+{
+	sobel_gradient_histogram(luma01, static_cast<int>(bins_), kSobelMagnitudeBound, &m->histogram);
+	m->entropy = histogram_entropy(m->histogram);
+	m->valid = !m->histogram.empty();
 }
 
 void GridSearchController::configure(const ExposureLimits &limits, const ExposureSettings &start)
@@ -129,7 +134,9 @@ ControllerOutput GridSearchController::request(const ExposureSettings &s, bool p
 
 void GridSearchController::begin_round(std::uint64_t frame)
 {
-	round_.start(next_round(), kProbeTimeoutFrames);
+	round_cells_.clear();
+	next_round(&round_cells_);
+	round_.start(round_cells_, kProbeTimeoutFrames);
 	round_start_ = frame;
 	mode_ = Mode::Round;
 }
@@ -163,7 +170,7 @@ ControllerOutput GridSearchController::process(const FrameContext &frame)
 	if (!configured_ || !frame.image ||
 	    !make_working_image(metric_region(frame), static_cast<int>(working_width_), &working_))
 		return out; /* nothing to measure: leave the camera alone */
-	last_measure_ = measure(working_.luma);
+	measure(working_.luma, &last_measure_);
 
 	const double focus_step = grid_.focus_levels() > 1 ? grid_.focus(1) - grid_.focus(0) : 0.0;
 	const bool probe = log_.probe_at(frame.taken_with, frame.frame,

@@ -84,8 +84,8 @@ void ParticleFilter::resample()
 	/* Systematic: one uniform offset, N evenly spaced pointers into the CDF. */
 	std::uniform_real_distribution<double> uniform(0.0, 1.0 / n);
 	const double u0 = uniform(rng_);
-	std::vector<Particle> out;
-	out.reserve(n);
+	std::vector<Particle> &out = resampled_;
+	out.clear();
 	double cdf = particles_[0].weight;
 	std::size_t i = 0;
 	for (std::size_t j = 0; j < n; j++) {
@@ -117,22 +117,34 @@ std::vector<double> ParticleFilter::blend_weights(const std::vector<double> &bc,
 						  const std::vector<double> &entropy, double sigma,
 						  double alpha, double quality_temperature)
 {
+	std::vector<double> out;
+	blend_weights(bc, entropy, sigma, alpha, quality_temperature, &out);
+	return out;
+}
+
+void ParticleFilter::blend_weights(const std::vector<double> &bc,
+				   const std::vector<double> &entropy, double sigma, double alpha,
+				   double quality_temperature, std::vector<double> *weights)
+{
 	const std::size_t n = std::min(bc.size(), entropy.size());
-	std::vector<double> appearance(n), quality(n), out(n);
+	std::vector<double> &out = *weights;
+	out.resize(n);
 	double h_max = -HUGE_VAL;
 	for (std::size_t i = 0; i < n; i++)
 		h_max = std::max(h_max, entropy[i]);
+	/* Two passes over the same terms, no arrays: the sums first, then each share. */
+	auto appearance = [&](std::size_t i) { return bhattacharyya_weight(bc[i], sigma); };
+	auto quality = [&](std::size_t i) {
+		return std::exp(-(h_max - entropy[i]) / quality_temperature);
+	};
 	double sa = 0.0, sq = 0.0;
 	for (std::size_t i = 0; i < n; i++) {
-		appearance[i] = bhattacharyya_weight(bc[i], sigma);
-		quality[i] = std::exp(-(h_max - entropy[i]) / quality_temperature);
-		sa += appearance[i];
-		sq += quality[i];
+		sa += appearance(i);
+		sq += quality(i);
 	}
 	for (std::size_t i = 0; i < n; i++)
-		out[i] = alpha * (sa > 0.0 ? appearance[i] / sa : 0.0) +
-			 (1.0 - alpha) * (sq > 0.0 ? quality[i] / sq : 0.0);
-	return out;
+		out[i] = alpha * (sa > 0.0 ? appearance(i) / sa : 0.0) +
+			 (1.0 - alpha) * (sq > 0.0 ? quality(i) / sq : 0.0);
 }
 
 } /* namespace autoexposure */

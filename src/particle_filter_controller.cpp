@@ -62,19 +62,17 @@ int ParticleFilterController::particle_cell(const Particle &p) const
 			  std::min(std::max(f, 0), grid_.focus_levels() - 1));
 }
 
-std::vector<int> ParticleFilterController::next_round()
+void ParticleFilterController::next_round(std::vector<int> *cells)
 {
 	if (scanning_ || rescan_ || appearance_.empty()) {
 		scanning_ = true;
 		rescan_ = false;
-		return full_scan_cells(grid_);
+		full_scan_cells(grid_, cells);
+		return;
 	}
 	filter_.predict();
-	std::vector<int> cells;
-	cells.reserve(filter_.particles().size());
 	for (const Particle &p : filter_.particles())
-		cells.push_back(particle_cell(p)); /* ProbeSchedule keeps the distinct ones */
-	return cells;
+		cells->push_back(particle_cell(p)); /* ProbeSchedule keeps the distinct ones */
 }
 
 void ParticleFilterController::finish_round(const ProbeSchedule &round)
@@ -102,8 +100,11 @@ void ParticleFilterController::finish_round(const ProbeSchedule &round)
 	}
 
 	std::vector<Particle> &ps = filter_.particles();
-	std::vector<double> bc(ps.size(), 0.0), h(ps.size(), 0.0);
-	std::vector<bool> seen(ps.size(), false);
+	std::vector<double> &bc = bc_, &h = h_;
+	std::vector<bool> &seen = seen_;
+	bc.assign(ps.size(), 0.0);
+	h.assign(ps.size(), 0.0);
+	seen.assign(ps.size(), false);
 	double best_bc = 0.0;
 	bool any = false;
 	for (std::size_t i = 0; i < ps.size(); i++) {
@@ -124,8 +125,8 @@ void ParticleFilterController::finish_round(const ProbeSchedule &round)
 			bc[i] = -HUGE_VAL;
 			h[i] = -HUGE_VAL;
 		}
-	filter_.set_weights(ParticleFilter::blend_weights(bc, h, bc_sigma_, alpha_,
-							  quality_temperature_));
+	ParticleFilter::blend_weights(bc, h, bc_sigma_, alpha_, quality_temperature_, &weights_);
+	filter_.set_weights(weights_);
 	double e = 0.0, f = 0.0;
 	filter_.estimate(&e, &f);
 	filter_.update_velocities();

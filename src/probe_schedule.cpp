@@ -15,17 +15,36 @@ constexpr double kSameExposure = 0.01;
 
 } /* namespace */
 
+void ProbeSchedule::clear()
+{
+	for (int c : cells_)
+		index_[static_cast<std::size_t>(c)] = 0;
+	cells_.clear();
+	count_ = 0;
+	started_ = false;
+}
+
 void ProbeSchedule::start(const std::vector<int> &cells, std::uint64_t timeout, int retries)
 {
-	entries_.clear();
-	index_.clear();
-	cells_.clear();
+	clear();
 	for (int c : cells) {
-		if (!index_.emplace(c, entries_.size()).second)
+		if (c < 0)
+			continue;
+		const std::size_t at = static_cast<std::size_t>(c);
+		if (at >= index_.size())
+			index_.resize(at + 1, 0);
+		if (index_[at] != 0)
 			continue; /* distinct cells only */
-		Entry e;
+		if (count_ == entries_.size())
+			entries_.emplace_back();
+		Entry &e = entries_[count_++];
 		e.cell = c;
-		entries_.push_back(e);
+		e.requested = false;
+		e.given_up = false;
+		e.asks = 0;
+		e.asked_frame = 0;
+		e.measure.valid = false; /* its histogram's memory stays */
+		index_[at] = static_cast<int>(count_);
 		cells_.push_back(c);
 	}
 	next_ = 0;
@@ -39,22 +58,22 @@ bool ProbeSchedule::done() const
 {
 	if (!started_)
 		return false;
-	for (const Entry &e : entries_)
-		if (!e.measure.valid && !e.given_up)
+	for (std::size_t i = 0; i < count_; i++)
+		if (!entries_[i].measure.valid && !entries_[i].given_up)
 			return false;
 	return true;
 }
 
 ProbeSchedule::Entry *ProbeSchedule::find(int cell)
 {
-	const auto it = index_.find(cell);
-	return it == index_.end() ? nullptr : &entries_[it->second];
+	if (cell < 0 || static_cast<std::size_t>(cell) >= index_.size() || index_[cell] == 0)
+		return nullptr;
+	return &entries_[static_cast<std::size_t>(index_[cell] - 1)];
 }
 
 const ProbeSchedule::Entry *ProbeSchedule::find(int cell) const
 {
-	const auto it = index_.find(cell);
-	return it == index_.end() ? nullptr : &entries_[it->second];
+	return const_cast<ProbeSchedule *>(this)->find(cell);
 }
 
 bool ProbeSchedule::offer(int cell, const CellMeasure &m)
@@ -62,7 +81,8 @@ bool ProbeSchedule::offer(int cell, const CellMeasure &m)
 	Entry *e = find(cell);
 	if (!e || e->measure.valid || e->given_up)
 		return false;
-	e->measure = m;
+	e->measure.entropy = m.entropy;
+	e->measure.histogram.assign(m.histogram.begin(), m.histogram.end()); /* memory kept */
 	e->measure.valid = true;
 	return true;
 }
@@ -70,7 +90,7 @@ bool ProbeSchedule::offer(int cell, const CellMeasure &m)
 int ProbeSchedule::next(std::uint64_t frame)
 {
 	/* First pass: every cell once, in order, unless a frame already showed it. */
-	while (next_ < entries_.size()) {
+	while (next_ < count_) {
 		Entry &e = entries_[next_++];
 		if (e.measure.valid)
 			continue;
@@ -81,7 +101,8 @@ int ProbeSchedule::next(std::uint64_t frame)
 		return e.cell;
 	}
 	/* Then the ones whose frame never came. */
-	for (Entry &e : entries_) {
+	for (std::size_t i = 0; i < count_; i++) {
+		Entry &e = entries_[i];
 		if (e.measure.valid || e.given_up || !e.requested || frame - e.asked_frame <= timeout_)
 			continue;
 		if (e.asks > retries_) {

@@ -7,15 +7,20 @@ std::vector<int> full_scan_cells(const SettingGrid &grid)
 {
 	std::vector<int> cells;
 	cells.reserve(static_cast<std::size_t>(grid.size()));
-	for (int f = 0; f < grid.focus_levels(); f++)
-		for (int i = 0; i < grid.exposure_levels(); i++)
-			cells.push_back(grid.cell(f % 2 ? grid.exposure_levels() - 1 - i : i, f));
+	full_scan_cells(grid, &cells);
 	return cells;
 }
 
-std::vector<int> SweepController::next_round()
+void full_scan_cells(const SettingGrid &grid, std::vector<int> *cells)
 {
-	return full_scan_cells(grid_);
+	for (int f = 0; f < grid.focus_levels(); f++)
+		for (int i = 0; i < grid.exposure_levels(); i++)
+			cells->push_back(grid.cell(f % 2 ? grid.exposure_levels() - 1 - i : i, f));
+}
+
+void SweepController::next_round(std::vector<int> *cells)
+{
+	full_scan_cells(grid_, cells);
 }
 
 void SweepController::finish_round(const ProbeSchedule &round)

@@ -55,10 +55,12 @@ public:
 
 	/** The measure of @p luma01 with this controller's bins. */
 	CellMeasure measure(const cv::Mat &luma01) const;
+	/** The same into @p m, its histogram's memory kept. */
+	void measure(const cv::Mat &luma01, CellMeasure *m) const;
 
 protected:
 	/** Cells of the round after a hold (and of the first round). */
-	virtual std::vector<int> next_round() = 0;
+	virtual void next_round(std::vector<int> *cells) = 0;
 	/** A round ended: set estimate_ from its measures. */
 	virtual void finish_round(const ProbeSchedule &round) = 0;
 	/** A frame taken with the estimate while holding; true ends the hold early. */
@@ -102,6 +104,7 @@ private:
 
 	WorkingImage working_;
 	ProbeSchedule round_;
+	std::vector<int> round_cells_; /**< next_round()'s, memory kept */
 	RequestLog log_;
 	CellMeasure last_measure_;
 	ProbeBudget budget_;      /**< probe requests */

@@ -77,9 +77,14 @@ public:
 	static std::vector<double> blend_weights(const std::vector<double> &bc,
 						 const std::vector<double> &entropy, double sigma,
 						 double alpha, double quality_temperature);
+	/** The same into @p out, its memory kept. */
+	static void blend_weights(const std::vector<double> &bc, const std::vector<double> &entropy,
+				  double sigma, double alpha, double quality_temperature,
+				  std::vector<double> *out);
 
 private:
 	std::vector<Particle> particles_;
+	std::vector<Particle> resampled_; /* resample()'s other buffer, swapped with particles_ */
 	ParticleFilterParams params_;
 	double e_max_ = 0.0;
 	double f_max_ = 0.0;

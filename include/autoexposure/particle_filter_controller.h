@@ -60,7 +60,7 @@ public:
 	const std::vector<double> &appearance() const { return appearance_; }
 
 protected:
-	std::vector<int> next_round() override;
+	void next_round(std::vector<int> *cells) override;
 	void finish_round(const ProbeSchedule &round) override;
 	bool held_frame(const CellMeasure &m) override;
 	void reset() override;
@@ -78,6 +78,9 @@ private:
 	int decision_ = 0;
 	int same_rounds_ = 0; /**< particle rounds in a row that held the same cell */
 	bool watching_ = false;
+	/* finish_round()'s per-particle terms, memory kept from round to round. */
+	std::vector<double> bc_, h_, weights_;
+	std::vector<bool> seen_;
 
 	double count_ = 40.0;
 	double sigma_e_ = 2.0;

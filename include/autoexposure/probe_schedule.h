@@ -2,7 +2,6 @@
 #pragma once
 
 #include <cstdint>
-#include <unordered_map>
 #include <vector>
 
 #include "autoexposure/exposure_settings.h"
@@ -27,7 +26,7 @@ class ProbeSchedule
 {
 public:
 	void start(const std::vector<int> &cells, std::uint64_t timeout = 16, int retries = 2);
-	void clear() { entries_.clear(); index_.clear(); started_ = false; }
+	void clear();
 	bool started() const { return started_; }
 	/** Every cell measured or given up. */
 	bool done() const;
@@ -56,8 +55,12 @@ private:
 	Entry *find(int cell);
 	const Entry *find(int cell) const;
 
+	/* Only the first count_ entries are this round's; the rest keep their
+	 * memory (measures' histograms) for the next, so rounds allocate nothing
+	 * once the largest has been seen. */
 	std::vector<Entry> entries_;
-	std::unordered_map<int, std::size_t> index_; /**< cell → entry (grids of 65536 cells) */
+	std::size_t count_ = 0;
+	std::vector<int> index_; /**< cell → entry + 1 (0: not in the round), grown to the largest cell */
 	std::vector<int> cells_;
 	std::size_t next_ = 0;
 	std::uint64_t timeout_ = 16;

@@ -23,7 +23,7 @@ public:
 	const char *name() const override { return "sweep"; }
 
 protected:
-	std::vector<int> next_round() override;
+	void next_round(std::vector<int> *cells) override;
 	void finish_round(const ProbeSchedule &round) override;
 	bool held_frame(const CellMeasure &m) override;
 	void reset() override;
@@ -41,5 +41,7 @@ private:
  * differ by one level on one axis.
  */
 std::vector<int> full_scan_cells(const SettingGrid &grid);
+/** The same appended to @p cells. */
+void full_scan_cells(const SettingGrid &grid, std::vector<int> *cells);
 
 } /* namespace autoexposure */

@@ -70,8 +70,17 @@ void bin_row(const float *mag, int n, float scale, float last, std::int32_t *bin
 
 std::vector<double> sobel_gradient_histogram(const cv::Mat &luma01, int bins, double full_scale)
 {
+	std::vector<double> hist;
+	sobel_gradient_histogram(luma01, bins, full_scale, &hist);
+	return hist;
+}
+
+void sobel_gradient_histogram(const cv::Mat &luma01, int bins, double full_scale,
+			      std::vector<double> *histogram)
+{
+	histogram->clear();
 	if (luma01.empty() || luma01.type() != CV_32FC1 || bins < 1 || !(full_scale > 0.0))
-		return {};
+		return;
 	/*
 	 * One pass over the rows: each row's derivatives, magnitudes and bins go
 	 * through row buffers that stay in L1, instead of three image-sized
@@ -141,10 +150,10 @@ std::vector<double> sobel_gradient_histogram(const cv::Mat &luma01, int bins, do
 	}
 	counts[0] += static_cast<std::uint32_t>(zeros);
 	const double n = static_cast<double>(luma01.total());
-	std::vector<double> hist(nb);
+	std::vector<double> &hist = *histogram;
+	hist.resize(nb);
 	for (std::size_t k = 0; k < nb; k++)
 		hist[k] = (counts[k] + counts[nb + k] + counts[2 * nb + k] + counts[3 * nb + k]) / n;
-	return hist;
 }
 
 double histogram_entropy(const std::vector<double> &histogram)

@@ -125,6 +125,8 @@ class NoAllocation : public testing::TestWithParam<Case>
 };
 
 constexpr int kWarmUpFrames = 150;
+/* The grid searches' first round is a 210-cell scan: steady state begins after it. */
+constexpr int kGridWarmUpFrames = 600;
 constexpr int kCountedFrames = 100;
 constexpr unsigned kCameraDelay = 2; /* frames until a request shows */
 
@@ -160,11 +162,14 @@ TEST_P(NoAllocation, SteadyStateProcessDoesNotAllocate)
 	}
 
 	/* The camera's settings frame by frame: requests land kCameraDelay frames on. */
-	std::vector<ae::ExposureSettings> in_effect(kWarmUpFrames + kCountedFrames + kCameraDelay + 1,
+	const bool grid = c.algorithm == ae::Algorithm::ParticleFilter ||
+			  c.algorithm == ae::Algorithm::Sweep;
+	const int warm_up = grid ? kGridWarmUpFrames : kWarmUpFrames;
+	std::vector<ae::ExposureSettings> in_effect(warm_up + kCountedFrames + kCameraDelay + 1,
 						    start);
 	long allocations = 0;
 	int requests = 0;
-	for (int n = 0; n < kWarmUpFrames + kCountedFrames; n++) {
+	for (int n = 0; n < warm_up + kCountedFrames; n++) {
 		const ae::ImageView view = camera.view(in_effect[n]);
 		ae::LoopInput in;
 		in.image = &view;
@@ -172,7 +177,7 @@ TEST_P(NoAllocation, SteadyStateProcessDoesNotAllocate)
 		in.reported = c.reported ? &in_effect[n] : nullptr;
 		in.targets = &targets;
 		ae::LoopStep step;
-		if (n < kWarmUpFrames) {
+		if (n < warm_up) {
 			step = loop.process(in);
 		} else {
 			Counting counting;
@@ -190,7 +195,7 @@ TEST_P(NoAllocation, SteadyStateProcessDoesNotAllocate)
 		GTEST_SKIP() << "not allocation-free yet (" << allocations << " allocations in "
 			     << kCountedFrames << " frames): " << c.allocates;
 	EXPECT_EQ(allocations, 0) << "heap allocations in " << kCountedFrames
-				  << " frames after a warm-up of " << kWarmUpFrames
+				  << " frames after a warm-up of " << warm_up
 				  << " (rerun with AE_ALLOCATION_TRACE=1 for their stacks)";
 }
 
@@ -217,15 +222,11 @@ std::vector<Case> all_cases()
 		ae::Algorithm::GradientAscent, ae::Algorithm::NoiseAware,  ae::Algorithm::ParticleFilter,
 		ae::Algorithm::Sweep,
 	};
-	const char *grid_search = "ProbeSchedule::start() and offer(), and the histogram "
-				  "sobel_gradient_histogram() returns to GridSearchController::measure()";
 	std::vector<Case> cases;
 	for (ae::Algorithm a : algorithms) {
-		const bool grid = a == ae::Algorithm::ParticleFilter || a == ae::Algorithm::Sweep;
-		const char *allocates = grid ? grid_search : nullptr;
-		cases.push_back({a, ae::PixelFormat::Gray8, 752, 480, true, false, allocates});
-		cases.push_back({a, ae::PixelFormat::Gray16, 752, 480, true, false, allocates});
-		cases.push_back({a, ae::PixelFormat::Gray8, 1280, 800, false, false, allocates});
+		cases.push_back({a, ae::PixelFormat::Gray8, 752, 480, true, false});
+		cases.push_back({a, ae::PixelFormat::Gray16, 752, 480, true, false});
+		cases.push_back({a, ae::PixelFormat::Gray8, 1280, 800, false, false});
 	}
 	cases.push_back({ae::Algorithm::DetectionFocus, ae::PixelFormat::Gray8, 752, 480, true, true,
 			 "draw_target_mask() (its masks and OpenCV's drawing and blur)"});

@@ -23,6 +23,9 @@ constexpr double kSobelMagnitudeBound = 5.656854249492380;
  */
 std::vector<double> sobel_gradient_histogram(const cv::Mat &luma01, int bins = 256,
 					     double full_scale = kSobelMagnitudeBound);
+/** The same into @p histogram, whose memory is kept (no allocation once it has grown). */
+void sobel_gradient_histogram(const cv::Mat &luma01, int bins, double full_scale,
+			      std::vector<double> *histogram);
 
 /**
  * Shannon entropy in bits, h = Σ p_k log2(1/p_k) over @p histogram
