@@ -92,7 +92,8 @@ core_tests = {
 
 foreach name, src : core_tests
   exe = executable(name, src, dependencies : [core_dep, gtest_dep])
-  test(name, exe, env : test_env, suite : 'core', timeout : 120)
+  # The probe-budget runs are thousands of closed-loop frames: minutes under ASan.
+  test(name, exe, env : test_env, suite : 'core', timeout : name == 'test_probe_budget' ? 600 : 120)
 endforeach
 
 # No heap allocation per frame (issue 18): the program replaces malloc,
