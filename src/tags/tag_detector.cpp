@@ -126,8 +126,9 @@ void TagDetector::tune(const TagDetectorOptions &options)
 	td->quad_decimate = static_cast<float>(options.decimate);
 	td->quad_sigma = static_cast<float>(options.blur);
 	td->refine_edges = options.refine_edges;
-	if (options.threads != pool_threads_ || td->nthreads != options.threads)
-		start_worker_pool(std::max(1, options.threads));
+	const int threads = std::max(1, options.threads);
+	if (threads != pool_threads_)
+		start_worker_pool(threads);
 	options_.decimate = options.decimate;
 	options_.blur = options.blur;
 	options_.threads = options.threads;
