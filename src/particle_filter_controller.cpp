@@ -73,6 +73,10 @@ void ParticleFilterController::next_round(std::vector<int> *cells)
 	filter_.predict();
 	for (const Particle &p : filter_.particles())
 		cells->push_back(particle_cell(p)); /* ProbeSchedule keeps the distinct ones */
+	/* The held cell too, so that finish_round() weighs a move against it
+	 * on frames of the same round. */
+	if (round_estimate_ >= 0.5 && grid_.cell_of(estimate_) >= 0)
+		cells->push_back(grid_.cell_of(estimate_));
 }
 
 void ParticleFilterController::finish_round(const ProbeSchedule &round)
@@ -138,10 +142,23 @@ void ParticleFilterController::finish_round(const ProbeSchedule &round)
 	filter_.resample();
 	const ExposureSettings previous = estimate_;
 	/* eq. 8 above used the continuous mean; the held setting is a cell unless asked. */
-	if (round_estimate_ >= 0.5)
+	if (round_estimate_ >= 0.5) {
 		estimate_ = grid_.settings(std::round(e), std::round(f));
-	else
+		/* Near the sharpest focus the cells are alike in appearance and
+		 * the weighted mean wanders in focus round to round: a move in
+		 * focus alone is taken only if this round measured the new cell
+		 * no worse than the held one. */
+		const int held_cell = grid_.cell_of(previous);
+		const int moved_cell = grid_.cell_of(estimate_);
+		const CellMeasure *held = round.measure(held_cell);
+		const CellMeasure *moved = round.measure(moved_cell);
+		if (held && moved && moved_cell != held_cell &&
+		    grid_.exposure_of(moved_cell) == grid_.exposure_of(held_cell) &&
+		    moved->entropy < held->entropy)
+			estimate_ = previous;
+	} else {
 		estimate_ = grid_.settings(e, f);
+	}
 	decision_++;
 	if (1.0 - best_bc > rescan_threshold_)
 		rescan_ = true;

@@ -106,21 +106,8 @@ bool is_grid(Algorithm a)
  * figures, not failing; the test fails the day every one of a kind meets
  * them, so that the entry is removed.
  */
-const char *known_gap(const char *scene, Algorithm a, const CameraLag &lag, bool reports)
+const char *known_gap(const char * /* scene */, Algorithm a, const CameraLag &lag, bool reports)
 {
-	if (a == Algorithm::ParticleFilter && lag.drop > 0.0 && reports)
-		return "particle-filter with lost writes on a camera that reports its settings: "
-		       "a lost write is written again once the reports show it was not taken, and "
-		       "the runs end on the best cell or next to it, but on bridge after frame 500 "
-		       "and on the room at 0.93 of the best (without reports the same runs meet "
-		       "the criteria)";
-	if (a == Algorithm::ParticleFilter && std::string(scene) == "bridge" && lag.drop == 0.0)
-		return "particle-filter on bridge, reporting camera or not: its estimate moves "
-		       "between two neighbouring cells (1.00 and 0.93 of the best) from round to round";
-	if (a == Algorithm::ParticleFilter && std::string(scene) == "builtin" && !reports &&
-	    lag.delay == 2 && lag.jitter == 0.0 && lag.drop == 0.0)
-		return "particle-filter on the room, camera not reporting, delay 2: one round's "
-		       "estimate falls below 0.95 of the best cell at frame ~460 (it ends at 0.998)";
 	const bool searches = a == Algorithm::GammaLinear || a == Algorithm::GammaNonlinear ||
 			      a == Algorithm::NoiseAware || a == Algorithm::Sweep;
 	if (lag.jitter > 0.0 && !reports && searches)
