@@ -19,7 +19,7 @@ namespace autoexposure {
  *  1. predict (eq. 5): particles move by their velocity plus N(0, σ_e²),
  *     N(0, σ_f²) levels, clamped to the grid;
  *  2. probe: each particle is rounded to its nearest cell and only the
- *     DISTINCT cells get a frame (probe frames);
+ *     DISTINCT cells get a frame (probe frames), the held cell among them;
  *  3. weigh (eq. 6–7, blended): particle i of cell c gets
  *     α · a_i / Σa + (1 − α) · b_i / Σb, a_i = eq. 6 of the Bhattacharyya
  *     coefficient between c's histogram and q (σ = bc-sigma), b_i =
@@ -27,7 +27,10 @@ namespace autoexposure {
  *  4. estimate (eq. 9), the weighted mean of the particles' (continuous)
  *     levels; the camera holds its nearest cell (round-estimate = 1, the
  *     paper's camera takes discrete levels and only cells were measured;
- *     0: the fractional levels) for hold-frames frames;
+ *     0: the fractional levels) for hold-frames frames; a move of that
+ *     cell in focus alone is taken only if this round measured the new
+ *     cell's h no lower than the held one's (alike cells near the sharpest
+ *     focus otherwise let the mean wander between neighbours);
  *  5. velocities (eq. 8) from the change of the estimate, appearance model
  *     ← the histogram of the max-weight particle's cell, resample.
  * Re-scan: a full scan again when frames held at the estimate differ from
