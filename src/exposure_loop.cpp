@@ -232,8 +232,13 @@ ExposureSettings ExposureLoop::pair(std::uint64_t n, const FrameBrightness &b, b
 					       : StepResponse::Shows;
 		/* Into clipping or black nothing shows: once writes were seen to
 		 * land late, it is taken as there a frame later (when a late write
-		 * has landed too). */
-		if (r == StepResponse::Undecided && late_seen_ && ++late_frames_ < kLateFrames) {
+		 * has landed too). A step out of clipping or black that left the
+		 * frame as it was is held a frame even before: judged at once, a
+		 * write that landed late would pass a frame at the old setting for
+		 * one at the new. */
+		const bool towards_grey = step < 0.0 ? previous_.clipped : previous_.black;
+		if (r == StepResponse::Undecided && (late_seen_ || towards_grey) &&
+		    ++late_frames_ < kLateFrames) {
 			*settled = false;
 			return landed_;
 		}
