@@ -207,6 +207,7 @@ void ExposureLoop::remeasure()
 	const ExposureSettings believed = n > 0 ? history_.in_effect(n - 1) : landed_;
 	waiting_ = true;
 	agreeing_ = 0;
+	disagreed_ = false;
 	checks_ = 0;
 	landed_ = believed;
 	/* Requests made under the old delay may still be in flight, each
@@ -292,23 +293,34 @@ ExposureSettings ExposureLoop::pair(std::uint64_t n, const FrameBrightness &b, b
 				varying_ = true;
 			if (measured_ != 0 && (waited == measured_ + 1 || waited + 1 == measured_))
 				late_seen_ = true;
+			if (measured_ != 0 && waited != measured_)
+				disagreed_ = true;
 			agreeing_ = waited == measured_ ? agreeing_ + 1 : 1;
 			measured_ = waited;
 			/* One step is enough when it is the configured delay, or clear:
-			 * a large step, seen well above what a step must move. */
+			 * a large step, seen well above what a step must move; not once
+			 * two measurements differed (a write landing late measures one
+			 * frame more, which may be the configured delay). */
 			const double moved = (step > 0.0 ? 1.0 : -1.0) *
 					     (b.log_mean - pending_before_.log_mean);
 			const bool clear = std::fabs(step) >= kClearStep &&
 					   moved >= kClearMargin * step_needed(step, noise_log_mean_);
 			const bool enough = suspect_ ? agreeing_ >= kAgreeingSuspect
-						     : agreeing_ >= kAgreeing || measured_ == configured_ || clear;
+						     : agreeing_ >= kAgreeing ||
+							       (!disagreed_ && (measured_ == configured_ || clear));
 			if (measured_ <= kMaxMeasured && !varying_ && enough) {
 				waiting_ = false;
 				history_.set_control_delay(measured_);
 			}
-		} else if (waited >= (r == StepResponse::Undecided ? guess : timeout)) {
+		} else {
+			/* A step out of clipping (black) that left the frame as it was
+			 * may be a write landing late: a frame longer before it is
+			 * taken as there. */
+			const bool towards_grey = std::isfinite(step) &&
+						  (step < 0.0 ? pending_before_.clipped : pending_before_.black);
+			const unsigned unseen = guess + (towards_grey ? 1u : 0u);
 			/* Nothing can show it (or nothing did in time): assume it is there. */
-			lands = true;
+			lands = waited >= (r == StepResponse::Undecided ? unseen : timeout);
 		}
 		if (lands) {
 			landed_ = pending_settings_;

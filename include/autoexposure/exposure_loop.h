@@ -159,6 +159,7 @@ private:
 	ExposureSettings landed_;        /* the newest setting seen in a frame */
 	unsigned measured_ = 0;          /* the last measurement, 0: none */
 	int agreeing_ = 0;               /* measurements in a row equal to measured_ */
+	bool disagreed_ = false;         /* two measurements since remeasure() differed */
 	unsigned late_frames_ = 0;       /* frames the step due has not shown */
 	bool late_seen_ = false;         /* a step showed a frame after it was due */
 	bool suspect_ = false;           /* steps were missed under a delay in use */

@@ -101,23 +101,6 @@ bool is_grid(Algorithm a)
 	return a == Algorithm::ParticleFilter || a == Algorithm::Sweep;
 }
 
-/*
- * Runs known not to meet the criteria yet, and why: reported with their
- * figures, not failing; the test fails the day every one of a kind meets
- * them, so that the entry is removed.
- */
-const char *known_gap(const char * /* scene */, Algorithm a, const CameraLag &lag, bool reports)
-{
-	const bool searches = a == Algorithm::GammaLinear || a == Algorithm::GammaNonlinear ||
-			      a == Algorithm::NoiseAware || a == Algorithm::Sweep;
-	if (lag.jitter > 0.0 && !reports && searches)
-		return "writes that land a frame late at random, on a camera that does not report "
-		       "its settings: a late write into a clipped or black frame cannot be seen, the "
-		       "loop holds one frame for it, and a frame taken before it may be judged at "
-		       "the setting asked for (seen from 100×, and in the sweep's clipped cells)";
-	return nullptr;
-}
-
 /* No gain; the grid methods: shutter 1 µs .. 10 s and the lens range of
  * hdrsimsrc (its 14 focus levels 0.1 D apart, 0.5 among them); the others:
  * wide enough for 100× of any oracle. */
@@ -186,17 +169,14 @@ struct Verdict {
 struct Summary {
 	int runs = 0;
 	int meeting = 0;
-	int gap_runs = 0;    /* of the runs, known gaps */
-	int gap_meeting = 0;
-	std::map<std::string, std::pair<int, int>> gaps; /* reason: runs, meeting */
 	int worst_converged = 0;
 	double worst_final = 1e9;
 	std::string failures;
 };
 
 MarkdownTable *const kSummary = add_markdown_table(
-	"| method | camera reports | runs | meeting (not gaps) | known gaps meeting "
-	"| slowest to settle (frames) | lowest final / oracle |\n|---|---|---|---|---|---|---|");
+	"| method | camera reports | runs | meeting "
+	"| slowest to settle (frames) | lowest final / oracle |\n|---|---|---|---|---|---|");
 MarkdownTable *const kRows = std::getenv("AE_LOOP_MATRIX_ROWS")
 	? add_markdown_table("| scene | method | true delay | control-delay | reports | start "
 			     "| settled | final / oracle | oscillation | delay in use | cycle warned |\n"
@@ -373,15 +353,8 @@ TEST_P(LoopMatrix, SettlesHoldsAndNeverCycles)
 							  c.final_ratio >= 1.0 - kTolerance && !v.cycles;
 
 						Summary &s = summary[reports ? 1 : 0];
-						const char *gap = known_gap(scene.name, algorithm, lag, reports);
 						s.runs++;
 						s.meeting += v.meets;
-						if (gap) {
-							s.gap_runs++;
-							s.gap_meeting += v.meets;
-							s.gaps[gap].first++;
-							s.gaps[gap].second += v.meets;
-						}
 						s.worst_converged = std::max(s.worst_converged,
 									     c.converged < 0 ? 9999 : converged_frame);
 						s.worst_final = std::min(s.worst_final, c.final_ratio);
@@ -403,7 +376,7 @@ TEST_P(LoopMatrix, SettlesHoldsAndNeverCycles)
 							      delay_source_name(v.source), v.warned ? "yes" : "no");
 						if (kRows)
 							kRows->add_row(row);
-						if (!v.meets && !gap)
+						if (!v.meets)
 							s.failures += std::string(row) + "\n";
 						if (!v.meets && std::getenv("AE_LOOP_MATRIX_TRACE")) {
 							std::printf("%s\n", row);
@@ -432,23 +405,14 @@ TEST_P(LoopMatrix, SettlesHoldsAndNeverCycles)
 		if (s.runs == 0)
 			continue;
 		char row[300];
-		std::snprintf(row, sizeof(row), "| %s | %s | %d | %d | %d of %d | %s | %.3f |", name,
-			      r ? "yes" : "no", s.runs, s.meeting - s.gap_meeting, s.gap_meeting,
-			      s.gap_runs,
+		std::snprintf(row, sizeof(row), "| %s | %s | %d | %d | %s | %.3f |", name,
+			      r ? "yes" : "no", s.runs, s.meeting,
 			      s.worst_converged >= 9999 ? "never" : std::to_string(s.worst_converged).c_str(),
 			      s.worst_final);
 		kSummary->add_row(row);
-		EXPECT_EQ(s.meeting - s.gap_meeting, s.runs - s.gap_runs)
+		EXPECT_EQ(s.meeting, s.runs)
 			<< name << (r ? " reporting" : " not reporting") << ": the runs that fail\n"
 			<< s.failures;
-		for (const auto &g : s.gaps) {
-			std::printf("known gap (%s, %s): %d of %d runs meet the criteria. %s\n", name,
-				    r ? "reporting" : "not reporting", g.second.second, g.second.first,
-				    g.first.c_str());
-			EXPECT_LT(g.second.second, g.second.first)
-				<< "every run of a known gap meets the criteria now: remove it (" << g.first
-				<< ")";
-		}
 	}
 }
 
