@@ -1,6 +1,7 @@
 core_sources = files(
   'image_view.cpp',
   'metering.cpp',
+  'luma_rows.cpp',
   'exposure_settings.cpp',
   'exposure_allocator.cpp',
   'delayed_settings.cpp',

@@ -1,6 +1,8 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 #include "autoexposure/metering.h"
+#include "autoexposure/metrics/reference_kernels.h"
 #include "autoexposure/text_excerpt.h"
+#include "luma_rows.h"
 #include "vector_clones.h"
 
 #include <algorithm>
@@ -222,11 +224,18 @@ const std::vector<CellSums> &sum_cells(const ImageView &img, int x0, int x1, int
 	const unsigned lo = static_cast<unsigned>(std::floor(0.02 * max));
 
 	thread_local std::vector<std::uint16_t> scratch;
+	thread_local std::vector<std::uint8_t> scratch8;
 	const bool direct8 = img.format == PixelFormat::Gray8;
-	/* Aligned 16-bit rows can be read in place; anything else goes through luma_row(). */
+	/* Aligned 16-bit rows can be read in place. */
 	const bool direct16 = img.format == PixelFormat::Gray16 && img.stride_bytes % 2 == 0 &&
 			      reinterpret_cast<std::uintptr_t>(img.data) % 2 == 0;
-	if (!direct8 && !direct16)
+	/* Packed RGB and Bayer lumas are bytes: vectorised rows, summed as GRAY8's.
+	 * The reference (and unaligned 16-bit) goes through luma_row(). */
+	const bool rows8 = !direct8 && !direct16 && img.format != PixelFormat::Gray16 &&
+			   !reference_kernels();
+	if (rows8)
+		scratch8.resize(static_cast<std::size_t>(img.luma_width()));
+	else if (!direct8 && !direct16)
 		scratch.resize(static_cast<std::size_t>(img.luma_width()));
 
 	for (int y = y0; y < y1; y++) {
@@ -242,6 +251,11 @@ const std::vector<CellSums> &sum_cells(const ImageView &img, int x0, int x1, int
 			for (int c = 0; c < cols; c++)
 				accumulate(p + col_start[c], col_start[c + 1] - col_start[c], lo, hi,
 					   max, &row_cells[c]);
+		} else if (rows8) {
+			luma_row8(img, y, scratch8.data());
+			for (int c = 0; c < cols; c++)
+				accumulate(scratch8.data() + col_start[c],
+					   col_start[c + 1] - col_start[c], lo, hi, &row_cells[c]);
 		} else {
 			img.luma_row(y, scratch.data());
 			for (int c = 0; c < cols; c++)

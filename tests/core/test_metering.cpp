@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "autoexposure/metering.h"
+#include "autoexposure/metrics/reference_kernels.h"
+#include "../../src/luma_rows.h"
 
 using namespace autoexposure;
 
@@ -480,4 +482,73 @@ TEST(Metering, ResolutionIndependent)
 	}
 	EXPECT_NEAR(meter(small.view(), full_frame()).mean, 1805.0 / 16.0 / 255.0, kEps);
 	EXPECT_NEAR(meter(large.view(), rectangle(0.25, 0.25, 0.5, 0.5)).mean, 212.5 / 255.0, kEps);
+}
+
+/*
+ * Packed RGB and Bayer rows go through vectorised byte kernels
+ * (src/luma_rows.cpp); ImageView::luma_row()'s scalar loop, which
+ * set_reference_kernels(true) puts back into meter(), is the reference:
+ * the same lumas, so the same sums, to the bit. Random bytes (clipped and
+ * black ones among them), widths around the kernels' 32-pixel steps, padded
+ * strides and an unaligned start.
+ */
+TEST(Metering, PackedAndBayerRowsMatchTheReference)
+{
+	const PixelFormat formats[] = {PixelFormat::Rgb24,  PixelFormat::Bgr24,
+				       PixelFormat::Rgbx32, PixelFormat::Bgrx32,
+				       PixelFormat::Xrgb32, PixelFormat::Xbgr32,
+				       PixelFormat::Bayer8};
+	std::uint32_t state = 18;
+	auto next_byte = [&] {
+		state = state * 1664525u + 1013904223u;
+		return static_cast<std::uint8_t>(state >> 24);
+	};
+	const MeteringSpec specs[] = {full_frame(), rectangle(0.2, 0.3, 0.5, 0.4),
+				      centre_weighted()};
+	for (const PixelFormat format : formats) {
+		const int bpp = format == PixelFormat::Bayer8	 ? 1 :
+				format == PixelFormat::Rgb24 || format == PixelFormat::Bgr24 ? 3 :
+												 4;
+		for (const int width : {4, 31, 33, 34, 35, 66, 97, 131, 1920}) {
+			const int height = 6;
+			const int stride = (width + 1) * bpp + 5; /* one more pixel: the crop below */
+			std::vector<std::uint8_t> data(static_cast<std::size_t>(stride) * height);
+			for (std::uint8_t &b : data)
+				b = next_byte();
+			const ImageView whole = ImageView::packed(format, data.data(), width + 1,
+								  height, stride);
+			/* Bayer crops keep whole cells: start at 2 there. */
+			const ImageView views[] = {
+				whole, whole.crop(format == PixelFormat::Bayer8 ? 2 : 1, 0, width, height)};
+			for (const ImageView &v : views) {
+				std::vector<std::uint16_t> reference(static_cast<std::size_t>(v.luma_width()));
+				std::vector<std::uint8_t> fast(reference.size() + 1, 0xa5);
+				for (int y = 0; y < v.luma_height(); y++) {
+					v.luma_row(y, reference.data());
+					ASSERT_TRUE(luma_row8(v, y, fast.data()));
+					for (std::size_t x = 0; x < reference.size(); x++)
+						ASSERT_EQ(fast[x], reference[x])
+							<< "format " << static_cast<int>(format) << ", width "
+							<< v.width << ", row " << y << ", x " << x;
+					EXPECT_EQ(fast.back(), 0xa5) << "wrote past the row";
+				}
+				for (const MeteringSpec &spec : specs) {
+					const MeteringResult a = meter(v, spec);
+					set_reference_kernels(true);
+					const MeteringResult b = meter(v, spec);
+					set_reference_kernels(false);
+					ASSERT_GT(a.weight, 0.0);
+					EXPECT_EQ(a.mean, b.mean) << static_cast<int>(format) << " " << v.width;
+					EXPECT_EQ(a.saturated_fraction, b.saturated_fraction);
+					EXPECT_EQ(a.dark_fraction, b.dark_fraction);
+					EXPECT_EQ(a.weight, b.weight);
+				}
+			}
+		}
+	}
+	/* The gray formats are not theirs. */
+	std::uint8_t gray[4] = {};
+	std::uint8_t out[2] = {};
+	EXPECT_FALSE(luma_row8(ImageView::gray8(gray, 2, 2, 2), 0, out));
+	EXPECT_FALSE(luma_row8(ImageView::gray16(gray, 1, 2, 2, 12), 0, out));
 }
