@@ -1,5 +1,7 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 #include "autoexposure/metrics/working_image.h"
+#include "autoexposure/metrics/reference_kernels.h"
+#include "../luma_rows.h"
 #include "../vector_clones.h"
 #include "block_sums.h"
 
@@ -224,6 +226,15 @@ bool make_working_image(const ImageView &image, int target_width, WorkingImage *
 				const auto *p = reinterpret_cast<const std::uint16_t *>(image.row(y));
 				accumulate(p, w, lo, hi, max, col, &counts);
 			});
+	} else if (image.format != PixelFormat::Gray16 && factor <= 257 && !reference_kernels()) {
+		/* Packed RGB and Bayer: byte lumas, vectorised, then as GRAY8. */
+		thread_local std::vector<std::uint8_t> row8;
+		row8.resize(static_cast<std::size_t>(w));
+		downsample<std::uint16_t>(w, h, factor, scale, &out->luma,
+					  [&](int y, std::uint16_t *col) {
+						  luma_row8(image, y, row8.data());
+						  accumulate(row8.data(), w, lo, hi, col, &counts);
+					  });
 	} else {
 		thread_local std::vector<std::uint16_t> row;
 		row.resize(static_cast<std::size_t>(w));

@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "autoexposure/metrics/reference_kernels.h"
 #include "autoexposure/metrics/working_image.h"
 
 using namespace autoexposure;
@@ -283,5 +284,40 @@ TEST(WorkingImage, Gray8HalvingMatchesTheGeneralPath)
 		EXPECT_EQ(w8.dark_fraction, w16.dark_fraction) << size;
 		EXPECT_GT(w8.saturated_fraction, 0.0);
 		EXPECT_GT(w8.dark_fraction, 0.0);
+	}
+}
+
+/* Packed RGB and Bayer frames through the byte kernels and 16-bit column
+ * sums give the reference path's (luma_row(), 32-bit sums) working image to
+ * the bit, at factors 1, 2, 3 and 7. */
+TEST(WorkingImage, PackedAndBayerMatchTheReference)
+{
+	const struct {
+		PixelFormat format;
+		int type;
+	} layouts[] = {{PixelFormat::Rgb24, CV_8UC3},  {PixelFormat::Bgr24, CV_8UC3},
+		       {PixelFormat::Bgrx32, CV_8UC4}, {PixelFormat::Xrgb32, CV_8UC4},
+		       {PixelFormat::Bayer8, CV_8UC1}};
+	for (const auto &layout : layouts) {
+		cv::Mat frame(243, 331, layout.type);
+		cv::randu(frame, 0, 256);
+		/* Clipped and black samples (whole Bayer cells). */
+		frame.rowRange(0, 2).setTo(cv::Scalar::all(255));
+		frame.rowRange(2, 4).setTo(cv::Scalar::all(0));
+		const ImageView v = ImageView::packed(layout.format, frame.data, frame.cols,
+						      frame.rows, frame.step);
+		for (const int target : {0, v.luma_width() / 2, v.luma_width() / 3, 40}) {
+			const WorkingImage fast = make(v, target);
+			set_reference_kernels(true);
+			const WorkingImage reference = make(v, target);
+			set_reference_kernels(false);
+			ASSERT_EQ(fast.luma.size(), reference.luma.size());
+			EXPECT_EQ(cv::norm(fast.luma, reference.luma, cv::NORM_INF), 0.0)
+				<< static_cast<int>(layout.format) << ", target " << target;
+			EXPECT_EQ(fast.saturated_fraction, reference.saturated_fraction);
+			EXPECT_EQ(fast.dark_fraction, reference.dark_fraction);
+			EXPECT_GT(fast.saturated_fraction, 0.0);
+			EXPECT_GT(fast.dark_fraction, 0.0);
+		}
 	}
 }
