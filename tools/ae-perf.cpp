@@ -68,6 +68,22 @@ std::vector<std::uint8_t> texture(int width, int height)
 	return t;
 }
 
+int bytes_per_pixel(ae::PixelFormat f)
+{
+	switch (f) {
+	case ae::PixelFormat::Gray8:
+	case ae::PixelFormat::Bayer8:
+		return 1;
+	case ae::PixelFormat::Gray16:
+		return 2;
+	case ae::PixelFormat::Rgb24:
+	case ae::PixelFormat::Bgr24:
+		return 3;
+	default:
+		return 4;
+	}
+}
+
 /* Bytes of a @p width × @p height image of @p format, rows packed, mean about 40 %. */
 std::vector<std::uint8_t> make_image(ae::PixelFormat format, int width, int height, int bit_depth)
 {
@@ -90,16 +106,22 @@ std::vector<std::uint8_t> make_image(ae::PixelFormat format, int width, int heig
 		}
 		break;
 	}
-	default: /* a 4-byte packed RGB format */
-		img.resize(4 * n);
+	case ae::PixelFormat::Bayer8: /* the sensor's pixels, as GRAY8's */
+		img.resize(n);
+		for (std::size_t i = 0; i < n; i++)
+			img[i] = static_cast<std::uint8_t>(std::min(255, t[i] * 102 / 128));
+		break;
+	default: { /* packed RGB: 3 or 4 bytes a pixel, the padding byte 0xff */
+		const std::size_t bpp = static_cast<std::size_t>(bytes_per_pixel(format));
+		img.assign(bpp * n, 0xff);
 		for (std::size_t i = 0; i < n; i++) {
 			const int v = std::min(255, t[i] * 102 / 128);
-			img[4 * i + 0] = static_cast<std::uint8_t>(v);
-			img[4 * i + 1] = static_cast<std::uint8_t>(std::min(255, v + 10));
-			img[4 * i + 2] = static_cast<std::uint8_t>(std::max(0, v - 10));
-			img[4 * i + 3] = 0xff;
+			img[bpp * i + 0] = static_cast<std::uint8_t>(v);
+			img[bpp * i + 1] = static_cast<std::uint8_t>(std::min(255, v + 10));
+			img[bpp * i + 2] = static_cast<std::uint8_t>(std::max(0, v - 10));
 		}
 		break;
+	}
 	}
 	return img;
 }
@@ -114,12 +136,8 @@ struct MeterCase {
 	int bit_depth;
 	ae::MeteringMode mode;
 	int frames; /* > 1: cycle through this many copies, so they cannot stay in cache */
+	bool reference = false; /* the scalar packed RGB / Bayer rows (set_reference_kernels) */
 };
-
-int bytes_per_pixel(ae::PixelFormat f)
-{
-	return f == ae::PixelFormat::Gray8 ? 1 : f == ae::PixelFormat::Gray16 ? 2 : 4;
-}
 
 void BM_Meter(benchmark::State &state, MeterCase c)
 {
@@ -146,12 +164,14 @@ void BM_Meter(benchmark::State &state, MeterCase c)
 
 	std::size_t i = 0;
 	double mean = 0.0;
+	ae::set_reference_kernels(c.reference);
 	for (auto _ : state) {
 		ae::MeteringResult r = ae::meter(views[i], spec);
 		benchmark::DoNotOptimize(r);
 		mean = r.mean;
 		i = (i + 1) % views.size();
 	}
+	ae::set_reference_kernels(false);
 	if (mean <= 0.0 || mean >= 1.0) {
 		state.SkipWithError("meter() gave an implausible mean");
 		return;
@@ -178,7 +198,24 @@ BENCHMARK_CAPTURE(BM_Meter, gray16_12bit_1920x1200_frame,
 BENCHMARK_CAPTURE(BM_Meter, gray16_16bit_1920x1200_frame,
 		  MeterCase{F::Gray16, 1920, 1200, 16, M::FullFrame, 1})
 	->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Meter, bgrx_1920x1200_frame, MeterCase{F::Bgrx32, 1920, 1200, 8, M::FullFrame, 1})
+/* Each packed RGB layout and Bayer (1920×1200 sensor pixels, a 960×600 luma
+ * image), beside its scalar reference rows. */
+#define AE_METER_PACKED(name, format)                                                         \
+	BENCHMARK_CAPTURE(BM_Meter, name##_1920x1200_frame,                                  \
+			  MeterCase{format, 1920, 1200, 8, M::FullFrame, 1, false})           \
+		->Unit(benchmark::kMicrosecond);                                              \
+	BENCHMARK_CAPTURE(BM_Meter, name##_1920x1200_frame/reference,                        \
+			  MeterCase{format, 1920, 1200, 8, M::FullFrame, 1, true})            \
+		->Unit(benchmark::kMicrosecond)
+AE_METER_PACKED(rgb, F::Rgb24);
+AE_METER_PACKED(bgr, F::Bgr24);
+AE_METER_PACKED(rgbx, F::Rgbx32);
+AE_METER_PACKED(bgrx, F::Bgrx32);
+AE_METER_PACKED(xrgb, F::Xrgb32);
+AE_METER_PACKED(xbgr, F::Xbgr32);
+AE_METER_PACKED(bayer, F::Bayer8);
+BENCHMARK_CAPTURE(BM_Meter, bgrx_1920x1200_centre_weighted,
+		  MeterCase{F::Bgrx32, 1920, 1200, 8, M::CentreWeighted, 1, false})
 	->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Meter, gray8_1920x1200_roi_centre_half,
 		  MeterCase{F::Gray8, 1920, 1200, 8, M::Rectangle, 1})
