@@ -1,6 +1,8 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 #include "autoexposure/metrics/gradient_information.h"
+#include "autoexposure/metrics/reference_kernels.h"
 #include "../vector_clones.h"
+#include "avx2.h"
 
 #include <algorithm>
 #include <cmath>
@@ -101,6 +103,8 @@ struct Mapping {
 	float delta;
 	float lambda;
 	float inv_norm;
+	/* Squared Sobel magnitudes below this map to exactly 0 (see make_mapping()). */
+	float zero_below;
 };
 
 Mapping make_mapping(const GradientInformationParams &params)
@@ -114,6 +118,10 @@ Mapping make_mapping(const GradientInformationParams &params)
 	map.inv_norm = valid ? static_cast<float>(1.0 / norm) : 0.0f;
 	if (!valid)
 		map.lambda = 0.0f; /* keeps log_poly()'s argument at 1 */
+	/* sqrt_poly() is good to a few float ulps: 1e-4 below (4√2 δ)², its
+	 * magnitude stays below δ, which map_row() maps to exactly 0. */
+	const double edge = params.delta / kInvSobelBound;
+	map.zero_below = static_cast<float>(edge * edge * (1.0 - 1e-4));
 	return map;
 }
 
@@ -169,6 +177,45 @@ double row_sum(const float *v, int n)
 	return s;
 }
 
+/*
+ * Copies the 8-value blocks of @p m2 [0, @p n) (n a multiple of 8) that hold
+ * a value not below @p zero_below (or a NaN) to @p dense, in order, and
+ * returns how many values it copied. Without a branch: every block is
+ * stored, the count only moves on over the kept ones.
+ */
+#ifdef AE_AVX2_KERNELS
+AE_AVX2 int keep_blocks_avx2(const float *m2, int n, float zero_below, float *dense)
+{
+	const __m256 limit = _mm256_set1_ps(zero_below);
+	int k = 0;
+	for (int x = 0; x < n; x += 8) {
+		const __m256 v = _mm256_loadu_ps(m2 + x);
+		/* Not less than (NaN included). */
+		const __m256 keep = _mm256_cmp_ps(v, limit, _CMP_NLT_UQ);
+		_mm256_storeu_ps(dense + k, v);
+		k += (_mm256_movemask_ps(keep) != 0) << 3;
+	}
+	return k;
+}
+#endif
+
+int keep_blocks(const float *m2, int n, float zero_below, float *dense)
+{
+#ifdef AE_AVX2_KERNELS
+	if (cpu_has_avx2())
+		return keep_blocks_avx2(m2, n, zero_below, dense);
+#endif
+	int k = 0;
+	for (int x = 0; x < n; x += 8) {
+		int keep = 0;
+		for (int j = 0; j < 8; j++)
+			keep |= !(m2[x + j] < zero_below);
+		std::memcpy(dense + k, m2 + x, 8 * sizeof(float));
+		k += keep << 3;
+	}
+	return k;
+}
+
 /* Writes @p value^γ for a row of log2(value) (γ > 0); log2 of 0 is very negative. */
 AE_VECTOR_CLONES
 void power_row(const float *log2_value, int width, float gamma, float *out)
@@ -196,9 +243,11 @@ void log2_row(const float *value, int width, float *out)
 
 /* Per-thread buffers, kept between calls: the working size rarely changes. */
 struct Scratch {
-	std::vector<float> ring; /* three padded rows of the (powered) image */
-	std::vector<float> smooth, diff, mbar;
-	std::vector<float> log2_image;
+	std::vector<float> ring; /* three padded rows of the (powered) image, per image */
+	std::vector<float> smooth, diff, magnitude2, dense;
+	std::vector<float> log2_image; /* the reference's; else one row */
+	std::vector<std::size_t> gammas;
+	std::vector<double> sums;
 };
 
 Scratch &scratch()
@@ -207,27 +256,39 @@ Scratch &scratch()
 	return s;
 }
 
+void size_row_buffers(Scratch *s, std::size_t padded)
+{
+	s->smooth.resize(padded);
+	s->diff.resize(padded);
+	s->magnitude2.resize(padded);
+	s->dense.resize(padded);
+}
+
+/* Replicates the border pixels of a padded row (its pixels at out[1 .. width]). */
+void pad_row(float *out, int width)
+{
+	out[0] = out[1];
+	out[width + 1] = out[width];
+}
+
 /*
- * Calls @p row_done(y, m̄ row) for every row of the image whose padded rows
- * @p fill_row(y, out) writes (the width pixels at out[1 .. width]); rows are
- * kept in a ring of three and borders replicated.
+ * Calls @p row_done(y, above, centre, below) with the padded rows around
+ * every row y of the image whose rows @p fill_row(y, out) writes (the width
+ * pixels at out[1 .. width]); rows are kept in a ring of three and borders
+ * replicated.
  */
 template<typename FillRow, typename RowDone>
-void for_each_information_row(int width, int height, const Mapping &map, FillRow fill_row,
-			      RowDone row_done)
+void for_each_row(int width, int height, FillRow fill_row, RowDone row_done)
 {
 	const std::size_t padded = static_cast<std::size_t>(width) + 2;
 	Scratch &s = scratch();
 	s.ring.resize(3 * padded);
-	s.smooth.resize(padded);
-	s.diff.resize(padded);
-	s.mbar.resize(padded);
+	size_row_buffers(&s, padded);
 
 	auto load = [&](int y) {
 		float *r = s.ring.data() + static_cast<std::size_t>(y % 3) * padded;
 		fill_row(y, r + 1);
-		r[0] = r[1];
-		r[width + 1] = r[width];
+		pad_row(r, width);
 		return r;
 	};
 
@@ -235,9 +296,7 @@ void for_each_information_row(int width, int height, const Mapping &map, FillRow
 	float *centre = above;
 	for (int y = 0; y < height; y++) {
 		float *below = y + 1 < height ? load(y + 1) : centre;
-		sobel_row(above, centre, below, width, s.smooth.data(), s.diff.data(), s.mbar.data());
-		map_row(s.mbar.data(), width, map);
-		row_done(y, s.mbar.data());
+		row_done(y, above, centre, below);
 		above = centre;
 		centre = below;
 	}
@@ -249,15 +308,139 @@ bool usable(const cv::Mat &luma01)
 }
 
 template<typename RowDone>
-void for_each_information_row(const cv::Mat &luma01, const Mapping &map, RowDone row_done)
+void for_each_row(const cv::Mat &luma01, RowDone row_done)
 {
 	const int width = luma01.cols;
-	for_each_information_row(
-		width, luma01.rows, map,
+	for_each_row(
+		width, luma01.rows,
 		[&](int y, float *out) {
 			std::memcpy(out, luma01.ptr<float>(y), sizeof(float) * width);
 		},
 		row_done);
+}
+
+/*
+ * Σ m̄ over the Sobel row of the padded rows @p above, @p centre, @p below.
+ * The reference maps every pixel. Else only the 8-pixel blocks with a
+ * magnitude at δ or above are mapped: the others map to exactly 0 and add
+ * nothing to row_sum()'s eight running sums, so leaving them out changes no
+ * sum. The kept blocks stay at multiples of 8, the lanes they were summed
+ * in; the last width % 8 values are added one by one, as row_sum() does.
+ */
+double information_row_sum(const float *above, const float *centre, const float *below,
+			   int width, const Mapping &map, bool reference)
+{
+	Scratch &s = scratch();
+	float *m2 = s.magnitude2.data();
+	sobel_row(above, centre, below, width, s.smooth.data(), s.diff.data(), m2);
+	if (reference) {
+		map_row(m2, width, map);
+		return row_sum(m2, width);
+	}
+	const int whole = width / 8 * 8;
+	const int tail = width - whole;
+	float *dense = s.dense.data();
+	const int k = keep_blocks(m2, whole, map.zero_below, dense);
+	std::memcpy(dense + k, m2 + whole, sizeof(float) * static_cast<std::size_t>(tail));
+	map_row(dense, k + tail, map);
+	double sum = row_sum(dense, k);
+	for (int x = 0; x < tail; x++)
+		sum += dense[k + x];
+	return sum;
+}
+
+/* The reference: log2 of the whole image, then one pass over it per γ. */
+void gamma_sums_reference(const cv::Mat &luma01, const std::vector<double> &gammas,
+			  const Mapping &map, std::vector<double> *result)
+{
+	const int width = luma01.cols;
+	const int height = luma01.rows;
+	std::vector<float> &log2_image = scratch().log2_image;
+	log2_image.resize(luma01.total());
+	for (int y = 0; y < height; y++)
+		log2_row(luma01.ptr<float>(y), width,
+			 log2_image.data() + static_cast<std::size_t>(y) * width);
+
+	for (std::size_t i = 0; i < gammas.size(); i++) {
+		/* Beyond 100, γ · log2 of a black pixel would overflow exp2_poly()'s int. */
+		if (!(gammas[i] > 0.0 && gammas[i] <= 100.0))
+			continue;
+		const float gamma = static_cast<float>(gammas[i]);
+		double sum = 0.0;
+		auto done = [&](int, const float *above, const float *centre, const float *below) {
+			sum += information_row_sum(above, centre, below, width, map, true);
+		};
+		auto powered_row = [&](int y, float *out) {
+			const float *log2_row = log2_image.data() + static_cast<std::size_t>(y) * width;
+			power_row(log2_row, width, gamma, out);
+		};
+		/* γ 1 reads the image itself: exact, and one exp2 pass less. */
+		if (gammas[i] == 1.0)
+			for_each_row(luma01, done);
+		else
+			for_each_row(width, height, powered_row, done);
+		(*result)[i] = sum / static_cast<double>(luma01.total());
+	}
+}
+
+/*
+ * The same sums in one pass over the image: each row's log2 once, powered
+ * into a ring of three rows per γ, whose Sobel rows follow at once. The
+ * same operations on the same values per γ as gamma_sums_reference(), and
+ * the rows summed in the same order, so the same sums; the image's log2 is
+ * never stored, and the rows stay in the cache at any size.
+ */
+void gamma_sums(const cv::Mat &luma01, const std::vector<double> &gammas, const Mapping &map,
+		std::vector<double> *result)
+{
+	const int width = luma01.cols;
+	const int height = luma01.rows;
+	const std::size_t padded = static_cast<std::size_t>(width) + 2;
+	Scratch &s = scratch();
+	s.gammas.clear();
+	for (std::size_t i = 0; i < gammas.size(); i++)
+		if (gammas[i] > 0.0 && gammas[i] <= 100.0) /* as the reference */
+			s.gammas.push_back(i);
+	const std::size_t n = s.gammas.size();
+	s.ring.resize(3 * padded * n);
+	s.log2_image.resize(static_cast<std::size_t>(width));
+	s.sums.assign(n, 0.0);
+	size_row_buffers(&s, padded);
+
+	auto slot = [&](std::size_t g, int y) {
+		return s.ring.data() + (3 * g + static_cast<std::size_t>(y % 3)) * padded;
+	};
+	auto load = [&](int y) {
+		const float *row = luma01.ptr<float>(y);
+		bool logged = false;
+		for (std::size_t g = 0; g < n; g++) {
+			float *r = slot(g, y);
+			const double gamma = gammas[s.gammas[g]];
+			if (gamma == 1.0) {
+				std::memcpy(r + 1, row, sizeof(float) * width);
+			} else {
+				if (!logged)
+					log2_row(row, width, s.log2_image.data());
+				logged = true;
+				power_row(s.log2_image.data(), width, static_cast<float>(gamma), r + 1);
+			}
+			pad_row(r, width);
+		}
+	};
+
+	load(0);
+	for (int y = 0; y < height; y++) {
+		if (y + 1 < height)
+			load(y + 1);
+		for (std::size_t g = 0; g < n; g++) {
+			const float *centre = slot(g, y);
+			const float *above = y > 0 ? slot(g, y - 1) : centre;
+			const float *below = y + 1 < height ? slot(g, y + 1) : centre;
+			s.sums[g] += information_row_sum(above, centre, below, width, map, false);
+		}
+	}
+	for (std::size_t g = 0; g < n; g++)
+		(*result)[s.gammas[g]] = s.sums[g] / static_cast<double>(luma01.total());
 }
 
 } /* namespace */
@@ -266,9 +449,11 @@ double gradient_information(const cv::Mat &luma01, const GradientInformationPara
 {
 	if (!usable(luma01))
 		return 0.0;
+	const Mapping map = make_mapping(params);
+	const bool reference = reference_kernels();
 	double sum = 0.0;
-	for_each_information_row(luma01, make_mapping(params), [&](int, const float *mbar) {
-		sum += row_sum(mbar, luma01.cols);
+	for_each_row(luma01, [&](int, const float *above, const float *centre, const float *below) {
+		sum += information_row_sum(above, centre, below, luma01.cols, map, reference);
 	});
 	return sum / static_cast<double>(luma01.total());
 }
@@ -285,39 +470,14 @@ std::vector<double> gradient_information_gamma(const cv::Mat &luma01,
 void gradient_information_gamma(const cv::Mat &luma01, const std::vector<double> &gammas,
 				const GradientInformationParams &params, std::vector<double> *result_out)
 {
-	std::vector<double> &result = *result_out;
-	result.assign(gammas.size(), 0.0);
+	result_out->assign(gammas.size(), 0.0);
 	if (!usable(luma01))
 		return;
-
 	/* log2 of the image once; each γ then costs one exp2 per pixel. */
-	const int width = luma01.cols;
-	const int height = luma01.rows;
-	std::vector<float> &log2_image = scratch().log2_image;
-	log2_image.resize(luma01.total());
-	for (int y = 0; y < height; y++)
-		log2_row(luma01.ptr<float>(y), width,
-			 log2_image.data() + static_cast<std::size_t>(y) * width);
-
-	const Mapping map = make_mapping(params);
-	for (std::size_t i = 0; i < gammas.size(); i++) {
-		/* Beyond 100, γ · log2 of a black pixel would overflow exp2_poly()'s int. */
-		if (!(gammas[i] > 0.0 && gammas[i] <= 100.0))
-			continue;
-		const float gamma = static_cast<float>(gammas[i]);
-		double sum = 0.0;
-		auto done = [&](int, const float *mbar) { sum += row_sum(mbar, width); };
-		auto powered_row = [&](int y, float *out) {
-			const float *log2_row = log2_image.data() + static_cast<std::size_t>(y) * width;
-			power_row(log2_row, width, gamma, out);
-		};
-		/* γ 1 reads the image itself: exact, and one exp2 pass less. */
-		if (gammas[i] == 1.0)
-			for_each_information_row(luma01, map, done);
-		else
-			for_each_information_row(width, height, map, powered_row, done);
-		result[i] = sum / static_cast<double>(luma01.total());
-	}
+	if (reference_kernels())
+		gamma_sums_reference(luma01, gammas, make_mapping(params), result_out);
+	else
+		gamma_sums(luma01, gammas, make_mapping(params), result_out);
 }
 
 std::vector<double> gradient_information_cells(const cv::Mat &luma01, int cols, int rows,
@@ -351,7 +511,12 @@ void gradient_information_cells(const cv::Mat &luma01, int cols, int rows,
 	starts(luma01.rows, rows, &row_start);
 
 	int r = 0;
-	for_each_information_row(luma01, make_mapping(params), [&](int y, const float *mbar) {
+	const Mapping map = make_mapping(params);
+	Scratch &s = scratch();
+	for_each_row(luma01, [&](int y, const float *above, const float *centre, const float *below) {
+		float *mbar = s.magnitude2.data();
+		sobel_row(above, centre, below, luma01.cols, s.smooth.data(), s.diff.data(), mbar);
+		map_row(mbar, luma01.cols, map);
 		while (y >= row_start[r + 1])
 			r++;
 		double *row_cells = &cells[static_cast<std::size_t>(r) * cols];

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -20,6 +21,7 @@
 #include "autoexposure/metrics/gradient_information.h"
 #include "autoexposure/metrics/image_entropy.h"
 #include "autoexposure/metrics/noise_estimate.h"
+#include "autoexposure/metrics/reference_kernels.h"
 #include "autoexposure/metrics/soft_percentile.h"
 #include "autoexposure/metrics/working_image.h"
 
@@ -218,6 +220,69 @@ TEST(GradientInformation, MatchesReferenceAtEveryGamma)
 		EXPECT_LT(std::fabs(gradient_information(*img, p) - ref1) / ref1, 1e-3);
 	}
 	std::printf("gradient_information_gamma: worst relative error vs reference %.2e\n", worst);
+}
+
+/*
+ * The fast sums (one pass for all γ, m̄ mapped only in blocks of 8 with a
+ * magnitude at δ or above) against the reference kernels (the whole log2
+ * image, one pass per γ, every pixel mapped): the same values to the bit.
+ * Full-resolution and working frames, widths that leave 0 to 7 pixels past
+ * the last whole block, δ 0 (nothing left out), the default and a large δ
+ * (most left out), a NaN pixel (its block is mapped, whatever that gives)
+ * and γ out of range.
+ */
+TEST(GradientInformation, FastSumsMatchTheReference)
+{
+	const std::vector<double> gammas = {0.1, 0.5, 0.8, 1.0, 1.2, 1.5, 1.9, -1.0, 0.3};
+	std::vector<cv::Mat> images;
+	const cv::Mat frame = scene8(1280, 800, 0.8, 0.1, 11);
+	images.push_back(working(frame, 0));
+	images.push_back(working(frame, 320));
+	for (int width = 57; width <= 64; width++)
+		images.push_back(working(scene8(width, 48, 0.5, 0.2, width), 0));
+	cv::Mat with_nan = images.back().clone();
+	with_nan.at<float>(20, 30) = std::nanf("");
+	for (const double delta : {0.0, 0.06, 0.3}) {
+		const GradientInformationParams p = params(delta, 1000.0);
+		for (const cv::Mat &img : images) {
+			const std::vector<double> fast = gradient_information_gamma(img, gammas, p);
+			const double fast_one = gradient_information(img, p);
+			set_reference_kernels(true);
+			const std::vector<double> ref = gradient_information_gamma(img, gammas, p);
+			const double ref_one = gradient_information(img, p);
+			set_reference_kernels(false);
+			ASSERT_EQ(fast.size(), ref.size());
+			for (std::size_t i = 0; i < gammas.size(); i++)
+				EXPECT_EQ(fast[i], ref[i]) << img.size() << ", δ " << delta << ", γ " << gammas[i];
+			EXPECT_EQ(fast_one, ref_one) << img.size() << ", δ " << delta;
+			EXPECT_EQ(fast[7], 0.0);
+			if (delta == 0.0)
+				EXPECT_GT(fast[3], 0.0) << img.size();
+		}
+		const double nan_fast = gradient_information(with_nan, p);
+		set_reference_kernels(true);
+		const double nan_ref = gradient_information(with_nan, p);
+		set_reference_kernels(false);
+		EXPECT_EQ(std::memcmp(&nan_fast, &nan_ref, sizeof(double)), 0)
+			<< nan_fast << " vs " << nan_ref << ", δ " << delta;
+	}
+	/* The full-resolution frame has whole blocks of 8 below the default δ
+	 * (those left out) and blocks above it. */
+	cv::Mat gx, gy, magnitude;
+	cv::Sobel(images[0], gx, CV_32F, 1, 0, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
+	cv::Sobel(images[0], gy, CV_32F, 0, 1, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
+	cv::magnitude(gx, gy, magnitude);
+	int below = 0, above = 0;
+	for (int y = 0; y < magnitude.rows; y++)
+		for (int x = 0; x + 8 <= magnitude.cols; x += 8) {
+			double most = 0.0;
+			for (int j = 0; j < 8; j++)
+				most = std::max(most, static_cast<double>(magnitude.at<float>(y, x + j)));
+			(most < 0.06 * 4.0 * std::sqrt(2.0) ? below : above)++;
+		}
+	EXPECT_GT(below, 0);
+	EXPECT_GT(above, 0);
+	std::printf("full resolution, δ 0.06: %d blocks of 8 left out, %d mapped\n", below, above);
 }
 
 /* Paper 002 Fig. 2: brightening (γ < 1) helps a dark frame, darkening a bright one. */
