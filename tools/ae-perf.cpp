@@ -10,7 +10,8 @@
  *    runs and the actuator really writes;
  *  - BM_Controller/…: one controller's process() per frame at 752×480,
  *    1280×800 and 1920×1200, GRAY8 and GRAY16, each also with the scalar
- *    reference loops (…/reference);
+ *    reference loops (…/reference); …_full: the gamma methods with
+ *    working-width=0 at 1280×800;
  *  - BM_Decision/…: one decision of the methods that spend several frames on
  *    it (particle-filter, sweep; mean side by side), and BM_DecisionFrame/…:
  *    one of their frames' measure alone, in ae-perf-decision.cpp.
@@ -420,7 +421,7 @@ void drain_bus(GstBus *bus, BusTally *tally)
  */
 void BM_Controller(benchmark::State &state, autoexposure::Algorithm algorithm, bool sixteen_bit,
 		   bool with_target = false, int kW = 1280, int kH = 800, bool reference = false,
-		   double working_width = 0.0)
+		   double working_width = -1.0)
 {
 	namespace sim = autoexposure::sim;
 	using namespace autoexposure;
@@ -452,7 +453,9 @@ void BM_Controller(benchmark::State &state, autoexposure::Algorithm algorithm, b
 		state.SkipWithError(error.c_str());
 		return;
 	}
-	if (working_width > 0.0 && !ctrl->parameters().set({{"working-width", working_width}}, &error)) {
+	/* < 0: the controller's own working width. */
+	if (working_width >= 0.0 &&
+	    !ctrl->parameters().set({{"working-width", working_width}}, &error)) {
 		state.SkipWithError(error.c_str());
 		return;
 	}
@@ -515,6 +518,21 @@ void BM_Controller(benchmark::State &state, autoexposure::Algorithm algorithm, b
 			  false, 752, 480, true, 376.0)                                            \
 		->Unit(benchmark::kMicrosecond)
 
+/* …_full: working-width=0, the metric at full resolution (1280×800). */
+#define AE_BENCH_CONTROLLER_FULL(name, algorithm)                                                \
+	BENCHMARK_CAPTURE(BM_Controller, name##_gray8_1280x800_full, algorithm, false, false,    \
+			  1280, 800, false, 0.0)                                                  \
+		->Unit(benchmark::kMicrosecond);                                                  \
+	BENCHMARK_CAPTURE(BM_Controller, name##_gray8_1280x800_full/reference, algorithm, false, \
+			  false, 1280, 800, true, 0.0)                                            \
+		->Unit(benchmark::kMicrosecond);                                                  \
+	BENCHMARK_CAPTURE(BM_Controller, name##_gray16_1280x800_full, algorithm, true, false,    \
+			  1280, 800, false, 0.0)                                                  \
+		->Unit(benchmark::kMicrosecond);                                                  \
+	BENCHMARK_CAPTURE(BM_Controller, name##_gray16_1280x800_full/reference, algorithm, true, \
+			  false, 1280, 800, true, 0.0)                                            \
+		->Unit(benchmark::kMicrosecond)
+
 AE_BENCH_CONTROLLER(mean, autoexposure::Algorithm::Mean);
 AE_BENCH_CONTROLLER(gamma_linear, autoexposure::Algorithm::GammaLinear);
 AE_BENCH_CONTROLLER(gamma_nonlinear, autoexposure::Algorithm::GammaNonlinear);
@@ -522,6 +540,8 @@ AE_BENCH_CONTROLLER(gradient_ascent, autoexposure::Algorithm::GradientAscent);
 AE_BENCH_CONTROLLER(noise_aware, autoexposure::Algorithm::NoiseAware);
 AE_BENCH_CONTROLLER_FACTOR2(gamma_linear, autoexposure::Algorithm::GammaLinear);
 AE_BENCH_CONTROLLER_FACTOR2(gamma_nonlinear, autoexposure::Algorithm::GammaNonlinear);
+AE_BENCH_CONTROLLER_FULL(gamma_linear, autoexposure::Algorithm::GammaLinear);
+AE_BENCH_CONTROLLER_FULL(gamma_nonlinear, autoexposure::Algorithm::GammaNonlinear);
 AE_BENCH_CONTROLLER_FACTOR2(gradient_ascent, autoexposure::Algorithm::GradientAscent);
 AE_BENCH_CONTROLLER_FACTOR2(noise_aware, autoexposure::Algorithm::NoiseAware);
 /* detection-focus with a target in every frame (issue 4's budget: ≤ 0.5 ms at 1280×800). */
