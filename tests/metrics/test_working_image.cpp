@@ -289,7 +289,7 @@ TEST(WorkingImage, Gray8HalvingMatchesTheGeneralPath)
 
 /* Packed RGB and Bayer frames through the byte kernels and 16-bit column
  * sums give the reference path's (luma_row(), 32-bit sums) working image to
- * the bit, at factors 1, 2, 3 and 7. */
+ * the bit, at factors 1, 2, 3, 5 and 9. */
 TEST(WorkingImage, PackedAndBayerMatchTheReference)
 {
 	const struct {
