@@ -39,6 +39,9 @@ public:
 	void reset(const ExposureSettings &s) { truth_.reset(s); }
 	void set_delay(unsigned frames) { truth_.set_control_delay(frames); }
 	void set_full_ev_us(double ev_us) { full_ev_us_ = ev_us; }
+	/* Columns of radiance falling @p decades decades left to right instead
+	 * of uniform frames: clipping recedes column by column. */
+	void set_ramp(double decades) { ramp_decades_ = decades; }
 	/* The write the loop asks for after frame @p n. */
 	void write(std::uint64_t n, const ExposureSettings &s) { truth_.push(n, s); }
 	ExposureSettings settings(std::uint64_t n) const
@@ -50,8 +53,14 @@ public:
 	{
 		taken_.resize(n + 1);
 		taken_[n] = truth_.in_effect(n);
-		const double mean = std::fmin(1.0, exposure_value_us(settings(n)) / full_ev_us_);
-		pixels_.assign(64 * 48, static_cast<std::uint8_t>(std::lround(255.0 * mean)));
+		const double nominal = exposure_value_us(settings(n)) / full_ev_us_;
+		pixels_.resize(64 * 48);
+		for (int x = 0; x < 64; x++) {
+			const double r = std::pow(10.0, -ramp_decades_ * x / 63.0);
+			const auto v = static_cast<std::uint8_t>(std::lround(255.0 * std::fmin(1.0, nominal * r)));
+			for (int y = 0; y < 48; y++)
+				pixels_[static_cast<std::size_t>(y * 64 + x)] = v;
+		}
 		view_ = ImageView::gray8(pixels_.data(), 64, 48, 64);
 		return view_;
 	}
@@ -60,6 +69,7 @@ private:
 	DelayedSettings truth_;
 	std::vector<ExposureSettings> taken_;
 	double full_ev_us_;
+	double ramp_decades_ = 0.0;
 	std::vector<std::uint8_t> pixels_;
 	ImageView view_;
 };
@@ -489,4 +499,65 @@ TEST(ExposureLoop, AfterTheDelayChangesTheMeanSettlesAgain)
 	EXPECT_EQ(later.back().delay_source, DelaySource::Measured);
 	for (std::size_t n = later.size() - 15; n < later.size(); n++)
 		EXPECT_NEAR(later[n].meter.mean, 0.4, 0.4 * 0.05) << n;
+}
+
+namespace {
+
+/* Steps ÷2.5 from what it was shown until the frame's mean is at most 0.8,
+ * then holds; remembers what it was shown. */
+class StepDownController : public Controller
+{
+public:
+	const char *name() const override { return "step-down"; }
+	void configure(const ExposureLimits &, const ExposureSettings &) override {}
+	ControllerOutput process(const FrameContext &frame) override
+	{
+		seen.push_back({frame.frame, frame.taken_with});
+		ControllerOutput out;
+		out.has_request = true;
+		out.request = frame.taken_with;
+		if (frame.meter.mean > 0.8)
+			out.request.exposure_us /= 2.5;
+		return out;
+	}
+	std::vector<SteppingController::Seen> seen;
+};
+
+} /* namespace */
+
+TEST(ExposureLoop, AWriteLandingLateOutOfClippingIsNotJudgedNorTakenForTheDelay)
+{
+	/* True delay 2, the loop told 3 (or nothing). The frame starts 99.5 %
+	 * clipped, each ÷2.5 unclips 4 % of it; the second write lands a frame
+	 * late, the others on time: the frame it was due on is as clipped as
+	 * the one before. */
+	for (unsigned configured : {0u, 3u}) {
+		StepDownController ctrl;
+		ExposureLoop loop(configured);
+		loop.set_controller(&ctrl);
+		loop.set_limits(wide_limits());
+		LinearCamera camera(2, 1e-4);
+		camera.set_ramp(10.0);
+		ExposureSettings start;
+		start.exposure_us = 9.0e5;
+		camera.reset(start);
+		loop.start(start, true);
+		int writes = 0;
+		LoopStep s;
+		for (int i = 0; i < 60; i++) {
+			const std::uint64_t n = loop.frames();
+			s = next_frame(loop, camera, false);
+			if (s.output.has_request) {
+				writes++;
+				camera.write(writes == 2 ? n + 1 : n, s.output.request);
+			}
+		}
+		ASSERT_GE(ctrl.seen.size(), 10u) << configured;
+		for (const auto &seen : ctrl.seen)
+			EXPECT_DOUBLE_EQ(seen.taken_with.exposure_us,
+					 camera.settings(seen.frame).exposure_us)
+				<< "configured " << configured << ", frame " << seen.frame;
+		EXPECT_EQ(loop.control_delay(), 2u) << configured;
+		EXPECT_LE(s.meter.mean, 0.8) << configured; /* the controller got there */
+	}
 }
