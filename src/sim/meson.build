@@ -20,4 +20,5 @@ sim_sources = files(
   'paper_cases.cpp',
   'closed_loop.cpp',
   'setting_latency.cpp',
+  'rig_oracle.cpp',
 )

@@ -17,7 +17,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -27,9 +29,7 @@
 #include "markdown_table.h"
 #include "scene_spec.h"
 #include "autoexposure/controller.h"
-#include "autoexposure/rig_mosaic.h"
-#include "autoexposure/sim/closed_loop.h"
-#include "autoexposure/sim/scene_window.h"
+#include "autoexposure/sim/rig_oracle.h"
 #include "gst/autoexposure/frame-settings-meta.h"
 
 #include "../faults/system_plugins.h"
@@ -184,92 +184,17 @@ void trace(const RigRun &run)
 }
 
 /* The rig's view of a still scene: both cameras rendered as the element sees them. */
-class RigScene
+sim::RigOracle rig_scene(const std::string &spec, Algorithm algorithm)
 {
-public:
-	RigScene(const std::string &spec, Algorithm algorithm) : algorithm_(algorithm)
-	{
-		std::string error;
-		std::shared_ptr<const sim::SceneSource> whole(sim::SceneSource::open(spec, &error));
-		if (!whole)
-			throw std::runtime_error(error);
-		for (int c = 0; c < 2; c++)
-			cameras_.push_back(std::make_unique<sim::SimulatedCamera>(
-				std::make_shared<sim::SceneWindow>(whole, kViews[c]), kWidth, kHeight,
-				3 + c));
-		limits_.exposure_max_us = 1e6 / kFps;
-		std::unique_ptr<Controller> c = create_controller(algorithm, nullptr);
-		goal_ = sim::metric_goal(*c);
-	}
-
-	/* The metric of @s on camera @camera's view, or on both (-1), averaged over noise. */
-	double metric(const ExposureSettings &s, int camera)
-	{
-		double sum = 0.0;
-		for (int k = 0; k < kNoiseFrames; k++) {
-			RigMosaic mosaic;
-			for (int c = 0; c < 2; c++) {
-				if (camera >= 0 && c != camera)
-					continue;
-				mosaic.add(cameras_[c]->take(k, s), nullptr);
-			}
-			const ImageView view = mosaic.view();
-			std::unique_ptr<Controller> ctrl = create_controller(algorithm_, nullptr);
-			ctrl->configure(limits_, s);
-			FrameContext ctx;
-			ctx.image = &view;
-			ctx.taken_with = s;
-			ctx.metering = &mosaic.metering();
-			ctx.meter = meter(view, mosaic.metering());
-			sum += ctrl->process(ctx).metric;
-		}
-		return sum / kNoiseFrames;
-	}
-
-	/* The setting (shutter up to the frame period, then gain) of exposure value @p ev_us. */
-	ExposureSettings at(double ev_us) const
-	{
-		ExposureSettings s;
-		s.focus = kFocus;
-		s.exposure_us = std::min(ev_us, limits_.exposure_max_us);
-		s.gain_db = std::min(limits_.gain_max_db, 20.0 * std::log10(ev_us / s.exposure_us));
-		return s;
-	}
-
-	/* The best exposure value over the sweep for camera @camera (-1: both). */
-	double oracle(int camera, double *best_metric)
-	{
-		const double lo = std::log(20.0);
-		const double hi = std::log(limits_.exposure_max_us * db_to_linear(limits_.gain_max_db));
-		double best_ev = 0.0, best = 0.0;
-		for (int i = 0; i <= kSweepSteps; i++) {
-			const double ev = std::exp(lo + (hi - lo) * i / kSweepSteps);
-			const double m = metric(at(ev), camera);
-			if (g_getenv("AE_CLOSED_LOOP_TRACE"))
-				std::printf("oracle camera %d: EV %.0f µs metric %.4g\n", camera, ev, m);
-			if (best_ev == 0.0 || goal_.score(m) > goal_.score(best)) {
-				best_ev = ev;
-				best = m;
-			}
-		}
-		*best_metric = best;
-		return best_ev;
-	}
-
-	/* How far @p m meets the goal against the oracle's @p best: 1 is as good. */
-	double ratio(double m, double best) const
-	{
-		if (goal_.kind == sim::MetricGoal::Kind::Maximum)
-			return best > 0.0 ? m / best : 0.0;
-		return 1.0 - std::fabs(m - goal_.target) / goal_.target;
-	}
-
-private:
-	Algorithm algorithm_;
-	std::vector<std::unique_ptr<sim::SimulatedCamera>> cameras_;
-	ExposureLimits limits_;
-	sim::MetricGoal goal_;
-};
+	std::string error;
+	std::shared_ptr<const sim::SceneSource> whole(sim::SceneSource::open(spec, &error));
+	if (!whole)
+		throw std::runtime_error(error);
+	ExposureLimits limits;
+	limits.exposure_max_us = 1e6 / kFps;
+	return sim::RigOracle(whole, {std::begin(kViews), std::end(kViews)}, kWidth, kHeight, 3,
+			      algorithm, limits, kNoiseFrames, kFocus);
+}
 
 struct Case {
 	Scene scene;
@@ -305,9 +230,9 @@ TEST_P(RigClosedLoop, BothCamerasTakeOneSettingAndReachTheJointOracle)
 		EXPECT_EQ(a.gain_db, b.gain_db) << "frame " << i;
 	}
 
-	RigScene scene(spec, c.algorithm);
+	sim::RigOracle scene = rig_scene(spec, c.algorithm);
 	double joint_best = 0.0;
-	const double joint_ev = scene.oracle(-1, &joint_best);
+	const double joint_ev = scene.oracle(-1, kSweepSteps, &joint_best);
 	double worst = 1e300;
 	for (int i = kConvergeWithin; i < kFrames; i++) {
 		const double r = scene.ratio(scene.metric(run.shots[0][i].settings, -1), joint_best);
@@ -320,7 +245,7 @@ TEST_P(RigClosedLoop, BothCamerasTakeOneSettingAndReachTheJointOracle)
 
 	for (int cam = 0; cam < 2; cam++) {
 		double alone = 0.0;
-		const double alone_ev = scene.oracle(cam, &alone);
+		const double alone_ev = scene.oracle(cam, kSweepSteps, &alone);
 		const double in_rig = scene.metric(final_settings, cam);
 		char row[512];
 		std::snprintf(row, sizeof row, "| %s | %s | %s | %.0f | %.4g | %.0f | %.4g | %.2f |",
