@@ -14,6 +14,9 @@
  *
  *   ae-bench --scene builtin:default --algorithms mean,gamma-linear --csv out.csv
  *
+ * --paper-cases runs paper 000's Table I instead (bench/paper_cases_bench.h),
+ * --rig two cameras of one rig on the halves of each scene (bench/rig_bench.h).
+ *
  * Exit codes: 0 done, 1 failure (printed), 2 bad usage.
  */
 #include <algorithm>
@@ -40,6 +43,7 @@
 #include "bench/paper_cases_bench.h"
 #include "bench/report.h"
 #include "bench/result_table.h"
+#include "bench/rig_bench.h"
 #include "bench/run_measure.h"
 #include "command_line.h"
 
@@ -100,6 +104,8 @@ struct Options {
 	std::vector<double> probe_budgets{1.0}; /* the paper's runs */
 	long light_fall_frame = -1;
 	bool frames_given = false;
+	bool rig = false; /* --rig: two cameras, one decision (issue 20) */
+	bool gains_given = false;
 };
 
 void usage(FILE *out)
@@ -169,6 +175,18 @@ void usage(FILE *out)
 		"                           particle-filter (default: all)\n"
 		"  --frames N               here: frames per case that are not probes (100)\n"
 		"  --width, --height, --control-delay, --seed, --csv, --md, --report as above\n"
+		"\n"
+		"A camera rig instead (issue 20):\n"
+		"  --rig                    two cameras on the left and the right half of each\n"
+		"                           --scene, one Rig deciding for both (15 fps, from\n"
+		"                           300 us): frames the two took with different\n"
+		"                           settings, frames until the joint metric stays\n"
+		"                           >= 95 %% of its oracle, and each camera's metric at\n"
+		"                           the rig's setting against its own oracle; with\n"
+		"                           --algorithms, --frames, --width, --height (each\n"
+		"                           camera's), --control-delay, --seed, --sweep-steps,\n"
+		"                           --gain-steps (the largest; default 24 dB), --csv,\n"
+		"                           --md; exit 1 when the cameras' settings ever differ\n"
 		"  --help\n"
 		"Exit codes: 0 done, 1 failure, 2 bad usage.\n",
 		sim::paper_case_names().c_str());
@@ -642,6 +660,50 @@ int run_table_i(const Options &o, int argc, char **argv)
 	return kExitOk;
 }
 
+/*
+ * --rig: two cameras on the halves of every scene, each algorithm, as
+ * markdown (--md or standard output) and CSV.
+ */
+int run_rig_table(const Options &o)
+{
+	bench::RigRunOptions run;
+	run.width = o.width;
+	run.height = o.height;
+	run.frames = o.frames;
+	run.control_delay = o.control_delay;
+	run.seed = o.seed;
+	run.sweep_steps = o.sweep.steps;
+	if (o.gains_given)
+		run.gain_max_db = *std::max_element(o.sweep.gains_db.begin(), o.sweep.gains_db.end());
+	ResultTable table;
+	table.add_columns(bench::rig_result_columns());
+	bool apart = false;
+	for (const SceneArg &arg : o.scenes) {
+		std::string error;
+		std::shared_ptr<const sim::SceneSource> scene = sim::SceneSource::open(arg.spec, &error);
+		if (!scene) {
+			std::fprintf(stderr, "ae-bench: cannot open scene '%s': %s\n", arg.spec.c_str(),
+				     error.c_str());
+			return kExitFailure;
+		}
+		for (Algorithm a : o.algorithms) {
+			bench::RigRunResult r;
+			if (!bench::run_rig(scene, scene_label(arg.spec), a, run, &r, &error)) {
+				std::fprintf(stderr, "ae-bench: %s\n", error.c_str());
+				return kExitFailure;
+			}
+			std::fprintf(stderr, "ae-bench: rig %s %s: %d frames apart, converged at %d%s%s\n",
+				     r.scene.c_str(), algorithm_name(a), r.frames_apart, r.converged_frame,
+				     r.warnings.empty() ? "" : "; ", r.warnings.c_str());
+			apart = apart || r.frames_apart > 0;
+			bench::add_rig_result_rows(&table, r);
+		}
+	}
+	if (!write_tables(o, table, [&](std::FILE *f) { table.write_markdown(f); }))
+		return kExitFailure;
+	return apart ? kExitFailure : kExitOk;
+}
+
 } /* namespace */
 
 /* A usage error: the message, the usage, the exit code. */
@@ -679,6 +741,10 @@ int parse_command_line(int argc, char **argv, Options *o)
 				if (std::find(o->paper_cases.begin(), o->paper_cases.end(), c.name) ==
 				    o->paper_cases.end())
 					o->paper_cases.push_back(c.name);
+			continue;
+		}
+		if (arg == "--rig") {
+			o->rig = true;
 			continue;
 		}
 		if (arg.rfind("--", 0) != 0)
@@ -750,6 +816,7 @@ int parse_command_line(int argc, char **argv, Options *o)
 			ok = need_int(16, 16384, &o->height);
 		} else if (arg == "--gain-steps") {
 			ok = parse_double_list(v, 0.0, 60.0, &o->sweep.gains_db);
+			o->gains_given = true;
 		} else if (arg == "--sweep-steps") {
 			ok = need_int(2, 10000, &o->sweep.steps);
 		} else if (arg == "--feature-frames") {
@@ -936,6 +1003,8 @@ int main(int argc, char **argv)
 	if (!o.paper_cases.empty())
 		return run_table_i(o, argc, argv);
 	fill_defaults(&o);
+	if (o.rig)
+		return run_rig_table(o);
 	std::vector<Scenario> scenarios;
 	code = make_scenarios(o, &scenarios);
 	if (code != kRun)

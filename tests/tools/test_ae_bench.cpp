@@ -749,6 +749,49 @@ TEST(AeBench, UnknownPaperCaseOrMethodIsABadArgument)
 		<< r.stderr_text;
 }
 
+/* --rig (issue 20): two cameras on the halves of the room, one decision for
+ * both: no frame apart, converged within 30 frames to ≥ 95 % of the joint
+ * oracle, a row per camera and the joint one; with the defaults (control
+ * delay 3) beside hdrsimsrc's delay of 1. */
+TEST(AeBench, RigKeepsBothCamerasOnOneSetting)
+{
+	const std::string dir = temp_dir();
+	ASSERT_FALSE(dir.empty());
+	for (const char *delay : {"", "1"}) {
+		SCOPED_TRACE(std::string("control delay ") + (*delay ? delay : "default"));
+		std::vector<std::string> args = {"--rig", "--quick", "--algorithms", "mean",
+						 "--csv", dir + "/rig.csv", "--md", dir + "/rig.md"};
+		if (*delay)
+			args.insert(args.end(), {"--control-delay", delay});
+		const Result r = run_bench(args, dir);
+		ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+		const Csv csv = read_csv(dir + "/rig.csv");
+		ASSERT_EQ(csv.rows.size(), 3u);
+		const char *const cameras[] = {"left half", "right half", "both (joint)"};
+		for (std::size_t row = 0; row < 3; row++) {
+			SCOPED_TRACE(cameras[row]);
+			EXPECT_EQ(csv.text(row, "scene"), "builtin");
+			EXPECT_EQ(csv.text(row, "algorithm"), "mean");
+			EXPECT_EQ(csv.text(row, "camera"), cameras[row]);
+			EXPECT_EQ(csv.number(row, "frames_apart"), 0.0);
+			EXPECT_EQ(csv.number(row, "members"), 2.0);
+			EXPECT_EQ(csv.number(row, "frames"), 40.0);
+			EXPECT_GT(csv.number(row, "alone_metric"), 0.0);
+			EXPECT_GT(csv.number(row, "rig_metric"), 0.0);
+			EXPECT_EQ(csv.number(row, "rig_ev_us"), csv.number(0, "rig_ev_us"));
+		}
+		EXPECT_GE(csv.number(2, "converged_frame"), 0.0);
+		EXPECT_LE(csv.number(2, "converged_frame"), 30.0);
+		EXPECT_EQ(csv.number(2, "meets_criterion"), 1.0);
+		EXPECT_GE(csv.number(2, "rig_over_alone"), 0.95);
+		/* One setting cannot be best for halves 2x apart in brightness. */
+		EXPECT_LT(std::min(csv.number(0, "rig_over_alone"), csv.number(1, "rig_over_alone")),
+			  0.95);
+		const std::string md = read_file(dir + "/rig.md");
+		EXPECT_NE(md.find("| builtin | mean | both (joint) |"), std::string::npos) << md;
+	}
+}
+
 } /* namespace */
 
 int main(int argc, char **argv)
