@@ -147,6 +147,13 @@ buffer_layouts_test = executable('test_buffer_layouts', 'gst/test_buffer_layouts
 test('test_buffer_layouts', buffer_layouts_test, env : test_env_full_stacks, suite : 'gst',
   timeout : 120, depends : gst_plugin)
 
+# A rig's faults through the element: renegotiation, NULL, unlinking, a group
+# changed while PLAYING (issue 20).
+rig_faults_test = executable('test_rig_faults', 'gst/test_rig_faults.cpp',
+  dependencies : [gst_dep, gstae_dep, gtest_own_main_dep])
+test('test_rig_faults', rig_faults_test, env : test_env, suite : 'gst',
+  timeout : 300, depends : gst_plugin)
+
 closed_loop_test = executable('test_closed_loop', 'closedloop/test_closed_loop.cpp',
   dependencies : [gstcheck_dep, gst_dep, gtest_own_main_dep])
 test('test_closed_loop', closed_loop_test, env : test_env, suite : 'closedloop',
