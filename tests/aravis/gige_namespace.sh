@@ -9,11 +9,14 @@
 #   gige_namespace.sh TIMEOUT_S CLIENT ARG        CLIENT 127.0.0.1 ARG
 #   gige_namespace.sh TIMEOUT_S CLIENT --camera-pid
 #                                                 CLIENT 127.0.0.1 CAMERA_PID
+#   gige_namespace.sh TIMEOUT_S CLIENT --two-cameras
+#                                                 CLIENT 127.0.0.1 127.0.0.2
 #
 # The client gets TIMEOUT_S seconds. ae_gige_client (closed loop, ARG the
 # start exposure in µs) and ae_gige_fault_client (kills the camera by the
 # PID it is given, mid-stream) use it. A client that times out or dies of a
-# signal fails; the camera is always ended by its PID. Exit 77 (meson:
+# signal fails; the camera is always ended by its PID. --two-cameras adds
+# 127.0.0.2 to lo and a second fake camera on it (ae_gige_rig_client, a rig). Exit 77 (meson:
 # skipped) when the tools are not installed or network namespaces are not
 # permitted here.
 set -u
@@ -51,9 +54,16 @@ camera_log=$(mktemp "${TMPDIR:-/tmp}/ae-fake-gv-camera.XXXXXX") || exit 1
 	ip link set lo up || { echo "SKIP: cannot bring lo up in the namespace"; exit 77; }
 	arv-fake-gv-camera-0.8 -i 127.0.0.1 >"$camera_log" 2>&1 &
 	cam=$!
+	cam2=
+	if [ "$arg" = --two-cameras ]; then
+		ip addr add 127.0.0.2/8 dev lo || { echo "SKIP: cannot add 127.0.0.2 to lo"; kill "$cam"; exit 77; }
+		arv-fake-gv-camera-0.8 -i 127.0.0.2 >>"$camera_log" 2>&1 &
+		cam2=$!
+		arg=127.0.0.2
+	fi
 	stop_camera() {
-		kill "$cam" 2>/dev/null
-		wait "$cam" 2>/dev/null
+		kill "$cam" $cam2 2>/dev/null
+		wait "$cam" $cam2 2>/dev/null
 	}
 	trap "stop_camera" EXIT
 	trap "stop_camera; trap - EXIT; exit 143" TERM INT
@@ -62,11 +72,13 @@ camera_log=$(mktemp "${TMPDIR:-/tmp}/ae-fake-gv-camera.XXXXXX") || exit 1
 	rc=$?
 	stop_camera
 	trap - EXIT
-	if kill -0 "$cam" 2>/dev/null; then
-		echo "FAIL: fake camera (pid $cam) still running" >&2
-		kill -9 "$cam" 2>/dev/null
-		rc=1
-	fi
+	for pid in "$cam" $cam2; do
+		if kill -0 "$pid" 2>/dev/null; then
+			echo "FAIL: fake camera (pid $pid) still running" >&2
+			kill -9 "$pid" 2>/dev/null
+			rc=1
+		fi
+	done
 	case $rc in
 	124|137) echo "FAIL: client hung (timed out after $limit s)"; rc=1 ;;
 	0|1|2|77) ;;

@@ -52,3 +52,10 @@ ae_gige_fault_client = executable('ae_gige_fault_client', 'ae_gige_fault_client.
 test('test_gige_camera_killed', gige_script,
   args : ['120', ae_gige_fault_client, '--camera-pid'], env : aravis_env, suite : ['faults', 'aravis'],
   timeout : 180, is_parallel : false, depends : aravis_test_deps)
+
+# A rig of two GigE fake cameras on 127.0.0.1 and 127.0.0.2 (issue 20).
+ae_gige_rig_client = executable('ae_gige_rig_client', 'ae_gige_rig_client.cpp',
+  dependencies : [aravis_loop_dep])
+test('test_gige_rig', gige_script,
+  args : ['90', ae_gige_rig_client, '--two-cameras'], env : aravis_env, suite : 'aravis',
+  timeout : 150, is_parallel : false, depends : aravis_test_deps)
