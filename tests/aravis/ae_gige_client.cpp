@@ -51,22 +51,9 @@ int main(int argc, char **argv)
 				     "Aravis discover devices): %s\n", camera);
 		return 2;
 	}
-	std::string others;
-	if (!aravis_loop::only_loopback(&others)) {
-		std::fprintf(stderr, "refusing to run outside a private network namespace "
-				     "(interfaces besides lo: %s)\n", others.c_str());
-		return 2;
-	}
-
-	aravis_loop::add_system_plugins_to_environment();
-	gst_init(&argc, &argv);
-	aravis_loop::enable_only_aravis_interface("GigEVision");
-	GstElementFactory *f = gst_element_factory_find("aravissrc");
-	if (f == nullptr) {
-		std::printf("SKIP: aravissrc not available\n");
-		return 77;
-	}
-	gst_object_unref(f);
+	const int started = aravis_loop::start_gige_client(&argc, &argv);
+	if (started >= 0)
+		return started;
 
 	if (!aravis_loop::wait_for_camera(camera, 15.0))
 		return 1;

@@ -79,6 +79,26 @@ bool only_loopback(std::string *others)
 	return ok;
 }
 
+int start_gige_client(int *argc, char ***argv)
+{
+	std::string others;
+	if (!only_loopback(&others)) {
+		std::fprintf(stderr, "refusing to run outside a private network namespace "
+				     "(interfaces besides lo: %s)\n", others.c_str());
+		return 2;
+	}
+	add_system_plugins_to_environment();
+	gst_init(argc, argv);
+	enable_only_aravis_interface("GigEVision");
+	GstElementFactory *f = gst_element_factory_find("aravissrc");
+	if (f == nullptr) {
+		std::printf("SKIP: aravissrc not available\n");
+		return 77;
+	}
+	gst_object_unref(f);
+	return -1;
+}
+
 bool wait_for_camera(const char *name, double seconds)
 {
 	const gint64 until = g_get_monotonic_time() + (gint64)(seconds * 1e6);

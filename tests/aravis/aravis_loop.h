@@ -34,6 +34,12 @@ void enable_only_aravis_interface(const char *interface_id);
  * discovery, which broadcasts on every interface. */
 bool only_loopback(std::string *others);
 
+/* The start every GigE Vision client shares: refuses to run unless lo is
+ * the only interface (2, said on stderr), then gst_init with the system
+ * plugins and only the GigEVision interface enabled, and 77 (skip, said on
+ * stdout) without aravissrc; -1 when the client is to go on. */
+int start_gige_client(int *argc, char ***argv);
+
 /* Opens and closes @name until it answers, for at most @seconds. */
 bool wait_for_camera(const char *name, double seconds);
 
