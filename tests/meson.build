@@ -151,7 +151,7 @@ test('test_buffer_layouts', buffer_layouts_test, env : test_env_full_stacks, sui
 # changed while PLAYING (issue 20).
 rig_faults_test = executable('test_rig_faults', 'gst/test_rig_faults.cpp',
   dependencies : [gst_dep, gstae_dep, gtest_own_main_dep])
-test('test_rig_faults', rig_faults_test, env : test_env, suite : 'gst',
+test('test_rig_faults', rig_faults_test, env : test_env, suite : ['gst', 'faults'],
   timeout : 300, depends : gst_plugin)
 
 closed_loop_test = executable('test_closed_loop', 'closedloop/test_closed_loop.cpp',

@@ -14,6 +14,7 @@
  */
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <mutex>
@@ -151,6 +152,20 @@ void remove_elements(GstElement *pipe, const std::vector<const char *> &names)
 	}
 }
 
+/* No field of an autoexposure message NaN or infinite, the mean within 0..1. */
+void check_message(const GstStructure *s, const std::string &source, RigRun *run)
+{
+	for (int i = 0; i < gst_structure_n_fields(s); i++) {
+		const char *field = gst_structure_nth_field_name(s, i);
+		double v = 0.0;
+		if (gst_structure_get_double(s, field, &v) && !std::isfinite(v))
+			run->errors.push_back(source + ": message field " + field + " is not finite");
+	}
+	double mean = 0.0;
+	if (gst_structure_get_double(s, "mean", &mean) && (mean < 0.0 || mean > 1.0))
+		run->errors.push_back(source + ": mean " + std::to_string(mean) + " outside 0..1");
+}
+
 /* Camera 1's elements to NULL, kept there while the pipeline plays. */
 void stop_camera1(GstElement *pipe)
 {
@@ -247,6 +262,8 @@ void run_rig(RigRun *run, const std::vector<Fault> &faults, const CameraSetup &s
 			g_error_free(e);
 		} else if (type == GST_MESSAGE_ELEMENT) {
 			const GstStructure *s = gst_message_get_structure(msg);
+			if (gst_structure_has_name(s, "autoexposure"))
+				check_message(s, source, run);
 			if (gst_structure_has_name(s, "autoexposure") && (source == "ae0" || source == "ae1")) {
 				Camera &cam = run->cam[source == "ae1" ? 1 : 0];
 				cam.has_group = gst_structure_has_field(s, "group");
