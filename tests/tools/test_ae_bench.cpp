@@ -774,6 +774,7 @@ TEST(AeBench, RigKeepsBothCamerasOnOneSetting)
 			EXPECT_EQ(csv.text(row, "algorithm"), "mean");
 			EXPECT_EQ(csv.text(row, "camera"), cameras[row]);
 			EXPECT_EQ(csv.number(row, "frames_apart"), 0.0);
+			EXPECT_EQ(csv.number(row, "probe_frames"), 0.0) << "mean never probes";
 			EXPECT_EQ(csv.number(row, "members"), 2.0);
 			EXPECT_EQ(csv.number(row, "frames"), 40.0);
 			EXPECT_GT(csv.number(row, "alone_metric"), 0.0);

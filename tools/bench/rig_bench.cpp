@@ -69,6 +69,8 @@ bool run_rig(const std::shared_ptr<const sim::SceneSource> &scene, const std::st
 	r.frames = o.frames;
 	const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / o.fps));
 	std::vector<ExposureSettings> taken(static_cast<std::size_t>(o.frames));
+	/* Frames the rig's controller took as probes: not judged. */
+	std::vector<bool> probe(static_cast<std::size_t>(o.frames), false);
 	for (int n = 0; n < o.frames; n++) {
 		const auto index = static_cast<std::uint64_t>(n);
 		ExposureSettings truth[kCameras];
@@ -93,6 +95,11 @@ bool run_rig(const std::shared_ptr<const sim::SceneSource> &scene, const std::st
 			if (!d.warning.empty())
 				r.warnings += (r.warnings.empty() ? "" : " ") + d.warning;
 			r.members = d.members;
+			/* The last camera's frame completes the instant: the answer
+			 * carries the rig controller's output on it. (The element
+			 * marks the frame after instead, see docs/elements.md.) */
+			if (c == kCameras - 1)
+				probe[static_cast<std::size_t>(n)] = d.output.probe;
 			if (d.id > 0 && (!m.submitted_any || d.request != m.submitted)) {
 				m.camera.write(index, d.request);
 				m.submitted = d.request;
@@ -106,20 +113,30 @@ bool run_rig(const std::shared_ptr<const sim::SceneSource> &scene, const std::st
 
 	double joint_best = 0.0;
 	const double joint_ev = views.oracle(-1, o.sweep_steps, &joint_best);
-	/* Converged from the first frame the joint metric stays near its oracle. */
+	/* Converged from the first frame the joint metric stays near its oracle
+	 * on every frame that is not a probe; the worst from converge_within on. */
 	double worst_after = 1e300;
+	int last_output = -1; /* the last frame that is not a probe */
+	bool stayed = true;
 	for (int n = o.frames - 1; n >= 0; n--) {
-		const double ratio = views.ratio(views.metric(taken[static_cast<std::size_t>(n)], -1),
-						 joint_best);
+		const auto i = static_cast<std::size_t>(n);
+		if (probe[i]) {
+			r.probe_frames++;
+			continue;
+		}
+		if (last_output < 0)
+			last_output = n;
+		const double ratio = views.ratio(views.metric(taken[i], -1), joint_best);
 		if (n >= o.converge_within)
 			worst_after = std::min(worst_after, ratio);
-		if (ratio < o.min_ratio)
-			break;
-		r.converged_frame = n;
+		stayed = stayed && ratio >= o.min_ratio;
+		if (stayed)
+			r.converged_frame = n;
 	}
 	r.meets_criterion = r.frames_apart == 0 && r.converged_frame >= 0 &&
 			    r.converged_frame <= o.converge_within;
-	const ExposureSettings final_settings = taken.back();
+	const ExposureSettings final_settings =
+		taken[static_cast<std::size_t>(last_output >= 0 ? last_output : o.frames - 1)];
 	r.final_ev_us = exposure_value_us(final_settings);
 	for (int c = 0; c < kCameras; c++) {
 		RigCameraResult cam;
@@ -134,7 +151,8 @@ bool run_rig(const std::shared_ptr<const sim::SceneSource> &scene, const std::st
 	joint.alone_ev_us = joint_ev;
 	joint.alone_metric = joint_best;
 	joint.rig_metric = views.metric(final_settings, -1);
-	joint.ratio = o.frames > o.converge_within ? worst_after : std::nan("");
+	/* NaN: no frame from converge_within on that is not a probe. */
+	joint.ratio = worst_after <= 1e299 ? worst_after : std::nan("");
 	r.cameras.push_back(joint);
 	*result = std::move(r);
 	return true;
@@ -158,6 +176,7 @@ std::vector<Column> rig_result_columns()
 		{"rig_over_alone", "rig / alone", printf_format("%.2f")},
 		{"converged_frame", "frames to converge", frame_or_never},
 		{"frames_apart", "frames apart", whole},
+		{"probe_frames", "probe frames", whole},
 		{"meets_criterion", "", {}},
 		{"frames", "", {}},
 		{"members", "", {}},
@@ -179,6 +198,7 @@ void add_rig_result_rows(ResultTable *table, const RigRunResult &r)
 		table->set("converged_frame", r.converged_frame);
 		table->set("frames_apart", r.frames_apart);
 		table->set("meets_criterion", r.meets_criterion ? 1.0 : 0.0);
+		table->set("probe_frames", r.probe_frames);
 		table->set("frames", r.frames);
 		table->set("members", r.members);
 	}

@@ -40,7 +40,7 @@ struct RigCameraResult {
 	std::string camera; /**< "left half", "right half", "both (joint)" */
 	double alone_ev_us = 0.0;  /**< the best exposure value of its own oracle */
 	double alone_metric = 0.0;
-	double rig_metric = 0.0;   /**< at the rig's final setting */
+	double rig_metric = 0.0;   /**< at the rig's final setting (the last frame not a probe) */
 	/**
 	 * Its metric at the rig's setting over its best alone (1: as good); the
 	 * joint row: the worst from converge_within on over the joint oracle.
@@ -55,8 +55,11 @@ struct RigRunResult {
 	/** Frames the two cameras took with different settings (must be 0). */
 	int frames_apart = 0;
 	/** The first frame from which the joint metric stays ≥ min_ratio of the
-	 * joint oracle; −1: never. */
+	 * joint oracle on every frame that is not a probe; −1: never. */
 	int converged_frame = -1;
+	/** Frames the rig's controller took as probes (its output on their
+	 * instant): left out of the convergence and the final setting. */
+	int probe_frames = 0;
 	/** No frames apart, converged within converge_within frames (issue 20's criterion). */
 	bool meets_criterion = false;
 	double final_ev_us = 0.0;
