@@ -253,13 +253,15 @@ void run_rig(RigRun *run, const std::vector<Fault> &faults, const CameraSetup &s
 		const std::string source = GST_OBJECT_NAME(GST_MESSAGE_SRC(msg));
 		if (type == GST_MESSAGE_ERROR || type == GST_MESSAGE_WARNING) {
 			GError *e = nullptr;
+			gchar *debug = nullptr;
 			if (type == GST_MESSAGE_ERROR)
-				gst_message_parse_error(msg, &e, nullptr);
+				gst_message_parse_error(msg, &e, &debug);
 			else
-				gst_message_parse_warning(msg, &e, nullptr);
+				gst_message_parse_warning(msg, &e, &debug);
 			(type == GST_MESSAGE_ERROR ? run->errors : run->warnings)
-				.push_back(source + ": " + e->message);
+				.push_back(source + ": " + e->message + (debug ? std::string(" (") + debug + ")" : ""));
 			g_error_free(e);
+			g_free(debug);
 		} else if (type == GST_MESSAGE_ELEMENT) {
 			const GstStructure *s = gst_message_get_structure(msg);
 			if (gst_structure_has_name(s, "autoexposure"))
@@ -335,11 +337,13 @@ void expect_camera0_went_on(RigRun &run)
 
 /* Live cameras run on their own threads and clock: on a loaded machine a
  * camera may start or run more than max-wait frames behind the other, which
- * the rig warns of (once per time). Such warnings are allowed here. */
+ * the rig warns of (once per time). Such warnings are allowed here, and the
+ * pipeline's own about the latency of a live branch caught half restarted. */
 bool warns_of_lag(const std::string &w)
 {
 	return w.find("sent no frame") != std::string::npos ||
-	       w.find("after its instant was decided") != std::string::npos;
+	       w.find("after its instant was decided") != std::string::npos ||
+	       w.find("Impossible to configure latency") != std::string::npos;
 }
 
 /* Exactly one warning has @p what (empty: none), the others are of lag. */
