@@ -41,6 +41,7 @@
 #include "bench/report.h"
 #include "bench/result_table.h"
 #include "bench/run_measure.h"
+#include "bench/task_measures.h"
 #include "command_line.h"
 
 using namespace autoexposure;
@@ -100,6 +101,7 @@ struct Options {
 	std::vector<double> probe_budgets{1.0}; /* the paper's runs */
 	long light_fall_frame = -1;
 	bool frames_given = false;
+	bool task_measures = false; /* --task-measures */
 };
 
 void usage(FILE *out)
@@ -150,6 +152,11 @@ void usage(FILE *out)
 		"                           repeat to run every scene under each (default none)\n"
 		"  --report DIR             DIR/report.md with figures (PNG, gnuplot from CSV;\n"
 		"                           AE_BENCH_GNUPLOT=none: CSV and scripts only)\n"
+		"  --task-measures          instead: FAST, Shi-Tomasi, KLT inliers (under pan)\n"
+		"                           and tag detections of each method's final frames\n"
+		"                           against the best of each measure's own sweep, the\n"
+		"                           distributions per method, all and per half of the\n"
+		"                           scenes (docs/benchmarks.md)\n"
 		"  --quick                  small and short, for tests: 320x240, 40 frames,\n"
 		"                           24 sweep steps, gains 0,12, 1 feature frame\n"
 		"                           (options after it override)\n"
@@ -674,6 +681,10 @@ int parse_command_line(int argc, char **argv, Options *o)
 		}
 		if (arg == "--quick")
 			continue;
+		if (arg == "--task-measures") {
+			o->task_measures = true;
+			continue;
+		}
 		if (arg == "--paper-cases") {
 			for (const sim::PaperCase &c : sim::paper_cases())
 				if (std::find(o->paper_cases.begin(), o->paper_cases.end(), c.name) ==
@@ -885,6 +896,35 @@ int make_scenarios(const Options &o, std::vector<Scenario> *scenarios)
 	return kRun;
 }
 
+/* --task-measures: the scenes' labels and targets as the runs', the tables as --csv, --md. */
+static int run_task_measures(const Options &o)
+{
+	bench::TaskOptions t;
+	t.algorithms = o.algorithms;
+	t.start_ratios = o.start_ratios;
+	t.width = o.width;
+	t.height = o.height;
+	t.frames = o.frames;
+	t.control_delay = o.control_delay;
+	t.seed = o.seed;
+	t.sweep = o.sweep;
+	t.final_frames = o.feature_frames;
+	if (o.motions.front() != "none")
+		t.pan = o.motions.front();
+	std::vector<bench::TaskScene> scenes;
+	for (const SceneArg &s : o.scenes)
+		scenes.push_back({scene_label(s.spec), s.spec, s.target});
+	ResultTable table;
+	std::string error;
+	if (!bench::run_task_measures(t, scenes, &table, &error)) {
+		std::fprintf(stderr, "ae-bench: %s\n", error.c_str());
+		return kExitFailure;
+	}
+	return write_tables(o, table, [&](std::FILE *f) { bench::write_task_markdown(f, table, t); })
+		       ? kExitOk
+		       : kExitFailure;
+}
+
 /* Runs @p scenarios and writes the tables, the trace and the report. */
 int run_scenarios(const Options &o, const std::vector<Scenario> &scenarios, int argc, char **argv)
 {
@@ -936,6 +976,8 @@ int main(int argc, char **argv)
 	if (!o.paper_cases.empty())
 		return run_table_i(o, argc, argv);
 	fill_defaults(&o);
+	if (o.task_measures)
+		return run_task_measures(o);
 	std::vector<Scenario> scenarios;
 	code = make_scenarios(o, &scenarios);
 	if (code != kRun)

@@ -53,6 +53,7 @@ if opencv_bench_found and apriltag_dep.found()
     'bench/detection_measure.cpp',
     'bench/line_measure.cpp',
     'bench/paper_cases_bench.cpp',
+    'bench/task_measures.cpp',
     dependencies : [core_dep, tags_dep, opencv_bench_dep])
   ae_bench = executable('ae-bench', 'ae-bench.cpp',
     link_with : bench_lib,
