@@ -192,6 +192,12 @@ if get_option('tools') and opencv_bench_found and apriltag_dep.found()
     link_with : bench_lib,
     dependencies : [core_dep, opencv_bench_dep, gtest_dep])
   test('test_bench_report', bench_report_test, suite : 'tools')
+  # ae-bench --task-measures on two real scenes, every method's figures pinned (issue 17).
+  task_measures_test = executable('test_task_measures', 'tools/test_task_measures.cpp',
+    include_directories : include_directories('../tools'),
+    link_with : bench_lib,
+    dependencies : [core_dep, tags_dep, opencv_bench_dep, gtest_dep])
+  test('test_task_measures', task_measures_test, env : test_env, suite : 'tools', timeout : 180)
 endif
 
 # The closed loop's scene clock, focus requests and decisions (Table I's cost columns).
