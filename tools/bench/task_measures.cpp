@@ -27,6 +27,12 @@ namespace {
  * alone makes few corners. */
 constexpr int kFastThreshold = 20;
 constexpr double kTolerance = 0.05; /* ae-bench's convergence band */
+/*
+ * The smallest minimum eigenvalue of a Shi-Tomasi corner that counts, in
+ * OpenCV's units (3×3 Sobel and 3×3 block on 8-bit levels / 255): about an
+ * ideal corner of 20 levels' contrast, FAST's threshold.
+ */
+constexpr double kShiTomasiMinEigen = 1e-3;
 
 cv::Mat gray_of(const ImageView &image)
 {
@@ -66,17 +72,25 @@ public:
 		return static_cast<double>(keypoints.size());
 	}
 
-	static double shi_tomasi(const cv::Mat &gray)
+	/* FeatureCounter's corners whose score is at least kShiTomasiMinEigen:
+	 * its quality level is relative to the frame's strongest corner, so a
+	 * nearly black frame's noise would count as many corners as a good one. */
+	double shi_tomasi(const cv::Mat &gray)
 	{
 		std::vector<cv::Point2f> corners;
 		cv::goodFeaturesToTrack(gray, corners, 0, FeatureCounter::kShiTomasiQuality,
 					FeatureCounter::kShiTomasiMinDistancePx, cv::noArray(),
 					FeatureCounter::kShiTomasiBlockSize, false);
-		return static_cast<double>(corners.size());
+		cv::cornerMinEigenVal(gray, eigen_, FeatureCounter::kShiTomasiBlockSize, 3);
+		int strong = 0;
+		for (const cv::Point2f &c : corners)
+			strong += eigen_.at<float>(cvRound(c.y), cvRound(c.x)) >= kShiTomasiMinEigen;
+		return static_cast<double>(strong);
 	}
 
 private:
 	cv::Ptr<cv::FastFeatureDetector> fast_;
+	cv::Mat eigen_;
 };
 
 /* What one scene's sweeps found best, per measure. */
