@@ -386,6 +386,21 @@ std::string cell(double v)
 
 } /* namespace */
 
+/* A markdown header: @p lead's columns, then one per measure. */
+static void measure_header(std::FILE *out, const std::vector<const char *> &lead)
+{
+	std::string rule = "|";
+	for (const char *c : lead) {
+		std::fprintf(out, "| %s ", c);
+		rule += "---|";
+	}
+	for (TaskMeasure m : kTaskMeasures) {
+		std::fprintf(out, "| %s ", task_measure_title(m));
+		rule += "---|";
+	}
+	std::fprintf(out, "|\n%s\n", rule.c_str());
+}
+
 const char *task_ratio_key(TaskMeasure m)
 {
 	switch (m) {
@@ -585,16 +600,11 @@ void write_task_markdown(std::FILE *out, const ResultTable &table, const TaskOpt
 	}
 
 	std::fprintf(out, "Task-level measures, %dx%d, %d frames, each measure over the last %d "
-		     "frames (KLT: frame pairs) as a ratio to the best of its own sweep of the "
-		     "scene; the worse of the start ratios:\n\n",
+		     "frames that are not probes (KLT: frame pairs) in the second half of the "
+		     "run, as a ratio to the best of its own sweep of the scene; the worse of "
+		     "the start ratios:\n\n",
 		     o.width, o.height, o.frames, o.final_frames);
-	std::fprintf(out, "| scene | half | algorithm |");
-	for (TaskMeasure m : kTaskMeasures)
-		std::fprintf(out, " %s |", task_measure_title(m));
-	std::fprintf(out, "\n|---|---|---|");
-	for (std::size_t i = 0; i < std::size(kTaskMeasures); i++)
-		std::fprintf(out, "---|");
-	std::fprintf(out, "\n");
+	measure_header(out, {"scene", "half", "algorithm"});
 	for (const std::string &s : scenes)
 		for (const std::string &a : algorithms) {
 			std::map<TaskMeasure, double> worst;
@@ -638,16 +648,11 @@ void write_task_markdown(std::FILE *out, const ResultTable &table, const TaskOpt
 
 	for (char half : {'\0', 'A', 'B'}) {
 		std::fprintf(out, "\nPer method over %s (runs: scene × start): median / worst 10 %% / "
-			     "worst (its scene):\n\n| algorithm |",
+			     "worst (its scene):\n\n",
 			     half == 'A' ? "half A of the scenes"
 			     : half == 'B' ? "half B of the scenes (held out)"
 					   : "every scene");
-		for (TaskMeasure m : kTaskMeasures)
-			std::fprintf(out, " %s |", task_measure_title(m));
-		std::fprintf(out, "\n|---|");
-		for (std::size_t i = 0; i < std::size(kTaskMeasures); i++)
-			std::fprintf(out, "---|");
-		std::fprintf(out, "\n");
+		measure_header(out, {"algorithm"});
 		for (const std::string &a : algorithms) {
 			std::fprintf(out, "| %s |", a.c_str());
 			for (TaskMeasure m : kTaskMeasures) {
