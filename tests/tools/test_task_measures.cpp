@@ -4,7 +4,8 @@
  * real scenes every method's FAST, Shi-Tomasi, KLT-inlier and tag ratios to
  * the best of each measure's sweep, and its own-metric ratio, stay within
  * kTolerance of the figures pinned below (a short run: 320×240, 40 frames,
- * a coarse sweep); a change of a controller, the loop or the measures that
+ * a coarse sweep; particle-filter and sweep also after their scan, 300
+ * frames); a change of a controller, the loop or the measures that
  * moves one fails here. The held-out split alternates over sorted names and
  * the distributions are the median, 10th percentile and minimum of the rows.
  * Skips when the shared data is absent. AE_TASK_MEASURES_PRINT=1 prints the
@@ -88,7 +89,9 @@ autoexposure::bench::TaskOptions short_options()
 	return o;
 }
 
-TEST(TaskMeasures, TwoScenesPerMethodKeepTheirFigures)
+/* Runs Desk and bridge with @p o and checks every row against @p pinned. */
+void expect_pinned(const autoexposure::bench::TaskOptions &o, const Pinned *pinned,
+		   std::size_t count)
 {
 	std::vector<autoexposure::bench::TaskScene> scenes;
 	for (const Scene &s : {Scene{"Desk", "hdr/openexr/ScanLines/Desk.exr"},
@@ -99,7 +102,6 @@ TEST(TaskMeasures, TwoScenesPerMethodKeepTheirFigures)
 			GTEST_SKIP() << why;
 		scenes.push_back({s.name, spec, ""});
 	}
-	const autoexposure::bench::TaskOptions o = short_options();
 	ResultTable table;
 	std::string error;
 	ASSERT_TRUE(autoexposure::bench::run_task_measures(o, scenes, &table, &error, nullptr))
@@ -118,25 +120,53 @@ TEST(TaskMeasures, TwoScenesPerMethodKeepTheirFigures)
 			}
 			std::printf("},\n");
 		}
-	ASSERT_EQ(table.rows(), std::size(kPinned));
+	ASSERT_EQ(table.rows(), count);
 	for (std::size_t r = 0; r < table.rows(); r++) {
-		const Pinned &p = kPinned[r];
-		const double pinned[] = {p.own, p.fast, p.shi_tomasi, p.klt, p.tag};
+		const Pinned &p = pinned[r];
+		const double want[] = {p.own, p.fast, p.shi_tomasi, p.klt, p.tag};
 		EXPECT_EQ(table.text(r, "scene"), p.scene);
 		EXPECT_EQ(table.text(r, "algorithm"), p.algorithm);
 		EXPECT_EQ(table.text(r, "start_label"), p.start);
 		for (int k = 0; k < 5; k++) {
 			const double v = table.number(r, keys[k]);
-			if (std::isnan(pinned[k])) {
+			if (std::isnan(want[k])) {
 				EXPECT_TRUE(std::isnan(v)) << p.scene << " " << p.algorithm << " " << keys[k];
 				continue;
 			}
-			EXPECT_NEAR(v, pinned[k], kTolerance)
+			EXPECT_NEAR(v, want[k], kTolerance)
 				<< p.scene << " " << p.algorithm << " from " << p.start << ": " << keys[k];
 		}
 		/* Every best is a setting the sweep found: a ratio is of a positive count. */
 		EXPECT_GT(table.number(r, "tag_best"), 0.0) << p.scene;
 	}
+}
+
+TEST(TaskMeasures, TwoScenesPerMethodKeepTheirFigures)
+{
+	expect_pinned(short_options(), kPinned, std::size(kPinned));
+}
+
+/*
+ * The probing methods scan longer than 40 frames (every frame of the short
+ * run's second half is a probe, so it scores 0): here with 300.
+ */
+const Pinned kPinnedProbing[] = {
+	{"Desk", "particle-filter", "1/100×", 0.72, 0.43, 0.60, 0.95, 1.00},
+	{"Desk", "particle-filter", "100×", 0.72, 0.43, 0.60, 0.95, 1.00},
+	{"Desk", "sweep", "1/100×", 0.23, 0.43, 0.61, 0.80, 1.00},
+	{"Desk", "sweep", "100×", 0.23, 0.43, 0.61, 0.80, 1.00},
+	{"bridge", "particle-filter", "1/100×", 0.45, 0.80, 0.88, 0.88, 1.00},
+	{"bridge", "particle-filter", "100×", 0.45, 0.80, 0.88, 0.88, 1.00},
+	{"bridge", "sweep", "1/100×", 0.19, 0.80, 0.87, 0.93, 1.00},
+	{"bridge", "sweep", "100×", 0.19, 0.80, 0.87, 0.93, 1.00},
+};
+
+TEST(TaskMeasures, ProbingMethodsAfterTheirScanKeepTheirFigures)
+{
+	autoexposure::bench::TaskOptions o = short_options();
+	o.algorithms = {Algorithm::ParticleFilter, Algorithm::Sweep};
+	o.frames = 300;
+	expect_pinned(o, kPinnedProbing, std::size(kPinnedProbing));
 }
 
 TEST(TaskMeasures, HeldOutSplitAlternatesOverSortedNames)
