@@ -17,15 +17,17 @@ namespace autoexposure::bench {
  * vision stack gets from its final frames, each measure against the best
  * setting a sweep of the same scene finds for that same measure:
  *  - FAST corners (cv::FastFeatureDetector, threshold 20, non-maximum
- *    suppression, 9-of-16), Shi-Tomasi corners (FeatureCounter's settings)
- *    and AprilTag detections, on the still scene with a tag placed in it
- *    (its square, with a margin, masked out of the corner counts);
+ *    suppression, 9-of-16) and Shi-Tomasi corners (FeatureCounter's
+ *    settings, those scoring at least an absolute floor) on the still scene;
+ *  - AprilTag detections (the share of frames with the tag found) on the
+ *    still scene with a tag placed in it, the detections fed back;
  *  - KLT tracks passing the RANSAC homography check (FeatureTracker) under
- *    a pan of the same scene, without the tag;
+ *    a pan of the same scene;
  *  - the method's own metric against its oracle, as ae-bench's runs.
  * Every measure's sweep is the oracle's grid (OracleSweep: log shutter ×
  * gains, then a finer look around that measure's best), on the view and
- * the noise of the run's last frames.
+ * the noise of the run's last frames. A run is measured on its last
+ * final_frames frames that are not probes, in its second half.
  */
 
 /** Where the still runs' tag is, when a scene names none (--target). */
