@@ -20,6 +20,12 @@ ae_structure_to_parameters (const GstStructure * s, autoexposure::ParameterList 
       ok = str && end != str && *end == '\0';
       if (ok)
         g_value_set_double (&d, x);
+      /* A switch typed as a string, refine=(string)false. */
+      if (!ok && str && (g_ascii_strcasecmp (str, "true") == 0
+              || g_ascii_strcasecmp (str, "false") == 0)) {
+        g_value_set_double (&d, g_ascii_strcasecmp (str, "true") == 0 ? 1.0 : 0.0);
+        ok = TRUE;
+      }
     } else if (G_VALUE_HOLDS_BOOLEAN (v)) {
       g_value_set_double (&d, g_value_get_boolean (v) ? 1.0 : 0.0);
       ok = TRUE;
@@ -30,7 +36,7 @@ ae_structure_to_parameters (const GstStructure * s, autoexposure::ParameterList 
       ok = g_value_transform (v, &d);
     }
     if (!ok) {
-      *error = std::string ("parameter \"") + name + "\" is not a number";
+      *error = std::string ("parameter \"") + name + "\" is not a number nor a boolean";
       g_value_unset (&d);
       return FALSE;
     }

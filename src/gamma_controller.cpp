@@ -130,16 +130,16 @@ GammaController::GammaController(Update update) : update_(update)
 			 "gradient information per pixel (at γ = 1) below which a brightness step "
 			 "towards mid-grey replaces the γ search"},
 			&min_information_);
-	parameters_.add({"fast-start", 0.0, 1.0, 1.0,
-			 "1: at start and after a fallback, search: step by the ratio γ̂ stands for at "
-			 "the frame's mean, μ^(γ̂−1), if larger than the update, bisecting the bracket "
-			 "of exposures seen too dark and too bright, until it is narrow or γ̂ converges"},
+	parameters_.add_switch("fast-start", true,
+			"on: at start and after a fallback, search: step by the ratio γ̂ stands for at "
+			"the frame's mean, μ^(γ̂−1), if larger than the update, bisecting the bracket "
+			"of exposures seen too dark and too bright, until it is narrow or γ̂ converges",
 			&fast_start_);
-	parameters_.add({"refine", 0.0, 1.0, 1.0,
-			 "1: once γ̂ converges, sweep the real exposure around it (refine-ratio, one "
-			 "probe per frame), hold the parabola's vertex through the best measured M at "
-			 "γ = 1 and its neighbours, and return to γ when the held M drops by "
-			 "refine-drop; 0: hold where γ̂ converged (the papers)"},
+	parameters_.add_switch("refine", true,
+			"on: once γ̂ converges, sweep the real exposure around it (refine-ratio, one "
+			"probe per frame), hold the parabola's vertex through the best measured M at "
+			"γ = 1 and its neighbours, and return to γ when the held M drops by "
+			"refine-drop; off: hold where γ̂ converged (the papers)",
 			&refine_);
 	parameters_.add({"refine-ratio", 1.05, 16.0, 1.12,
 			 "exposure-value ratio between neighbouring probes of the refinement sweep"},
@@ -147,15 +147,15 @@ GammaController::GammaController(Update update) : update_(update)
 	parameters_.add({"refine-probes", 1.0, 32.0, 8.0,
 			 "probes per side of the refinement sweep at most"},
 			&refine_probes_);
-	parameters_.add({"refine-down", 0.0, 1.0, 0.0,
-			 "1: the refinement sweep probes both sides of γ̂'s fixed point; 0: brighter "
-			 "exposures only (γ-mapping cannot bring back shadow detail that quantisation "
-			 "erased, so the fixed point tends to lie below M's maximum)"},
+	parameters_.add_switch("refine-down", false,
+			"on: the refinement sweep probes both sides of γ̂'s fixed point; off: brighter "
+			"exposures only (γ-mapping cannot bring back shadow detail that quantisation "
+			"erased, so the fixed point tends to lie below M's maximum)",
 			&refine_down_);
-	parameters_.add({"refine-predict", 0.0, 1.0, 1.0,
-			 "1: a side of the refinement sweep also stops once the parabola through its "
-			 "last three probes puts M's peak within the probes already asked for (those in "
-			 "flight reach it; further ones would measure its fall); 0: only at a fall"},
+	parameters_.add_switch("refine-predict", true,
+			"on: a side of the refinement sweep also stops once the parabola through its "
+			"last three probes puts M's peak within the probes already asked for (those in "
+			"flight reach it; further ones would measure its fall); off: only at a fall",
 			&refine_predict_);
 	parameters_.add({"refine-drop", 0.0, 1.0, 0.2,
 			 "held after the refinement: M below (1 − refine-drop) × the held reference for "
@@ -170,7 +170,7 @@ GammaController::GammaController(Update update) : update_(update)
 
 	GlobalSweep::Options global;
 	global.description =
-		"1: the first frame starts a pipelined sweep of measured M (γ = 1) instead of "
+		"on: the first frame starts a pipelined sweep of measured M (γ = 1) instead of "
 		"the γ search: one new exposure value per frame, global-ratio apart, a side "
 		"stopping after global-falls falls in a row or at a probe clipped beyond "
 		"global-saturated-share (black beyond dark-share), then a sweep of "
@@ -195,7 +195,7 @@ void GammaController::configure(const ExposureLimits &limits, const ExposureSett
 	allocator_ = ExposureAllocator(limits);
 	last_gamma_ = 1.0;
 	decisions_.reset();
-	search_.start(fast_start_ >= 0.5);
+	search_.start(fast_start_);
 	mode_ = Mode::Gamma;
 	global_.reset();
 }
@@ -258,7 +258,7 @@ ControllerOutput GammaController::refine_step(const FrameContext &frame, double 
 	}
 	if (below_frames_ >= kReferenceFrames) {
 		mode_ = Mode::Gamma;
-		search_.start(fast_start_ >= 0.5);
+		search_.start(fast_start_);
 	}
 	return request(request_log_ev_, ControllerState::Converged);
 }
@@ -419,18 +419,18 @@ ControllerOutput GammaController::process(const FrameContext &frame)
 			out.state = ControllerState::Converged;
 			search_.stop();
 			fallback = false;
-			if (refine_ >= 0.5) {
+			if (refine_) {
 				/* γ-mapping cannot see what real exposure would clip, so its
 				 * fixed point need not be M's maximum: measure around it. */
 				mode_ = Mode::Sweep;
 				sweep_.set_drop(0.0);
 				sweep_.start(std::log(ev_us), out.metric, refine_ratio_,
 					     static_cast<int>(refine_probes_),
-					     refine_down_ >= 0.5
+					     refine_down_
 						     ? std::log(allocator_.min_exposure_value_us())
 						     : std::log(ev_us),
 					     std::log(allocator_.max_exposure_value_us()), 1,
-					     refine_predict_ >= 0.5);
+					     refine_predict_);
 				return refine_step(frame, out.metric);
 			}
 		} else {
@@ -449,7 +449,7 @@ ControllerOutput GammaController::process(const FrameContext &frame)
 	}
 	/* A fallback while tracking: the scene changed, search again. */
 	if (fallback && !search_.active())
-		search_.start(fast_start_ >= 0.5);
+		search_.start(fast_start_);
 	log_step = std::clamp(log_step, -max_log_step, max_log_step);
 	if (search_.active() && log_step != 0.0)
 		log_step = search_.step(ev_us, log_step > 0.0 ? 1.0 : -1.0, log_step, max_log_step);

@@ -7,7 +7,9 @@ void GlobalSweep::add_parameters(ParameterTable *table, const Options &options)
 {
 	dark_share_ = options.dark_share;
 	saturated_share_ = options.saturated_share;
-	table->add({"global-sweep", 0.0, 1.0, 1.0, options.description}, &enabled_);
+	table->add_switch("global-sweep", true,
+			options.description,
+			&enabled_);
 	table->add({"global-ratio", 1.05, 16.0, 2.5,
 		    "exposure-value ratio between neighbouring probes of the global sweep"},
 		   &ratio_);
@@ -23,12 +25,12 @@ void GlobalSweep::add_parameters(ParameterTable *table, const Options &options)
 			    "> 0: a probe of the global sweep that falls below this fraction of the best "
 			    "score so far ends its side at once (a cliff, not a dip); 0: only global-falls"},
 			   &drop_);
-	close_ = 1.0;
+	close_ = true;
 	if (options.close_option)
-		table->add({"global-close", 0.0, 1.0, 1.0,
-			    "1: a probe of the global sweep clipped beyond saturated-share ends its "
-			    "brighter side, one black beyond dark-share its darker side"},
-			   &close_);
+		table->add_switch("global-close", true,
+				"on: a probe of the global sweep clipped beyond saturated-share ends its "
+				"brighter side, one black beyond dark-share its darker side",
+				&close_);
 	fine_ratio_ = 0.0;
 	if (options.fine)
 		table->add({"global-fine-ratio", 0.0, 4.0, 1.15,
@@ -37,12 +39,12 @@ void GlobalSweep::add_parameters(ParameterTable *table, const Options &options)
 			    "stopping at its first fall) gives the estimate; 0: the coarse sweep's "
 			    "estimate"},
 			   &fine_ratio_);
-	fine_predict_ = 0.0;
+	fine_predict_ = false;
 	if (options.fine_predict_option)
-		table->add({"global-fine-predict", 0.0, 1.0, 0.0,
-			    "1: a side of the fine sweep also stops at the peak its last three probes "
-			    "predict (ProbeSweep predict)"},
-			   &fine_predict_);
+		table->add_switch("global-fine-predict", false,
+				"on: a side of the fine sweep also stops at the peak its last three probes "
+				"predict (ProbeSweep predict)",
+				&fine_predict_);
 	if (!saturated_share_)
 		table->add({"global-saturated-share", 0.0, 1.0, options.saturated_share_default,
 			    "share of clipped samples beyond which a frame ends the global sweep's "
@@ -52,7 +54,7 @@ void GlobalSweep::add_parameters(ParameterTable *table, const Options &options)
 
 void GlobalSweep::reset()
 {
-	pending_ = enabled_ >= 0.5;
+	pending_ = enabled_;
 	stage_ = Stage::Off;
 }
 
@@ -79,16 +81,16 @@ void GlobalSweep::observe(ProbeSweep *sweep, const Frame &frame, double toleranc
 	if (stage_ == Stage::Coarse) {
 		/* A mostly clipped (black) probe ends its side: the score only falls
 		 * beyond it, and equal zeros never count as falls. */
-		if (close_ >= 0.5 && frame.log_ev > centre_ + tolerance &&
+		if (close_ && frame.log_ev > centre_ + tolerance &&
 		    frame.saturated_fraction > saturated_share())
 			sweep->close(true);
-		if (close_ >= 0.5 && frame.log_ev < centre_ - tolerance &&
+		if (close_ && frame.log_ev < centre_ - tolerance &&
 		    frame.dark_fraction > *dark_share_)
 			sweep->close(false);
 		if (sweep->done() && fine_ratio_ > 1.0) {
 			/* Around the best probe, within one coarse step each way. */
 			sweep->refine_around_best(fine_ratio_, min_log_ev_, max_log_ev_,
-						  fine_predict_ >= 0.5);
+						  fine_predict_);
 			stage_ = Stage::Fine;
 			refined_ = true;
 		}

@@ -336,10 +336,10 @@ GradientAscentController::GradientAscentController()
 			 "level from which ∂I/∂Δt falls linearly to 0 at full scale (1: no taper, as "
 			 "the official code; 0.9 was the default before clipped-samples)"},
 			&clip_knee_);
-	parameters_.add({"clipped-samples", 0.0, 1.0, 1.0,
-			 "1: J of a working pixel is (1 − c) J(L_u), c its share of full-resolution "
-			 "samples at the top code, L_u the mean of the others (clipped samples do not "
-			 "respond); 0: J(L) of the working level alone"},
+	parameters_.add_switch("clipped-samples", true,
+			"on: J of a working pixel is (1 − c) J(L_u), c its share of full-resolution "
+			"samples at the top code, L_u the mean of the others (clipped samples do not "
+			"respond); off: J(L) of the working level alone",
 			&clipped_samples_);
 	parameters_.add({"saturation-term", 0.0, 100.0, 0.0,
 			 "the thesis' ∓2 for saturated/black pixels with G = 0, in units of M (0: off; "
@@ -352,15 +352,15 @@ GradientAscentController::GradientAscentController()
 			 "M (squared gradient, full-range edge = 1) below which the frame is flat and "
 			 "a brightness step towards mid-grey replaces the gradient"},
 			&min_metric_);
-	parameters_.add({"fast-start", 0.0, 1.0, 1.0,
-			 "1: at start and after a fallback, search: steps of at least max-step up to "
-			 "search-max-step, doubling while the sign stays, bisecting the bracket of "
-			 "exposures seen too dark and too bright, until it is narrow or converged"},
+	parameters_.add_switch("fast-start", true,
+			"on: at start and after a fallback, search: steps of at least max-step up to "
+			"search-max-step, doubling while the sign stays, bisecting the bracket of "
+			"exposures seen too dark and too bright, until it is narrow or converged",
 			&fast_start_);
-	parameters_.add({"search-secant", 0.0, 1.0, 1.0,
-			 "1: once the search has seen the slope positive at one exposure and negative "
-			 "at another, it steps to the secant's zero of the slope (in ln exposure) "
-			 "between them; 0: it halves the bracket"},
+	parameters_.add_switch("search-secant", true,
+			"on: once the search has seen the slope positive at one exposure and negative "
+			"at another, it steps to the secant's zero of the slope (in ln exposure) "
+			"between them; off: it halves the bracket",
 			&search_secant_);
 	parameters_.add({"saturated-share", 0.0, 1.0, 0.9,
 			 "full-resolution share of clipped samples above which the frame steps down "
@@ -375,7 +375,7 @@ GradientAscentController::GradientAscentController()
 			&bins_);
 	GlobalSweep::Options global;
 	global.description =
-		"1: the first frame starts a pipelined sweep of measured M (one new exposure "
+		"on: the first frame starts a pipelined sweep of measured M (one new exposure "
 		"value per frame, global-ratio apart, a side stopping after global-falls falls of M "
 		"in a row) and the "
 		"search starts at its estimate, stepping at most by global-ratio (not in the "
@@ -446,7 +446,7 @@ GradientAscentController::Analysis GradientAscentController::analyse(const Worki
 	const int w = luma01.cols, h = luma01.rows;
 	const int factor = working.source_width / w;
 	/* No sample at 98 % of range or more: none at the top code either. */
-	if (clipped_samples_ < 0.5 || working.saturated_fraction <= 0.0 || !source.valid() ||
+	if (!clipped_samples_ || working.saturated_fraction <= 0.0 || !source.valid() ||
 	    factor < 1 || source.luma_width() != working.source_width ||
 	    source.luma_height() != working.source_height || working.source_height / factor != h)
 		return analyse(luma01);
@@ -527,7 +527,7 @@ void GradientAscentController::configure(const ExposureLimits &limits,
 	decisions_.reset();
 	last_ = Analysis{};
 	have_previous_ = false;
-	search_.start(fast_start_ >= 0.5);
+	search_.start(fast_start_);
 	global_.reset();
 	awaiting_estimate_ = false;
 	narrow_search_ = false;
@@ -556,7 +556,7 @@ ControllerOutput GradientAscentController::global_sweep_step(const FrameContext 
 	decisions_.reset();
 	/* After a fine sweep the estimate is near the peak: the capped update
 	 * alone tracks it. */
-	search_.start(fast_start_ >= 0.5 && !global_.refined());
+	search_.start(fast_start_ && !global_.refined());
 	narrow_search_ = true;
 	return out;
 }
@@ -649,12 +649,12 @@ ControllerOutput GradientAscentController::process(const FrameContext &frame)
 		narrow_search_ = false;
 	}
 	if (fallback && !search_.active())
-		search_.start(fast_start_ >= 0.5);
+		search_.start(fast_start_);
 	log_step = std::clamp(log_step, -search_log_cap, search_log_cap);
 	if (search_.active() && log_step != 0.0)
 		log_step = search_.step(ev_us, log_step > 0.0 ? 1.0 : -1.0, log_step,
 					search_log_cap, std::log(max_step_),
-					fallback || search_secant_ < 0.5 ? 0.0 : last_.slope);
+					fallback || !search_secant_ ? 0.0 : last_.slope);
 	if (!search_.active() && !fallback)
 		log_step = std::clamp(log_step, -update_log_cap, update_log_cap);
 

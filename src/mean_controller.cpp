@@ -29,8 +29,8 @@ MeanController::MeanController()
 	parameters_.add({"max-step", 1.01, 64.0, 4.0,
 			 "largest change of exposure value per frame, as a ratio"},
 			&max_step_);
-	parameters_.add({"fast-start", 0.0, 1.0, 1.0,
-			 "1: no damping until the first convergence"},
+	parameters_.add_switch("fast-start", true,
+			"on: no damping until the first convergence",
 			&fast_start_);
 	parameters_.add({"saturated-share", 0.0, 1.0, 0.5,
 			 "share of clipped samples above which a bright frame steps down by max-step"},
@@ -99,7 +99,7 @@ ControllerOutput MeanController::step(const FrameContext &frame, const MeteringR
 		out.state = ControllerState::Converged;
 		log_step = 0.0;
 	} else {
-		const double k = (fast_start_ >= 0.5 && !converged_once_)
+		const double k = (fast_start_ && !converged_once_)
 					 ? 1.0
 					 : std::min(1.0, damping_ * boost);
 		if (m.mean <= 1e-6)

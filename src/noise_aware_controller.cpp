@@ -102,16 +102,16 @@ NoiseAwareController::NoiseAwareController()
 	parameters_.add({"fallback-target", 0.05, 0.95, 0.5,
 			 "mean brightness a dark or flat frame's fallback step aims at"},
 			&fallback_target_);
-	parameters_.add({"sweep", 0.0, 1.0, 1.0,
-			 "1: a search starts with a sweep, one new exposure value per frame without "
-			 "waiting for the control delay (x0 · r^±1, ±2, … alternately), each side "
-			 "stopping when its score falls; Nelder-Mead then starts at the parabola's "
-			 "vertex through the best probe and its neighbours with a step of refine-step. "
-			 "0: Nelder-Mead from the frame at hand with the Appendix B step"},
+	parameters_.add_switch("sweep", true,
+			"on: a search starts with a sweep, one new exposure value per frame without "
+			"waiting for the control delay (x0 · r^±1, ±2, … alternately), each side "
+			"stopping when its score falls; Nelder-Mead then starts at the parabola's "
+			"vertex through the best probe and its neighbours with a step of refine-step. "
+			"off: Nelder-Mead from the frame at hand with the Appendix B step",
 			&use_sweep_);
 	GlobalSweep::Options global;
 	global.description =
-		"1: the first frame starts a sweep at once (no fallback towards mid-grey "
+		"on: the first frame starts a sweep at once (no fallback towards mid-grey "
 		"first), global-ratio apart, a side stopping after global-falls falls in a "
 		"row or at a probe clipped beyond saturated-share / black beyond dark-share; "
 		"Nelder-Mead then refines its estimate as after sweep";
@@ -135,14 +135,14 @@ NoiseAwareController::NoiseAwareController()
 			 "ratio of Nelder-Mead's second vertex to the sweep's estimate; its points "
 			 "stay within refine-step² of the best vertex"},
 			&refine_step_);
-	parameters_.add({"score-in-flight", 0.0, 1.0, 1.0,
-			 "1: when a sweep has stopped, the probes still in flight (their frames come "
-			 "anyway, with the control delay) are scored too, and a better one moves the "
-			 "estimate; 0: they are ignored"},
+	parameters_.add_switch("score-in-flight", true,
+			"on: when a sweep has stopped, the probes still in flight (their frames come "
+			"anyway, with the control delay) are scored too, and a better one moves the "
+			"estimate; off: they are ignored",
 			&score_in_flight_);
-	parameters_.add({"hold-best-probe", 0.0, 1.0, 1.0,
-			 "1: when Nelder-Mead ends after a sweep, the sweep's best probe is held "
-			 "instead of Nelder-Mead's best vertex if it scored higher; 0: the vertex"},
+	parameters_.add_switch("hold-best-probe", true,
+			"on: when Nelder-Mead ends after a sweep, the sweep's best probe is held "
+			"instead of Nelder-Mead's best vertex if it scored higher; off: the vertex",
 			&hold_best_probe_);
 	parameters_.add({"start-band", 1.0, 100.0, 1.6,
 			 "a search starts only from a frame whose mean is within this ratio of "
@@ -266,7 +266,7 @@ ControllerOutput NoiseAwareController::sweep_step(const FrameContext &frame, dou
 		 * peaks may rise again there: score them as their frames arrive,
 		 * asking for the estimate meanwhile. */
 		const double estimate = sweep_.estimate();
-		if (score_in_flight_ >= 0.5 && sweep_.in_flight() > 0 &&
+		if (score_in_flight_ && sweep_.in_flight() > 0 &&
 		    !matches(frame.taken_with, estimate) &&
 		    frame.frame - sweep_end_frame_ <= kMaxInFlightFrames) {
 			ControllerOutput o = request_ev(estimate, frame, ControllerState::Searching, score);
@@ -417,7 +417,7 @@ ControllerOutput NoiseAwareController::process(const FrameContext &frame)
 
 	if (mode_ == Mode::Sweep)
 		return sweep_step(frame, s);
-	if (mode_ == Mode::Start && use_sweep_ >= 0.5) {
+	if (mode_ == Mode::Start && use_sweep_) {
 		start_sweep(x, s);
 		return sweep_step(frame, s);
 	}
@@ -438,7 +438,7 @@ ControllerOutput NoiseAwareController::process(const FrameContext &frame)
 			held_log_ev_ = nm_.best()[0];
 			/* Not a vertex scoring below a probe the sweep already
 			 * measured (a narrow peak the simplex started beside). */
-			if (hold_best_probe_ >= 0.5 && have_sweep_best_ &&
+			if (hold_best_probe_ && have_sweep_best_ &&
 			    sweep_best_score_ > -nm_.best_value())
 				held_log_ev_ = sweep_best_log_ev_;
 			have_sweep_best_ = false;

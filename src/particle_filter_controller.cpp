@@ -31,10 +31,10 @@ ParticleFilterController::ParticleFilterController()
 	parameters_.add({"quality-temperature", 1e-4, 100.0, 0.05,
 			 "τ of the quality weight, bits of entropy of Sobel gradient"},
 			&quality_temperature_);
-	parameters_.add({"round-estimate", 0.0, 1.0, 1.0,
-			 "1: the camera holds the grid cell nearest the weighted mean (eq. 9), as "
-			 "the paper's camera takes discrete levels and only cells were measured; "
-			 "0: the weighted mean itself (fractional levels interpolated)"},
+	parameters_.add_switch("round-estimate", true,
+			"on: the camera holds the grid cell nearest the weighted mean (eq. 9), as "
+			"the paper's camera takes discrete levels and only cells were measured; "
+			"off: the weighted mean itself (fractional levels interpolated)",
 			&round_estimate_);
 	parameters_.add({"settle-rounds", 0.0, 1000.0, 2.0,
 			 "with a probe budget below 1: particle rounds in a row holding the same cell "
@@ -75,7 +75,7 @@ void ParticleFilterController::next_round(std::vector<int> *cells)
 		cells->push_back(particle_cell(p)); /* ProbeSchedule keeps the distinct ones */
 	/* The held cell too, so that finish_round() weighs a move against it
 	 * on frames of the same round. */
-	if (round_estimate_ >= 0.5 && grid_.cell_of(estimate_) >= 0)
+	if (round_estimate_ && grid_.cell_of(estimate_) >= 0)
 		cells->push_back(grid_.cell_of(estimate_));
 }
 
@@ -142,7 +142,7 @@ void ParticleFilterController::finish_round(const ProbeSchedule &round)
 	filter_.resample();
 	const ExposureSettings previous = estimate_;
 	/* eq. 8 above used the continuous mean; the held setting is a cell unless asked. */
-	if (round_estimate_ >= 0.5) {
+	if (round_estimate_) {
 		estimate_ = grid_.settings(std::round(e), std::round(f));
 		/* Near the sharpest focus the cells are alike in appearance and
 		 * the weighted mean wanders in focus round to round: a move in

@@ -121,12 +121,12 @@ private:
 	double max_step_ = 4.0;
 	double converged_band_ = 0.05;
 	double min_information_ = 1e-3;
-	double fast_start_ = 1.0;
-	double refine_ = 1.0;
+	bool fast_start_ = true;
+	bool refine_ = true;
 	double refine_ratio_ = 1.12;
 	double refine_probes_ = 8.0;
-	double refine_down_ = 0.0;
-	double refine_predict_ = 1.0;
+	bool refine_down_ = false;
+	bool refine_predict_ = true;
 	double refine_drop_ = 0.2;
 	double saturated_share_ = 0.5;
 	double dark_share_ = 0.5;

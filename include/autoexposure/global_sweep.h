@@ -97,14 +97,14 @@ private:
 
 	/* Tunables (see add_parameters for meaning and range); those a
 	 * controller does not register keep these values. */
-	double enabled_ = 1.0;
+	bool enabled_ = true;
 	double ratio_ = 2.5;
 	double probes_ = 10.0;
 	double falls_ = 3.0;
 	double drop_ = 0.0;
-	double close_ = 1.0;
+	bool close_ = true;
 	double fine_ratio_ = 0.0;
-	double fine_predict_ = 0.0;
+	bool fine_predict_ = false;
 	double own_saturated_share_ = 0.9;
 };
 

@@ -159,12 +159,12 @@ private:
 	double search_max_step_ = 8.0;
 	double working_width_ = 320.0;
 	double clip_knee_ = 1.0;
-	double clipped_samples_ = 1.0;
+	bool clipped_samples_ = true;
 	double saturation_term_ = 0.0;
 	double converged_band_ = 0.3;
 	double min_metric_ = 1e-6;
-	double fast_start_ = 1.0;
-	double search_secant_ = 1.0;
+	bool fast_start_ = true;
+	bool search_secant_ = true;
 	double saturated_share_ = 0.9;
 	double dark_share_ = 0.5;
 	double bins_ = 4096.0;

@@ -45,7 +45,7 @@ private:
 	double damping_ = 0.5;
 	double dead_band_ = 0.03;
 	double max_step_ = 4.0;
-	double fast_start_ = 1.0;
+	bool fast_start_ = true;
 	double saturated_share_ = 0.5;
 
 	bool converged_once_ = false;

@@ -216,13 +216,13 @@ private:
 	double fallback_step_ = 16.0;
 	double fallback_target_ = 0.5;
 	double start_band_ = 1.6;
-	double use_sweep_ = 1.0;
+	bool use_sweep_ = true;
 	double sweep_ratio_ = 2.0;
 	double sweep_probes_ = 6.0;
 	double sweep_falls_ = 1.0;
 	double refine_step_ = 1.1;
-	double score_in_flight_ = 1.0;
-	double hold_best_probe_ = 1.0;
+	bool score_in_flight_ = true;
+	bool hold_best_probe_ = true;
 };
 
 } /* namespace autoexposure */

@@ -91,7 +91,7 @@ private:
 	double bc_sigma_ = 0.2;
 	double alpha_ = 0.25;
 	double quality_temperature_ = 0.05;
-	double round_estimate_ = 1.0;
+	bool round_estimate_ = true;
 	double settle_rounds_ = 2.0;
 };
 

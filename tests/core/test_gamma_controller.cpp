@@ -210,14 +210,14 @@ TEST(GammaParameters, DefaultsPerUpdate)
 	EXPECT_STREQ(nonlinear.name(), "gamma-nonlinear");
 	EXPECT_EQ(linear.parameters().to_string(),
 		  "delta=0.06,lambda=1000,kp=0.2,working-width=320,max-step=4,converged-band=0.05,"
-		  "min-information=0.001,fast-start=1,refine=1,refine-ratio=1.12,refine-probes=8,refine-down=0,"
-		  "refine-predict=1,refine-drop=0.2,saturated-share=0.5,dark-share=0.5"
-		  ",global-sweep=1,global-ratio=2.5,global-probes=10,global-falls=3,global-drop=0.6,global-fine-ratio=1.15,global-saturated-share=0.9");
+		  "min-information=0.001,fast-start=true,refine=true,refine-ratio=1.12,refine-probes=8,refine-down=false,"
+		  "refine-predict=true,refine-drop=0.2,saturated-share=0.5,dark-share=0.5"
+		  ",global-sweep=true,global-ratio=2.5,global-probes=10,global-falls=3,global-drop=0.6,global-fine-ratio=1.15,global-saturated-share=0.9");
 	EXPECT_EQ(nonlinear.parameters().to_string(),
 		  "delta=0.06,lambda=1000,kp=0.1,d=0.5,working-width=320,max-step=4,"
-		  "converged-band=0.05,min-information=0.001,fast-start=1,refine=1,refine-ratio=1.12,"
-		  "refine-probes=8,refine-down=0,refine-predict=1,refine-drop=0.2,saturated-share=0.5,dark-share=0.5"
-		  ",global-sweep=1,global-ratio=2.5,global-probes=10,global-falls=3,global-drop=0.6,global-fine-ratio=1.15,global-saturated-share=0.9");
+		  "converged-band=0.05,min-information=0.001,fast-start=true,refine=true,refine-ratio=1.12,"
+		  "refine-probes=8,refine-down=false,refine-predict=true,refine-drop=0.2,saturated-share=0.5,dark-share=0.5"
+		  ",global-sweep=true,global-ratio=2.5,global-probes=10,global-falls=3,global-drop=0.6,global-fine-ratio=1.15,global-saturated-share=0.9");
 	std::string error;
 	EXPECT_FALSE(linear.parameters().set({{"d", 0.1}}, &error));
 	EXPECT_NE(error.find("unknown parameter \"d\""), std::string::npos) << error;

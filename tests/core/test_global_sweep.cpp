@@ -74,15 +74,15 @@ TEST(GlobalSweepParameters, NamesOrderAndDefaultsPerController)
 	gamma.description = "the controller's hand-over";
 	gamma.drop_default = 0.6;
 	EXPECT_EQ(Harness(gamma, true).table.to_string(),
-		  "global-sweep=1,global-ratio=2.5,global-probes=10,global-falls=3,global-drop=0.6,"
+		  "global-sweep=true,global-ratio=2.5,global-probes=10,global-falls=3,global-drop=0.6,"
 		  "global-fine-ratio=1.15,global-saturated-share=0.9");
 	EXPECT_EQ(Harness(gradient_like()).table.to_string(),
-		  "global-sweep=1,global-ratio=2.5,global-probes=10,global-falls=3,global-drop=0,"
-		  "global-close=1,global-fine-ratio=1.15,global-fine-predict=0");
+		  "global-sweep=true,global-ratio=2.5,global-probes=10,global-falls=3,global-drop=0,"
+		  "global-close=true,global-fine-ratio=1.15,global-fine-predict=false");
 	GlobalSweep::Options noise = gradient_like();
 	noise.close_option = noise.fine_predict_option = noise.drop = noise.fine = false;
 	EXPECT_EQ(Harness(noise).table.to_string(),
-		  "global-sweep=1,global-ratio=2.5,global-probes=10,global-falls=3");
+		  "global-sweep=true,global-ratio=2.5,global-probes=10,global-falls=3");
 	Harness h(gamma, true);
 	for (const ParameterInfo &p : h.table.info())
 		EXPECT_FALSE(p.description.empty()) << p.name;

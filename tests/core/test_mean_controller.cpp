@@ -469,7 +469,7 @@ TEST(MeanController, ParametersRejectUnknownNames)
 	MeanController ctrl;
 	EXPECT_STREQ(ctrl.name(), "mean");
 	EXPECT_EQ(ctrl.parameters().to_string(),
-		  "damping=0.5,dead-band=0.03,max-step=4,fast-start=1,saturated-share=0.5");
+		  "damping=0.5,dead-band=0.03,max-step=4,fast-start=true,saturated-share=0.5");
 
 	std::string error;
 	EXPECT_FALSE(ctrl.parameters().set({{"damping", 0.2}, {"dampng", 0.3}}, &error));
@@ -482,7 +482,7 @@ TEST(MeanController, ParametersRejectUnknownNames)
 
 	/* Nothing changed. */
 	EXPECT_EQ(ctrl.parameters().to_string(),
-		  "damping=0.5,dead-band=0.03,max-step=4,fast-start=1,saturated-share=0.5");
+		  "damping=0.5,dead-band=0.03,max-step=4,fast-start=true,saturated-share=0.5");
 }
 
 TEST(CreateController, MeanAndTheOthers)

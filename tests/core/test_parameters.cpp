@@ -27,6 +27,21 @@ struct Tunables {
 	}
 };
 
+/* A number and two switches, one on and one off by default. */
+struct Switches {
+	double alpha = -1.0;
+	bool refine = false;
+	bool predict = true;
+	ParameterTable table;
+
+	Switches()
+	{
+		table.add({"alpha", 0.0, 1.0, 0.5, "share of something"}, &alpha);
+		table.add_switch("refine", true, "on: refine the estimate", &refine);
+		table.add_switch("predict", false, "on: stop at the predicted peak", &predict);
+	}
+};
+
 } /* namespace */
 
 TEST(ParameterTable, AddSetsTheDefault)
@@ -152,4 +167,54 @@ TEST(ParameterTable, EmptyTableRejectsAnyName)
 	EXPECT_FALSE(empty.set({{"alpha", 0.5}}, &error));
 	EXPECT_NE(error.find("\"alpha\""), std::string::npos) << error;
 	EXPECT_NE(error.find("(none)"), std::string::npos) << error;
+}
+
+TEST(ParameterTable, SwitchDefaultsAndKind)
+{
+	Switches t;
+	EXPECT_TRUE(t.refine);
+	EXPECT_FALSE(t.predict);
+	ASSERT_EQ(t.table.info().size(), 3u);
+	EXPECT_EQ(t.table.info()[0].kind, ParameterKind::Number);
+	EXPECT_EQ(t.table.info()[1].kind, ParameterKind::Boolean);
+	EXPECT_EQ(t.table.info()[1].default_value, 1.0);
+	EXPECT_EQ(t.table.info()[2].default_value, 0.0);
+	EXPECT_EQ(t.table.info()[2].min_value, 0.0);
+	EXPECT_EQ(t.table.info()[2].max_value, 1.0);
+	EXPECT_EQ(t.table.to_string(), "alpha=0.5,refine=true,predict=false");
+}
+
+TEST(ParameterTable, SwitchesTakeZeroAndOne)
+{
+	Switches t;
+	std::string error;
+	/* =0 and =1, as pipelines wrote them when switches were numbers. */
+	ASSERT_TRUE(t.table.set({{"refine", 0.0}, {"predict", 1.0}}, &error)) << error;
+	EXPECT_FALSE(t.refine);
+	EXPECT_TRUE(t.predict);
+	EXPECT_EQ(t.table.to_string(), "alpha=0.5,refine=false,predict=true");
+	ASSERT_TRUE(t.table.set({{"refine", 1.0}}, &error)) << error;
+	EXPECT_TRUE(t.refine);
+	EXPECT_TRUE(t.predict);
+}
+
+TEST(ParameterTable, MalformedSwitchRejectsAll)
+{
+	Switches t;
+	const double nan = std::numeric_limits<double>::quiet_NaN();
+	for (double bad : {0.5, 0.3, 2.0, -1.0, nan}) {
+		std::string error;
+		EXPECT_FALSE(t.table.set({{"alpha", 0.2}, {"predict", 1.0}, {"refine", bad}}, &error))
+			<< bad;
+		EXPECT_NE(error.find("\"refine\""), std::string::npos) << error;
+		EXPECT_NE(error.find("not a boolean"), std::string::npos) << error;
+		EXPECT_NE(error.find("true/false"), std::string::npos) << error;
+		/* Nothing changed, the valid entries before it neither. */
+		EXPECT_EQ(t.alpha, 0.5);
+		EXPECT_TRUE(t.refine);
+		EXPECT_FALSE(t.predict);
+	}
+	/* A number still takes any value in its range. */
+	ASSERT_TRUE(t.table.set({{"alpha", 0.3}}, nullptr));
+	EXPECT_EQ(t.alpha, 0.3);
 }

@@ -300,6 +300,46 @@ TEST_F (ElementTest, ParametersAreValidated)
   gst_structure_free (good);
 }
 
+/* A switch takes true/false (typed or not) and, as before it was one, 0/1. */
+TEST_F (ElementTest, SwitchParametersAreBooleans)
+{
+  const char *good[] = { "mean,fast-start=false", "mean,fast-start=true",
+    "mean,fast-start=0", "mean,fast-start=1", "mean,fast-start=(boolean)false",
+    "mean,fast-start=(string)false"
+  };
+  for (const char *g : good) {
+    GstStructure *s = gst_structure_from_string (g, NULL);
+    ASSERT_NE (s, nullptr) << g;
+    g_object_set (h_->element, "parameters", s, NULL);
+    GstStructure *got = nullptr;
+    g_object_get (h_->element, "parameters", &got, NULL);
+    ASSERT_NE (got, nullptr) << g;
+    EXPECT_TRUE (gst_structure_is_equal (got, s)) << g;
+    gst_structure_free (got);
+    gst_structure_free (s);
+    EXPECT_EQ (warnings_text (), "") << g;
+  }
+
+  GstStructure *kept = gst_structure_from_string ("mean,fast-start=false", NULL);
+  g_object_set (h_->element, "parameters", kept, NULL);
+  const char *bad[] = { "mean,fast-start=0.5", "mean,fast-start=2",
+    "mean,fast-start=(string)maybe" };
+  for (const char *b : bad) {
+    GstStructure *s = gst_structure_from_string (b, NULL);
+    ASSERT_NE (s, nullptr) << b;
+    g_object_set (h_->element, "parameters", s, NULL);
+    gst_structure_free (s);
+    GstStructure *got = nullptr;
+    g_object_get (h_->element, "parameters", &got, NULL);
+    EXPECT_TRUE (gst_structure_is_equal (got, kept)) << b;
+    gst_structure_free (got);
+    std::string w = warnings_text ();
+    EXPECT_NE (w.find ("fast-start"), std::string::npos) << b << ": " << w;
+    EXPECT_NE (w.find ("boolean"), std::string::npos) << b << ": " << w;
+  }
+  gst_structure_free (kept);
+}
+
 TEST_F (ElementTest, UnsupportedCapsAreRefusedNamingTheFormats)
 {
   gst_harness_set_src_caps_str (h_, "video/x-raw,format=YUY2,width=64,height=48,framerate=30/1");
