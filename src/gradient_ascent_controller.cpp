@@ -332,10 +332,6 @@ GradientAscentController::GradientAscentController()
 			 "largest luma width the metric runs at, after area downsampling by a whole "
 			 "factor (0: full size)"},
 			&working_width_);
-	parameters_.add({"clip-knee", 0.5, 1.0, 1.0,
-			 "level from which ∂I/∂Δt falls linearly to 0 at full scale (1: no taper, as "
-			 "the official code; 0.9 was the default before clipped-samples)"},
-			&clip_knee_);
 	parameters_.add_switch("clipped-samples", true,
 			"on: J of a working pixel is (1 − c) J(L_u), c its share of full-resolution "
 			"samples at the top code, L_u the mean of the others (clipped samples do not "
@@ -391,22 +387,16 @@ GradientAscentController::GradientAscentController()
 void GradientAscentController::set_response(const CameraResponse &response)
 {
 	response_ = response;
-	table_knee_ = -1.0;
 	build_table();
 }
 
 void GradientAscentController::build_table()
 {
 	j_table_.resize(kTableSize + 1);
-	const double knee = std::min(clip_knee_, 1.0);
 	for (int j = 0; j <= kTableSize; j++) {
 		const double v = static_cast<double>(j) / kTableSize;
-		double jv = 1.0 / response_.g_prime(v);
-		if (knee < 1.0 && v > knee)
-			jv *= (1.0 - v) / (1.0 - knee);
-		j_table_[j] = static_cast<float>(jv);
+		j_table_[j] = static_cast<float>(1.0 / response_.g_prime(v));
 	}
-	table_knee_ = clip_knee_;
 }
 
 double GradientAscentController::metric(const cv::Mat &luma01, double p, double k)
@@ -425,10 +415,8 @@ GradientAscentController::Analysis GradientAscentController::analyse(const cv::M
 {
 	if (luma01.empty() || luma01.type() != CV_32FC1)
 		return Analysis{};
-	if (table_knee_ != clip_knee_)
-		build_table();
 
-	/* J = Δt ∂I/∂Δt = 1/g′(I), tapered to 0 at full scale. */
+	/* J = Δt ∂I/∂Δt = 1/g′(I). */
 	const int w = luma01.cols, h = luma01.rows;
 	jimg_.create(h, w, CV_32FC1);
 	const float *table = j_table_.data();
@@ -450,8 +438,6 @@ GradientAscentController::Analysis GradientAscentController::analyse(const Worki
 	    factor < 1 || source.luma_width() != working.source_width ||
 	    source.luma_height() != working.source_height || working.source_height / factor != h)
 		return analyse(luma01);
-	if (table_knee_ != clip_knee_)
-		build_table();
 
 	/* A block with a share c of clipped samples: those do not respond, the
 	 * others (mean L_u = (L − c)/(1 − c)) respond by J(L_u) each. */

@@ -36,9 +36,7 @@ namespace autoexposure {
  * full-resolution samples at the top code has J = (1 − c) J(L_u), L_u =
  * (L − c)/(1 − c) the mean of the others, so at the edge of a clipped area
  * ∇J opposes ∇L and the derivative turns negative, which the official
- * code's J (non-zero at full scale) never does. (The earlier taper of J
- * from a working level of 0.9, `clip-knee`, also damped bright texture that
- * was not clipped and biased D negative against finite differences.) Samples with G = 0 that
+ * code's J (non-zero at full scale) never does. Samples with G = 0 that
  * are saturated (L ≥ 0.98) or black (L ≤ 0.02) get the thesis' −2 / +2,
  * here in units of M (−2M / +2M: a linear, unclipped pixel has
  * Δt ∂G/∂Δt = 2G), so the term does not depend on the gradient scale.
@@ -123,9 +121,8 @@ private:
 	ExposureAllocator allocator_{ExposureLimits{}};
 	CameraResponse response_;
 	WorkingImage working_;
-	/* J(v) = 1/g′(v) · taper at v = j / kTableSize. */
+	/* J(v) = 1/g′(v) at v = j / kTableSize. */
 	std::vector<float> j_table_;
-	double table_knee_ = -1.0;
 	/* Scratch images (jx_, jy_: one row each, but for the reference kernels). */
 	cv::Mat gx_, gy_, jimg_, jx_, jy_, clipped_;
 	std::vector<float> g_, w_;
@@ -158,7 +155,6 @@ private:
 	double max_step_ = 1.1;
 	double search_max_step_ = 8.0;
 	double working_width_ = 320.0;
-	double clip_knee_ = 1.0;
 	bool clipped_samples_ = true;
 	double saturation_term_ = 0.0;
 	double converged_band_ = 0.3;

@@ -146,7 +146,7 @@ TEST(GradientAscentParameters, DefaultsAndFactory)
 	EXPECT_EQ(d.at("converged-band"), 0.3);
 	EXPECT_EQ(d.at("dark-share"), 0.5);
 	EXPECT_EQ(d.at("fast-start"), 1.0);
-	EXPECT_EQ(d.at("clip-knee"), 1.0);
+	EXPECT_FALSE(d.count("clip-knee")); /* retired: J is not tapered */
 	EXPECT_EQ(d.at("clipped-samples"), 1.0);
 	EXPECT_TRUE(d.count("converged-band"));
 	EXPECT_TRUE(d.count("search-max-step"));
@@ -158,7 +158,7 @@ TEST(GradientAscentParameters, DefaultsAndFactory)
 }
 
 /*
- * A 4×1 image, linear response (J = 1/g′(I) = I), clip-knee 0.9, p 0.7,
+ * A 4×1 image, linear response (J = 1/g′(I) = I, no taper), p 0.7,
  * k 5. Sobel/4 with replicated borders on one row: gx(x) = L(x+1) − L(x−1),
  * gy = 0, so G = gx², ∇J·∇L = Jx · gx, d = 2 gx Jx.
  *
@@ -168,17 +168,17 @@ TEST(GradientAscentParameters, DefaultsAndFactory)
  * ranks' mean weight: the two zero gradients ranks 1–2, w_lo = (W1+W2)/2N =
  * 0.2154; the two edges ranks 3–4, w_hi = W3/2N = 0.2846.
  *
- * (a) L = [0.2 0.2 0.95 0.95]: J(0.95) = 0.95 · (1 − 0.95)/(1 − 0.9) = 0.475.
- *     gx = [0 0.75 0.75 0], G = 0.5625 at x = 1, 2; Jx = 0.475 − 0.2 = 0.275;
- *     d = 2 · 0.75 · 0.275 = 0.4125. M = 2 w_hi 0.5625 = 0.3202,
- *     D = 2 w_hi 0.4125 = 0.2348, D/M = 0.4125/0.5625 = 0.7333 (> 0: brighten).
+ * (a) L = [0.2 0.2 0.95 0.95]: J(0.95) = 0.95.
+ *     gx = [0 0.75 0.75 0], G = 0.5625 at x = 1, 2; Jx = 0.95 − 0.2 = 0.75;
+ *     d = 2 · 0.75 · 0.75 = 1.125 = 2G. M = 2 w_hi 0.5625 = 0.3202,
+ *     D = 2 w_hi 1.125 = 0.6404, D/M = 2 (> 0: brighten).
  *     No saturated pixel (0.95 < 0.98).
- * (b) L = [0.5 0.5 0.99 0.99]: J(0.99) = 0.99 · 0.1 = 0.099; gx = 0.49,
- *     G = 0.2401, Jx = 0.099 − 0.5 = −0.401, d = 2 · 0.49 · (−0.401) = −0.39298:
- *     brighter would clip the edge. x = 3 is saturated (0.99 ≥ 0.98) with
+ * (b) L = [0.5 0.5 0.99 0.99]: J(0.99) = 0.99; gx = 0.49, G = 0.2401,
+ *     Jx = 0.49, d = 2G = 0.4802. x = 3 is saturated (0.99 ≥ 0.98) with
  *     G = 0: the thesis' −2 (in units of M) with its weight w_lo.
- *     M = 2 w_hi 0.2401 = 0.13667, D = 2 w_hi (−0.39298) − 2 M w_lo =
- *     −0.22368 − 0.05888 = −0.28256.
+ *     M = 2 w_hi 0.2401 = 0.13667, D = 2 w_hi 0.4802 − 2 M w_lo =
+ *     0.27333 − 0.05888 = 0.21446, D/M = 2 (1 − w_lo) = 1.5692: the term
+ *     alone pulls the slope below 2.
  */
 TEST(GradientAscentDerivative, TinyImageByHand)
 {
@@ -186,8 +186,7 @@ TEST(GradientAscentDerivative, TinyImageByHand)
 	c.set_response(CameraResponse::linear());
 	std::string error;
 	/* The thesis' saturation term (off by default) is part of (b). */
-	ASSERT_TRUE(c.parameters().set({{"clip-knee", 0.9}, {"saturation-term", 2.0}}, &error))
-		<< error;
+	ASSERT_TRUE(c.parameters().set({{"saturation-term", 2.0}}, &error)) << error;
 	const double n = raw_w(1, 4, 0.7, 5) + raw_w(2, 4, 0.7, 5) + raw_w(3, 4, 0.7, 5) +
 			 raw_w(4, 4, 0.7, 5);
 	EXPECT_NEAR(n, 1.4772, 1e-3);
@@ -201,8 +200,8 @@ TEST(GradientAscentDerivative, TinyImageByHand)
 		const auto a = c.analyse(l);
 		EXPECT_NEAR(a.metric, 2.0 * w_hi * 0.5625, 1e-5);
 		EXPECT_NEAR(a.metric, 0.3202, 1e-4);
-		EXPECT_NEAR(a.derivative, 2.0 * w_hi * 0.4125, 1e-3); /* J from tables: ~0.2 % */
-		EXPECT_NEAR(a.slope, 0.4125 / 0.5625, 3e-3);
+		EXPECT_NEAR(a.derivative, 2.0 * w_hi * 1.125, 2e-3); /* J from tables: ~0.2 % */
+		EXPECT_NEAR(a.slope, 2.0, 3e-3);
 		EXPECT_NEAR(GradientAscentController::metric(l), a.metric, 1e-7);
 	}
 	{
@@ -210,15 +209,14 @@ TEST(GradientAscentDerivative, TinyImageByHand)
 		const auto a = c.analyse(l);
 		const double m = 2.0 * w_hi * 0.2401;
 		EXPECT_NEAR(a.metric, m, 1e-5);
-		const double d = 2.0 * w_hi * 2.0 * 0.49 * (0.099 - 0.5) - 2.0 * m * w_lo;
-		EXPECT_NEAR(d, -0.28256, 1e-4);
-		EXPECT_NEAR(a.derivative, d, 2e-4);
-		EXPECT_LT(a.slope, 0.0);
+		const double d = 2.0 * w_hi * 2.0 * 0.49 * 0.49 - 2.0 * m * w_lo;
+		EXPECT_NEAR(d, 0.21446, 1e-4);
+		EXPECT_NEAR(a.derivative, d, 5e-4);
+		EXPECT_NEAR(a.slope, 2.0 * (1.0 - w_lo), 3e-3);
 	}
 	/* With a gamma response J = I/2.2 and no taper: D/M = 2/2.2 on any unclipped image. */
 	{
 		c.set_response(CameraResponse::gamma(2.2));
-		ASSERT_TRUE(c.parameters().set({{"clip-knee", 1.0}}, &error)) << error;
 		cv::Mat l = (cv::Mat_<float>(1, 4) << 0.2f, 0.2f, 0.6f, 0.6f);
 		EXPECT_NEAR(c.analyse(l).slope, 2.0 / 2.2, 2e-3);
 	}
@@ -344,8 +342,7 @@ TEST(GradientAscentDerivative, FiftyThreePercentClippedStepsDown)
 	/* The official code's J (working level only, no taper): its sign, for the record. */
 	GradientAscentController official;
 	std::string error;
-	ASSERT_TRUE(official.parameters().set({{"clip-knee", 1.0}, {"clipped-samples", 0.0}}, &error))
-		<< error;
+	ASSERT_TRUE(official.parameters().set({{"clipped-samples", 0.0}}, &error)) << error;
 	std::printf("without the taper (official J) D = %.3g\n", official.analyse(w.luma).derivative);
 }
 
