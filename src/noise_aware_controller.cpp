@@ -167,7 +167,7 @@ NoiseAwareScoreParams NoiseAwareController::score_params() const
 }
 
 NoiseAwareScore NoiseAwareController::score(const cv::Mat &luma01,
-					    const NoiseAwareScoreParams &params, double downsample)
+					    const NoiseAwareScoreParams &params)
 {
 	NoiseAwareScore s;
 	if (luma01.empty() || luma01.type() != CV_32FC1)
@@ -193,7 +193,6 @@ NoiseAwareScore NoiseAwareController::score(const cv::Mat &luma01,
 
 	NoiseEstimateParams np;
 	np.homogeneous_percentile = params.percentile;
-	(void)downsample;
 	s.noise = params.noise_scale * noise_estimate(luma01, np);
 
 	s.total = params.alpha * s.gradient + (1.0 - params.alpha) * s.entropy - params.beta * s.noise;
@@ -317,9 +316,7 @@ ControllerOutput NoiseAwareController::process(const FrameContext &frame)
 	if (!(ev_us > 0.0))
 		return out;
 
-	const double downsample =
-		working_.luma.cols > 0 ? static_cast<double>(working_.source_width) / working_.luma.cols : 1.0;
-	last_score_ = score(working_.luma, score_params(), downsample);
+	last_score_ = score(working_.luma, score_params());
 	const double s = last_score_.total;
 	const double x = std::log(ev_us);
 

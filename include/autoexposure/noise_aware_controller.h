@@ -125,9 +125,8 @@ public:
 	void configure(const ExposureLimits &limits, const ExposureSettings &start) override;
 	ControllerOutput process(const FrameContext &frame) override;
 
-	/** The score of @p luma01 (CV_32F in [0,1]); @p downsample is unused (kept for callers). */
-	static NoiseAwareScore score(const cv::Mat &luma01, const NoiseAwareScoreParams &params,
-				     double downsample = 1.0);
+	/** The score of @p luma01 (CV_32F in [0,1]), at whatever size it was reduced to. */
+	static NoiseAwareScore score(const cv::Mat &luma01, const NoiseAwareScoreParams &params);
 
 	/** The score parameters as currently set in the table. */
 	NoiseAwareScoreParams score_params() const;

@@ -112,8 +112,7 @@ TEST(NoiseAwareScore, NoiseIsTheWorkingImageSigmaInEightBitSteps)
 	cv::randn(img, 0.5, 0.01);
 	NoiseAwareScoreParams p;
 	const double sigma = noise_estimate(img, NoiseEstimateParams{});
-	EXPECT_NEAR(NoiseAwareController::score(img, p, 1.0).noise, 255.0 * sigma, 1e-9);
-	EXPECT_NEAR(NoiseAwareController::score(img, p, 4.0).noise, 255.0 * sigma, 1e-9); /* no ×f */
+	EXPECT_NEAR(NoiseAwareController::score(img, p).noise, 255.0 * sigma, 1e-9);
 	EXPECT_NEAR(sigma, 0.01, 0.001);
 }
 
