@@ -11,8 +11,6 @@ namespace autoexposure {
 
 namespace {
 
-/* A request is waited for no longer than the element's longest control delay. */
-constexpr std::uint64_t kMaxInFlightFrames = 16;
 /* Below this mean a frame is too dark to judge focus on. */
 constexpr double kDarkMean = 1e-3;
 

@@ -9,8 +9,6 @@ namespace {
 
 /* Exposure values closer than this (in ln) are the same setting. */
 constexpr double kSameSettings = 1e-3;
-/* A decision older than this many frames is no longer in flight. */
-constexpr std::uint64_t kMaxInFlightFrames = 16;
 
 } /* namespace */
 

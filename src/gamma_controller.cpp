@@ -24,8 +24,6 @@ constexpr double kBlackMean = 1e-6;
 constexpr double kFallbackMean = 0.5;
 /* |ln| exposure-value difference up to which a frame counts as taken with a request. */
 constexpr double kMatchTolerance = 0.01;
-/* Frames a refinement request is waited for at most (the longest control delay). */
-constexpr std::uint64_t kMaxInFlightFrames = 16;
 /* Held frames averaged into the reference, and frames a drop must last. */
 constexpr int kReferenceFrames = 3;
 /* The search's reference intensity stays where μ^(γ̂−1) is a sane ratio. */

@@ -34,8 +34,6 @@ constexpr double kSameSettings = 1e-3;
 constexpr double kMinLogStep = 0.01;
 /* A frame within this |ln| of a probe was taken with it. */
 constexpr double kProbeTolerance = 0.01;
-/* Frames after which a requested estimate that never came is given up. */
-constexpr std::uint64_t kMaxInFlightFrames = 16;
 
 /*
  * One row of Sobel / 4 (borders replicated) from the rows above, at and

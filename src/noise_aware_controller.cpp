@@ -19,8 +19,6 @@ constexpr double kMaxGradientRatio = 10.0;
 /* Below this mean a frame is too dark to search from. */
 constexpr double kDarkMean = 0.02;
 constexpr double kBlackMean = 1e-6;
-/* The element's longest control delay: a request is waited for no longer. */
-constexpr std::uint64_t kMaxInFlightFrames = 16;
 
 } /* namespace */
 

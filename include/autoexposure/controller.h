@@ -17,6 +17,12 @@ namespace autoexposure {
 enum class ControllerState { Searching, Converged, Locked, Probing };
 const char *controller_state_name(ControllerState state);
 
+/**
+ * Frames a request is waited for at most: the element's longest control
+ * delay. A request older than this that never came is given up.
+ */
+constexpr std::uint64_t kMaxInFlightFrames = 16;
+
 /** Everything a controller may look at for one frame. */
 struct FrameContext {
 	std::uint64_t frame = 0;          /**< counts up from 0 since start */
