@@ -133,15 +133,6 @@ NoiseAwareController::NoiseAwareController()
 			 "ratio of Nelder-Mead's second vertex to the sweep's estimate; its points "
 			 "stay within refine-step² of the best vertex"},
 			&refine_step_);
-	parameters_.add_switch("score-in-flight", true,
-			"on: when a sweep has stopped, the probes still in flight (their frames come "
-			"anyway, with the control delay) are scored too, and a better one moves the "
-			"estimate; off: they are ignored",
-			&score_in_flight_);
-	parameters_.add_switch("hold-best-probe", true,
-			"on: when Nelder-Mead ends after a sweep, the sweep's best probe is held "
-			"instead of Nelder-Mead's best vertex if it scored higher; off: the vertex",
-			&hold_best_probe_);
 	parameters_.add({"start-band", 1.0, 100.0, 1.6,
 			 "a search starts only from a frame whose mean is within this ratio of "
 			 "fallback-target; farther, the frame steps towards it first (1: off). Not "
@@ -261,9 +252,10 @@ ControllerOutput NoiseAwareController::sweep_step(const FrameContext &frame, dou
 		}
 		/* Probes still in flight lie beyond a fall, but a score with several
 		 * peaks may rise again there: score them as their frames arrive,
-		 * asking for the estimate meanwhile. */
+		 * asking for the estimate meanwhile (without it, StillLife from
+		 * 1/100× converges at frame 28, docs/benchmarks.md). */
 		const double estimate = sweep_.estimate();
-		if (score_in_flight_ && sweep_.in_flight() > 0 &&
+		if (sweep_.in_flight() > 0 &&
 		    !matches(frame.taken_with, estimate) &&
 		    frame.frame - sweep_end_frame_ <= kMaxInFlightFrames) {
 			ControllerOutput o = request_ev(estimate, frame, ControllerState::Searching, score);
@@ -432,8 +424,9 @@ ControllerOutput NoiseAwareController::process(const FrameContext &frame)
 		if (nm_.converged(tolerance_) || nm_.evaluations() >= static_cast<int>(max_evaluations_)) {
 			held_log_ev_ = nm_.best()[0];
 			/* Not a vertex scoring below a probe the sweep already
-			 * measured (a narrow peak the simplex started beside). */
-			if (hold_best_probe_ && have_sweep_best_ &&
+			 * measured (a narrow peak the simplex started beside:
+			 * MtTamWest from 100×, docs/benchmarks.md). */
+			if (have_sweep_best_ &&
 			    sweep_best_score_ > -nm_.best_value())
 				held_log_ev_ = sweep_best_log_ev_;
 			have_sweep_best_ = false;

@@ -220,8 +220,6 @@ private:
 	double sweep_probes_ = 6.0;
 	double sweep_falls_ = 1.0;
 	double refine_step_ = 1.1;
-	bool score_in_flight_ = true;
-	bool hold_best_probe_ = true;
 };
 
 } /* namespace autoexposure */
