@@ -25,12 +25,6 @@ void GlobalSweep::add_parameters(ParameterTable *table, const Options &options)
 			    "> 0: a probe of the global sweep that falls below this fraction of the best "
 			    "score so far ends its side at once (a cliff, not a dip); 0: only global-falls"},
 			   &drop_);
-	close_ = true;
-	if (options.close_option)
-		table->add_switch("global-close", true,
-				"on: a probe of the global sweep clipped beyond saturated-share ends its "
-				"brighter side, one black beyond dark-share its darker side",
-				&close_);
 	fine_ratio_ = 0.0;
 	if (options.fine)
 		table->add({"global-fine-ratio", 0.0, 4.0, 1.15,
@@ -39,12 +33,6 @@ void GlobalSweep::add_parameters(ParameterTable *table, const Options &options)
 			    "stopping at its first fall) gives the estimate; 0: the coarse sweep's "
 			    "estimate"},
 			   &fine_ratio_);
-	fine_predict_ = false;
-	if (options.fine_predict_option)
-		table->add_switch("global-fine-predict", false,
-				"on: a side of the fine sweep also stops at the peak its last three probes "
-				"predict (ProbeSweep predict)",
-				&fine_predict_);
 	if (!saturated_share_)
 		table->add({"global-saturated-share", 0.0, 1.0, options.saturated_share_default,
 			    "share of clipped samples beyond which a frame ends the global sweep's "
@@ -80,17 +68,18 @@ void GlobalSweep::observe(ProbeSweep *sweep, const Frame &frame, double toleranc
 	sweep->observe(frame.log_ev, frame.score, tolerance);
 	if (stage_ == Stage::Coarse) {
 		/* A mostly clipped (black) probe ends its side: the score only falls
-		 * beyond it, and equal zeros never count as falls. */
-		if (close_ && frame.log_ev > centre_ + tolerance &&
+		 * beyond it, and equal zeros never count as falls (gradient-ascent
+		 * without it: 12 of 14 runs, docs/benchmarks.md). */
+		if (frame.log_ev > centre_ + tolerance &&
 		    frame.saturated_fraction > saturated_share())
 			sweep->close(true);
-		if (close_ && frame.log_ev < centre_ - tolerance &&
+		if (frame.log_ev < centre_ - tolerance &&
 		    frame.dark_fraction > *dark_share_)
 			sweep->close(false);
 		if (sweep->done() && fine_ratio_ > 1.0) {
-			/* Around the best probe, within one coarse step each way. */
-			sweep->refine_around_best(fine_ratio_, min_log_ev_, max_log_ev_,
-						  fine_predict_);
+			/* Around the best probe, within one coarse step each way; no
+			 * prediction stop (with it: identical frames, docs/benchmarks.md). */
+			sweep->refine_around_best(fine_ratio_, min_log_ev_, max_log_ev_);
 			stage_ = Stage::Fine;
 			refined_ = true;
 		}

@@ -376,8 +376,6 @@ GradientAscentController::GradientAscentController()
 		"paper)";
 	global.dark_share = &dark_share_;
 	global.saturated_share = &saturated_share_;
-	global.close_option = true;
-	global.fine_predict_option = true;
 	global_.add_parameters(&parameters_, global);
 	build_table();
 }

@@ -37,12 +37,8 @@ public:
 		/** global-drop is registered, with this default (else no deep-fall stop). */
 		bool drop = true;
 		double drop_default = 0.0;
-		/** global-close is registered (default 1); else a clipped probe always closes. */
-		bool close_option = false;
 		/** global-fine-ratio is registered (else no fine stage). */
 		bool fine = true;
-		/** global-fine-predict is registered (default 0; else the fine sweep never predicts). */
-		bool fine_predict_option = false;
 	};
 
 	/** A frame as the sweep sees it: taken at @p log_ev (ln EV), its score and shares. */
@@ -102,9 +98,7 @@ private:
 	double probes_ = 10.0;
 	double falls_ = 3.0;
 	double drop_ = 0.0;
-	bool close_ = true;
 	double fine_ratio_ = 0.0;
-	bool fine_predict_ = false;
 	double own_saturated_share_ = 0.9;
 };
 

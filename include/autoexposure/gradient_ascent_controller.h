@@ -73,8 +73,7 @@ namespace autoexposure {
  * the one it starts near. The search then starts at the sweep's estimate,
  * its steps within the sweep's ratio, so that the ascent begins in the best
  * probe's basin; frames still in flight with other probes are not analysed.
- * With `global-close` a probe clipped (black) beyond those shares also ends
- * its side. With `global-fine-ratio` a second, finer sweep around the best
+ * A probe clipped (black) beyond those shares also ends its side. With `global-fine-ratio` a second, finer sweep around the best
  * probe (within one coarse step) gives the estimate instead, and the capped
  * update tracks it without a search: a peak next to a clipping cliff is
  * narrower (95 % of M within ×1.2) than a coarse step.

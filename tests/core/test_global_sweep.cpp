@@ -49,13 +49,10 @@ struct Harness {
 	ProbeSweep probes;
 };
 
-/* Gradient-ascent's options: global-close, global-fine-predict. */
+/* Gradient-ascent's options: the defaults. */
 GlobalSweep::Options gradient_like()
 {
-	GlobalSweep::Options o;
-	o.close_option = true;
-	o.fine_predict_option = true;
-	return o;
+	return GlobalSweep::Options{};
 }
 
 constexpr double kTolerance = 1e-6;
@@ -78,9 +75,9 @@ TEST(GlobalSweepParameters, NamesOrderAndDefaultsPerController)
 		  "global-fine-ratio=1.15,global-saturated-share=0.9");
 	EXPECT_EQ(Harness(gradient_like()).table.to_string(),
 		  "global-sweep=true,global-ratio=2.5,global-probes=10,global-falls=3,global-drop=0,"
-		  "global-close=true,global-fine-ratio=1.15,global-fine-predict=false");
+		  "global-fine-ratio=1.15");
 	GlobalSweep::Options noise = gradient_like();
-	noise.close_option = noise.fine_predict_option = noise.drop = noise.fine = false;
+	noise.drop = noise.fine = false;
 	EXPECT_EQ(Harness(noise).table.to_string(),
 		  "global-sweep=true,global-ratio=2.5,global-probes=10,global-falls=3");
 	Harness h(gamma, true);
@@ -99,8 +96,8 @@ TEST(GlobalSweepParameters, NamesOrderAndDefaultsPerController)
 /*
  * By hand, ratio e (offsets are ln EV), one fall to stop, fine ratio e^0.5:
  * centre 0 scores 0.2; the probes alternate +1, −1. +1 scores 0.6 but is 95 %
- * clipped (> 0.9): the brighter side closes, so the next probe is −2 (with
- * global-close 0 it is +2). −1 scores 0.1, a fall: the coarse stage is done
+ * clipped (> 0.9): the brighter side closes, so the next probe is −2, not
+ * +2. −1 scores 0.1, a fall: the coarse stage is done
  * and the fine one starts around +1 (0.6), ceil(1 / 0.5) = 2 probes a side
  * within one coarse step: +1.5, +0.5. +1.5 scores 0.4 and +0.5 scores 0.5,
  * falls both: done. The estimate is the parabola's vertex through 0.5, 0.6,
@@ -109,12 +106,11 @@ TEST(GlobalSweepParameters, NamesOrderAndDefaultsPerController)
  */
 TEST(GlobalSweep, CoarseThenFineByHand)
 {
-	for (double close : {1.0, 0.0}) {
+	{
 		Harness h(gradient_like());
 		h.set({{"global-ratio", std::exp(1.0)},
 		       {"global-falls", 1.0},
-		       {"global-fine-ratio", std::exp(0.5)},
-		       {"global-close", close}});
+		       {"global-fine-ratio", std::exp(0.5)}});
 		h.sweep.reset();
 		ASSERT_TRUE(h.sweep.pending());
 		h.sweep.start(&h.probes, at(0.0, 0.2), -10.0, 10.0);
@@ -124,10 +120,6 @@ TEST(GlobalSweep, CoarseThenFineByHand)
 		EXPECT_NEAR(h.probes.next(), -1.0, 1e-12);
 		h.sweep.observe(&h.probes, at(1.0, 0.6, 0.95), kTolerance);
 		ASSERT_FALSE(h.probes.done());
-		if (close < 0.5) {
-			EXPECT_NEAR(h.probes.next(), 2.0, 1e-12);
-			continue;
-		}
 		EXPECT_NEAR(h.probes.next(), -2.0, 1e-12);
 		h.sweep.observe(&h.probes, at(-1.0, 0.1), kTolerance);
 		EXPECT_TRUE(h.sweep.running());
@@ -161,7 +153,7 @@ TEST(GlobalSweep, CoarseThenFineByHand)
 TEST(GlobalSweep, FallsAndBlackProbesCloseSidesByHand)
 {
 	GlobalSweep::Options noise = gradient_like();
-	noise.close_option = noise.fine_predict_option = noise.drop = noise.fine = false;
+	noise.drop = noise.fine = false;
 	{
 		Harness h(noise);
 		h.set({{"global-ratio", std::exp(1.0)}, {"global-falls", 2.0}});

@@ -140,9 +140,9 @@ TEST(GradientAscentParameters, DefaultsAndFactory)
 	EXPECT_EQ(d.at("global-sweep"), 1.0);
 	EXPECT_EQ(d.at("global-ratio"), 2.5);
 	EXPECT_EQ(d.at("global-falls"), 3.0);
-	EXPECT_EQ(d.at("global-close"), 1.0);
+	EXPECT_FALSE(d.count("global-close")); /* decided: a clipped probe closes its side */
 	EXPECT_EQ(d.at("global-fine-ratio"), 1.15);
-	EXPECT_EQ(d.at("global-fine-predict"), 0.0);
+	EXPECT_FALSE(d.count("global-fine-predict")); /* decided: no prediction stop */
 	EXPECT_EQ(d.at("converged-band"), 0.3);
 	EXPECT_EQ(d.at("dark-share"), 0.5);
 	EXPECT_EQ(d.at("fast-start"), 1.0);
