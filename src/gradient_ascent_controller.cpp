@@ -34,8 +34,6 @@ constexpr double kSameSettings = 1e-3;
 constexpr double kMinLogStep = 0.01;
 /* A frame within this |ln| of a probe was taken with it. */
 constexpr double kProbeTolerance = 0.01;
-/* Frames after which a requested estimate that never came is given up. */
-constexpr std::uint64_t kMaxInFlightFrames = 16;
 
 /*
  * One row of Sobel / 4 (borders replicated) from the rows above, at and
@@ -332,14 +330,10 @@ GradientAscentController::GradientAscentController()
 			 "largest luma width the metric runs at, after area downsampling by a whole "
 			 "factor (0: full size)"},
 			&working_width_);
-	parameters_.add({"clip-knee", 0.5, 1.0, 1.0,
-			 "level from which ∂I/∂Δt falls linearly to 0 at full scale (1: no taper, as "
-			 "the official code; 0.9 was the default before clipped-samples)"},
-			&clip_knee_);
-	parameters_.add({"clipped-samples", 0.0, 1.0, 1.0,
-			 "1: J of a working pixel is (1 − c) J(L_u), c its share of full-resolution "
-			 "samples at the top code, L_u the mean of the others (clipped samples do not "
-			 "respond); 0: J(L) of the working level alone"},
+	parameters_.add_switch("clipped-samples", true,
+			"on: J of a working pixel is (1 − c) J(L_u), c its share of full-resolution "
+			"samples at the top code, L_u the mean of the others (clipped samples do not "
+			"respond); off: J(L) of the working level alone",
 			&clipped_samples_);
 	parameters_.add({"saturation-term", 0.0, 100.0, 0.0,
 			 "the thesis' ∓2 for saturated/black pixels with G = 0, in units of M (0: off; "
@@ -352,15 +346,15 @@ GradientAscentController::GradientAscentController()
 			 "M (squared gradient, full-range edge = 1) below which the frame is flat and "
 			 "a brightness step towards mid-grey replaces the gradient"},
 			&min_metric_);
-	parameters_.add({"fast-start", 0.0, 1.0, 1.0,
-			 "1: at start and after a fallback, search: steps of at least max-step up to "
-			 "search-max-step, doubling while the sign stays, bisecting the bracket of "
-			 "exposures seen too dark and too bright, until it is narrow or converged"},
+	parameters_.add_switch("fast-start", true,
+			"on: at start and after a fallback, search: steps of at least max-step up to "
+			"search-max-step, doubling while the sign stays, bisecting the bracket of "
+			"exposures seen too dark and too bright, until it is narrow or converged",
 			&fast_start_);
-	parameters_.add({"search-secant", 0.0, 1.0, 1.0,
-			 "1: once the search has seen the slope positive at one exposure and negative "
-			 "at another, it steps to the secant's zero of the slope (in ln exposure) "
-			 "between them; 0: it halves the bracket"},
+	parameters_.add_switch("search-secant", true,
+			"on: once the search has seen the slope positive at one exposure and negative "
+			"at another, it steps to the secant's zero of the slope (in ln exposure) "
+			"between them; off: it halves the bracket",
 			&search_secant_);
 	parameters_.add({"saturated-share", 0.0, 1.0, 0.9,
 			 "full-resolution share of clipped samples above which the frame steps down "
@@ -375,15 +369,13 @@ GradientAscentController::GradientAscentController()
 			&bins_);
 	GlobalSweep::Options global;
 	global.description =
-		"1: the first frame starts a pipelined sweep of measured M (one new exposure "
+		"on: the first frame starts a pipelined sweep of measured M (one new exposure "
 		"value per frame, global-ratio apart, a side stopping after global-falls falls of M "
 		"in a row) and the "
 		"search starts at its estimate, stepping at most by global-ratio (not in the "
 		"paper)";
 	global.dark_share = &dark_share_;
 	global.saturated_share = &saturated_share_;
-	global.close_option = true;
-	global.fine_predict_option = true;
 	global_.add_parameters(&parameters_, global);
 	build_table();
 }
@@ -391,22 +383,16 @@ GradientAscentController::GradientAscentController()
 void GradientAscentController::set_response(const CameraResponse &response)
 {
 	response_ = response;
-	table_knee_ = -1.0;
 	build_table();
 }
 
 void GradientAscentController::build_table()
 {
 	j_table_.resize(kTableSize + 1);
-	const double knee = std::min(clip_knee_, 1.0);
 	for (int j = 0; j <= kTableSize; j++) {
 		const double v = static_cast<double>(j) / kTableSize;
-		double jv = 1.0 / response_.g_prime(v);
-		if (knee < 1.0 && v > knee)
-			jv *= (1.0 - v) / (1.0 - knee);
-		j_table_[j] = static_cast<float>(jv);
+		j_table_[j] = static_cast<float>(1.0 / response_.g_prime(v));
 	}
-	table_knee_ = clip_knee_;
 }
 
 double GradientAscentController::metric(const cv::Mat &luma01, double p, double k)
@@ -425,10 +411,8 @@ GradientAscentController::Analysis GradientAscentController::analyse(const cv::M
 {
 	if (luma01.empty() || luma01.type() != CV_32FC1)
 		return Analysis{};
-	if (table_knee_ != clip_knee_)
-		build_table();
 
-	/* J = Δt ∂I/∂Δt = 1/g′(I), tapered to 0 at full scale. */
+	/* J = Δt ∂I/∂Δt = 1/g′(I). */
 	const int w = luma01.cols, h = luma01.rows;
 	jimg_.create(h, w, CV_32FC1);
 	const float *table = j_table_.data();
@@ -446,12 +430,10 @@ GradientAscentController::Analysis GradientAscentController::analyse(const Worki
 	const int w = luma01.cols, h = luma01.rows;
 	const int factor = working.source_width / w;
 	/* No sample at 98 % of range or more: none at the top code either. */
-	if (clipped_samples_ < 0.5 || working.saturated_fraction <= 0.0 || !source.valid() ||
+	if (!clipped_samples_ || working.saturated_fraction <= 0.0 || !source.valid() ||
 	    factor < 1 || source.luma_width() != working.source_width ||
 	    source.luma_height() != working.source_height || working.source_height / factor != h)
 		return analyse(luma01);
-	if (table_knee_ != clip_knee_)
-		build_table();
 
 	/* A block with a share c of clipped samples: those do not respond, the
 	 * others (mean L_u = (L − c)/(1 − c)) respond by J(L_u) each. */
@@ -527,7 +509,7 @@ void GradientAscentController::configure(const ExposureLimits &limits,
 	decisions_.reset();
 	last_ = Analysis{};
 	have_previous_ = false;
-	search_.start(fast_start_ >= 0.5);
+	search_.start(fast_start_);
 	global_.reset();
 	awaiting_estimate_ = false;
 	narrow_search_ = false;
@@ -556,7 +538,7 @@ ControllerOutput GradientAscentController::global_sweep_step(const FrameContext 
 	decisions_.reset();
 	/* After a fine sweep the estimate is near the peak: the capped update
 	 * alone tracks it. */
-	search_.start(fast_start_ >= 0.5 && !global_.refined());
+	search_.start(fast_start_ && !global_.refined());
 	narrow_search_ = true;
 	return out;
 }
@@ -649,12 +631,12 @@ ControllerOutput GradientAscentController::process(const FrameContext &frame)
 		narrow_search_ = false;
 	}
 	if (fallback && !search_.active())
-		search_.start(fast_start_ >= 0.5);
+		search_.start(fast_start_);
 	log_step = std::clamp(log_step, -search_log_cap, search_log_cap);
 	if (search_.active() && log_step != 0.0)
 		log_step = search_.step(ev_us, log_step > 0.0 ? 1.0 : -1.0, log_step,
 					search_log_cap, std::log(max_step_),
-					fallback || search_secant_ < 0.5 ? 0.0 : last_.slope);
+					fallback || !search_secant_ ? 0.0 : last_.slope);
 	if (!search_.active() && !fallback)
 		log_step = std::clamp(log_step, -update_log_cap, update_log_cap);
 

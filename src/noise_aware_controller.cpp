@@ -19,8 +19,6 @@ constexpr double kMaxGradientRatio = 10.0;
 /* Below this mean a frame is too dark to search from. */
 constexpr double kDarkMean = 0.02;
 constexpr double kBlackMean = 1e-6;
-/* The element's longest control delay: a request is waited for no longer. */
-constexpr std::uint64_t kMaxInFlightFrames = 16;
 
 } /* namespace */
 
@@ -102,16 +100,16 @@ NoiseAwareController::NoiseAwareController()
 	parameters_.add({"fallback-target", 0.05, 0.95, 0.5,
 			 "mean brightness a dark or flat frame's fallback step aims at"},
 			&fallback_target_);
-	parameters_.add({"sweep", 0.0, 1.0, 1.0,
-			 "1: a search starts with a sweep, one new exposure value per frame without "
-			 "waiting for the control delay (x0 · r^±1, ±2, … alternately), each side "
-			 "stopping when its score falls; Nelder-Mead then starts at the parabola's "
-			 "vertex through the best probe and its neighbours with a step of refine-step. "
-			 "0: Nelder-Mead from the frame at hand with the Appendix B step"},
+	parameters_.add_switch("sweep", true,
+			"on: a search starts with a sweep, one new exposure value per frame without "
+			"waiting for the control delay (x0 · r^±1, ±2, … alternately), each side "
+			"stopping when its score falls; Nelder-Mead then starts at the parabola's "
+			"vertex through the best probe and its neighbours with a step of refine-step. "
+			"off: Nelder-Mead from the frame at hand with the Appendix B step",
 			&use_sweep_);
 	GlobalSweep::Options global;
 	global.description =
-		"1: the first frame starts a sweep at once (no fallback towards mid-grey "
+		"on: the first frame starts a sweep at once (no fallback towards mid-grey "
 		"first), global-ratio apart, a side stopping after global-falls falls in a "
 		"row or at a probe clipped beyond saturated-share / black beyond dark-share; "
 		"Nelder-Mead then refines its estimate as after sweep";
@@ -135,15 +133,6 @@ NoiseAwareController::NoiseAwareController()
 			 "ratio of Nelder-Mead's second vertex to the sweep's estimate; its points "
 			 "stay within refine-step² of the best vertex"},
 			&refine_step_);
-	parameters_.add({"score-in-flight", 0.0, 1.0, 1.0,
-			 "1: when a sweep has stopped, the probes still in flight (their frames come "
-			 "anyway, with the control delay) are scored too, and a better one moves the "
-			 "estimate; 0: they are ignored"},
-			&score_in_flight_);
-	parameters_.add({"hold-best-probe", 0.0, 1.0, 1.0,
-			 "1: when Nelder-Mead ends after a sweep, the sweep's best probe is held "
-			 "instead of Nelder-Mead's best vertex if it scored higher; 0: the vertex"},
-			&hold_best_probe_);
 	parameters_.add({"start-band", 1.0, 100.0, 1.6,
 			 "a search starts only from a frame whose mean is within this ratio of "
 			 "fallback-target; farther, the frame steps towards it first (1: off). Not "
@@ -167,7 +156,7 @@ NoiseAwareScoreParams NoiseAwareController::score_params() const
 }
 
 NoiseAwareScore NoiseAwareController::score(const cv::Mat &luma01,
-					    const NoiseAwareScoreParams &params, double downsample)
+					    const NoiseAwareScoreParams &params)
 {
 	NoiseAwareScore s;
 	if (luma01.empty() || luma01.type() != CV_32FC1)
@@ -193,7 +182,6 @@ NoiseAwareScore NoiseAwareController::score(const cv::Mat &luma01,
 
 	NoiseEstimateParams np;
 	np.homogeneous_percentile = params.percentile;
-	(void)downsample;
 	s.noise = params.noise_scale * noise_estimate(luma01, np);
 
 	s.total = params.alpha * s.gradient + (1.0 - params.alpha) * s.entropy - params.beta * s.noise;
@@ -264,9 +252,10 @@ ControllerOutput NoiseAwareController::sweep_step(const FrameContext &frame, dou
 		}
 		/* Probes still in flight lie beyond a fall, but a score with several
 		 * peaks may rise again there: score them as their frames arrive,
-		 * asking for the estimate meanwhile. */
+		 * asking for the estimate meanwhile (without it, StillLife from
+		 * 1/100× converges at frame 28, docs/benchmarks.md). */
 		const double estimate = sweep_.estimate();
-		if (score_in_flight_ >= 0.5 && sweep_.in_flight() > 0 &&
+		if (sweep_.in_flight() > 0 &&
 		    !matches(frame.taken_with, estimate) &&
 		    frame.frame - sweep_end_frame_ <= kMaxInFlightFrames) {
 			ControllerOutput o = request_ev(estimate, frame, ControllerState::Searching, score);
@@ -317,9 +306,7 @@ ControllerOutput NoiseAwareController::process(const FrameContext &frame)
 	if (!(ev_us > 0.0))
 		return out;
 
-	const double downsample =
-		working_.luma.cols > 0 ? static_cast<double>(working_.source_width) / working_.luma.cols : 1.0;
-	last_score_ = score(working_.luma, score_params(), downsample);
+	last_score_ = score(working_.luma, score_params());
 	const double s = last_score_.total;
 	const double x = std::log(ev_us);
 
@@ -417,7 +404,7 @@ ControllerOutput NoiseAwareController::process(const FrameContext &frame)
 
 	if (mode_ == Mode::Sweep)
 		return sweep_step(frame, s);
-	if (mode_ == Mode::Start && use_sweep_ >= 0.5) {
+	if (mode_ == Mode::Start && use_sweep_) {
 		start_sweep(x, s);
 		return sweep_step(frame, s);
 	}
@@ -437,8 +424,9 @@ ControllerOutput NoiseAwareController::process(const FrameContext &frame)
 		if (nm_.converged(tolerance_) || nm_.evaluations() >= static_cast<int>(max_evaluations_)) {
 			held_log_ev_ = nm_.best()[0];
 			/* Not a vertex scoring below a probe the sweep already
-			 * measured (a narrow peak the simplex started beside). */
-			if (hold_best_probe_ >= 0.5 && have_sweep_best_ &&
+			 * measured (a narrow peak the simplex started beside:
+			 * MtTamWest from 100×, docs/benchmarks.md). */
+			if (have_sweep_best_ &&
 			    sweep_best_score_ > -nm_.best_value())
 				held_log_ev_ = sweep_best_log_ev_;
 			have_sweep_best_ = false;

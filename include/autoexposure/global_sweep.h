@@ -37,12 +37,8 @@ public:
 		/** global-drop is registered, with this default (else no deep-fall stop). */
 		bool drop = true;
 		double drop_default = 0.0;
-		/** global-close is registered (default 1); else a clipped probe always closes. */
-		bool close_option = false;
 		/** global-fine-ratio is registered (else no fine stage). */
 		bool fine = true;
-		/** global-fine-predict is registered (default 0; else the fine sweep never predicts). */
-		bool fine_predict_option = false;
 	};
 
 	/** A frame as the sweep sees it: taken at @p log_ev (ln EV), its score and shares. */
@@ -97,14 +93,12 @@ private:
 
 	/* Tunables (see add_parameters for meaning and range); those a
 	 * controller does not register keep these values. */
-	double enabled_ = 1.0;
+	bool enabled_ = true;
 	double ratio_ = 2.5;
 	double probes_ = 10.0;
 	double falls_ = 3.0;
 	double drop_ = 0.0;
-	double close_ = 1.0;
 	double fine_ratio_ = 0.0;
-	double fine_predict_ = 0.0;
 	double own_saturated_share_ = 0.9;
 };
 

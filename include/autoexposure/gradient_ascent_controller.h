@@ -36,9 +36,7 @@ namespace autoexposure {
  * full-resolution samples at the top code has J = (1 − c) J(L_u), L_u =
  * (L − c)/(1 − c) the mean of the others, so at the edge of a clipped area
  * ∇J opposes ∇L and the derivative turns negative, which the official
- * code's J (non-zero at full scale) never does. (The earlier taper of J
- * from a working level of 0.9, `clip-knee`, also damped bright texture that
- * was not clipped and biased D negative against finite differences.) Samples with G = 0 that
+ * code's J (non-zero at full scale) never does. Samples with G = 0 that
  * are saturated (L ≥ 0.98) or black (L ≤ 0.02) get the thesis' −2 / +2,
  * here in units of M (−2M / +2M: a linear, unclipped pixel has
  * Δt ∂G/∂Δt = 2G), so the term does not depend on the gradient scale.
@@ -75,8 +73,7 @@ namespace autoexposure {
  * the one it starts near. The search then starts at the sweep's estimate,
  * its steps within the sweep's ratio, so that the ascent begins in the best
  * probe's basin; frames still in flight with other probes are not analysed.
- * With `global-close` a probe clipped (black) beyond those shares also ends
- * its side. With `global-fine-ratio` a second, finer sweep around the best
+ * A probe clipped (black) beyond those shares also ends its side. With `global-fine-ratio` a second, finer sweep around the best
  * probe (within one coarse step) gives the estimate instead, and the capped
  * update tracks it without a search: a peak next to a clipping cliff is
  * narrower (95 % of M within ×1.2) than a coarse step.
@@ -123,9 +120,8 @@ private:
 	ExposureAllocator allocator_{ExposureLimits{}};
 	CameraResponse response_;
 	WorkingImage working_;
-	/* J(v) = 1/g′(v) · taper at v = j / kTableSize. */
+	/* J(v) = 1/g′(v) at v = j / kTableSize. */
 	std::vector<float> j_table_;
-	double table_knee_ = -1.0;
 	/* Scratch images (jx_, jy_: one row each, but for the reference kernels). */
 	cv::Mat gx_, gy_, jimg_, jx_, jy_, clipped_;
 	std::vector<float> g_, w_;
@@ -158,13 +154,12 @@ private:
 	double max_step_ = 1.1;
 	double search_max_step_ = 8.0;
 	double working_width_ = 320.0;
-	double clip_knee_ = 1.0;
-	double clipped_samples_ = 1.0;
+	bool clipped_samples_ = true;
 	double saturation_term_ = 0.0;
 	double converged_band_ = 0.3;
 	double min_metric_ = 1e-6;
-	double fast_start_ = 1.0;
-	double search_secant_ = 1.0;
+	bool fast_start_ = true;
+	bool search_secant_ = true;
 	double saturated_share_ = 0.9;
 	double dark_share_ = 0.5;
 	double bins_ = 4096.0;

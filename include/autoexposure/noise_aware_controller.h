@@ -125,9 +125,8 @@ public:
 	void configure(const ExposureLimits &limits, const ExposureSettings &start) override;
 	ControllerOutput process(const FrameContext &frame) override;
 
-	/** The score of @p luma01 (CV_32F in [0,1]); @p downsample is unused (kept for callers). */
-	static NoiseAwareScore score(const cv::Mat &luma01, const NoiseAwareScoreParams &params,
-				     double downsample = 1.0);
+	/** The score of @p luma01 (CV_32F in [0,1]), at whatever size it was reduced to. */
+	static NoiseAwareScore score(const cv::Mat &luma01, const NoiseAwareScoreParams &params);
 
 	/** The score parameters as currently set in the table. */
 	NoiseAwareScoreParams score_params() const;
@@ -216,13 +215,11 @@ private:
 	double fallback_step_ = 16.0;
 	double fallback_target_ = 0.5;
 	double start_band_ = 1.6;
-	double use_sweep_ = 1.0;
+	bool use_sweep_ = true;
 	double sweep_ratio_ = 2.0;
 	double sweep_probes_ = 6.0;
 	double sweep_falls_ = 1.0;
 	double refine_step_ = 1.1;
-	double score_in_flight_ = 1.0;
-	double hold_best_probe_ = 1.0;
 };
 
 } /* namespace autoexposure */
