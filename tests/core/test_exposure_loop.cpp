@@ -74,12 +74,11 @@ private:
 	ImageView view_;
 };
 
-/* Asks for ×2, ×2, ÷2, ÷2, … each time it runs (×2 and ÷2 in turn would be
- * a limit cycle); remembers what it was shown. */
-class SteppingController : public Controller
+/* A controller that asks for factor(frame) × the setting it was shown each
+ * time it runs, and remembers what it was shown. */
+class FactorController : public Controller
 {
 public:
-	const char *name() const override { return "stepping"; }
 	void configure(const ExposureLimits &, const ExposureSettings &) override {}
 	ControllerOutput process(const FrameContext &frame) override
 	{
@@ -87,8 +86,7 @@ public:
 		ControllerOutput out;
 		out.has_request = true;
 		out.request = frame.taken_with;
-		out.request.exposure_us *= (calls_ / 2) % 2 ? 0.5 : 2.0;
-		calls_++;
+		out.request.exposure_us *= factor(frame);
 		return out;
 	}
 	struct Seen {
@@ -97,8 +95,34 @@ public:
 	};
 	std::vector<Seen> seen;
 
+protected:
+	virtual double factor(const FrameContext &frame) = 0;
+};
+
+/* Asks for ×2, ×2, ÷2, ÷2, … (×2 and ÷2 in turn would be a limit cycle). */
+class SteppingController : public FactorController
+{
+public:
+	const char *name() const override { return "stepping"; }
+
+protected:
+	double factor(const FrameContext &) override { return (calls_++ / 2) % 2 ? 0.5 : 2.0; }
+
 private:
 	int calls_ = 0;
+};
+
+/* Steps ÷2.5 until the frame's mean is at most 0.8, then holds. */
+class StepDownController : public FactorController
+{
+public:
+	const char *name() const override { return "step-down"; }
+
+protected:
+	double factor(const FrameContext &frame) override
+	{
+		return frame.meter.mean > 0.8 ? 1.0 / 2.5 : 1.0;
+	}
 };
 
 ExposureLimits wide_limits()
@@ -500,30 +524,6 @@ TEST(ExposureLoop, AfterTheDelayChangesTheMeanSettlesAgain)
 	for (std::size_t n = later.size() - 15; n < later.size(); n++)
 		EXPECT_NEAR(later[n].meter.mean, 0.4, 0.4 * 0.05) << n;
 }
-
-namespace {
-
-/* Steps ÷2.5 from what it was shown until the frame's mean is at most 0.8,
- * then holds; remembers what it was shown. */
-class StepDownController : public Controller
-{
-public:
-	const char *name() const override { return "step-down"; }
-	void configure(const ExposureLimits &, const ExposureSettings &) override {}
-	ControllerOutput process(const FrameContext &frame) override
-	{
-		seen.push_back({frame.frame, frame.taken_with});
-		ControllerOutput out;
-		out.has_request = true;
-		out.request = frame.taken_with;
-		if (frame.meter.mean > 0.8)
-			out.request.exposure_us /= 2.5;
-		return out;
-	}
-	std::vector<SteppingController::Seen> seen;
-};
-
-} /* namespace */
 
 TEST(ExposureLoop, AWriteLandingLateOutOfClippingIsNotJudgedNorTakenForTheDelay)
 {
