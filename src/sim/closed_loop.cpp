@@ -68,17 +68,19 @@ MetricGoal metric_goal(const Controller &controller)
 }
 
 double controller_metric(Algorithm algorithm, const ExposureLimits &limits,
-			 const ImageView &image, const ExposureSettings &taken_with)
+			 const ImageView &image, const ExposureSettings &taken_with,
+			 const MeteringSpec *metering)
 {
 	std::unique_ptr<Controller> ctrl = create_controller(algorithm, nullptr);
 	if (!ctrl)
 		return 0.0;
 	ctrl->configure(limits, taken_with);
+	const MeteringSpec &spec = metering ? *metering : full_frame();
 	FrameContext ctx;
 	ctx.image = &image;
 	ctx.taken_with = taken_with;
-	ctx.metering = &full_frame();
-	ctx.meter = meter(image, full_frame());
+	ctx.metering = &spec;
+	ctx.meter = meter(image, spec);
 	return ctrl->process(ctx).metric;
 }
 

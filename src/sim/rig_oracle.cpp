@@ -36,17 +36,7 @@ double RigOracle::metric(const ExposureSettings &s, int camera)
 		for (int c = 0; c < cameras(); c++)
 			if (camera < 0 || c == camera)
 				mosaic.add(this->camera(c).take(static_cast<std::uint64_t>(k), s), nullptr);
-		const ImageView view = mosaic.view();
-		std::unique_ptr<Controller> ctrl = create_controller(algorithm_, nullptr);
-		if (!ctrl)
-			return 0.0;
-		ctrl->configure(limits_, s);
-		FrameContext ctx;
-		ctx.image = &view;
-		ctx.taken_with = s;
-		ctx.metering = &mosaic.metering();
-		ctx.meter = meter(view, mosaic.metering());
-		sum += ctrl->process(ctx).metric;
+		sum += controller_metric(algorithm_, limits_, mosaic.view(), s, &mosaic.metering());
 	}
 	const double m = sum / noise_frames_;
 	known_.emplace(key, m);

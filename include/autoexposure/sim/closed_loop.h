@@ -90,9 +90,11 @@ struct Oracle {
 	double metric = 0.0;
 };
 
-/** The metric a fresh controller of @p algorithm reports for one frame. */
+/** The metric a fresh controller of @p algorithm reports for one frame,
+ * metered by @p metering (nullptr: the full frame). */
 double controller_metric(Algorithm algorithm, const ExposureLimits &limits,
-			 const ImageView &image, const ExposureSettings &taken_with);
+			 const ImageView &image, const ExposureSettings &taken_with,
+			 const MeteringSpec *metering = nullptr);
 
 /**
  * The mean of controller_metric() over frames @p first_frame ..
