@@ -38,6 +38,13 @@ bool same_setting(const ExposureSettings &a, const ExposureSettings &b)
 	return std::fabs(log_ev(a) - log_ev(b)) < 1e-6 && a.focus == b.focus;
 }
 
+/* A step of @p step_log_ev from a frame @p before that was clipped (down)
+ * or black (up): out of it the frame must change, unless the write is late. */
+bool out_of_clipping_or_black(const FrameBrightness &before, double step_log_ev)
+{
+	return std::isfinite(step_log_ev) && (step_log_ev < 0.0 ? before.clipped : before.black);
+}
+
 } /* namespace */
 
 const char *delay_source_name(DelaySource source)
@@ -237,8 +244,7 @@ ExposureSettings ExposureLoop::pair(std::uint64_t n, const FrameBrightness &b, b
 		 * frame as it was is held a frame even before: judged at once, a
 		 * write that landed late would pass a frame at the old setting for
 		 * one at the new. */
-		const bool towards_grey = step < 0.0 ? previous_.clipped : previous_.black;
-		if (r == StepResponse::Undecided && (late_seen_ || towards_grey) &&
+		if (r == StepResponse::Undecided && (late_seen_ || out_of_clipping_or_black(previous_, step)) &&
 		    ++late_frames_ < kLateFrames) {
 			*settled = false;
 			return landed_;
@@ -316,9 +322,7 @@ ExposureSettings ExposureLoop::pair(std::uint64_t n, const FrameBrightness &b, b
 			/* A step out of clipping (black) that left the frame as it was
 			 * may be a write landing late: a frame longer before it is
 			 * taken as there. */
-			const bool towards_grey = std::isfinite(step) &&
-						  (step < 0.0 ? pending_before_.clipped : pending_before_.black);
-			const unsigned unseen = guess + (towards_grey ? 1u : 0u);
+			const unsigned unseen = guess + (out_of_clipping_or_black(pending_before_, step) ? 1u : 0u);
 			/* Nothing can show it (or nothing did in time): assume it is there. */
 			lands = waited >= (r == StepResponse::Undecided ? unseen : timeout);
 		}
